@@ -18,7 +18,9 @@ impl Body for Demo {
 
 fn sample() -> Artifact<Demo> {
     Artifact {
-        provenance: Provenance::new("demo").param("k", 3).input("in.csv", 0xabcd),
+        provenance: Provenance::new("demo")
+            .param("k", 3)
+            .input("in.csv", 0xabcd),
         body: Demo {
             values: vec![1, 2, 300],
             name: "x".into(),
@@ -39,7 +41,13 @@ fn header_bytes_are_pinned() {
     // magic "CFDM", layout 1, codec 1, schema 7, payload length 35, checksum, reserved 0;
     // then the bincode payload. A deliberate format change updates this one string.
     let expected = [
-        "4346444d", "0100", "0100", "07000000", "2300000000000000", PINNED_SUM, "00000000",
+        "4346444d",
+        "0100",
+        "0100",
+        "07000000",
+        "2300000000000000",
+        PINNED_SUM,
+        "00000000",
         PINNED_PAYLOAD,
     ]
     .concat();
@@ -47,7 +55,8 @@ fn header_bytes_are_pinned() {
 }
 
 const PINNED_SUM: &str = "20cdae6f07ee147b";
-const PINNED_PAYLOAD: &str = "05302e302e300464656d6f01016b01330106696e2e637376fbcdab030102fb2c010178";
+const PINNED_PAYLOAD: &str =
+    "05302e302e300464656d6f01016b01330106696e2e637376fbcdab030102fb2c010178";
 
 #[test]
 fn round_trip() {
@@ -103,7 +112,10 @@ fn truncation_is_detected() {
     let bytes = encode(&sample()).unwrap();
     let e = err_of(&bytes[..bytes.len() - 3]);
     assert!(e.contains("truncated"), "{e}");
-    assert!(e.contains(&format!("expected {} bytes", bytes.len())), "{e}");
+    assert!(
+        e.contains(&format!("expected {} bytes", bytes.len())),
+        "{e}"
+    );
     // Truncated inside the header.
     let e = err_of(&bytes[..10]);
     assert!(e.contains("truncated") && e.contains("found 10"), "{e}");

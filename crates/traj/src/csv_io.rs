@@ -1,0 +1,336 @@
+//! The annotated CSV interchange format: `frame,id,kind,x,y,action`.
+//!
+//! See `docs/formats.md`. `id` is a string, `kind` is `person` or `poi` (a POI has one
+//! row; its frame is ignored), `x,y` are metres, `action` an action name with the empty
+//! string meaning `none`. Extra columns are ignored on read. Rows may come in any order.
+
+use std::collections::BTreeMap;
+use std::collections::btree_map::Entry;
+use std::path::{Path, PathBuf};
+
+use crate::resample::{Obs, Resampling, tracks_from_obs};
+use crate::{ActionSet, Error, ImportReport, Poi, Scene, Vec2};
+
+const EXPECTED_HEADER: &str = "frame,id,kind,x,y,action";
+const COLUMNS: [&str; 6] = ["frame", "id", "kind", "x", "y", "action"];
+
+/// Options of the CSV reader.
+#[derive(Debug, Clone, Copy)]
+pub struct CsvOptions {
+    /// Frames per second of the file (the format does not store it).
+    pub fps: f64,
+    /// A missing stretch of at most this many frames inside a track is filled by linear
+    /// interpolation (tags from the row before); a longer one splits the track, the later
+    /// piece getting id `ID~2`, `ID~3`, ...
+    pub max_gap_frames: i64,
+}
+
+impl Default for CsvOptions {
+    fn default() -> Self {
+        Self {
+            fps: 25.0,
+            max_gap_frames: 25,
+        }
+    }
+}
+
+/// Reads an annotated CSV file.
+pub fn read_csv(path: &Path, opts: CsvOptions) -> Result<(Scene, ImportReport), Error> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    read_csv_str(path, &text, opts)
+}
+
+struct PersonRow {
+    frame: i64,
+    pos: Vec2,
+    tag: u16,
+    line: u64,
+}
+
+/// Reads annotated CSV text; `path` names the source in errors and the scene.
+pub fn read_csv_str(
+    path: &Path,
+    text: &str,
+    opts: CsvOptions,
+) -> Result<(Scene, ImportReport), Error> {
+    let p = || path.to_path_buf();
+    if text.trim().is_empty() {
+        return Err(Error::Empty {
+            path: p(),
+            expected: format!("a header `{EXPECTED_HEADER}` and rows"),
+        });
+    }
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let headers = rdr.headers().map_err(|e| csv_err(path, 1, &e))?.clone();
+    let mut col = [0usize; 6];
+    for (k, name) in COLUMNS.iter().enumerate() {
+        col[k] = headers
+            .iter()
+            .position(|h| h == *name)
+            .ok_or_else(|| Error::MissingColumn {
+                path: p(),
+                line: 1,
+                column: (*name).to_owned(),
+                expected: EXPECTED_HEADER.to_owned(),
+                found: headers.iter().collect::<Vec<_>>().join(","),
+            })?;
+    }
+    let width = col.iter().max().map_or(0, |m| m + 1);
+
+    let mut actions = ActionSet::new();
+    let mut people: BTreeMap<String, Vec<PersonRow>> = BTreeMap::new();
+    let mut pois: BTreeMap<String, (Vec2, u64)> = BTreeMap::new();
+    let mut report = ImportReport::default();
+    let mut record = csv::StringRecord::new();
+    loop {
+        let more = rdr.read_record(&mut record).map_err(|e| {
+            let line = e.position().map_or(0, |pos| pos.line());
+            csv_err(path, line, &e)
+        })?;
+        if !more {
+            break;
+        }
+        let line = record.position().map_or(0, |pos| pos.line());
+        if record.len() == 1 && record.get(0) == Some("") {
+            continue; // blank line
+        }
+        if record.len() < width {
+            return Err(Error::Malformed {
+                path: p(),
+                line,
+                message: format!(
+                    "expected at least {width} fields ({EXPECTED_HEADER}), found {}",
+                    record.len()
+                ),
+            });
+        }
+        report.rows += 1;
+        let field = |k: usize| record.get(col[k]).unwrap_or("");
+        let id = field(1);
+        if id.is_empty() {
+            return Err(bad(path, line, "id", "a non-empty id", id));
+        }
+        let x = finite(path, line, "x", field(3))?;
+        let y = finite(path, line, "y", field(4))?;
+        match field(2) {
+            "person" => {
+                if let Some((_, first_line)) = pois.get(id) {
+                    return Err(kind_changed(path, line, id, "person", "POI", *first_line));
+                }
+                let frame: i64 = field(0)
+                    .parse()
+                    .map_err(|_| bad(path, line, "frame", "an integer frame number", field(0)))?;
+                let tag = actions.intern(field(5));
+                people.entry(id.to_owned()).or_default().push(PersonRow {
+                    frame,
+                    pos: Vec2::new(x, y),
+                    tag,
+                    line,
+                });
+            }
+            "poi" => {
+                if let Some(rows) = people.get(id) {
+                    let first_line = rows.first().map_or(0, |r| r.line);
+                    return Err(kind_changed(path, line, id, "POI", "person", first_line));
+                }
+                let pos = Vec2::new(x, y);
+                match pois.entry(id.to_owned()) {
+                    Entry::Vacant(v) => {
+                        v.insert((pos, line));
+                    }
+                    Entry::Occupied(o) => {
+                        if o.get().0 != pos {
+                            return Err(Error::PoiMoved {
+                                path: p(),
+                                line,
+                                id: id.to_owned(),
+                                first_line: o.get().1,
+                            });
+                        }
+                    }
+                }
+            }
+            other => {
+                return Err(Error::UnknownKind {
+                    path: p(),
+                    line,
+                    found: other.to_owned(),
+                });
+            }
+        }
+    }
+    if report.rows == 0 {
+        return Err(Error::Empty {
+            path: p(),
+            expected: "at least one row after the header".to_owned(),
+        });
+    }
+
+    let mut scene = Scene::new(&stem(path), opts.fps);
+    scene.actions = actions;
+    let how = Resampling {
+        nominal_step: 1.0,
+        max_gap: opts.max_gap_frames as f64 + 1.0,
+        smooth: false,
+    };
+    for (id, mut rows) in people {
+        rows.sort_by_key(|r| (r.frame, r.line));
+        for w in rows.windows(2) {
+            if w[0].frame == w[1].frame {
+                return Err(Error::DuplicateRow {
+                    path: p(),
+                    line: w[1].line,
+                    id,
+                    frame: w[1].frame,
+                    first_line: w[0].line,
+                });
+            }
+        }
+        let obs: Vec<Obs> = rows
+            .iter()
+            .map(|r| Obs {
+                t: r.frame as f64,
+                pos: r.pos,
+                tag: r.tag,
+                gaze_deg: None,
+            })
+            .collect();
+        scene
+            .people
+            .extend(tracks_from_obs(&id, &obs, how, &mut report));
+    }
+    scene.pois = pois
+        .into_iter()
+        .map(|(id, (pos, _))| Poi { id, pos })
+        .collect();
+    scene.canonicalize();
+    Ok((scene, report))
+}
+
+/// Writes a scene as annotated CSV; with `targets` (per track, per frame) a `target`
+/// column is added. Rows come in canonical order: POIs, then by frame and track order.
+pub fn write_csv_string(scene: &Scene, targets: Option<&[Vec<Option<String>>]>) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    let mut header: Vec<&str> = COLUMNS.to_vec();
+    if targets.is_some() {
+        header.push("target");
+    }
+    // Writing to a Vec cannot fail; errors are mapped to an empty result below.
+    let _ = w.write_record(&header);
+    let first = scene.frame_range().0.to_string();
+    for poi in &scene.pois {
+        let mut row = vec![
+            first.clone(),
+            poi.id.clone(),
+            "poi".to_owned(),
+            poi.pos.x.to_string(),
+            poi.pos.y.to_string(),
+            String::new(),
+        ];
+        if targets.is_some() {
+            row.push(String::new());
+        }
+        let _ = w.write_record(&row);
+    }
+    let mut order: Vec<(i64, usize, usize)> = Vec::new();
+    for (ti, t) in scene.people.iter().enumerate() {
+        for i in 0..t.len() {
+            order.push((t.start_frame + i as i64, ti, i));
+        }
+    }
+    order.sort_unstable();
+    for (frame, ti, i) in order {
+        let t = &scene.people[ti];
+        let tag = t.tags[i];
+        let action = if tag == crate::NONE {
+            ""
+        } else {
+            scene.actions.name(tag)
+        };
+        let frame_s = frame.to_string();
+        let x = t.positions[i].x.to_string();
+        let y = t.positions[i].y.to_string();
+        let mut row: Vec<&str> = vec![&frame_s, &t.id, "person", &x, &y, action];
+        if let Some(tg) = targets {
+            row.push(
+                tg.get(ti)
+                    .and_then(|v| v.get(i))
+                    .and_then(|o| o.as_deref())
+                    .unwrap_or(""),
+            );
+        }
+        let _ = w.write_record(&row);
+    }
+    let bytes = w.into_inner().unwrap_or_default();
+    String::from_utf8(bytes).unwrap_or_default()
+}
+
+/// Writes a scene as annotated CSV to `path`, atomically.
+pub fn write_csv(
+    path: &Path,
+    scene: &Scene,
+    targets: Option<&[Vec<Option<String>>]>,
+) -> Result<(), Error> {
+    let text = write_csv_string(scene, targets);
+    crowdfit_artifact::write_atomic(path, text.as_bytes())?;
+    Ok(())
+}
+
+pub(crate) fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".to_owned())
+}
+
+fn finite(path: &Path, line: u64, column: &str, s: &str) -> Result<f64, Error> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(bad(path, line, column, "a finite number", s)),
+        Err(_) => Err(bad(path, line, column, "a number", s)),
+    }
+}
+
+pub(crate) fn bad(path: &Path, line: u64, column: &str, expected: &str, found: &str) -> Error {
+    Error::BadValue {
+        path: PathBuf::from(path),
+        line,
+        column: column.to_owned(),
+        expected: expected.to_owned(),
+        found: found.to_owned(),
+    }
+}
+
+fn kind_changed(
+    path: &Path,
+    line: u64,
+    id: &str,
+    now: &'static str,
+    before: &'static str,
+    first_line: u64,
+) -> Error {
+    Error::KindChanged {
+        path: path.to_path_buf(),
+        line,
+        id: id.to_owned(),
+        now,
+        before,
+        first_line,
+    }
+}
+
+fn csv_err(path: &Path, line: u64, e: &csv::Error) -> Error {
+    Error::Malformed {
+        path: path.to_path_buf(),
+        line,
+        message: e.to_string(),
+    }
+}

@@ -1,0 +1,45 @@
+//! The scene model and the trajectory readers of crowdfit.
+//!
+//! A [`Scene`] is what was seen or simulated: a frame rate, people tracks with per-frame
+//! positions (metres, world frame) and action tags, static points of influence (POIs),
+//! the action set (id 0 is always `none`) and optional groups. With the `io` feature this
+//! crate reads and writes the annotated CSV interchange format, reads UCY `.vsp` spline
+//! files, ETH `obsmat.txt` files and group files, and stores scenes as artifacts.
+//!
+//! It also owns the two pieces of geometry every later stage must agree on: the heading
+//! rule ([`heading`]) and the subject's local frame ([`LocalFrame`]).
+//!
+//! This crate must not know about examples, maps, graphs or any later stage.
+
+mod actions;
+mod error;
+pub mod heading;
+mod scene;
+
+#[cfg(feature = "io")]
+mod csv_io;
+#[cfg(feature = "io")]
+mod eth;
+#[cfg(feature = "io")]
+mod groups;
+#[cfg(feature = "io")]
+mod resample;
+#[cfg(feature = "io")]
+mod vsp;
+
+pub use actions::{ActionSet, NONE, PAPER_ACTIONS};
+pub use error::Error;
+pub use heading::{HeadingParams, LocalFrame};
+pub use scene::{ActionStats, ImportReport, Poi, Scene, SceneBody, Track};
+
+#[cfg(feature = "io")]
+pub use csv_io::{CsvOptions, read_csv, read_csv_str, write_csv, write_csv_string};
+#[cfg(feature = "io")]
+pub use eth::{EthOptions, read_eth, read_eth_str};
+#[cfg(feature = "io")]
+pub use groups::{attach_groups, read_groups};
+#[cfg(feature = "io")]
+pub use vsp::{PxToM, VspOptions, read_vsp, read_vsp_str};
+
+/// Positions are metres in the world frame.
+pub type Vec2 = glam::DVec2;

@@ -1,0 +1,4 @@
+//! Integration tests of crowdfit_traj: the CSV format, bad input, and the real data sets.
+
+mod csv_format;
+mod real_data;
