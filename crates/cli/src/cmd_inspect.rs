@@ -1,0 +1,110 @@
+//! `crowdfit inspect`: header, provenance and a summary of any artifact (or CSV scene).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Result, bail};
+use crowdfit_artifact::{Artifact, Header, Provenance};
+use crowdfit_traj::{Scene, SceneBody};
+
+use crate::inputs::{ReadOptions, load_scene};
+
+/// Print an artifact's header, provenance and a summary of its content.
+///
+/// Also accepts an annotated CSV, which is read as a scene and summarised.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// An artifact (.bin) or annotated CSV.
+    pub file: PathBuf,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let text = inspect(&a.file)?;
+    print!("{text}");
+    Ok(())
+}
+
+/// The text `inspect` prints.
+pub fn inspect(path: &Path) -> Result<String> {
+    let mut out = String::new();
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")) {
+        let loaded = load_scene(path, &ReadOptions::default())?;
+        writeln!(out, "{}: annotated CSV", path.display())?;
+        writeln!(out, "import report: {}", loaded.report)?;
+        scene_summary(&mut out, &loaded.scene)?;
+        return Ok(out);
+    }
+    let header = crowdfit_artifact::read_header(path)?;
+    let Some(kind) = header.kind_name() else {
+        bail!(
+            "{}: not a crowdfit artifact (magic {:?}); expected one of scene, examples, maps, clusters, graph",
+            path.display(),
+            String::from_utf8_lossy(&header.magic)
+        );
+    };
+    header_summary(&mut out, path, kind, &header)?;
+    match kind {
+        "scene" => {
+            let a: Artifact<SceneBody> = crowdfit_artifact::read(path)?;
+            provenance_summary(&mut out, &a.provenance)?;
+            writeln!(out, "import report: {}", a.body.report)?;
+            scene_summary(&mut out, &a.body.scene)?;
+        }
+        other => bail!("{}: no summary for {other} artifacts yet", path.display()),
+    }
+    Ok(out)
+}
+
+fn header_summary(out: &mut String, path: &Path, kind: &str, h: &Header) -> Result<()> {
+    writeln!(out, "{}: crowdfit {kind} artifact", path.display())?;
+    writeln!(
+        out,
+        "header: magic {:?}, layout v{}, codec {}, schema v{}, payload {} bytes, checksum {:016x}",
+        String::from_utf8_lossy(&h.magic),
+        h.header_version,
+        h.codec_id,
+        h.schema_version,
+        h.payload_len,
+        h.checksum
+    )?;
+    Ok(())
+}
+
+fn provenance_summary(out: &mut String, p: &Provenance) -> Result<()> {
+    writeln!(out, "provenance: stage `{}` of crowdfit {}", p.stage, p.crowdfit_version)?;
+    for (k, v) in &p.params {
+        writeln!(out, "  param {k} = {v}")?;
+    }
+    for (k, d) in &p.inputs {
+        writeln!(out, "  input {k} digest {d:016x}")?;
+    }
+    Ok(())
+}
+
+/// People, frames, POIs and per-action instance counts and mean lengths.
+pub fn scene_summary(out: &mut String, s: &Scene) -> Result<()> {
+    let (f0, f1) = s.frame_range();
+    writeln!(
+        out,
+        "scene `{}`: {} people, {} POIs, {} groups, frames {f0}..{f1} ({:.1} s at {} fps)",
+        s.name,
+        s.people.len(),
+        s.pois.len(),
+        s.groups.len(),
+        (f1 - f0) as f64 / s.fps,
+        s.fps
+    )?;
+    let st = s.action_stats();
+    writeln!(out, "{:<16} {:>9} {:>8} {:>12}", "action", "instances", "share%", "mean frames")?;
+    for id in 0..s.actions.len() as u16 {
+        writeln!(
+            out,
+            "{:<16} {:>9} {:>8.1} {:>12.1}",
+            s.actions.name(id),
+            st.instances[id as usize],
+            100.0 * st.share(id),
+            st.mean_len(id)
+        )?;
+    }
+    Ok(())
+}

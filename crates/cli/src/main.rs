@@ -1,0 +1,45 @@
+//! `crowdfit`: the command line over the pipeline stages.
+//!
+//! Every command reads and writes the stage artifacts of the library crates; this crate
+//! holds no algorithm of its own. anyhow, clap and indicatif live here and in tools only.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cmd_import;
+mod cmd_inspect;
+mod inputs;
+
+/// Fit behaviours (talk, look, phone, ...) to pedestrian crowds from annotated examples.
+///
+/// A reference implementation of Lerner, Fitusi, Chrysanthou and Cohen-Or, "Fitting
+/// Behaviors to Pedestrian Simulations" (SCA 2009). Each stage writes a versioned
+/// artifact; `crowdfit inspect FILE` shows what any artifact holds.
+#[derive(Debug, Parser)]
+#[command(name = "crowdfit", version, about, long_about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    Import(cmd_import::Args),
+    Inspect(cmd_inspect::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Import(a) => cmd_import::run(a),
+        Command::Inspect(a) => cmd_inspect::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
