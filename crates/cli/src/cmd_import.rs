@@ -47,7 +47,10 @@ pub fn run(a: Args) -> Result<()> {
         groups: a.groups.clone(),
     };
     let loaded = load_scene(&a.input, &opts)?;
-    let ext = a.out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let ext = a
+        .out
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
     match ext.as_deref() {
         Some("csv") => write_csv(&a.out, &loaded.scene, None)?,
         Some("bin") => {

@@ -16,22 +16,28 @@ use crate::inputs::{ReadOptions, load_scene};
 pub struct Args {
     /// An artifact (.bin) or annotated CSV.
     pub file: PathBuf,
+    /// Add the paper's Table 1 real-data columns beside the action table.
+    #[arg(long)]
+    pub paper: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let text = inspect(&a.file)?;
+    let text = inspect(&a.file, a.paper)?;
     print!("{text}");
     Ok(())
 }
 
 /// The text `inspect` prints.
-pub fn inspect(path: &Path) -> Result<String> {
+pub fn inspect(path: &Path, paper: bool) -> Result<String> {
     let mut out = String::new();
-    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")) {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
         let loaded = load_scene(path, &ReadOptions::default())?;
         writeln!(out, "{}: annotated CSV", path.display())?;
         writeln!(out, "import report: {}", loaded.report)?;
-        scene_summary(&mut out, &loaded.scene)?;
+        scene_summary(&mut out, &loaded.scene, paper)?;
         return Ok(out);
     }
     let header = crowdfit_artifact::read_header(path)?;
@@ -48,7 +54,7 @@ pub fn inspect(path: &Path) -> Result<String> {
             let a: Artifact<SceneBody> = crowdfit_artifact::read(path)?;
             provenance_summary(&mut out, &a.provenance)?;
             writeln!(out, "import report: {}", a.body.report)?;
-            scene_summary(&mut out, &a.body.scene)?;
+            scene_summary(&mut out, &a.body.scene, paper)?;
         }
         other => bail!("{}: no summary for {other} artifacts yet", path.display()),
     }
@@ -71,7 +77,11 @@ fn header_summary(out: &mut String, path: &Path, kind: &str, h: &Header) -> Resu
 }
 
 fn provenance_summary(out: &mut String, p: &Provenance) -> Result<()> {
-    writeln!(out, "provenance: stage `{}` of crowdfit {}", p.stage, p.crowdfit_version)?;
+    writeln!(
+        out,
+        "provenance: stage `{}` of crowdfit {}",
+        p.stage, p.crowdfit_version
+    )?;
     for (k, v) in &p.params {
         writeln!(out, "  param {k} = {v}")?;
     }
@@ -82,7 +92,7 @@ fn provenance_summary(out: &mut String, p: &Provenance) -> Result<()> {
 }
 
 /// People, frames, POIs and per-action instance counts and mean lengths.
-pub fn scene_summary(out: &mut String, s: &Scene) -> Result<()> {
+pub fn scene_summary(out: &mut String, s: &Scene, paper: bool) -> Result<()> {
     let (f0, f1) = s.frame_range();
     writeln!(
         out,
@@ -95,16 +105,37 @@ pub fn scene_summary(out: &mut String, s: &Scene) -> Result<()> {
         s.fps
     )?;
     let st = s.action_stats();
-    writeln!(out, "{:<16} {:>9} {:>8} {:>12}", "action", "instances", "share%", "mean frames")?;
+    write!(
+        out,
+        "{:<16} {:>9} {:>8} {:>12}",
+        "action", "instances", "share%", "mean frames"
+    )?;
+    if paper {
+        write!(out, " {:>9} {:>11}", "paper %", "paper len")?;
+    }
+    writeln!(out)?;
     for id in 0..s.actions.len() as u16 {
-        writeln!(
+        let name = s.actions.name(id);
+        write!(
             out,
             "{:<16} {:>9} {:>8.1} {:>12.1}",
-            s.actions.name(id),
+            name,
             st.instances[id as usize],
             100.0 * st.share(id),
             st.mean_len(id)
         )?;
+        if paper {
+            match crate::paper::real(name) {
+                Some((share, len)) => write!(out, " {share:>9.1} {len:>11.0}")?,
+                None => write!(out, " {:>9} {:>11}", "-", "-")?,
+            }
+        }
+        writeln!(out)?;
     }
+    writeln!(
+        out,
+        "action instances (not none): {}",
+        st.total_action_instances()
+    )?;
     Ok(())
 }

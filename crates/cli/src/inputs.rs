@@ -26,7 +26,9 @@ impl Format {
     /// The format a file name suggests.
     pub fn guess(path: &Path) -> Option<Self> {
         let name = path.file_name()?.to_string_lossy().to_ascii_lowercase();
-        let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
         match ext.as_deref() {
             Some("csv") => Some(Self::Csv),
             Some("vsp") => Some(Self::Vsp),
@@ -126,7 +128,11 @@ pub fn load_scene(path: &Path, opts: &ReadOptions) -> Result<LoadedScene> {
 }
 
 /// The provenance of a scene artifact made from `path` with `opts`.
-pub fn import_provenance(path: &Path, opts: &ReadOptions, loaded: &LoadedScene) -> Result<Provenance> {
+pub fn import_provenance(
+    path: &Path,
+    opts: &ReadOptions,
+    loaded: &LoadedScene,
+) -> Result<Provenance> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

@@ -9,7 +9,9 @@ use clap::{Parser, Subcommand};
 
 mod cmd_import;
 mod cmd_inspect;
+mod cmd_simulate;
 mod inputs;
+mod paper;
 
 /// Fit behaviours (talk, look, phone, ...) to pedestrian crowds from annotated examples.
 ///
@@ -27,6 +29,7 @@ struct Cli {
 enum Command {
     Import(cmd_import::Args),
     Inspect(cmd_inspect::Args),
+    Simulate(cmd_simulate::Args),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +37,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Import(a) => cmd_import::run(a),
         Command::Inspect(a) => cmd_inspect::run(a),
+        Command::Simulate(a) => cmd_simulate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -13,6 +13,7 @@
 
 mod actions;
 mod error;
+pub mod grid;
 pub mod heading;
 mod scene;
 
@@ -29,6 +30,7 @@ mod vsp;
 
 pub use actions::{ActionSet, NONE, PAPER_ACTIONS};
 pub use error::Error;
+pub use grid::Grid;
 pub use heading::{HeadingParams, LocalFrame};
 pub use scene::{ActionStats, ImportReport, Poi, Scene, SceneBody, Track};
 

@@ -4,7 +4,12 @@ use crate::{crowdfit, fixture, scratch, stderr, stdout};
 fn import_csv_to_artifact_and_inspect_it() {
     let dir = scratch("import_inspect");
     let out = dir.join("scene.bin");
-    let o = crowdfit(&["import", fixture("tiny.csv").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = crowdfit(&[
+        "import",
+        fixture("tiny.csv").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("3 people, 2 POIs"), "{}", stderr(&o));
     let o = crowdfit(&["inspect", out.to_str().unwrap()]);
@@ -15,10 +20,20 @@ fn import_csv_to_artifact_and_inspect_it() {
     assert!(text.contains("talk_left"), "{text}");
     // CSV back out equals the fixture's canonical form.
     let csv = dir.join("back.csv");
-    let o = crowdfit(&["import", out.to_str().unwrap(), "--out", csv.to_str().unwrap()]);
+    let o = crowdfit(&[
+        "import",
+        out.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let again = dir.join("again.csv");
-    let o = crowdfit(&["import", csv.to_str().unwrap(), "--out", again.to_str().unwrap()]);
+    let o = crowdfit(&[
+        "import",
+        csv.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
     assert!(o.status.success());
     assert_eq!(std::fs::read(&csv).unwrap(), std::fs::read(&again).unwrap());
 }
@@ -27,13 +42,25 @@ fn import_csv_to_artifact_and_inspect_it() {
 fn bad_input_exits_nonzero_with_file_and_line_and_keeps_output() {
     let dir = scratch("bad_input");
     let bad = dir.join("bad.csv");
-    std::fs::write(&bad, "frame,id,kind,x,y,action\n0,a,person,1,2,\n1,a,person,nan,2,\n").unwrap();
+    std::fs::write(
+        &bad,
+        "frame,id,kind,x,y,action\n0,a,person,1,2,\n1,a,person,nan,2,\n",
+    )
+    .unwrap();
     let out = dir.join("out.bin");
     std::fs::write(&out, b"precious").unwrap();
-    let o = crowdfit(&["import", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = crowdfit(&[
+        "import",
+        bad.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(!o.status.success());
     let e = stderr(&o);
-    assert!(e.contains("bad.csv:3: column `x`: expected a finite number, found `nan`"), "{e}");
+    assert!(
+        e.contains("bad.csv:3: column `x`: expected a finite number, found `nan`"),
+        "{e}"
+    );
     assert!(!e.contains("panicked"), "{e}");
     assert_eq!(std::fs::read(&out).unwrap(), b"precious");
 }
@@ -42,7 +69,12 @@ fn bad_input_exits_nonzero_with_file_and_line_and_keeps_output() {
 fn corrupt_artifact_is_reported_with_remake_command() {
     let dir = scratch("corrupt");
     let out = dir.join("scene.bin");
-    let o = crowdfit(&["import", fixture("tiny.csv").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = crowdfit(&[
+        "import",
+        fixture("tiny.csv").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success());
     let mut bytes = std::fs::read(&out).unwrap();
     let n = bytes.len();
@@ -51,5 +83,8 @@ fn corrupt_artifact_is_reported_with_remake_command() {
     let o = crowdfit(&["inspect", out.to_str().unwrap()]);
     assert!(!o.status.success());
     let e = stderr(&o);
-    assert!(e.contains("checksum mismatch") && e.contains("crowdfit import"), "{e}");
+    assert!(
+        e.contains("checksum mismatch") && e.contains("crowdfit import"),
+        "{e}"
+    );
 }

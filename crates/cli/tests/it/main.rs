@@ -1,6 +1,7 @@
 //! End-to-end tests of the `crowdfit` binary.
 
 mod import_inspect;
+mod simulate;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -29,5 +30,7 @@ pub fn scratch(name: &str) -> PathBuf {
 }
 
 pub fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(name)
 }

@@ -1,0 +1,360 @@
+//! The store-front behaviour model: tags a scene's tracks the way a human annotator would
+//! have tagged the video. See `docs/storefront.md` for the rules and their defaults.
+//!
+//! Every action needs its stimulus at every frame it lasts (talk: a party member beside
+//! on that side; look/point: a window POI on that side inside the region of influence;
+//! look back: someone closing in from behind, or, rarely, nothing); solo actions (phone,
+//! comb hair, watch, look down) are for people walking alone. An action starts with a
+//! per-second hazard while its stimulus is present, lasts a log-normal duration, and ends
+//! early when its stimulus goes.
+
+use crowdfit_traj::{ActionSet, Grid, HeadingParams, LocalFrame, NONE, Scene, Vec2};
+
+use crate::Rng;
+
+/// One action of the behaviour model: when it may start and how long it lasts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rule {
+    /// Starts per second while the stimulus is present.
+    pub rate_per_s: f64,
+    /// Mean duration in frames, and its log-normal spread.
+    pub mean_frames: f64,
+    pub sigma: f64,
+}
+
+const fn rule(rate_per_s: f64, mean_frames: f64, sigma: f64) -> Rule {
+    Rule {
+        rate_per_s,
+        mean_frames,
+        sigma,
+    }
+}
+
+/// The behaviour model's parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BehaviourParams {
+    pub talk: Rule,
+    pub look_window: Rule,
+    pub point: Rule,
+    pub look_back_approach: Rule,
+    pub look_back_random: Rule,
+    pub phone: Rule,
+    pub comb_hair: Rule,
+    pub look_at_watch: Rule,
+    pub look_down: Rule,
+    /// Frames of `none` after any action before another may start.
+    pub cooldown_frames: u32,
+    /// Shortest action, frames.
+    pub min_frames: u32,
+}
+
+impl BehaviourParams {
+    /// Names of the rules, for `--rate NAME=R` and `--mean-frames NAME=F`.
+    pub const RULE_NAMES: [&'static str; 9] = [
+        "talk",
+        "look_window",
+        "point",
+        "look_back_approach",
+        "look_back_random",
+        "phone",
+        "comb_hair",
+        "look_at_watch",
+        "look_down",
+    ];
+
+    /// The rule called `name`.
+    pub fn rule_mut(&mut self, name: &str) -> Option<&mut Rule> {
+        Some(match name {
+            "talk" => &mut self.talk,
+            "look_window" => &mut self.look_window,
+            "point" => &mut self.point,
+            "look_back_approach" => &mut self.look_back_approach,
+            "look_back_random" => &mut self.look_back_random,
+            "phone" => &mut self.phone,
+            "comb_hair" => &mut self.comb_hair,
+            "look_at_watch" => &mut self.look_at_watch,
+            "look_down" => &mut self.look_down,
+            _ => return None,
+        })
+    }
+}
+
+impl Default for BehaviourParams {
+    fn default() -> Self {
+        Self {
+            talk: rule(0.10, 60.0, 0.35),
+            look_window: rule(0.9, 62.0, 0.35),
+            point: rule(0.05, 40.0, 0.3),
+            look_back_approach: rule(0.5, 50.0, 0.3),
+            look_back_random: rule(0.01, 50.0, 0.3),
+            phone: rule(0.15, 260.0, 0.3),
+            comb_hair: rule(0.06, 85.0, 0.3),
+            look_at_watch: rule(0.02, 45.0, 0.3),
+            look_down: rule(0.005, 40.0, 0.3),
+            cooldown_frames: 12,
+            min_frames: 8,
+        }
+    }
+}
+
+/// The region of influence: an ellipse with these semi-axes in the local frame.
+pub(crate) const REGION_HALF_X_M: f64 = 1.75;
+pub(crate) const REGION_HALF_Y_M: f64 = 3.5;
+
+pub(crate) fn in_region(l: Vec2) -> bool {
+    let u = l.x / REGION_HALF_X_M;
+    let v = l.y / REGION_HALF_Y_M;
+    u * u + v * v <= 1.0
+}
+
+/// Side tests of the behaviour model, in the subject's local frame (metres).
+pub mod side {
+    use crowdfit_traj::Vec2;
+
+    /// A party member beside on the left: x in [-1.4, -0.3], |y| <= 0.8.
+    pub fn talk_left(l: Vec2) -> bool {
+        (-1.4..=-0.3).contains(&l.x) && l.y.abs() <= 0.8
+    }
+    /// A party member beside on the right: x in [0.3, 1.4], |y| <= 0.8.
+    pub fn talk_right(l: Vec2) -> bool {
+        (0.3..=1.4).contains(&l.x) && l.y.abs() <= 0.8
+    }
+    /// A window on the left inside the region, not behind: x < -0.3, y > -1.5.
+    pub fn window_left(l: Vec2) -> bool {
+        super::in_region(l) && l.x < -0.3 && l.y > -1.5
+    }
+    /// A window on the right inside the region, not behind: x > 0.3, y > -1.5.
+    pub fn window_right(l: Vec2) -> bool {
+        super::in_region(l) && l.x > 0.3 && l.y > -1.5
+    }
+    /// Someone behind: y < -0.6, |x| < 1.2, inside the region.
+    pub fn behind(l: Vec2) -> bool {
+        super::in_region(l) && l.y < -0.6 && l.x.abs() < 1.2
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Target {
+    None,
+    Person(usize),
+    Poi(usize),
+}
+
+#[derive(Debug, Clone, Copy)]
+struct State {
+    action: u16,
+    left: u32,
+    target: Target,
+    cooldown: u32,
+}
+
+/// Ids of the model's actions in `ActionSet::paper()`.
+mod ids {
+    pub const TALK_RIGHT: u16 = 1;
+    pub const TALK_LEFT: u16 = 2;
+    pub const LOOK_RIGHT: u16 = 3;
+    pub const LOOK_LEFT: u16 = 4;
+    pub const LOOK_DOWN: u16 = 5;
+    pub const LOOK_BACK: u16 = 6;
+    pub const POINT_LEFT: u16 = 7;
+    pub const POINT_RIGHT: u16 = 8;
+    pub const PHONE: u16 = 9;
+    pub const COMB_HAIR: u16 = 10;
+    pub const LOOK_AT_WATCH: u16 = 11;
+}
+
+/// Tags every track of `scene` with the behaviour model; returns the target of every tag
+/// (a track or POI id) per track and frame. The scene's action set becomes the paper's.
+pub(crate) fn annotate(
+    scene: &mut Scene,
+    p: &BehaviourParams,
+    rng: &mut Rng,
+) -> Vec<Vec<Option<String>>> {
+    use ids::*;
+    scene.actions = ActionSet::paper();
+    let fps = scene.fps;
+    let hp = HeadingParams::default();
+    let headings: Vec<Vec<Vec2>> = scene
+        .people
+        .iter()
+        .map(|t| hp.track(&t.positions, fps))
+        .collect();
+    let party = scene.group_index();
+    let party_of: Vec<Option<usize>> = scene
+        .people
+        .iter()
+        .map(|t| party.get(t.id.as_str()).copied())
+        .collect();
+    let (f0, f1) = scene.frame_range();
+    let n = scene.people.len();
+    let mut state = vec![
+        State {
+            action: NONE,
+            left: 0,
+            target: Target::None,
+            cooldown: 0,
+        };
+        n
+    ];
+    let mut looked: Vec<Vec<bool>> = vec![vec![false; scene.pois.len()]; n];
+    let mut tags: Vec<Vec<u16>> = scene.people.iter().map(|t| vec![NONE; t.len()]).collect();
+    let mut targets: Vec<Vec<Option<String>>> =
+        scene.people.iter().map(|t| vec![None; t.len()]).collect();
+    let mut present: Vec<usize> = Vec::new();
+    let mut near = Vec::new();
+    let dt = 1.0 / fps;
+    for f in f0..f1 {
+        present.clear();
+        present.extend((0..n).filter(|&i| scene.people[i].index_of(f).is_some()));
+        let pos_of =
+            |i: usize| scene.people[i].positions[(f - scene.people[i].start_frame) as usize];
+        let grid = Grid::new(2.0, present.iter().map(|&i| pos_of(i)));
+        for &i in &present {
+            let k = (f - scene.people[i].start_frame) as usize;
+            let frame = LocalFrame::new(pos_of(i), headings[i][k]);
+            grid.near(frame.origin, REGION_HALF_Y_M, &mut near);
+            let others: Vec<(usize, Vec2)> = near
+                .iter()
+                .map(|&g| present[g as usize])
+                .filter(|&j| j != i)
+                .map(|j| (j, frame.local_from_world(pos_of(j))))
+                .filter(|&(_, l)| in_region(l))
+                .collect();
+            let pois: Vec<(usize, Vec2)> = scene
+                .pois
+                .iter()
+                .enumerate()
+                .map(|(pi, poi)| (pi, frame.local_from_world(poi.pos)))
+                .collect();
+            let mates = |test: fn(Vec2) -> bool| -> Option<usize> {
+                others
+                    .iter()
+                    .filter(|&&(j, l)| {
+                        party_of[j].is_some() && party_of[j] == party_of[i] && test(l)
+                    })
+                    .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
+                    .map(|&(j, _)| j)
+            };
+            let window = |test: fn(Vec2) -> bool, fresh: bool| -> Option<usize> {
+                pois.iter()
+                    .filter(|&&(pi, l)| test(l) && (!fresh || !looked[i][pi]))
+                    .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
+                    .map(|&(pi, _)| pi)
+            };
+            let approaching = || -> Option<usize> {
+                others
+                    .iter()
+                    .filter(|&&(j, l)| {
+                        (party_of[j].is_none() || party_of[j] != party_of[i])
+                            && side::behind(l)
+                            && {
+                                let t = &scene.people[j];
+                                let me = &scene.people[i];
+                                match (t.index_of(f - 5), me.index_of(f - 5)) {
+                                    (Some(a), Some(b)) => {
+                                        let before = (t.positions[a] - me.positions[b]).length();
+                                        before - l.length() > 0.3 * 5.0 * dt
+                                    }
+                                    _ => false,
+                                }
+                            }
+                    })
+                    .map(|&(j, _)| j)
+                    .next()
+            };
+            let st = &mut state[i];
+            // 1. Continue or end the current action.
+            if st.action != NONE {
+                let still = match (st.action, st.target) {
+                    (TALK_LEFT, Target::Person(j)) => {
+                        others.iter().any(|&(o, l)| o == j && side::talk_left(l))
+                    }
+                    (TALK_RIGHT, Target::Person(j)) => {
+                        others.iter().any(|&(o, l)| o == j && side::talk_right(l))
+                    }
+                    (LOOK_LEFT | POINT_LEFT, Target::Poi(pi)) => side::window_left(pois[pi].1),
+                    (LOOK_RIGHT | POINT_RIGHT, Target::Poi(pi)) => side::window_right(pois[pi].1),
+                    (LOOK_BACK, Target::Person(j)) => {
+                        others.iter().any(|&(o, l)| o == j && side::behind(l))
+                    }
+                    _ => true,
+                };
+                if still && st.left > 0 {
+                    st.left -= 1;
+                } else {
+                    st.action = NONE;
+                    st.target = Target::None;
+                    st.cooldown = p.cooldown_frames;
+                }
+            }
+            // 2. Maybe start one.
+            if st.action == NONE {
+                if st.cooldown > 0 {
+                    st.cooldown -= 1;
+                } else {
+                    let alone = party_of[i].is_none();
+                    let mut options: Vec<(u16, Rule, Target)> = Vec::new();
+                    if let Some(j) = mates(side::talk_left) {
+                        options.push((TALK_LEFT, p.talk, Target::Person(j)));
+                    }
+                    if let Some(j) = mates(side::talk_right) {
+                        options.push((TALK_RIGHT, p.talk, Target::Person(j)));
+                    }
+                    if let Some(pi) = window(side::window_left, true) {
+                        options.push((LOOK_LEFT, p.look_window, Target::Poi(pi)));
+                    }
+                    if let Some(pi) = window(side::window_right, true) {
+                        options.push((LOOK_RIGHT, p.look_window, Target::Poi(pi)));
+                    }
+                    let with_mate = mates(|l| side::talk_left(l) || side::talk_right(l)).is_some();
+                    if with_mate {
+                        if let Some(pi) = window(side::window_left, false) {
+                            options.push((POINT_LEFT, p.point, Target::Poi(pi)));
+                        }
+                        if let Some(pi) = window(side::window_right, false) {
+                            options.push((POINT_RIGHT, p.point, Target::Poi(pi)));
+                        }
+                    }
+                    if let Some(j) = approaching() {
+                        options.push((LOOK_BACK, p.look_back_approach, Target::Person(j)));
+                    }
+                    options.push((LOOK_BACK, p.look_back_random, Target::None));
+                    if alone {
+                        options.push((PHONE, p.phone, Target::None));
+                        options.push((COMB_HAIR, p.comb_hair, Target::None));
+                        options.push((LOOK_AT_WATCH, p.look_at_watch, Target::None));
+                        options.push((LOOK_DOWN, p.look_down, Target::None));
+                    }
+                    // Competing hazards: at most one start per frame.
+                    let total: f64 = options.iter().map(|o| o.1.rate_per_s).sum();
+                    if rng.chance(1.0 - (-total * dt).exp()) {
+                        let mut pick = rng.f64() * total;
+                        for (a, r, target) in options {
+                            if pick < r.rate_per_s {
+                                st.action = a;
+                                st.target = target;
+                                let d = rng.lognormal_mean(r.mean_frames, r.sigma).round() as u32;
+                                st.left = d.max(p.min_frames) - 1;
+                                if let Target::Poi(pi) = target {
+                                    looked[i][pi] = true;
+                                }
+                                break;
+                            }
+                            pick -= r.rate_per_s;
+                        }
+                    }
+                }
+            }
+            tags[i][k] = st.action;
+            targets[i][k] = match st.target {
+                Target::None => None,
+                Target::Person(j) => Some(scene.people[j].id.clone()),
+                Target::Poi(pi) => Some(scene.pois[pi].id.clone()),
+            };
+        }
+    }
+    for (t, g) in scene.people.iter_mut().zip(tags) {
+        t.tags = g;
+    }
+    targets
+}

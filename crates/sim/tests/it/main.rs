@@ -1,0 +1,4 @@
+//! Tests of the generators against their own rules.
+
+mod crowds;
+mod storefront;
