@@ -56,6 +56,16 @@ pub fn inspect(path: &Path, paper: bool) -> Result<String> {
             writeln!(out, "import report: {}", a.body.report)?;
             scene_summary(&mut out, &a.body.scene, paper)?;
         }
+        "examples" => {
+            let a: Artifact<crowdfit_extract::ExamplesBody> = crowdfit_artifact::read(path)?;
+            provenance_summary(&mut out, &a.provenance)?;
+            out.push_str(&crate::cmd_extract::summary(&a.body));
+        }
+        "maps" => {
+            let a: Artifact<crowdfit_maps::MapsBody> = crowdfit_artifact::read(path)?;
+            provenance_summary(&mut out, &a.provenance)?;
+            out.push_str(&crate::cmd_maps::summary(&a.body.maps));
+        }
         other => bail!("{}: no summary for {other} artifacts yet", path.display()),
     }
     Ok(out)

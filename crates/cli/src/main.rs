@@ -7,11 +7,17 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod cmd_extract;
 mod cmd_import;
 mod cmd_inspect;
+mod cmd_maps;
+mod cmd_render;
 mod cmd_simulate;
+mod font;
 mod inputs;
 mod paper;
+mod raster;
+mod stage;
 
 /// Fit behaviours (talk, look, phone, ...) to pedestrian crowds from annotated examples.
 ///
@@ -30,6 +36,9 @@ enum Command {
     Import(cmd_import::Args),
     Inspect(cmd_inspect::Args),
     Simulate(cmd_simulate::Args),
+    Extract(cmd_extract::Args),
+    Maps(cmd_maps::Args),
+    Render(cmd_render::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +47,9 @@ fn main() -> ExitCode {
         Command::Import(a) => cmd_import::run(a),
         Command::Inspect(a) => cmd_inspect::run(a),
         Command::Simulate(a) => cmd_simulate::run(a),
+        Command::Extract(a) => cmd_extract::run(a),
+        Command::Maps(a) => cmd_maps::run(a),
+        Command::Render(a) => cmd_render::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

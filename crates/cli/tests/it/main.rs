@@ -2,6 +2,7 @@
 
 mod import_inspect;
 mod simulate;
+mod stages;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};

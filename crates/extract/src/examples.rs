@@ -1,0 +1,305 @@
+use std::collections::BTreeMap;
+
+use crowdfit_artifact::{ArtifactKind, Body};
+use crowdfit_traj::{ActionSet, Grid, LocalFrame, Scene, Track, Vec2};
+use serde::{Deserialize, Serialize};
+
+use crate::{Config, ExtractParams, StimKind, Trajectory, build_config};
+
+/// One training example: the transition (tag at t, tag at t + Δ) of a subject and its
+/// configuration at t.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Example {
+    pub from: u16,
+    pub to: u16,
+    /// Where it came from: scene index, track index in that scene, frame t.
+    pub scene: u16,
+    pub track: u32,
+    pub frame: i64,
+    pub config: Config,
+}
+
+/// The `examples` artifact.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExamplesBody {
+    pub params: ExtractParams,
+    /// The pooled action set the tags refer to.
+    pub actions: ActionSet,
+    /// Names of the scenes, by index.
+    pub scenes: Vec<String>,
+    pub examples: Vec<Example>,
+}
+
+impl Body for ExamplesBody {
+    const KIND: ArtifactKind = ArtifactKind {
+        magic: *b"CFEX",
+        name: "examples",
+        schema_version: 1,
+        remake: "crowdfit extract SCENE --out examples.bin",
+    };
+}
+
+/// Examples per transition (from, to).
+pub type TransitionCounts = BTreeMap<(u16, u16), u64>;
+
+impl ExamplesBody {
+    /// How many examples each transition has.
+    pub fn transition_counts(&self) -> TransitionCounts {
+        let mut m = TransitionCounts::new();
+        for e in &self.examples {
+            *m.entry((e.from, e.to)).or_default() += 1;
+        }
+        m
+    }
+}
+
+/// The pooled action set of several scenes: `none` first, then every used name sorted.
+pub fn pool_actions(scenes: &[&Scene]) -> ActionSet {
+    let mut names: Vec<&str> = scenes
+        .iter()
+        .flat_map(|s| s.actions.names().iter().skip(1).map(String::as_str))
+        .collect();
+    names.sort_unstable();
+    names.dedup();
+    ActionSet::from_names(&names)
+}
+
+/// A recorded track seen from frame t.
+struct Recorded<'a> {
+    track: &'a Track,
+    tags: &'a [u16],
+    idx_t: usize,
+}
+
+impl Trajectory for Recorded<'_> {
+    fn at(&self, back: u32) -> (Vec2, u16) {
+        let i = self.idx_t.saturating_sub(back as usize);
+        (self.track.positions[i], self.tags[i])
+    }
+}
+
+/// A POI: static, tagged `none`.
+struct Fixed(Vec2);
+
+impl Trajectory for Fixed {
+    fn at(&self, _back: u32) -> (Vec2, u16) {
+        (self.0, crowdfit_traj::NONE)
+    }
+}
+
+enum Candidate<'a> {
+    Person(Recorded<'a>),
+    Poi(Fixed),
+}
+
+impl Trajectory for Candidate<'_> {
+    fn at(&self, back: u32) -> (Vec2, u16) {
+        match self {
+            Candidate::Person(r) => r.at(back),
+            Candidate::Poi(f) => f.at(back),
+        }
+    }
+}
+
+/// Extracts the examples of every person and frame of every scene. Scenes are separate
+/// videos: nobody in one is a stimulus in another. The output order (scene, track, frame)
+/// and bytes do not depend on the `parallel` feature.
+pub fn extract(scenes: &[&Scene], p: &ExtractParams) -> Result<ExamplesBody, crate::Error> {
+    p.validate()?;
+    let actions = pool_actions(scenes);
+    let mut examples = Vec::new();
+    for (si, scene) in scenes.iter().enumerate() {
+        examples.extend(extract_scene(scene, si as u16, &actions, p));
+    }
+    Ok(ExamplesBody {
+        params: *p,
+        actions,
+        scenes: scenes.iter().map(|s| s.name.clone()).collect(),
+        examples,
+    })
+}
+
+fn extract_scene(scene: &Scene, si: u16, actions: &ActionSet, p: &ExtractParams) -> Vec<Example> {
+    let remap: Vec<u16> = (0..scene.actions.len() as u16)
+        .map(|id| {
+            actions
+                .id(scene.actions.name(id))
+                .unwrap_or(crowdfit_traj::NONE)
+        })
+        .collect();
+    let tags: Vec<Vec<u16>> = scene
+        .people
+        .iter()
+        .map(|t| {
+            t.tags
+                .iter()
+                .map(|&g| remap.get(g as usize).copied().unwrap_or(0))
+                .collect()
+        })
+        .collect();
+    let headings: Vec<Vec<Vec2>> = scene
+        .people
+        .iter()
+        .map(|t| p.heading.track(&t.positions, scene.fps))
+        .collect();
+    let (f0, f1) = scene.frame_range();
+    // Who is present at each frame, and a grid over them.
+    let mut present: Vec<Vec<u32>> = vec![Vec::new(); (f1 - f0).max(0) as usize];
+    for (ti, t) in scene.people.iter().enumerate() {
+        for k in 0..t.len() {
+            present[(t.start_frame + k as i64 - f0) as usize].push(ti as u32);
+        }
+    }
+    let grids: Vec<Grid> = present
+        .iter()
+        .enumerate()
+        .map(|(fi, ids)| {
+            let f = f0 + fi as i64;
+            Grid::new(
+                2.0,
+                ids.iter().map(|&ti| {
+                    let t = &scene.people[ti as usize];
+                    t.positions[(f - t.start_frame) as usize]
+                }),
+            )
+        })
+        .collect();
+    let one = |ti: usize| -> Vec<Example> {
+        let t = &scene.people[ti];
+        let (hist, hor) = (p.history_frames as usize, p.delta_frames as usize);
+        let mut out = Vec::new();
+        let mut near = Vec::new();
+        let mut included = Vec::new();
+        if t.len() < hist + hor + 1 {
+            return out;
+        }
+        for k in hist..t.len() - hor {
+            let f = t.start_frame + k as i64;
+            let fi = (f - f0) as usize;
+            let frame = LocalFrame::new(t.positions[k], headings[ti][k]);
+            grids[fi].near(frame.origin, p.region.bound_m(), &mut near);
+            let people = near
+                .iter()
+                .map(|&g| present[fi][g as usize] as usize)
+                .filter(|&o| o != ti)
+                .map(|o| {
+                    let tr = &scene.people[o];
+                    (
+                        StimKind::Person,
+                        Candidate::Person(Recorded {
+                            track: tr,
+                            tags: &tags[o],
+                            idx_t: (f - tr.start_frame) as usize,
+                        }),
+                    )
+                });
+            let pois = scene
+                .pois
+                .iter()
+                .map(|poi| (StimKind::Poi, Candidate::Poi(Fixed(poi.pos))));
+            let subject = Recorded {
+                track: t,
+                tags: &tags[ti],
+                idx_t: k,
+            };
+            let mut config = Config::default();
+            build_config(
+                p,
+                &frame,
+                &subject,
+                people.chain(pois),
+                &mut config,
+                &mut included,
+            );
+            out.push(Example {
+                from: tags[ti][k],
+                to: tags[ti][k + hor],
+                scene: si,
+                track: ti as u32,
+                frame: f,
+                config,
+            });
+        }
+        out
+    };
+    #[cfg(feature = "parallel")]
+    let per_track: Vec<Vec<Example>> = {
+        use rayon::prelude::*;
+        (0..scene.people.len()).into_par_iter().map(one).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let per_track: Vec<Vec<Example>> = (0..scene.people.len()).map(one).collect();
+    per_track.into_iter().flatten().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crowdfit_traj::Poi;
+
+    fn walker(id: &str, start: i64, len: usize, y: f64, tags: Vec<u16>) -> Track {
+        Track {
+            id: id.into(),
+            start_frame: start,
+            positions: (0..len).map(|i| Vec2::new(0.05 * i as f64, y)).collect(),
+            tags,
+            gaze_deg: None,
+        }
+    }
+
+    #[test]
+    fn example_count_of_known_tracks() {
+        let mut s = Scene::new("t", 25.0);
+        s.actions = ActionSet::from_names(&["talk_left"]);
+        // 100 frames: examples for t in [12, 100 - 25) → 63; 30 frames: t in [12, 5) → 0.
+        s.people.push(walker("a", 0, 100, 0.0, vec![0; 100]));
+        s.people.push(walker("b", 10, 30, 0.8, vec![1; 30]));
+        let body = extract(&[&s], &ExtractParams::default()).unwrap();
+        assert_eq!(body.examples.len(), 63);
+        // b walks beside a (on its left, +y while walking +x) during frames 10..40.
+        let e = body.examples.iter().find(|e| e.frame == 15).unwrap();
+        assert_eq!(e.config.stimuli(), 1);
+        assert!(
+            e.config.stim_at_t(0).x < 0.0,
+            "left neighbour has negative x"
+        );
+        // b appeared at frame 10: its history before that holds its first sample.
+        assert_eq!(e.config.traj_pos(1)[0], e.config.traj_pos(1)[1]);
+        assert_eq!(e.config.traj_tags(1), &[1; 5]);
+        let counts = body.transition_counts();
+        assert_eq!(counts.get(&(0, 0)), Some(&63));
+    }
+
+    #[test]
+    fn pois_are_stimuli_with_tag_none_and_scenes_do_not_mix() {
+        let mut a = Scene::new("a", 25.0);
+        a.actions = ActionSet::from_names(&["phone"]);
+        a.people.push(walker("x", 0, 50, 0.0, vec![1; 50]));
+        a.pois.push(Poi {
+            id: "w".into(),
+            pos: Vec2::new(1.0, -1.0),
+        });
+        let mut b = Scene::new("b", 25.0);
+        b.actions = ActionSet::from_names(&["comb_hair"]);
+        b.people.push(walker("y", 0, 50, 0.5, vec![1; 50]));
+        let body = extract(&[&a, &b], &ExtractParams::default()).unwrap();
+        assert_eq!(body.actions.names(), &["none", "comb_hair", "phone"]);
+        let ea: Vec<_> = body.examples.iter().filter(|e| e.scene == 0).collect();
+        let eb: Vec<_> = body.examples.iter().filter(|e| e.scene == 1).collect();
+        assert_eq!(ea.len(), 13);
+        assert!(
+            ea.iter()
+                .all(|e| e.from == 2 && e.config.kinds.iter().all(|k| *k == StimKind::Poi))
+        );
+        assert!(ea.iter().any(|e| e.config.stimuli() == 1));
+        assert!(
+            eb.iter().all(|e| e.from == 1 && e.config.stimuli() == 0),
+            "no one crosses scenes"
+        );
+        assert!(
+            ea.iter()
+                .flat_map(|e| e.config.traj_tags(1).iter())
+                .all(|&g| g == 0)
+        );
+    }
+}

@@ -1,0 +1,351 @@
+use crowdfit_extract::{ExamplesBody, StimKind};
+use crowdfit_traj::{NONE, Vec2};
+
+use crate::{ActionMaps, CellGrid, Circle, Error, MapParams, Maps, StimuliMap};
+
+/// Builds the stimuli and validity maps of every action from the examples.
+pub fn build_maps(ex: &ExamplesBody, p: &MapParams) -> Result<Maps, Error> {
+    if p.cells_x == 0 || p.cells_y == 0 || p.kernel_cells == 0 {
+        return Err(Error::Params(
+            "grid and kernel sizes must be at least 1".into(),
+        ));
+    }
+    if !(p.validity_cell_m > 0.0) || !(0.0..=1.0).contains(&p.validity_threshold) {
+        return Err(Error::Params(
+            "validity cell must be positive and the threshold in [0, 1]".into(),
+        ));
+    }
+    let region = ex.params.region;
+    let grid = CellGrid {
+        cells_x: p.cells_x,
+        cells_y: p.cells_y,
+        half_x_m: region.half_x_m,
+        half_y_m: region.half_y_m,
+    };
+    let n_actions = ex.actions.len();
+    // Positions at t of each example's stimuli, by target action and kind.
+    let mut by_action: Vec<[Vec<Vec<Vec2>>; 2]> =
+        (0..n_actions).map(|_| [Vec::new(), Vec::new()]).collect();
+    for e in &ex.examples {
+        let slot = &mut by_action[e.to as usize];
+        let mut lists = [Vec::new(), Vec::new()];
+        for (i, k) in e.config.kinds.iter().enumerate() {
+            lists[k.index()].push(e.config.stim_at_t(i));
+        }
+        let [a, b] = lists;
+        slot[0].push(a);
+        slot[1].push(b);
+    }
+    let kernel = gaussian_kernel(p.kernel_cells, p.sigma_cells);
+    let per_action = by_action
+        .iter()
+        .enumerate()
+        .map(|(action, lists)| {
+            let examples = lists[0].len() as u64;
+            let stimuli = StimKind::ALL.map(|k| {
+                if examples == 0 {
+                    return StimuliMap { values: Vec::new() };
+                }
+                let mut counts = vec![0f64; grid.len()];
+                for l in &lists[k.index()] {
+                    for &pos in l {
+                        if let Some(i) = grid.cell_of(pos) {
+                            counts[i] += 1.0;
+                        }
+                    }
+                }
+                StimuliMap {
+                    values: blur(
+                        &counts,
+                        grid.cells_x as usize,
+                        grid.cells_y as usize,
+                        &kernel,
+                    )
+                    .into_iter()
+                    .map(|v| v as f32)
+                    .collect(),
+                }
+            });
+            let share_with_kind = StimKind::ALL.map(|k| {
+                let l = &lists[k.index()];
+                if l.is_empty() {
+                    0.0
+                } else {
+                    l.iter().filter(|v| !v.is_empty()).count() as f64 / l.len() as f64
+                }
+            });
+            let validity = StimKind::ALL.map(|k| {
+                if action as u16 == NONE
+                    || examples == 0
+                    || share_with_kind[k.index()] < p.validity_threshold
+                {
+                    None
+                } else {
+                    required_region(&lists[k.index()], &region_grid(&grid, p.validity_cell_m), p)
+                }
+            });
+            ActionMaps {
+                examples,
+                share_with_kind,
+                stimuli,
+                validity,
+            }
+        })
+        .collect();
+    Ok(Maps {
+        params: *p,
+        region,
+        grid,
+        actions: ex.actions.clone(),
+        per_action,
+    })
+}
+
+fn region_grid(g: &CellGrid, cell_m: f64) -> CellGrid {
+    CellGrid {
+        cells_x: ((2.0 * g.half_x_m / cell_m).round() as u32).max(1),
+        cells_y: ((2.0 * g.half_y_m / cell_m).round() as u32).max(1),
+        ..*g
+    }
+}
+
+/// The smallest circles that hold a stimulus in at least the threshold share of the
+/// examples and do not contain the subject. Radius at cell c is the threshold quantile
+/// (nearest rank) over examples of the distance from c to the example's nearest stimulus.
+fn required_region(examples: &[Vec<Vec2>], vgrid: &CellGrid, p: &MapParams) -> Option<Vec<Circle>> {
+    let n = examples.len();
+    let rank = ((p.validity_threshold * n as f64).ceil() as usize).clamp(1, n) - 1;
+    let radius_at = |i: usize| -> f64 {
+        let c = vgrid.centre(i);
+        let mut d: Vec<f64> = examples
+            .iter()
+            .map(|l| {
+                l.iter()
+                    .map(|&s| (s - c).length())
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let (_, r, _) = d.select_nth_unstable_by(rank, f64::total_cmp);
+        *r
+    };
+    #[cfg(feature = "parallel")]
+    let radii: Vec<f64> = {
+        use rayon::prelude::*;
+        (0..vgrid.len()).into_par_iter().map(radius_at).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let radii: Vec<f64> = (0..vgrid.len()).map(radius_at).collect();
+    let mut allowed: Vec<(f64, usize)> = radii
+        .iter()
+        .enumerate()
+        .filter(|&(i, &r)| r.is_finite() && r < vgrid.centre(i).length())
+        .map(|(i, &r)| (r, i))
+        .collect();
+    allowed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let best = allowed.first()?.0;
+    let limit = best * (1.0 + p.validity_tolerance) + 1e-12;
+    Some(
+        allowed
+            .iter()
+            .take_while(|(r, _)| *r <= limit)
+            .take(p.max_circles.max(1) as usize)
+            .map(|&(r, i)| {
+                let c = vgrid.centre(i);
+                Circle {
+                    centre: [c.x, c.y],
+                    radius_m: r,
+                }
+            })
+            .collect(),
+    )
+}
+
+fn gaussian_kernel(size: u32, sigma: f64) -> Vec<f64> {
+    let h = (size as i64 - 1) / 2;
+    let s = sigma.max(1e-6);
+    let k: Vec<f64> = (-h..=h)
+        .map(|i| (-(i * i) as f64 / (2.0 * s * s)).exp())
+        .collect();
+    let sum: f64 = k.iter().sum();
+    k.into_iter().map(|v| v / sum).collect()
+}
+
+/// Separable convolution with zero padding.
+fn blur(src: &[f64], w: usize, h: usize, k: &[f64]) -> Vec<f64> {
+    let r = (k.len() / 2) as i64;
+    let mut tmp = vec![0.0; src.len()];
+    for y in 0..h {
+        for x in 0..w {
+            let v = src[y * w + x];
+            if v == 0.0 {
+                continue;
+            }
+            for (j, kv) in k.iter().enumerate() {
+                let xx = x as i64 + j as i64 - r;
+                if (0..w as i64).contains(&xx) {
+                    tmp[y * w + xx as usize] += v * kv;
+                }
+            }
+        }
+    }
+    let mut out = vec![0.0; src.len()];
+    for y in 0..h {
+        for x in 0..w {
+            let v = tmp[y * w + x];
+            if v == 0.0 {
+                continue;
+            }
+            for (j, kv) in k.iter().enumerate() {
+                let yy = y as i64 + j as i64 - r;
+                if (0..h as i64).contains(&yy) {
+                    out[yy as usize * w + x] += v * kv;
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crowdfit_extract::{Config, Example, ExtractParams};
+    use crowdfit_traj::ActionSet;
+
+    /// A configuration with the given external stimuli (at t; history constant).
+    fn cfg(stims: &[(StimKind, [f64; 2])]) -> Config {
+        let n = 5;
+        let mut c = Config {
+            n: n as u8,
+            ..Config::default()
+        };
+        for k in 0..n {
+            c.pos.push([0.0, -0.1 * (n - 1 - k) as f64]);
+            c.tags.push(0);
+        }
+        for &(kind, p) in stims {
+            c.kinds.push(kind);
+            for _ in 0..n {
+                c.pos.push(p);
+                c.tags.push(0);
+            }
+        }
+        c
+    }
+
+    fn example(to: u16, c: Config) -> Example {
+        Example {
+            from: 0,
+            to,
+            scene: 0,
+            track: 0,
+            frame: 0,
+            config: c,
+        }
+    }
+
+    /// Every talk_left example has a person near (-0.8, 0), plus clutter; phone examples
+    /// are alone half the time.
+    fn body() -> ExamplesBody {
+        let mut examples = Vec::new();
+        let mut s = 1u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for i in 0..400 {
+            let jitter = [(rnd() - 0.5) * 0.3, (rnd() - 0.5) * 0.4];
+            let mut st = vec![(StimKind::Person, [-0.8 + jitter[0], jitter[1]])];
+            if i % 3 == 0 {
+                st.push((StimKind::Person, [1.0, 2.5 * rnd()]));
+            }
+            if i % 4 == 0 {
+                st.push((StimKind::Poi, [1.2, -1.0]));
+            }
+            examples.push(example(1, cfg(&st)));
+            let alone = if i % 2 == 0 {
+                vec![]
+            } else {
+                vec![(StimKind::Person, [0.5, 2.0 * rnd()])]
+            };
+            examples.push(example(2, cfg(&alone)));
+        }
+        ExamplesBody {
+            params: ExtractParams::default(),
+            actions: ActionSet::from_names(&["talk_left", "phone"]),
+            scenes: vec!["t".into()],
+            examples,
+        }
+    }
+
+    #[test]
+    fn talk_left_gets_a_left_region_that_excludes_the_subject() {
+        let b = body();
+        assert_eq!(b.actions.id("talk_left"), Some(1));
+        let maps = build_maps(&b, &MapParams::default()).unwrap();
+        let am = &maps.per_action[1];
+        let region = am.validity[StimKind::Person.index()]
+            .as_ref()
+            .expect("person region");
+        assert!(
+            am.validity[StimKind::Poi.index()].is_none(),
+            "POIs only in a quarter"
+        );
+        for c in region {
+            assert!(c.centre[0] < -0.3, "circle on the left: {c:?}");
+            assert!(
+                Vec2::new(c.centre[0], c.centre[1]).length() > c.radius_m,
+                "excludes the subject"
+            );
+        }
+        assert!(maps.valid(1, &cfg(&[(StimKind::Person, [-0.8, 0.05])])));
+        assert!(!maps.valid(1, &cfg(&[])), "nobody there fails");
+        assert!(
+            !maps.valid(1, &cfg(&[(StimKind::Person, [0.8, 0.0])])),
+            "someone on the right fails"
+        );
+        assert!(
+            !maps.valid(1, &cfg(&[(StimKind::Poi, [-0.8, 0.0])])),
+            "a POI is not a person"
+        );
+        assert_eq!(
+            maps.valid_target(
+                1,
+                &cfg(&[
+                    (StimKind::Person, [1.0, 1.0]),
+                    (StimKind::Person, [-0.8, 0.0])
+                ])
+            ),
+            Some(Some(1))
+        );
+        // Solo action: no region at all.
+        assert!(!maps.constrained(2));
+        assert!(maps.valid(2, &cfg(&[])));
+        assert!(!maps.constrained(0), "none is never constrained");
+    }
+
+    #[test]
+    fn stimuli_map_peaks_where_stimuli_were_and_weights_normalise() {
+        let maps = build_maps(&body(), &MapParams::default()).unwrap();
+        let at_left = maps.value(1, StimKind::Person, Vec2::new(-0.8, 0.0));
+        let at_right = maps.value(1, StimKind::Person, Vec2::new(0.8, 0.0));
+        assert!(
+            at_left > 10.0 * at_right.max(1e-9),
+            "{at_left} vs {at_right}"
+        );
+        let c = cfg(&[
+            (StimKind::Person, [-0.8, 0.0]),
+            (StimKind::Person, [0.8, 0.0]),
+        ]);
+        let mut w = Vec::new();
+        maps.weights(1, &c, &mut w);
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert!(
+            (w[0] - 1.0 / 3.0).abs() < 1e-12,
+            "w_p is the mean of the raw weights"
+        );
+        assert!(w[1] > w[2]);
+    }
+}

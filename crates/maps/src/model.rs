@@ -1,0 +1,229 @@
+use crowdfit_artifact::{ArtifactKind, Body};
+use crowdfit_extract::{Config, Region, StimKind};
+use crowdfit_traj::{ActionSet, Vec2};
+use serde::{Deserialize, Serialize};
+
+use crate::CellGrid;
+
+/// Parameters of the maps (SPEC defaults).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MapParams {
+    /// Stimuli-map resolution over the region's bounding rectangle (paper: 200 × 400).
+    pub cells_x: u32,
+    pub cells_y: u32,
+    /// Square Gaussian kernel, in cells (paper: 9), and its standard deviation.
+    pub kernel_cells: u32,
+    pub sigma_cells: f64,
+    /// Share of an action's examples a required circle must serve (paper: 95%).
+    pub validity_threshold: f64,
+    /// Cell size of the validity grid, metres (every cell centre grows a circle).
+    pub validity_cell_m: f64,
+    /// Circles within this relative tolerance of the smallest radius form the region.
+    pub validity_tolerance: f64,
+    /// At most this many circles are kept per region (the smallest).
+    pub max_circles: u32,
+}
+
+impl Default for MapParams {
+    fn default() -> Self {
+        Self {
+            cells_x: 200,
+            cells_y: 400,
+            kernel_cells: 9,
+            sigma_cells: 2.0,
+            validity_threshold: 0.95,
+            validity_cell_m: 0.1,
+            validity_tolerance: 0.1,
+            max_circles: 32,
+        }
+    }
+}
+
+impl MapParams {
+    /// The parameters as provenance pairs.
+    pub fn describe(&self) -> Vec<(&'static str, String)> {
+        vec![
+            ("cells_x", self.cells_x.to_string()),
+            ("cells_y", self.cells_y.to_string()),
+            ("kernel_cells", self.kernel_cells.to_string()),
+            ("sigma_cells", self.sigma_cells.to_string()),
+            ("validity_threshold", self.validity_threshold.to_string()),
+            ("validity_cell_m", self.validity_cell_m.to_string()),
+            ("validity_tolerance", self.validity_tolerance.to_string()),
+            ("max_circles", self.max_circles.to_string()),
+        ]
+    }
+}
+
+/// A Gaussian-filtered density grid of one stimulus type for one action.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StimuliMap {
+    /// Row-major values over the maps' [`CellGrid`].
+    pub values: Vec<f32>,
+}
+
+/// A circle of a validity region, local frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Circle {
+    pub centre: [f64; 2],
+    pub radius_m: f64,
+}
+
+impl Circle {
+    pub fn contains(&self, p: Vec2) -> bool {
+        (p - Vec2::new(self.centre[0], self.centre[1])).length_squared()
+            <= self.radius_m * self.radius_m
+    }
+}
+
+/// The maps of one target action.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActionMaps {
+    /// Examples leading to the action.
+    pub examples: u64,
+    /// Per stimulus type (index = `StimKind::index`): share of those examples with at least
+    /// one stimulus of that type.
+    pub share_with_kind: [f64; 2],
+    /// Per stimulus type: the stimuli map (empty when the action has no examples).
+    pub stimuli: [StimuliMap; 2],
+    /// Per stimulus type: the required region, or `None` for no constraint.
+    pub validity: [Option<Vec<Circle>>; 2],
+}
+
+/// All maps, by target action id.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Maps {
+    pub params: MapParams,
+    pub region: Region,
+    pub grid: CellGrid,
+    pub actions: ActionSet,
+    pub per_action: Vec<ActionMaps>,
+}
+
+/// The `maps` artifact.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapsBody {
+    pub maps: Maps,
+}
+
+impl Body for MapsBody {
+    const KIND: ArtifactKind = ArtifactKind {
+        magic: *b"CFMP",
+        name: "maps",
+        schema_version: 1,
+        remake: "crowdfit maps examples.bin --out maps.bin",
+    };
+}
+
+impl Maps {
+    /// Map value of a stimulus of `kind` at local point `l` for `action`.
+    pub fn value(&self, action: u16, kind: StimKind, l: Vec2) -> f64 {
+        let Some(am) = self.per_action.get(action as usize) else {
+            return 0.0;
+        };
+        let m = &am.stimuli[kind.index()];
+        match self.grid.cell_of(l) {
+            Some(i) if i < m.values.len() => f64::from(m.values[i]),
+            _ => 0.0,
+        }
+    }
+
+    /// Influence weights of `cfg` for candidate `action`: `out[0]` is the subject's w_p,
+    /// `out[1 + i]` stimulus i's w_i. Raw w_i are map values at the stimuli's cells at t;
+    /// w_p is their mean (1 when there are none); all are then divided by their sum. When
+    /// every raw weight is 0 the weights are equal (the limit of equal raw weights).
+    pub fn weights(&self, action: u16, cfg: &Config, out: &mut Vec<f64>) {
+        out.clear();
+        out.push(0.0);
+        let mut sum = 0.0;
+        for (i, &k) in cfg.kinds.iter().enumerate() {
+            let w = self.value(action, k, cfg.stim_at_t(i));
+            out.push(w);
+            sum += w;
+        }
+        normalise_weights(out, sum);
+    }
+
+    /// True when `cfg` passes `action`'s validity test: for each stimulus type with a
+    /// required region, some stimulus of that type (at t) is inside it.
+    pub fn valid(&self, action: u16, cfg: &Config) -> bool {
+        self.valid_target(action, cfg).is_some()
+    }
+
+    /// Like [`Maps::valid`], also naming the stimulus the action is directed at: the one
+    /// inside the smallest circle of the action's region (people before POIs), or
+    /// `Some(None)` when the action has no region (it is undirected).
+    pub fn valid_target(&self, action: u16, cfg: &Config) -> Option<Option<usize>> {
+        let Some(am) = self.per_action.get(action as usize) else {
+            return Some(None);
+        };
+        let mut target = None;
+        for kind in StimKind::ALL {
+            let Some(circles) = &am.validity[kind.index()] else {
+                continue;
+            };
+            let hit = circles.iter().find_map(|c| {
+                (0..cfg.stimuli())
+                    .filter(|&i| cfg.kinds[i] == kind && c.contains(cfg.stim_at_t(i)))
+                    .min_by(|&a, &b| {
+                        let ca = Vec2::new(c.centre[0], c.centre[1]);
+                        (cfg.stim_at_t(a) - ca)
+                            .length()
+                            .total_cmp(&(cfg.stim_at_t(b) - ca).length())
+                    })
+            });
+            match hit {
+                Some(i) => {
+                    target.get_or_insert(i);
+                }
+                None => return None,
+            }
+        }
+        Some(target)
+    }
+
+    /// True when `action` has a required region for some stimulus type.
+    pub fn constrained(&self, action: u16) -> bool {
+        self.per_action
+            .get(action as usize)
+            .is_some_and(|am| am.validity.iter().any(Option::is_some))
+    }
+}
+
+/// Sets `w[0]` (the subject) to the mean of `w[1..]` (1 when empty) and normalises.
+pub(crate) fn normalise_weights(w: &mut [f64], raw_sum: f64) {
+    let k = w.len() - 1;
+    if k == 0 {
+        w[0] = 1.0;
+        return;
+    }
+    if raw_sum <= 0.0 {
+        let e = 1.0 / (k + 1) as f64;
+        w.iter_mut().for_each(|x| *x = e);
+        return;
+    }
+    w[0] = raw_sum / k as f64;
+    let total = w[0] + raw_sum;
+    w.iter_mut().for_each(|x| *x /= total);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weights_sum_to_one_with_subject_share_of_the_mean() {
+        let mut w = vec![0.0, 2.0, 6.0];
+        normalise_weights(&mut w, 8.0);
+        // w_p = mean(2, 6) = 4 → 4 / 12, 2 / 12, 6 / 12.
+        assert!((w[0] - 4.0 / 12.0).abs() < 1e-12);
+        assert!((w[1] - 2.0 / 12.0).abs() < 1e-12);
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        let mut only = vec![0.0];
+        normalise_weights(&mut only, 0.0);
+        assert_eq!(only, vec![1.0]);
+        let mut zeros = vec![0.0, 0.0, 0.0, 0.0];
+        normalise_weights(&mut zeros, 0.0);
+        assert!(zeros.iter().all(|&x| (x - 0.25).abs() < 1e-12));
+    }
+}
