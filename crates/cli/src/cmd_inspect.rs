@@ -66,6 +66,11 @@ pub fn inspect(path: &Path, paper: bool) -> Result<String> {
             provenance_summary(&mut out, &a.provenance)?;
             out.push_str(&crate::cmd_maps::summary(&a.body.maps));
         }
+        "clusters" => {
+            let a: Artifact<crowdfit_cluster::ClustersBody> = crowdfit_artifact::read(path)?;
+            provenance_summary(&mut out, &a.provenance)?;
+            out.push_str(&crate::cmd_cluster::summary(&a.body));
+        }
         other => bail!("{}: no summary for {other} artifacts yet", path.display()),
     }
     Ok(out)

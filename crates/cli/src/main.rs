@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod cmd_cluster;
 mod cmd_extract;
 mod cmd_import;
 mod cmd_inspect;
@@ -38,6 +39,7 @@ enum Command {
     Simulate(cmd_simulate::Args),
     Extract(cmd_extract::Args),
     Maps(cmd_maps::Args),
+    Cluster(cmd_cluster::Args),
     Render(cmd_render::Args),
 }
 
@@ -49,6 +51,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => cmd_simulate::run(a),
         Command::Extract(a) => cmd_extract::run(a),
         Command::Maps(a) => cmd_maps::run(a),
+        Command::Cluster(a) => cmd_cluster::run(a),
         Command::Render(a) => cmd_render::run(a),
     };
     match result {

@@ -1,0 +1,200 @@
+//! A static bounding-box tree over sampled trajectories, searched with an exact upper
+//! bound of S(q, e).
+//!
+//! A point is one trajectory: n samples of (x, y), 2n coordinates, with its n tags. Every
+//! node keeps the box of its points. For a query trajectory q with its per-sample r_min,
+//! the distance from q(t) to the box's projection on sample t's two coordinates is a lower
+//! bound of d_t for every point inside, and dP is non-decreasing in d, so
+//! `1 − α Σ_t c_t dP_t(dmin_t)` bounds S(q, e) from above for the whole node (the tag term
+//! only lowers S). Nodes whose bound is below the caller's level are skipped; in leaves the
+//! exact S (tags included) decides. The search returns exactly the items with S ≥ level.
+
+use serde::{Deserialize, Serialize};
+
+use crowdfit_extract::Config;
+
+use crate::sim::{Prepared, SimParams, Topology, d_p};
+
+const LEAF: usize = 8;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Node {
+    /// Box corners, 2n coordinates each.
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    start: u32,
+    end: u32,
+    /// Children (0 = leaf; the root is node 0 and never a child).
+    left: u32,
+    right: u32,
+}
+
+/// The tree. Items are opaque u32 payloads given at build time.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct BoxTree {
+    dims: u32,
+    /// Points in tree order, `dims` coordinates each.
+    points: Vec<f64>,
+    /// Tags in tree order, `dims / 2` each.
+    tags: Vec<u16>,
+    items: Vec<u32>,
+    nodes: Vec<Node>,
+}
+
+impl BoxTree {
+    /// Builds a tree over `points` (each `dims` long, with `dims / 2` tags) with payloads
+    /// `items`.
+    pub fn build(dims: usize, points: &[f64], tags: &[u16], items: &[u32]) -> Self {
+        let n = items.len();
+        let mut order: Vec<usize> = (0..n).collect();
+        let mut tree = Self {
+            dims: dims as u32,
+            points: Vec::with_capacity(n * dims),
+            tags: Vec::with_capacity(n * dims / 2),
+            items: Vec::with_capacity(n),
+            nodes: Vec::new(),
+        };
+        if n == 0 {
+            return tree;
+        }
+        tree.split(points, &mut order, 0, n, dims);
+        for &i in &order {
+            tree.points
+                .extend_from_slice(&points[i * dims..(i + 1) * dims]);
+            tree.tags
+                .extend_from_slice(&tags[i * dims / 2..(i + 1) * dims / 2]);
+            tree.items.push(items[i]);
+        }
+        tree
+    }
+
+    fn split(
+        &mut self,
+        pts: &[f64],
+        order: &mut [usize],
+        start: usize,
+        end: usize,
+        dims: usize,
+    ) -> u32 {
+        let mut lo = vec![f64::INFINITY; dims];
+        let mut hi = vec![f64::NEG_INFINITY; dims];
+        for &i in &order[start..end] {
+            for d in 0..dims {
+                let v = pts[i * dims + d];
+                lo[d] = lo[d].min(v);
+                hi[d] = hi[d].max(v);
+            }
+        }
+        let id = self.nodes.len() as u32;
+        self.nodes.push(Node {
+            lo: lo.clone(),
+            hi: hi.clone(),
+            start: start as u32,
+            end: end as u32,
+            left: 0,
+            right: 0,
+        });
+        if end - start > LEAF {
+            let axis = (0..dims)
+                .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])).then(b.cmp(&a)))
+                .unwrap_or(0);
+            order[start..end].sort_by(|&a, &b| {
+                pts[a * dims + axis]
+                    .total_cmp(&pts[b * dims + axis])
+                    .then(a.cmp(&b))
+            });
+            let mid = start + (end - start) / 2;
+            let l = self.split(pts, order, start, mid, dims);
+            let r = self.split(pts, order, mid, end, dims);
+            self.nodes[id as usize].left = l;
+            self.nodes[id as usize].right = r;
+        }
+        id
+    }
+
+    /// Number of items.
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// Calls `found(item)` for every item with S(q_traj, item) ≥ `level`, where `traj` is
+    /// the query trajectory's index in `q` (0 = subject).
+    #[allow(clippy::too_many_arguments)]
+    pub fn search(
+        &self,
+        p: &SimParams,
+        topo: &Topology,
+        pq: &Prepared,
+        q: &Config,
+        traj: usize,
+        level: f64,
+        stack: &mut Vec<u32>,
+        mut found: impl FnMut(u32),
+    ) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let qp = q.traj_pos(traj);
+        let qt = q.traj_tags(traj);
+        let n = qp.len();
+        let base = traj * n;
+        // Largest admissible Σ c_t (α dP_t + β dB_t).
+        let budget = 1.0 - level;
+        stack.clear();
+        stack.push(0);
+        while let Some(id) = stack.pop() {
+            let node = &self.nodes[id as usize];
+            let mut loss = 0.0;
+            for t in 0..n {
+                let dx = gap(qp[t][0], node.lo[2 * t], node.hi[2 * t]);
+                let dy = gap(qp[t][1], node.lo[2 * t + 1], node.hi[2 * t + 1]);
+                let d = (dx * dx + dy * dy).sqrt();
+                loss += p.c_t[t]
+                    * p.alpha
+                    * d_p(d, pq.r_min[base + t], pq.inv_span[base + t], p.r_max_m);
+                if loss > budget {
+                    break;
+                }
+            }
+            if loss > budget {
+                continue;
+            }
+            if node.left == 0 {
+                let dims = self.dims as usize;
+                for k in node.start as usize..node.end as usize {
+                    let pt = &self.points[k * dims..(k + 1) * dims];
+                    let tg = &self.tags[k * n..(k + 1) * n];
+                    let mut s = 0.0;
+                    for t in 0..n {
+                        let d = ((qp[t][0] - pt[2 * t]).powi(2)
+                            + (qp[t][1] - pt[2 * t + 1]).powi(2))
+                        .sqrt();
+                        let dp = d_p(d, pq.r_min[base + t], pq.inv_span[base + t], p.r_max_m);
+                        s += p.c_t[t] * (1.0 - p.alpha * dp - p.beta * topo.db(qt[t], tg[t]));
+                    }
+                    if s >= level {
+                        found(self.items[k]);
+                    }
+                }
+            } else {
+                stack.push(node.right);
+                stack.push(node.left);
+            }
+        }
+    }
+}
+
+#[inline]
+fn gap(v: f64, lo: f64, hi: f64) -> f64 {
+    if v < lo {
+        lo - v
+    } else if v > hi {
+        v - hi
+    } else {
+        0.0
+    }
+}

@@ -1,0 +1,237 @@
+//! Clustering of each edge's examples into weighted representatives (paper §6.2).
+
+use std::collections::BTreeMap;
+
+use crowdfit_artifact::{ArtifactKind, Body};
+use crowdfit_extract::{Config, ExamplesBody};
+use crowdfit_maps::Maps;
+use crowdfit_traj::{ActionSet, NONE};
+use kiddo::{MutableKdTree, SquaredEuclidean};
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use crate::query::{EdgeIndex, Kernel};
+use crate::sim::{Prepared, SimParams, Topology, sim};
+
+/// How transitions to `none` are scored.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum NoneMode {
+    /// Like every other edge: clustered, scored by the kernel sum (the default; calibrated).
+    Calibrated,
+    /// The paper's shortcut: one cluster per source node with this constant score.
+    Constant(f64),
+}
+
+/// Parameters of clustering and scoring.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClusterParams {
+    pub sim: SimParams,
+    pub kernel: Kernel,
+    /// An example joins a representative when Sim(example, representative) is at least
+    /// this (weights from the edge's target action).
+    pub threshold: f64,
+    /// Examples are visited in an order shuffled with this seed.
+    pub seed: u64,
+    /// Representatives considered per example: the nearest by a 6-D descriptor (kiddo).
+    pub candidates: usize,
+    pub none_mode: NoneMode,
+}
+
+impl ClusterParams {
+    /// Defaults for `n` samples per trajectory.
+    pub fn defaults(n: usize) -> Self {
+        Self {
+            sim: SimParams::defaults(n),
+            kernel: Kernel::default(),
+            threshold: 0.97,
+            seed: 1,
+            candidates: 12,
+            none_mode: NoneMode::Calibrated,
+        }
+    }
+
+    /// The parameters as provenance pairs.
+    pub fn describe(&self) -> Vec<(&'static str, String)> {
+        let mut v = self.sim.describe();
+        v.push(("kernel_floor", self.kernel.floor.to_string()));
+        v.push(("threshold", self.threshold.to_string()));
+        v.push(("seed", self.seed.to_string()));
+        v.push(("candidates", self.candidates.to_string()));
+        v.push(("none_mode", format!("{:?}", self.none_mode)));
+        v
+    }
+}
+
+/// One edge of the action graph with its representatives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClusteredEdge {
+    pub from: u16,
+    pub to: u16,
+    /// Examples on the edge before clustering.
+    pub examples: u64,
+    pub reps: Vec<Config>,
+    /// Cluster sizes.
+    pub weights: Vec<f64>,
+    pub index: EdgeIndex,
+    /// Set for a `none` edge in [`NoneMode::Constant`]: its constant score (no reps).
+    pub constant: Option<f64>,
+}
+
+/// The `clusters` artifact.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClustersBody {
+    pub params: ClusterParams,
+    pub actions: ActionSet,
+    pub topology: Topology,
+    /// Sorted by (from, to).
+    pub edges: Vec<ClusteredEdge>,
+}
+
+impl Body for ClustersBody {
+    const KIND: ArtifactKind = ArtifactKind {
+        magic: *b"CFCL",
+        name: "clusters",
+        schema_version: 1,
+        remake: "crowdfit cluster examples.bin --maps maps.bin --out clusters.bin",
+    };
+}
+
+impl ClustersBody {
+    /// Representatives over all edges (constant edges count 0).
+    pub fn total_reps(&self) -> usize {
+        self.edges.iter().map(|e| e.reps.len()).sum()
+    }
+}
+
+/// The clustering descriptor: the subject's oldest sample, the nearest person and the
+/// nearest POI at t (far sentinels when absent). A per-item jitter keeps coordinates
+/// distinct, as kiddo's mutable tree cannot split more than a bucket of equal values.
+fn descriptor(c: &Config, jitter: f64) -> [f64; 6] {
+    let s0 = c.traj_pos(0)[0];
+    let mut near = [[0.0, 9.0], [0.0, -9.0]];
+    let mut best = [f64::INFINITY; 2];
+    for (i, k) in c.kinds.iter().enumerate() {
+        let p = c.stim_at_t(i);
+        let d = p.length();
+        if d < best[k.index()] {
+            best[k.index()] = d;
+            near[k.index()] = [p.x, p.y];
+        }
+    }
+    [
+        s0[0] * 2.0 + jitter,
+        s0[1] * 2.0 + jitter,
+        near[0][0] + jitter,
+        near[0][1] + jitter,
+        near[1][0] + jitter,
+        near[1][1] + jitter,
+    ]
+}
+
+/// Clusters one edge's examples (leader clustering in seeded order): each example joins
+/// the most similar of its nearest representatives if Sim ≥ threshold, else founds one.
+pub fn cluster_edge(
+    examples: &[&Config],
+    target: u16,
+    maps: &Maps,
+    topo: &Topology,
+    p: &ClusterParams,
+) -> (Vec<Config>, Vec<f64>) {
+    let mut order: Vec<usize> = (0..examples.len()).collect();
+    let mut rng =
+        ChaCha8Rng::seed_from_u64(p.seed ^ (u64::from(target) << 32) ^ examples.len() as u64);
+    for i in (1..order.len()).rev() {
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+        order.swap(i, j);
+    }
+    let mut reps: Vec<Config> = Vec::new();
+    let mut weights: Vec<f64> = Vec::new();
+    let mut tree: MutableKdTree<f64, 6> = MutableKdTree::default();
+    let mut w = Vec::new();
+    let mut pq = Prepared::default();
+    let want =
+        std::num::NonZero::new(p.candidates.max(1)).unwrap_or(std::num::NonZero::<usize>::MIN);
+    for &i in &order {
+        let e = examples[i];
+        maps.weights(target, e, &mut w);
+        pq.reset(&p.sim, e, &w);
+        let d = descriptor(e, 0.0);
+        let mut best: Option<(f64, usize)> = None;
+        if !reps.is_empty() {
+            for nn in tree
+                .query(&d)
+                .nearest_n::<SquaredEuclidean<f64>>(want)
+                .execute()
+            {
+                let r = nn.item as usize;
+                let s = sim(&p.sim, topo, &pq, e, &reps[r]);
+                if best.is_none_or(|(b, br)| s > b || (s == b && r < br)) {
+                    best = Some((s, r));
+                }
+            }
+        }
+        match best {
+            Some((s, r)) if s >= p.threshold => weights[r] += 1.0,
+            _ => {
+                let id = reps.len();
+                // A rep the tree refuses is still kept; it is just never proposed as a
+                // neighbour (deterministic either way).
+                let _ = tree.add(&descriptor(e, id as f64 * 1e-9), id as u32);
+                reps.push(e.clone());
+                weights.push(1.0);
+            }
+        }
+    }
+    (reps, weights)
+}
+
+/// Clusters every edge of the examples. Edges are independent, so they are clustered in
+/// parallel with the `parallel` feature; the output does not depend on it.
+pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> ClustersBody {
+    let mut by_edge: BTreeMap<(u16, u16), Vec<&Config>> = BTreeMap::new();
+    for e in &ex.examples {
+        by_edge.entry((e.from, e.to)).or_default().push(&e.config);
+    }
+    let topology = Topology::from_edges(ex.actions.len(), by_edge.keys().copied());
+    let jobs: Vec<((u16, u16), Vec<&Config>)> = by_edge.into_iter().collect();
+    let one = |((from, to), list): &((u16, u16), Vec<&Config>)| -> ClusteredEdge {
+        if *to == NONE {
+            if let NoneMode::Constant(c) = p.none_mode {
+                return ClusteredEdge {
+                    from: *from,
+                    to: *to,
+                    examples: list.len() as u64,
+                    reps: Vec::new(),
+                    weights: Vec::new(),
+                    index: EdgeIndex::default(),
+                    constant: Some(c),
+                };
+            }
+        }
+        let (reps, weights) = cluster_edge(list, *to, maps, &topology, p);
+        let index = EdgeIndex::build(&reps);
+        ClusteredEdge {
+            from: *from,
+            to: *to,
+            examples: list.len() as u64,
+            reps,
+            weights,
+            index,
+            constant: None,
+        }
+    };
+    #[cfg(feature = "parallel")]
+    let edges: Vec<ClusteredEdge> = {
+        use rayon::prelude::*;
+        jobs.par_iter().map(one).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let edges: Vec<ClusteredEdge> = jobs.iter().map(one).collect();
+    ClustersBody {
+        params: p.clone(),
+        actions: ex.actions.clone(),
+        topology,
+        edges,
+    }
+}

@@ -1,0 +1,214 @@
+//! Edge scores: the exhaustive reference and the fast, exact query.
+
+use crowdfit_extract::{Config, StimKind};
+use serde::{Deserialize, Serialize};
+
+use crate::boxtree::BoxTree;
+use crate::sim::{Prepared, SimParams, Topology, s_pair, sim};
+
+/// κ(s) = clamp((s − floor) / (1 − floor), 0, 1): 0 at the similarity floor, 1 at Sim = 1.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Kernel {
+    pub floor: f64,
+}
+
+impl Default for Kernel {
+    fn default() -> Self {
+        Self { floor: 0.85 }
+    }
+}
+
+impl Kernel {
+    #[inline]
+    pub fn eval(&self, s: f64) -> f64 {
+        ((s - self.floor) / (1.0 - self.floor)).clamp(0.0, 1.0)
+    }
+}
+
+/// The reference: Σ weight × κ(Sim(Q, item)) over every item, in order, with no index.
+pub fn exhaustive_score<'a>(
+    p: &SimParams,
+    topo: &Topology,
+    kernel: &Kernel,
+    pq: &Prepared,
+    q: &Config,
+    items: impl IntoIterator<Item = (&'a Config, f64)>,
+) -> f64 {
+    let mut total = 0.0;
+    for (e, w) in items {
+        total += w * kernel.eval(sim(p, topo, pq, q, e));
+    }
+    total
+}
+
+/// Sim(Q, E) when it can reach `floor`; `None` as soon as it cannot (the subject term,
+/// the stimuli scored so far and perfect scores for the rest fall below the floor). When
+/// it returns a value, the value is bit-identical to [`sim`].
+pub(crate) fn sim_reaching(
+    p: &SimParams,
+    topo: &Topology,
+    pq: &Prepared,
+    q: &Config,
+    e: &Config,
+    floor: f64,
+) -> Option<f64> {
+    let mut total = pq.w[0] * s_pair(p, topo, pq, q, 0, e, 0);
+    let mut rest: f64 = pq.w[1..].iter().sum();
+    for i in 0..q.stimuli() {
+        if total + rest < floor {
+            return None;
+        }
+        let kind = q.kinds[i];
+        let mut best: Option<f64> = None;
+        for j in 0..e.stimuli() {
+            if e.kinds[j] == kind {
+                let s = s_pair(p, topo, pq, q, i + 1, e, j + 1);
+                best = Some(best.map_or(s, |b: f64| b.max(s)));
+            }
+        }
+        if let Some(b) = best {
+            total += pq.w[i + 1] * b;
+        }
+        rest -= pq.w[i + 1];
+    }
+    Some(total)
+}
+
+/// Reusable buffers of the fast query.
+#[derive(Debug, Clone, Default)]
+pub struct QueryScratch {
+    stamp: Vec<u32>,
+    generation: u32,
+    candidates: Vec<u32>,
+    stack: Vec<u32>,
+    /// Similarities evaluated by the last query (for benchmarks and tests).
+    pub evaluated: usize,
+}
+
+impl QueryScratch {
+    fn begin(&mut self, reps: usize) {
+        if self.stamp.len() < reps {
+            self.stamp.resize(reps, 0);
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.iter_mut().for_each(|x| *x = 0);
+            self.generation = 1;
+        }
+        self.candidates.clear();
+    }
+}
+
+/// The fast query's index over one edge's representatives: a box tree over subject
+/// trajectories and one per stimulus type over stimulus trajectories.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct EdgeIndex {
+    subject: BoxTree,
+    stimuli: [BoxTree; 2],
+}
+
+impl EdgeIndex {
+    /// Indexes `reps`.
+    pub fn build(reps: &[Config]) -> Self {
+        let Some(n) = reps.first().map(|r| r.n as usize) else {
+            return Self::default();
+        };
+        let dims = 2 * n;
+        let (mut sp, mut st, mut si) = (Vec::new(), Vec::new(), Vec::new());
+        let mut kp = [Vec::new(), Vec::new()];
+        let mut kt = [Vec::new(), Vec::new()];
+        let mut ki = [Vec::new(), Vec::new()];
+        for (r, c) in reps.iter().enumerate() {
+            sp.extend(c.traj_pos(0).iter().flatten());
+            st.extend_from_slice(c.traj_tags(0));
+            si.push(r as u32);
+            for (j, k) in c.kinds.iter().enumerate() {
+                kp[k.index()].extend(c.traj_pos(j + 1).iter().flatten());
+                kt[k.index()].extend_from_slice(c.traj_tags(j + 1));
+                ki[k.index()].push(r as u32);
+            }
+        }
+        Self {
+            subject: BoxTree::build(dims, &sp, &st, &si),
+            stimuli: [
+                BoxTree::build(dims, &kp[0], &kt[0], &ki[0]),
+                BoxTree::build(dims, &kp[1], &kt[1], &ki[1]),
+            ],
+        }
+    }
+
+    /// Σ weight × κ(Sim(Q, rep)) over `reps`, equal (bit for bit) to
+    /// [`exhaustive_score`] over the same representatives in order.
+    ///
+    /// Only representatives that can reach the kernel floor are scored. With k external
+    /// stimuli, w_p = 1/(k+1) (or 1); a representative none of whose stimuli reaches
+    /// S ≥ λ = (floor − w_p)/(1 − w_p) against a query stimulus of its type has
+    /// Sim < w_p + (1 − w_p)·λ = floor, so κ = 0: each query stimulus searches its type's
+    /// tree at level λ and only representatives found are scored. With no stimuli,
+    /// Sim = S(subject) and the subject tree is searched at the floor itself. Scoring a
+    /// candidate stops as soon as even perfect matches of its remaining stimuli could not
+    /// lift it to the floor.
+    #[allow(clippy::too_many_arguments)]
+    pub fn score(
+        &self,
+        p: &SimParams,
+        topo: &Topology,
+        kernel: &Kernel,
+        pq: &Prepared,
+        q: &Config,
+        reps: &[Config],
+        weights: &[f64],
+        scratch: &mut QueryScratch,
+    ) -> f64 {
+        let s = scratch;
+        s.begin(reps.len());
+        let k = q.stimuli();
+        let w_p = pq.w[0];
+        // Tiny slack so rounding can never drop a representative that reaches the floor.
+        const SLACK: f64 = 1e-9;
+        let floor = kernel.floor - SLACK;
+        let generation = s.generation;
+        if k == 0 {
+            // Sim = S(subject), which must reach the floor.
+            let (stamp, cand) = (&mut s.stamp, &mut s.candidates);
+            self.subject
+                .search(p, topo, pq, q, 0, floor, &mut s.stack, |r| {
+                    if stamp[r as usize] != generation {
+                        stamp[r as usize] = generation;
+                        cand.push(r);
+                    }
+                });
+        } else {
+            let level = (floor - w_p) / (1.0 - w_p);
+            if level <= 0.0 {
+                s.candidates.extend(0..reps.len() as u32);
+            } else {
+                for i in 0..k {
+                    let tree = &self.stimuli[q.kinds[i].index()];
+                    let (stamp, cand) = (&mut s.stamp, &mut s.candidates);
+                    tree.search(p, topo, pq, q, i + 1, level, &mut s.stack, |r| {
+                        if stamp[r as usize] != generation {
+                            stamp[r as usize] = generation;
+                            cand.push(r);
+                        }
+                    });
+                }
+            }
+        }
+        s.candidates.sort_unstable();
+        s.evaluated = s.candidates.len();
+        let mut total = 0.0;
+        for &r in &s.candidates {
+            let r = r as usize;
+            if let Some(v) = sim_reaching(p, topo, pq, q, &reps[r], floor) {
+                total += weights[r] * kernel.eval(v);
+            }
+        }
+        total
+    }
+
+    /// Number of indexed stimulus trajectories of a type (for reports).
+    pub fn stimuli_indexed(&self, kind: StimKind) -> usize {
+        self.stimuli[kind.index()].len()
+    }
+}

@@ -1,0 +1,240 @@
+//! The similarity function of SPEC §Similarity (paper §5.2).
+
+use crowdfit_extract::Config;
+use serde::{Deserialize, Serialize};
+
+/// Parameters of Sim(Q, E).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimParams {
+    /// Weight of the position term (2/3) and of the behaviour (tag) term (1/3).
+    pub alpha: f64,
+    pub beta: f64,
+    /// Time weights c_t, oldest sample first, summing to 1.
+    pub c_t: Vec<f64>,
+    /// r_min = min(k_min · |q(t) − q_s(t)|, r_min_cap · r_max).
+    pub k_min: f64,
+    pub r_max_m: f64,
+    pub r_min_cap: f64,
+}
+
+impl SimParams {
+    /// Defaults for `n` samples: α = 2/3, β = 1/3; c_t rising linearly toward t
+    /// (c_t ∝ t + 1, so the present counts most); k_min = 0.2 (a stimulus 3 m away may be
+    /// 0.6 m off without penalty); r_max = 1 m; r_min capped at half of r_max.
+    pub fn defaults(n: usize) -> Self {
+        let total = (n * (n + 1) / 2) as f64;
+        Self {
+            alpha: 2.0 / 3.0,
+            beta: 1.0 / 3.0,
+            c_t: (0..n).map(|k| (k + 1) as f64 / total).collect(),
+            k_min: 0.2,
+            r_max_m: 1.0,
+            r_min_cap: 0.5,
+        }
+    }
+
+    /// The parameters as provenance pairs.
+    pub fn describe(&self) -> Vec<(&'static str, String)> {
+        vec![
+            ("alpha", self.alpha.to_string()),
+            ("beta", self.beta.to_string()),
+            ("c_t", format!("{:?}", self.c_t)),
+            ("k_min", self.k_min.to_string()),
+            ("r_max_m", self.r_max_m.to_string()),
+            ("r_min_cap", self.r_min_cap.to_string()),
+        ]
+    }
+}
+
+/// Topological distances between actions, normalised: `db[a][b]` in [0, 1].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Topology {
+    pub n: usize,
+    /// Hop counts (u8::MAX = unreachable), row-major n × n.
+    pub hops: Vec<u8>,
+    /// hops / max finite hops (unreachable: 1).
+    pub db: Vec<f64>,
+}
+
+impl Topology {
+    /// From the observed transitions (edges taken as undirected; self-edges ignored).
+    pub fn from_edges(n: usize, edges: impl IntoIterator<Item = (u16, u16)>) -> Self {
+        let mut adj = vec![Vec::new(); n];
+        for (a, b) in edges {
+            let (a, b) = (a as usize, b as usize);
+            if a != b && a < n && b < n {
+                adj[a].push(b);
+                adj[b].push(a);
+            }
+        }
+        let mut hops = vec![u8::MAX; n * n];
+        for s in 0..n {
+            hops[s * n + s] = 0;
+            let mut frontier = vec![s];
+            let mut d = 0u8;
+            while !frontier.is_empty() && d < u8::MAX - 1 {
+                d += 1;
+                let mut next = Vec::new();
+                for &u in &frontier {
+                    for &v in &adj[u] {
+                        if hops[s * n + v] == u8::MAX {
+                            hops[s * n + v] = d;
+                            next.push(v);
+                        }
+                    }
+                }
+                frontier = next;
+            }
+        }
+        Self::from_hops(n, hops)
+    }
+
+    /// From a full hop matrix (u8::MAX = unreachable).
+    pub fn from_hops(n: usize, hops: Vec<u8>) -> Self {
+        let max = hops
+            .iter()
+            .copied()
+            .filter(|&h| h != u8::MAX)
+            .max()
+            .unwrap_or(0)
+            .max(1);
+        let db = hops
+            .iter()
+            .map(|&h| {
+                if h == u8::MAX {
+                    1.0
+                } else {
+                    f64::from(h) / f64::from(max)
+                }
+            })
+            .collect();
+        Self { n, hops, db }
+    }
+
+    pub fn db(&self, a: u16, b: u16) -> f64 {
+        let (a, b) = (a as usize, b as usize);
+        if a < self.n && b < self.n {
+            self.db[a * self.n + b]
+        } else {
+            1.0
+        }
+    }
+}
+
+/// A query made ready for one candidate action: its weights and per-sample r_min.
+#[derive(Debug, Clone, Default)]
+pub struct Prepared {
+    /// w_p then w_i, summing to 1.
+    pub w: Vec<f64>,
+    /// Per trajectory (0 = subject) and sample: r_min.
+    pub r_min: Vec<f64>,
+    /// Per trajectory and sample: 1 / (r_max − r_min).
+    pub inv_span: Vec<f64>,
+}
+
+impl Prepared {
+    /// Prepares `q` with the given weights (w_p first).
+    pub fn new(p: &SimParams, q: &Config, w: &[f64]) -> Self {
+        let mut out = Self::default();
+        out.reset(p, q, w);
+        out
+    }
+
+    /// Reuses the buffers for another query or weights.
+    pub fn reset(&mut self, p: &SimParams, q: &Config, w: &[f64]) {
+        let n = q.n as usize;
+        self.w.clear();
+        self.w.extend_from_slice(w);
+        self.r_min.clear();
+        self.inv_span.clear();
+        let subject = q.traj_pos(0);
+        for i in 0..=q.stimuli() {
+            let traj = q.traj_pos(i);
+            for t in 0..n {
+                let d = if i == 0 {
+                    0.0
+                } else {
+                    dist(traj[t], subject[t])
+                };
+                let r_min = (p.k_min * d).min(p.r_min_cap * p.r_max_m);
+                self.r_min.push(r_min);
+                let span = p.r_max_m - r_min;
+                self.inv_span.push(if span > 0.0 {
+                    1.0 / span
+                } else {
+                    f64::INFINITY
+                });
+            }
+        }
+    }
+}
+
+#[inline]
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// dP for distance `d` with the given r_min and 1/(r_max − r_min).
+#[inline]
+pub fn d_p(d: f64, r_min: f64, inv_span: f64, r_max: f64) -> f64 {
+    if d < r_min {
+        0.0
+    } else if d <= r_max {
+        let u = (d - r_min) * inv_span;
+        u * u
+    } else {
+        1.0
+    }
+}
+
+/// S(q_i, e_j): trajectory `qi` of `q` against trajectory `ej` of `e`.
+#[inline]
+pub fn s_pair(
+    p: &SimParams,
+    topo: &Topology,
+    pq: &Prepared,
+    q: &Config,
+    qi: usize,
+    e: &Config,
+    ej: usize,
+) -> f64 {
+    let n = q.n as usize;
+    let (qp, qt) = (q.traj_pos(qi), q.traj_tags(qi));
+    let (ep, et) = (e.traj_pos(ej), e.traj_tags(ej));
+    let base = qi * n;
+    let mut s = 0.0;
+    for t in 0..n {
+        let dp = d_p(
+            dist(qp[t], ep[t]),
+            pq.r_min[base + t],
+            pq.inv_span[base + t],
+            p.r_max_m,
+        );
+        let db = topo.db(qt[t], et[t]);
+        s += p.c_t[t] * (1.0 - p.alpha * dp - p.beta * db);
+    }
+    s
+}
+
+/// Sim(Q, E) = w_p·S(q_p, e_p) + Σ_i w_i · max over E's stimuli of q_i's type of S(q_i, e_j);
+/// a q_i with no stimulus of its type in E adds 0. People are never matched to POIs.
+pub fn sim(p: &SimParams, topo: &Topology, pq: &Prepared, q: &Config, e: &Config) -> f64 {
+    let mut total = pq.w[0] * s_pair(p, topo, pq, q, 0, e, 0);
+    for i in 0..q.stimuli() {
+        let kind = q.kinds[i];
+        let mut best: Option<f64> = None;
+        for j in 0..e.stimuli() {
+            if e.kinds[j] == kind {
+                let s = s_pair(p, topo, pq, q, i + 1, e, j + 1);
+                best = Some(best.map_or(s, |b: f64| b.max(s)));
+            }
+        }
+        if let Some(b) = best {
+            total += pq.w[i + 1] * b;
+        }
+    }
+    total
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,251 @@
+use super::*;
+use crowdfit_extract::StimKind;
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+
+fn vectors() -> serde_json::Value {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/vectors/similarity.json"
+    );
+    let text = std::fs::read_to_string(path).expect("fixtures/vectors/similarity.json");
+    serde_json::from_str(&text).expect("valid JSON")
+}
+
+fn traj(v: &serde_json::Value, pos: &mut Vec<[f64; 2]>, tags: &mut Vec<u16>) {
+    for s in v.as_array().unwrap() {
+        let s = s.as_array().unwrap();
+        pos.push([s[0].as_f64().unwrap(), s[1].as_f64().unwrap()]);
+        tags.push(s[2].as_u64().unwrap() as u16);
+    }
+}
+
+fn config(v: &serde_json::Value) -> Config {
+    let mut c = Config::default();
+    traj(&v["subject"], &mut c.pos, &mut c.tags);
+    c.n = c.pos.len() as u8;
+    for s in v["stimuli"].as_array().unwrap() {
+        c.kinds.push(match s["type"].as_str().unwrap() {
+            "person" => StimKind::Person,
+            _ => StimKind::Poi,
+        });
+        traj(&s["samples"], &mut c.pos, &mut c.tags);
+    }
+    c
+}
+
+#[test]
+fn reproduces_the_independent_vectors_to_1e_9() {
+    let v = vectors();
+    let pr = &v["params"];
+    let f = |k: &str| pr[k].as_f64().unwrap();
+    let p = SimParams {
+        alpha: f("alpha"),
+        beta: f("beta"),
+        c_t: pr["c_t"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect(),
+        k_min: f("k_min"),
+        r_max_m: f("r_max"),
+        r_min_cap: f("r_min_cap"),
+    };
+    let topo_rows = v["topo"].as_array().unwrap();
+    let n = topo_rows.len();
+    let hops: Vec<u8> = topo_rows
+        .iter()
+        .flat_map(|r| {
+            r.as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_u64().unwrap() as u8)
+        })
+        .collect();
+    let topo = Topology::from_hops(n, hops);
+    assert_eq!(pr["max_topo"].as_u64().unwrap(), 3);
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 63);
+    for case in cases {
+        let q = config(&case["Q"]);
+        let e = config(&case["E"]);
+        let raw: Vec<f64> = case["Q"]["raw_weights"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let mut w = vec![0.0];
+        w.extend_from_slice(&raw);
+        let sum: f64 = raw.iter().sum();
+        // The maps crate's rule: w_p = mean of the raw weights (1 if none), then normalise.
+        if raw.is_empty() {
+            w[0] = 1.0;
+        } else {
+            w[0] = sum / raw.len() as f64;
+            let total = w[0] + sum;
+            w.iter_mut().for_each(|x| *x /= total);
+        }
+        let pq = Prepared::new(&p, &q, &w);
+        let got = sim(&p, &topo, &pq, &q, &e);
+        let want = case["expected_sim"].as_f64().unwrap();
+        assert!(
+            (got - want).abs() < 1e-9,
+            "{}: got {got}, want {want}",
+            case["name"]
+        );
+    }
+}
+
+/// Random configurations of people and POIs around a subject.
+pub(crate) fn random_config(rng: &mut ChaCha8Rng, n: usize, tags: u16) -> Config {
+    let u = |rng: &mut ChaCha8Rng| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    let mut c = Config {
+        n: n as u8,
+        ..Config::default()
+    };
+    let speed = 0.02 + 0.04 * u(rng);
+    let tag = (rng.next_u64() % tags as u64) as u16;
+    for k in 0..n {
+        c.pos.push([0.0, -speed * 3.0 * (n - 1 - k) as f64]);
+        c.tags.push(tag);
+    }
+    let k = (rng.next_u64() % 5) as usize;
+    for _ in 0..k {
+        let kind = if rng.next_u64() % 3 == 0 {
+            StimKind::Poi
+        } else {
+            StimKind::Person
+        };
+        let x = -1.75 + 3.5 * u(rng);
+        let y = -3.5 + 7.0 * u(rng);
+        let v = [(u(rng) - 0.5) * 0.15, (u(rng) - 0.5) * 0.15];
+        let tag = if kind == StimKind::Poi {
+            0
+        } else {
+            (rng.next_u64() % tags as u64) as u16
+        };
+        c.kinds.push(kind);
+        for s in 0..n {
+            let back = (n - 1 - s) as f64;
+            let (dx, dy) = if kind == StimKind::Poi {
+                (0.0, speed * 3.0 * back)
+            } else {
+                (-v[0] * back, -v[1] * back)
+            };
+            c.pos.push([x + dx, y + dy]);
+            c.tags.push(tag);
+        }
+    }
+    c
+}
+
+fn random_weights(rng: &mut ChaCha8Rng, q: &Config) -> Vec<f64> {
+    let mut w = vec![0.0];
+    for _ in 0..q.stimuli() {
+        w.push((rng.next_u64() % 100) as f64 + 1.0);
+    }
+    let sum: f64 = w[1..].iter().sum();
+    w[0] = if q.stimuli() == 0 {
+        1.0
+    } else {
+        sum / q.stimuli() as f64
+    };
+    let total: f64 = w.iter().sum();
+    w.iter().map(|x| x / total).collect()
+}
+
+fn topo5() -> Topology {
+    Topology::from_edges(5, [(0, 1), (0, 2), (1, 3), (3, 4)])
+}
+
+#[test]
+fn self_similarity_is_the_maximum_and_values_stay_in_unit_interval() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let p = SimParams::defaults(5);
+    let topo = topo5();
+    for _ in 0..2000 {
+        let q = random_config(&mut rng, 5, 5);
+        let e = random_config(&mut rng, 5, 5);
+        let w = random_weights(&mut rng, &q);
+        let pq = Prepared::new(&p, &q, &w);
+        let own = sim(&p, &topo, &pq, &q, &q);
+        assert!((own - 1.0).abs() < 1e-12, "Sim(Q, Q) = {own}");
+        let s = sim(&p, &topo, &pq, &q, &e);
+        assert!((0.0..=1.0 + 1e-12).contains(&s), "{s}");
+        assert!(s <= own + 1e-12);
+    }
+}
+
+#[test]
+fn a_stimulus_of_the_other_type_is_never_matched() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let p = SimParams::defaults(5);
+    let topo = topo5();
+    for _ in 0..500 {
+        let q = random_config(&mut rng, 5, 5);
+        let w = random_weights(&mut rng, &q);
+        let pq = Prepared::new(&p, &q, &w);
+        // E = Q with every stimulus' type flipped: only the subject can match.
+        let mut e = q.clone();
+        for k in &mut e.kinds {
+            *k = if *k == StimKind::Person {
+                StimKind::Poi
+            } else {
+                StimKind::Person
+            };
+        }
+        let s = sim(&p, &topo, &pq, &q, &e);
+        let subject_only = w[0] * s_pair(&p, &topo, &pq, &q, 0, &e, 0);
+        let all_same_kind = q.kinds.windows(2).all(|k| k[0] == k[1]);
+        if all_same_kind {
+            assert!((s - subject_only).abs() < 1e-12, "{s} vs {subject_only}");
+        }
+        assert!(s <= 1.0);
+    }
+}
+
+#[test]
+fn moving_a_stimulus_farther_never_raises_its_s() {
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let p = SimParams::defaults(5);
+    let topo = topo5();
+    let mut checked = 0;
+    for _ in 0..2000 {
+        let q = random_config(&mut rng, 5, 5);
+        if q.stimuli() == 0 {
+            continue;
+        }
+        let w = random_weights(&mut rng, &q);
+        let pq = Prepared::new(&p, &q, &w);
+        let mut e = q.clone();
+        let mut prev = f64::INFINITY;
+        // Push stimulus 0 of E away from its Q position along a fixed direction.
+        let n = q.n as usize;
+        for step in 0..12 {
+            let off = 0.15 * step as f64;
+            for t in 0..n {
+                e.pos[n + t] = [q.pos[n + t][0] + off * 0.6, q.pos[n + t][1] + off * 0.8];
+            }
+            let s = s_pair(&p, &topo, &pq, &q, 1, &e, 1);
+            assert!(
+                s <= prev + 1e-12,
+                "S rose from {prev} to {s} at step {step}"
+            );
+            prev = s;
+            checked += 1;
+        }
+    }
+    assert!(checked > 1000);
+}
+
+#[test]
+fn topology_hops_and_normalisation() {
+    let t = Topology::from_edges(4, [(0, 1), (1, 2), (2, 2)]);
+    assert_eq!(t.hops[2], 2);
+    assert_eq!(t.db(0, 2), 1.0);
+    assert_eq!(t.db(0, 1), 0.5);
+    assert_eq!(t.db(0, 3), 1.0, "unreachable");
+    assert_eq!(t.db(3, 3), 0.0);
+}

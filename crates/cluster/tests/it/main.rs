@@ -1,0 +1,130 @@
+//! The fast query against the exhaustive reference, and clustering behaviour, on the
+//! built-in store-front scene.
+
+use crowdfit_cluster::{
+    ClusterParams, ClustersBody, Prepared, QueryScratch, cluster_examples, exhaustive_score,
+};
+use crowdfit_extract::{ExamplesBody, ExtractParams, extract};
+use crowdfit_maps::{MapParams, Maps, build_maps};
+use crowdfit_sim::storefront::{StorefrontParams, generate};
+
+pub fn training(seconds: f64, seed: u64) -> (ExamplesBody, Maps, ClustersBody) {
+    let g = generate(
+        &StorefrontParams {
+            seconds,
+            ..StorefrontParams::default()
+        },
+        seed,
+    );
+    let ex = extract(&[&g.scene], &ExtractParams::default()).unwrap();
+    let maps = build_maps(&ex, &MapParams::default()).unwrap();
+    let params = ClusterParams::defaults(ex.params.samples());
+    let clusters = cluster_examples(&ex, &maps, &params);
+    (ex, maps, clusters)
+}
+
+#[test]
+fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
+    let (_, maps, c) = training(120.0, 1);
+    // Queries: examples of a held-out scene (other seed), every 4th.
+    let held = generate(
+        &StorefrontParams {
+            seconds: 120.0,
+            ..StorefrontParams::default()
+        },
+        99,
+    );
+    let qex = extract(&[&held.scene], &ExtractParams::default()).unwrap();
+    let p = &c.params;
+    let mut scratch = QueryScratch::default();
+    let mut w = Vec::new();
+    let (mut queries, mut nonzero, mut evaluated, mut total_reps) = (0, 0, 0usize, 0usize);
+    for e in qex.examples.iter().step_by(4) {
+        let q = &e.config;
+        let from = c.actions.id(qex.actions.name(e.from)).unwrap();
+        for edge in c
+            .edges
+            .iter()
+            .filter(|x| x.from == from && x.constant.is_none())
+        {
+            maps.weights(edge.to, q, &mut w);
+            let pq = Prepared::new(&p.sim, q, &w);
+            let fast = edge.index.score(
+                &p.sim,
+                &c.topology,
+                &p.kernel,
+                &pq,
+                q,
+                &edge.reps,
+                &edge.weights,
+                &mut scratch,
+            );
+            let slow = exhaustive_score(
+                &p.sim,
+                &c.topology,
+                &p.kernel,
+                &pq,
+                q,
+                edge.reps.iter().zip(edge.weights.iter().copied()),
+            );
+            assert_eq!(
+                fast.to_bits(),
+                slow.to_bits(),
+                "edge {}->{}: fast {fast} vs exhaustive {slow}",
+                edge.from,
+                edge.to
+            );
+            nonzero += usize::from(slow > 0.0);
+            evaluated += scratch.evaluated;
+            total_reps += edge.reps.len();
+        }
+        queries += 1;
+    }
+    println!(
+        "{queries} queries, {nonzero} non-zero edge scores, fast scored {evaluated} of {total_reps} representatives"
+    );
+    assert!(queries >= 2000, "only {queries} queries");
+    assert!(
+        nonzero > queries / 2,
+        "the test must exercise non-zero scores: {nonzero}"
+    );
+    assert!(evaluated < total_reps, "the index prunes something");
+}
+
+#[test]
+fn clustering_is_deterministic_and_compresses() {
+    let (ex, maps, a) = training(60.0, 3);
+    let b = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
+    assert_eq!(a, b);
+    let mut other = ClusterParams::defaults(ex.params.samples());
+    other.seed = 2;
+    let c = cluster_examples(&ex, &maps, &other);
+    assert_ne!(
+        a.edges, c.edges,
+        "another seed visits examples in another order"
+    );
+    let examples: u64 = a.edges.iter().map(|e| e.examples).sum();
+    assert_eq!(examples as usize, ex.examples.len());
+    for e in &a.edges {
+        let w: f64 = e.weights.iter().sum();
+        assert_eq!(w as u64, e.examples, "weights are cluster sizes");
+        assert!(e.reps.len() as u64 <= e.examples);
+    }
+    assert!(a.total_reps() < ex.examples.len() / 2);
+}
+
+#[test]
+fn constant_none_mode_gives_one_constant_edge_per_source() {
+    let (ex, maps, _) = training(60.0, 4);
+    let mut p = ClusterParams::defaults(ex.params.samples());
+    p.none_mode = crowdfit_cluster::NoneMode::Constant(2.5);
+    let c = cluster_examples(&ex, &maps, &p);
+    for e in &c.edges {
+        if e.to == 0 {
+            assert_eq!(e.constant, Some(2.5));
+            assert!(e.reps.is_empty());
+        } else {
+            assert!(e.constant.is_none());
+        }
+    }
+}
