@@ -35,8 +35,8 @@ pub fn run<T: Body>(
     compute: impl FnOnce(&ProgressBar) -> Result<T>,
 ) -> Result<Outcome> {
     let start = Instant::now();
-    if !force {
-        if let Some(digest) = fresh::<T>(out, &prov) {
+    if !force
+        && let Some(digest) = fresh::<T>(out, &prov) {
             eprintln!("{name}: {} is up to date", out.display());
             return Ok(Outcome {
                 up_to_date: true,
@@ -44,7 +44,6 @@ pub fn run<T: Body>(
                 elapsed: start.elapsed(),
             });
         }
-    }
     let bar = spinner(name);
     let body = compute(&bar)?;
     bar.set_message(format!("writing {}", out.display()));

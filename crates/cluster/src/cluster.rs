@@ -196,8 +196,8 @@ pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> Cl
     let topology = Topology::from_edges(ex.actions.len(), by_edge.keys().copied());
     let jobs: Vec<((u16, u16), Vec<&Config>)> = by_edge.into_iter().collect();
     let one = |((from, to), list): &((u16, u16), Vec<&Config>)| -> ClusteredEdge {
-        if *to == NONE {
-            if let NoneMode::Constant(c) = p.none_mode {
+        if *to == NONE
+            && let NoneMode::Constant(c) = p.none_mode {
                 return ClusteredEdge {
                     from: *from,
                     to: *to,
@@ -208,7 +208,6 @@ pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> Cl
                     constant: Some(c),
                 };
             }
-        }
         let (reps, weights) = cluster_edge(list, *to, maps, &topology, p);
         let index = EdgeIndex::build(&reps);
         ClusteredEdge {

@@ -113,7 +113,7 @@ pub(crate) fn random_config(rng: &mut ChaCha8Rng, n: usize, tags: u16) -> Config
     }
     let k = (rng.next_u64() % 5) as usize;
     for _ in 0..k {
-        let kind = if rng.next_u64() % 3 == 0 {
+        let kind = if rng.next_u64().is_multiple_of(3) {
             StimKind::Poi
         } else {
             StimKind::Person
