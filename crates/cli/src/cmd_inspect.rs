@@ -71,6 +71,11 @@ pub fn inspect(path: &Path, paper: bool) -> Result<String> {
             provenance_summary(&mut out, &a.provenance)?;
             out.push_str(&crate::cmd_cluster::summary(&a.body));
         }
+        "graph" => {
+            let a: Artifact<crowdfit_runtime::GraphBody> = crowdfit_artifact::read(path)?;
+            provenance_summary(&mut out, &a.provenance)?;
+            out.push_str(&crate::cmd_preprocess::graph_summary(&a.body));
+        }
         other => bail!("{}: no summary for {other} artifacts yet", path.display()),
     }
     Ok(out)

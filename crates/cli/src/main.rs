@@ -9,9 +9,11 @@ use clap::{Parser, Subcommand};
 
 mod cmd_cluster;
 mod cmd_extract;
+mod cmd_fit;
 mod cmd_import;
 mod cmd_inspect;
 mod cmd_maps;
+mod cmd_preprocess;
 mod cmd_render;
 mod cmd_simulate;
 mod font;
@@ -40,6 +42,9 @@ enum Command {
     Extract(cmd_extract::Args),
     Maps(cmd_maps::Args),
     Cluster(cmd_cluster::Args),
+    Graph(cmd_preprocess::GraphArgs),
+    Preprocess(cmd_preprocess::Args),
+    Fit(cmd_fit::Args),
     Render(cmd_render::Args),
 }
 
@@ -52,6 +57,9 @@ fn main() -> ExitCode {
         Command::Extract(a) => cmd_extract::run(a),
         Command::Maps(a) => cmd_maps::run(a),
         Command::Cluster(a) => cmd_cluster::run(a),
+        Command::Graph(a) => cmd_preprocess::run_graph(a),
+        Command::Preprocess(a) => cmd_preprocess::run(a),
+        Command::Fit(a) => cmd_fit::run(a),
         Command::Render(a) => cmd_render::run(a),
     };
     match result {

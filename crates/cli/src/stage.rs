@@ -13,9 +13,6 @@ use indicatif::{ProgressBar, ProgressStyle};
 pub struct Outcome {
     /// True when the existing output was up to date and nothing was computed.
     pub up_to_date: bool,
-    /// Digest of the output (its payload checksum).
-    pub digest: Digest,
-    pub elapsed: Duration,
 }
 
 /// Is `out` an artifact of kind `T` with exactly this provenance? Returns its digest.
@@ -35,41 +32,29 @@ pub fn run<T: Body>(
     compute: impl FnOnce(&ProgressBar) -> Result<T>,
 ) -> Result<Outcome> {
     let start = Instant::now();
-    if !force
-        && let Some(digest) = fresh::<T>(out, &prov) {
-            eprintln!("{name}: {} is up to date", out.display());
-            return Ok(Outcome {
-                up_to_date: true,
-                digest,
-                elapsed: start.elapsed(),
-            });
-        }
+    if !force && fresh::<T>(out, &prov).is_some() {
+        eprintln!("{name}: {} is up to date", out.display());
+        return Ok(Outcome { up_to_date: true });
+    }
     let bar = spinner(name);
     let body = compute(&bar)?;
     bar.set_message(format!("writing {}", out.display()));
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let digest = crowdfit_artifact::write(
-        out,
-        &Artifact {
-            provenance: prov,
-            body,
-        },
-    )
-    .with_context(|| format!("writing {}", out.display()))?;
+    let artifact = Artifact {
+        provenance: prov,
+        body,
+    };
+    crowdfit_artifact::write(out, &artifact)
+        .with_context(|| format!("writing {}", out.display()))?;
     bar.finish_and_clear();
-    let elapsed = start.elapsed();
     eprintln!(
         "{name}: wrote {} in {:.2} s",
         out.display(),
-        elapsed.as_secs_f64()
+        start.elapsed().as_secs_f64()
     );
-    Ok(Outcome {
-        up_to_date: false,
-        digest,
-        elapsed,
-    })
+    Ok(Outcome { up_to_date: false })
 }
 
 /// A spinner on stderr (drawn only when stderr is a terminal).

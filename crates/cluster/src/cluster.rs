@@ -197,17 +197,18 @@ pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> Cl
     let jobs: Vec<((u16, u16), Vec<&Config>)> = by_edge.into_iter().collect();
     let one = |((from, to), list): &((u16, u16), Vec<&Config>)| -> ClusteredEdge {
         if *to == NONE
-            && let NoneMode::Constant(c) = p.none_mode {
-                return ClusteredEdge {
-                    from: *from,
-                    to: *to,
-                    examples: list.len() as u64,
-                    reps: Vec::new(),
-                    weights: Vec::new(),
-                    index: EdgeIndex::default(),
-                    constant: Some(c),
-                };
-            }
+            && let NoneMode::Constant(c) = p.none_mode
+        {
+            return ClusteredEdge {
+                from: *from,
+                to: *to,
+                examples: list.len() as u64,
+                reps: Vec::new(),
+                weights: Vec::new(),
+                index: EdgeIndex::default(),
+                constant: Some(c),
+            };
+        }
         let (reps, weights) = cluster_edge(list, *to, maps, &topology, p);
         let index = EdgeIndex::build(&reps);
         ClusteredEdge {

@@ -23,6 +23,8 @@ pub struct Example {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ExamplesBody {
     pub params: ExtractParams,
+    /// Frames per second of the scenes (all must agree).
+    pub fps: f64,
     /// The pooled action set the tags refer to.
     pub actions: ActionSet,
     /// Names of the scenes, by index.
@@ -106,6 +108,13 @@ impl Trajectory for Candidate<'_> {
 /// and bytes do not depend on the `parallel` feature.
 pub fn extract(scenes: &[&Scene], p: &ExtractParams) -> Result<ExamplesBody, crate::Error> {
     p.validate()?;
+    let fps = scenes.first().map_or(25.0, |s| s.fps);
+    if let Some(s) = scenes.iter().find(|s| (s.fps - fps).abs() > 1e-9) {
+        return Err(crate::Error::Params(format!(
+            "scenes disagree on the frame rate: {} has {} fps, the first has {fps}",
+            s.name, s.fps
+        )));
+    }
     let actions = pool_actions(scenes);
     let mut examples = Vec::new();
     for (si, scene) in scenes.iter().enumerate() {
@@ -113,6 +122,7 @@ pub fn extract(scenes: &[&Scene], p: &ExtractParams) -> Result<ExamplesBody, cra
     }
     Ok(ExamplesBody {
         params: *p,
+        fps,
         actions,
         scenes: scenes.iter().map(|s| s.name.clone()).collect(),
         examples,

@@ -274,6 +274,7 @@ mod tests {
         }
         ExamplesBody {
             params: ExtractParams::default(),
+            fps: 25.0,
             actions: ActionSet::from_names(&["talk_left", "phone"]),
             scenes: vec!["t".into()],
             examples,

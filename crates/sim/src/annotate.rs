@@ -44,6 +44,9 @@ pub struct BehaviourParams {
     pub look_down: Rule,
     /// Frames of `none` after any action before another may start.
     pub cooldown_frames: u32,
+    /// A window is looked at or pointed to only after it has been in view (inside the
+    /// region, on one side) for this many frames: people notice, then look.
+    pub notice_frames: u32,
     /// Shortest action, frames.
     pub min_frames: u32,
 }
@@ -92,6 +95,7 @@ impl Default for BehaviourParams {
             look_at_watch: rule(0.02, 45.0, 0.3),
             look_down: rule(0.005, 40.0, 0.3),
             cooldown_frames: 12,
+            notice_frames: 25,
             min_frames: 8,
         }
     }
@@ -197,6 +201,7 @@ pub(crate) fn annotate(
         n
     ];
     let mut looked: Vec<Vec<bool>> = vec![vec![false; scene.pois.len()]; n];
+    let mut in_view: Vec<Vec<u32>> = vec![vec![0; scene.pois.len()]; n];
     let mut tags: Vec<Vec<u16>> = scene.people.iter().map(|t| vec![NONE; t.len()]).collect();
     let mut targets: Vec<Vec<Option<String>>> =
         scene.people.iter().map(|t| vec![None; t.len()]).collect();
@@ -235,9 +240,14 @@ pub(crate) fn annotate(
                     .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
                     .map(|&(j, _)| j)
             };
+            for &(pi, l) in &pois {
+                let v = &mut in_view[i][pi];
+                *v = if side::window_left(l) || side::window_right(l) { *v + 1 } else { 0 };
+            }
+            let noticed = &in_view[i];
             let window = |test: fn(Vec2) -> bool, fresh: bool| -> Option<usize> {
                 pois.iter()
-                    .filter(|&&(pi, l)| test(l) && (!fresh || !looked[i][pi]))
+                    .filter(|&&(pi, l)| test(l) && noticed[pi] >= p.notice_frames && (!fresh || !looked[i][pi]))
                     .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
                     .map(|&(pi, _)| pi)
             };
