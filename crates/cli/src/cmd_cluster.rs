@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use crowdfit_artifact::Artifact;
 use crowdfit_cluster::{
-    ClusterParams, ClustersBody, Kernel, NoneMode, SimParams, cluster_examples,
+    ClusterParams, ClustersBody, Kernel, NoneMode, SimParams, Weighting, cluster_examples,
 };
 use crowdfit_extract::ExamplesBody;
 use crowdfit_maps::MapsBody;
@@ -33,7 +33,7 @@ pub struct ClusterFlags {
     pub r_min_cap: f64,
     /// Kernel floor: a representative adds weight × (Sim − floor)/(1 − floor) when Sim
     /// exceeds it.
-    #[arg(long, default_value_t = 0.85)]
+    #[arg(long, default_value_t = 0.8)]
     pub kernel_floor: f64,
     /// An example joins a cluster when its similarity to the representative is at least this.
     #[arg(long, default_value_t = 0.97)]
@@ -48,6 +48,28 @@ pub struct ClusterFlags {
     /// node one constant `none` score as the paper did (e.g. `--none-constant 1`).
     #[arg(long)]
     pub none_constant: Option<f64>,
+    /// How a query is compared with a representative: `symmetric` scores
+    /// min(Sim(Q,E), Sim(E,Q)), so stimuli of the representative that the query lacks
+    /// count; `spec` scores Sim(Q,E) alone, as SPEC writes it (docs/matching.md measures both).
+    #[arg(long, value_enum, default_value_t = SimilarityArg::Symmetric)]
+    pub similarity: SimilarityArg,
+    /// Where stimulus weights come from: `uniform` (every stimulus and the subject alike,
+    /// one scale for all candidate edges) or `map` (the candidate action's stimuli map, as
+    /// SPEC writes it).
+    #[arg(long, value_enum, default_value_t = WeightsArg::Uniform)]
+    pub weights: WeightsArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SimilarityArg {
+    Symmetric,
+    Spec,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum WeightsArg {
+    Uniform,
+    Map,
 }
 
 impl ClusterFlags {
@@ -88,6 +110,11 @@ impl ClusterFlags {
             threshold: self.cluster_threshold,
             seed: self.cluster_seed,
             candidates: self.cluster_candidates.max(1),
+            symmetric: self.similarity == SimilarityArg::Symmetric,
+            weighting: match self.weights {
+                WeightsArg::Uniform => Weighting::Uniform,
+                WeightsArg::Map => Weighting::TargetMap,
+            },
             none_mode: match self.none_constant {
                 Some(c) => NoneMode::Constant(c.max(0.0)),
                 None => NoneMode::Calibrated,

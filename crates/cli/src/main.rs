@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod cmd_cluster;
+mod cmd_eval;
 mod cmd_extract;
 mod cmd_fit;
 mod cmd_import;
@@ -16,6 +17,7 @@ mod cmd_maps;
 mod cmd_preprocess;
 mod cmd_render;
 mod cmd_simulate;
+mod eval;
 mod font;
 mod inputs;
 mod paper;
@@ -45,6 +47,7 @@ enum Command {
     Graph(cmd_preprocess::GraphArgs),
     Preprocess(cmd_preprocess::Args),
     Fit(cmd_fit::Args),
+    Eval(cmd_eval::Args),
     Render(cmd_render::Args),
 }
 
@@ -60,6 +63,7 @@ fn main() -> ExitCode {
         Command::Graph(a) => cmd_preprocess::run_graph(a),
         Command::Preprocess(a) => cmd_preprocess::run(a),
         Command::Fit(a) => cmd_fit::run(a),
+        Command::Eval(a) => cmd_eval::run(a),
         Command::Render(a) => cmd_render::run(a),
     };
     match result {

@@ -16,6 +16,8 @@ use crowdfit_sim::storefront::{StorefrontParams, generate};
 
 struct Setup {
     ex: ExamplesBody,
+    /// Every example prepared as a query for its own target (symmetric similarity).
+    prepared: Vec<Prepared>,
     maps: Maps,
     clusters: ClustersBody,
     queries: Vec<(u16, Config)>,
@@ -49,8 +51,18 @@ fn setup(seconds: f64) -> Setup {
             )
         })
         .collect();
+    let mut w = Vec::new();
+    let prepared = ex
+        .examples
+        .iter()
+        .map(|e| {
+            clusters.params.weights(&maps, e.to, &e.config, &mut w);
+            Prepared::new(&clusters.params.sim, &e.config, &w)
+        })
+        .collect();
     Setup {
         ex,
+        prepared,
         maps,
         clusters,
         queries,
@@ -69,7 +81,7 @@ fn decide_fast(
     let p = &c.params;
     let mut total = 0.0;
     for e in c.edges.iter().filter(|e| e.from == from) {
-        s.maps.weights(e.to, q, w);
+        s.clusters.params.weights(&s.maps, e.to, q, w);
         let pq = Prepared::new(&p.sim, q, w);
         total += e.index.score(
             &p.sim,
@@ -79,6 +91,7 @@ fn decide_fast(
             q,
             &e.reps,
             &e.weights,
+            &e.prepared,
             scratch,
         );
     }
@@ -91,13 +104,13 @@ fn decide_exhaustive(s: &Setup, from: u16, q: &Config, w: &mut Vec<f64>) -> f64 
     let p = &c.params;
     let mut total = 0.0;
     for e in c.edges.iter().filter(|e| e.from == from) {
-        s.maps.weights(e.to, q, w);
+        s.clusters.params.weights(&s.maps, e.to, q, w);
         let pq = Prepared::new(&p.sim, q, w);
         let items =
             s.ex.examples
                 .iter()
                 .filter(|x| x.from == e.from && x.to == e.to)
-                .map(|x| (&x.config, 1.0));
+                .map(|x| (&x.config, 1.0, None));
         total += exhaustive_score(&p.sim, &c.topology, &p.kernel, &pq, q, items);
     }
     total

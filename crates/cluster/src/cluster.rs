@@ -14,6 +14,30 @@ use serde::{Deserialize, Serialize};
 use crate::query::{EdgeIndex, Kernel};
 use crate::sim::{Prepared, SimParams, Topology, sim};
 
+/// Where the stimulus weights w_i of a candidate action come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Weighting {
+    /// SPEC: the candidate action's stimuli map (w_i = map value at the stimulus' cell).
+    TargetMap,
+    /// Every stimulus and the subject weigh the same, for every candidate, so the
+    /// similarities of different candidate edges are on one scale.
+    Uniform,
+}
+
+impl ClusterParams {
+    /// The weights of `cfg` (subject first) for candidate `action`.
+    pub fn weights(&self, maps: &Maps, action: u16, cfg: &Config, out: &mut Vec<f64>) {
+        match self.weighting {
+            Weighting::TargetMap => maps.weights(action, cfg, out),
+            Weighting::Uniform => {
+                out.clear();
+                let e = 1.0 / (cfg.stimuli() + 1) as f64;
+                out.resize(cfg.stimuli() + 1, e);
+            }
+        }
+    }
+}
+
 /// How transitions to `none` are scored.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum NoneMode {
@@ -36,10 +60,16 @@ pub struct ClusterParams {
     /// Representatives considered per example: the nearest by a 6-D descriptor (kiddo).
     pub candidates: usize,
     pub none_mode: NoneMode,
+    /// Score with min(Sim(Q, E), Sim(E, Q)) instead of Sim(Q, E): a representative whose
+    /// stimuli the query lacks is then less similar (SPEC's Sim ignores them).
+    pub symmetric: bool,
+    pub weighting: Weighting,
 }
 
 impl ClusterParams {
-    /// Defaults for `n` samples per trajectory.
+    /// Defaults for `n` samples per trajectory: symmetric similarity with uniform weights
+    /// (measured better calibrated than SPEC's map-weighted one-way Sim; see
+    /// `docs/matching.md`), kernel floor 0.8, cluster threshold 0.97.
     pub fn defaults(n: usize) -> Self {
         Self {
             sim: SimParams::defaults(n),
@@ -48,6 +78,8 @@ impl ClusterParams {
             seed: 1,
             candidates: 12,
             none_mode: NoneMode::Calibrated,
+            symmetric: true,
+            weighting: Weighting::Uniform,
         }
     }
 
@@ -59,6 +91,8 @@ impl ClusterParams {
         v.push(("seed", self.seed.to_string()));
         v.push(("candidates", self.candidates.to_string()));
         v.push(("none_mode", format!("{:?}", self.none_mode)));
+        v.push(("symmetric", self.symmetric.to_string()));
+        v.push(("weighting", format!("{:?}", self.weighting)));
         v
     }
 }
@@ -74,6 +108,8 @@ pub struct ClusteredEdge {
     /// Cluster sizes.
     pub weights: Vec<f64>,
     pub index: EdgeIndex,
+    /// Symmetric mode: each representative prepared as a query for the edge's target.
+    pub prepared: Vec<Prepared>,
     /// Set for a `none` edge in [`NoneMode::Constant`]: its constant score (no reps).
     pub constant: Option<f64>,
 }
@@ -154,7 +190,7 @@ pub fn cluster_edge(
         std::num::NonZero::new(p.candidates.max(1)).unwrap_or(std::num::NonZero::<usize>::MIN);
     for &i in &order {
         let e = examples[i];
-        maps.weights(target, e, &mut w);
+        p.weights(maps, target, e, &mut w);
         pq.reset(&p.sim, e, &w);
         let d = descriptor(e, 0.0);
         let mut best: Option<(f64, usize)> = None;
@@ -206,11 +242,23 @@ pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> Cl
                 reps: Vec::new(),
                 weights: Vec::new(),
                 index: EdgeIndex::default(),
+                prepared: Vec::new(),
                 constant: Some(c),
             };
         }
         let (reps, weights) = cluster_edge(list, *to, maps, &topology, p);
         let index = EdgeIndex::build(&reps);
+        let mut w = Vec::new();
+        let prepared = if p.symmetric {
+            reps.iter()
+                .map(|r| {
+                    p.weights(maps, *to, r, &mut w);
+                    Prepared::new(&p.sim, r, &w)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         ClusteredEdge {
             from: *from,
             to: *to,
@@ -218,6 +266,7 @@ pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> Cl
             reps,
             weights,
             index,
+            prepared,
             constant: None,
         }
     };

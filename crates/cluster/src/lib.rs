@@ -18,9 +18,9 @@ mod sim;
 
 pub use boxtree::BoxTree;
 pub use cluster::{
-    ClusterParams, ClusteredEdge, ClustersBody, NoneMode, cluster_edge, cluster_examples,
+    ClusterParams, ClusteredEdge, ClustersBody, NoneMode, Weighting, cluster_edge, cluster_examples,
 };
-pub use query::{EdgeIndex, Kernel, QueryScratch, exhaustive_score};
+pub use query::{EdgeIndex, Kernel, QueryScratch, exhaustive_score, pair_sim};
 pub use sim::{Prepared, SimParams, Topology, d_p, s_pair, sim};
 
 /// Errors of this crate.

@@ -14,7 +14,7 @@ pub struct Kernel {
 
 impl Default for Kernel {
     fn default() -> Self {
-        Self { floor: 0.85 }
+        Self { floor: 0.8 }
     }
 }
 
@@ -25,18 +25,36 @@ impl Kernel {
     }
 }
 
-/// The reference: Σ weight × κ(Sim(Q, item)) over every item, in order, with no index.
+/// The similarity the score uses: Sim(Q, E), or, when E comes prepared (symmetric mode),
+/// min(Sim(Q, E), Sim(E, Q)), so stimuli of E that Q lacks count too.
+pub fn pair_sim(
+    p: &SimParams,
+    topo: &Topology,
+    pq: &Prepared,
+    q: &Config,
+    e: &Config,
+    pe: Option<&Prepared>,
+) -> f64 {
+    let fwd = sim(p, topo, pq, q, e);
+    match pe {
+        Some(pe) => fwd.min(sim(p, topo, pe, e, q)),
+        None => fwd,
+    }
+}
+
+/// The reference: Σ weight × κ(similarity) over every item, in order, with no index.
+/// Items carry their prepared form in symmetric mode.
 pub fn exhaustive_score<'a>(
     p: &SimParams,
     topo: &Topology,
     kernel: &Kernel,
     pq: &Prepared,
     q: &Config,
-    items: impl IntoIterator<Item = (&'a Config, f64)>,
+    items: impl IntoIterator<Item = (&'a Config, f64, Option<&'a Prepared>)>,
 ) -> f64 {
     let mut total = 0.0;
-    for (e, w) in items {
-        total += w * kernel.eval(sim(p, topo, pq, q, e));
+    for (e, w, pe) in items {
+        total += w * kernel.eval(pair_sim(p, topo, pq, q, e, pe));
     }
     total
 }
@@ -158,6 +176,7 @@ impl EdgeIndex {
         q: &Config,
         reps: &[Config],
         weights: &[f64],
+        prepared: &[Prepared],
         scratch: &mut QueryScratch,
     ) -> f64 {
         let s = scratch;
@@ -196,14 +215,38 @@ impl EdgeIndex {
             }
         }
         s.candidates.sort_unstable();
-        s.evaluated = s.candidates.len();
+        let mut present = [false; 2];
+        for k in &q.kinds {
+            present[k.index()] = true;
+        }
         let mut total = 0.0;
+        let mut evaluated = 0;
         for &r in &s.candidates {
             let r = r as usize;
+            if let Some(pe) = prepared.get(r) {
+                // Sim(E, Q) ≤ w_p(E) + Σ of E's stimuli whose type Q has.
+                let e = &reps[r];
+                let reach = pe.w[0]
+                    + e.kinds
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, k)| present[k.index()])
+                        .map(|(j, _)| pe.w[j + 1])
+                        .sum::<f64>();
+                if reach < floor {
+                    continue;
+                }
+            }
+            evaluated += 1;
             if let Some(v) = sim_reaching(p, topo, pq, q, &reps[r], floor) {
+                let v = match prepared.get(r) {
+                    Some(pe) if v >= floor => v.min(sim(p, topo, pe, &reps[r], q)),
+                    _ => v,
+                };
                 total += weights[r] * kernel.eval(v);
             }
         }
+        s.evaluated = evaluated;
         total
     }
 

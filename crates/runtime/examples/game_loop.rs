@@ -12,16 +12,37 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let graph = Graph::load(std::path::Path::new(&path))?;
     let names = graph.actions.clone();
-    let mut fitter = Fitter::new(graph, FitterParams { seed: 7, ..FitterParams::default() })?;
+    let mut fitter = Fitter::new(
+        graph,
+        FitterParams {
+            seed: 7,
+            ..FitterParams::default()
+        },
+    )?;
     // Two friends walking east side by side, a stranger walking west, a shop window.
-    let window = [PoiInput { id: 100, pos: Vec2::new(10.0, 4.0) }];
+    let window = [PoiInput {
+        id: 100,
+        pos: Vec2::new(10.0, 4.0),
+    }];
     let mut last = std::collections::HashMap::new();
     for frame in 0..500i64 {
         let t = frame as f64 / 25.0;
         let agents = [
-            AgentInput { id: 1, pos: Vec2::new(1.3 * t, 2.0), heading: None },
-            AgentInput { id: 2, pos: Vec2::new(1.3 * t, 2.75), heading: None },
-            AgentInput { id: 3, pos: Vec2::new(20.0 - 1.2 * t, 3.3), heading: None },
+            AgentInput {
+                id: 1,
+                pos: Vec2::new(1.3 * t, 2.0),
+                heading: None,
+            },
+            AgentInput {
+                id: 2,
+                pos: Vec2::new(1.3 * t, 2.75),
+                heading: None,
+            },
+            AgentInput {
+                id: 3,
+                pos: Vec2::new(20.0 - 1.2 * t, 3.3),
+                heading: None,
+            },
         ];
         for (id, tag) in fitter.step(frame, &agents, &window) {
             let shown = (tag.action, tag.target);
@@ -31,7 +52,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     Some(TargetId::Poi(p)) => format!(" -> poi {p}"),
                     None => String::new(),
                 };
-                println!("frame {frame:4}: agent {id} {}{target}", names.name(tag.action));
+                println!(
+                    "frame {frame:4}: agent {id} {}{target}",
+                    names.name(tag.action)
+                );
                 last.insert(*id, shown);
             }
         }

@@ -128,7 +128,7 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
                 let raw = match e.constant {
                     Some(c) => c,
                     None => {
-                        maps.weights(k, &s.config, &mut s.weights);
+                        p.weights(maps, k, &s.config, &mut s.weights);
                         s.prepared.reset(&p.sim, &s.config, &s.weights);
                         let v = e.index.score(
                             &p.sim,
@@ -138,6 +138,7 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
                             &s.config,
                             &e.reps,
                             &e.weights,
+                            &e.prepared,
                             &mut s.query,
                         );
                         stats.scored += s.query.evaluated as u64;

@@ -446,7 +446,12 @@ impl Fitter {
             frequencies: &self.frequencies,
             agents: &self.agents,
             pois: &self.pois,
-            grid: Grid::new(2.0, self.agents.iter().map(|a| *a.pos.back().unwrap_or(&Vec2::ZERO))),
+            grid: Grid::new(
+                2.0,
+                self.agents
+                    .iter()
+                    .map(|a| *a.pos.back().unwrap_or(&Vec2::ZERO)),
+            ),
             frame: 0,
         };
         let mut s = Scratch::default();

@@ -242,12 +242,18 @@ pub(crate) fn annotate(
             };
             for &(pi, l) in &pois {
                 let v = &mut in_view[i][pi];
-                *v = if side::window_left(l) || side::window_right(l) { *v + 1 } else { 0 };
+                *v = if side::window_left(l) || side::window_right(l) {
+                    *v + 1
+                } else {
+                    0
+                };
             }
             let noticed = &in_view[i];
             let window = |test: fn(Vec2) -> bool, fresh: bool| -> Option<usize> {
                 pois.iter()
-                    .filter(|&&(pi, l)| test(l) && noticed[pi] >= p.notice_frames && (!fresh || !looked[i][pi]))
+                    .filter(|&&(pi, l)| {
+                        test(l) && noticed[pi] >= p.notice_frames && (!fresh || !looked[i][pi])
+                    })
                     .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
                     .map(|&(pi, _)| pi)
             };

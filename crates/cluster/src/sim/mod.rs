@@ -122,7 +122,7 @@ impl Topology {
 }
 
 /// A query made ready for one candidate action: its weights and per-sample r_min.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Prepared {
     /// w_p then w_i, summing to 1.
     pub w: Vec<f64>,
@@ -187,6 +187,19 @@ pub fn d_p(d: f64, r_min: f64, inv_span: f64, r_max: f64) -> f64 {
     }
 }
 
+/// dP from a squared distance: avoids the square root when the sample is within r_min
+/// or beyond r_max (most samples), same value as [`d_p`].
+#[inline]
+fn d_p_sq(d2: f64, r_min: f64, inv_span: f64, r_max: f64) -> f64 {
+    if d2 < r_min * r_min {
+        0.0
+    } else if d2 > r_max * r_max {
+        1.0
+    } else {
+        d_p(d2.sqrt(), r_min, inv_span, r_max)
+    }
+}
+
 /// S(q_i, e_j): trajectory `qi` of `q` against trajectory `ej` of `e`.
 #[inline]
 pub fn s_pair(
@@ -199,19 +212,20 @@ pub fn s_pair(
     ej: usize,
 ) -> f64 {
     let n = q.n as usize;
-    let (qp, qt) = (q.traj_pos(qi), q.traj_tags(qi));
-    let (ep, et) = (e.traj_pos(ej), e.traj_tags(ej));
-    let base = qi * n;
+    let qp = &q.pos[qi * n..(qi + 1) * n];
+    let qt = &q.tags[qi * n..(qi + 1) * n];
+    let ep = &e.pos[ej * n..(ej + 1) * n];
+    let et = &e.tags[ej * n..(ej + 1) * n];
+    let rm = &pq.r_min[qi * n..(qi + 1) * n];
+    let is = &pq.inv_span[qi * n..(qi + 1) * n];
+    let c = &p.c_t[..n];
     let mut s = 0.0;
     for t in 0..n {
-        let dp = d_p(
-            dist(qp[t], ep[t]),
-            pq.r_min[base + t],
-            pq.inv_span[base + t],
-            p.r_max_m,
-        );
+        let dx = qp[t][0] - ep[t][0];
+        let dy = qp[t][1] - ep[t][1];
+        let dp = d_p_sq(dx * dx + dy * dy, rm[t], is[t], p.r_max_m);
         let db = topo.db(qt[t], et[t]);
-        s += p.c_t[t] * (1.0 - p.alpha * dp - p.beta * db);
+        s += c[t] * (1.0 - p.alpha * dp - p.beta * db);
     }
     s
 }

@@ -47,7 +47,7 @@ fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
             .iter()
             .filter(|x| x.from == from && x.constant.is_none())
         {
-            maps.weights(edge.to, q, &mut w);
+            c.params.weights(&maps, edge.to, q, &mut w);
             let pq = Prepared::new(&p.sim, q, &w);
             let fast = edge.index.score(
                 &p.sim,
@@ -57,6 +57,7 @@ fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
                 q,
                 &edge.reps,
                 &edge.weights,
+                &edge.prepared,
                 &mut scratch,
             );
             let slow = exhaustive_score(
@@ -65,7 +66,11 @@ fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
                 &p.kernel,
                 &pq,
                 q,
-                edge.reps.iter().zip(edge.weights.iter().copied()),
+                edge.reps
+                    .iter()
+                    .zip(edge.weights.iter().copied())
+                    .enumerate()
+                    .map(|(i, (r, w))| (r, w, edge.prepared.get(i))),
             );
             assert_eq!(
                 fast.to_bits(),

@@ -5,7 +5,9 @@ use std::sync::OnceLock;
 use crowdfit_cluster::{ClusterParams, cluster_examples};
 use crowdfit_extract::{ExtractParams, extract};
 use crowdfit_maps::{MapParams, build_maps};
-use crowdfit_runtime::{AgentInput, Fitter, FitterParams, Graph, GraphParams, PoiInput, build_graph, id_of};
+use crowdfit_runtime::{
+    AgentInput, Fitter, FitterParams, Graph, GraphParams, PoiInput, build_graph, id_of,
+};
 use crowdfit_sim::rules::{RulesParams, generate as rules};
 use crowdfit_sim::storefront::{StorefrontParams, generate};
 use crowdfit_traj::{NONE, Scene};
@@ -13,7 +15,13 @@ use crowdfit_traj::{NONE, Scene};
 fn graph() -> Graph {
     static G: OnceLock<Graph> = OnceLock::new();
     G.get_or_init(|| {
-        let g = generate(&StorefrontParams { seconds: 240.0, ..StorefrontParams::default() }, 1);
+        let g = generate(
+            &StorefrontParams {
+                seconds: 240.0,
+                ..StorefrontParams::default()
+            },
+            1,
+        );
         let ex = extract(&[&g.scene], &ExtractParams::default()).unwrap();
         let maps = build_maps(&ex, &MapParams::default()).unwrap();
         let c = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
@@ -23,10 +31,22 @@ fn graph() -> Graph {
 }
 
 /// Runs a fitter over a scene; calls `check` after every frame.
-fn fit(scene: &Scene, params: FitterParams, setup: impl Fn(&mut Fitter), mut check: impl FnMut(&Fitter, i64, &[(u64, crowdfit_runtime::Tag)])) -> (u64, u64) {
+fn fit(
+    scene: &Scene,
+    params: FitterParams,
+    setup: impl Fn(&mut Fitter),
+    mut check: impl FnMut(&Fitter, i64, &[(u64, crowdfit_runtime::Tag)]),
+) -> (u64, u64) {
     let mut f = Fitter::new(graph(), params).unwrap();
     setup(&mut f);
-    let pois: Vec<PoiInput> = scene.pois.iter().map(|p| PoiInput { id: id_of(&p.id), pos: p.pos }).collect();
+    let pois: Vec<PoiInput> = scene
+        .pois
+        .iter()
+        .map(|p| PoiInput {
+            id: id_of(&p.id),
+            pos: p.pos,
+        })
+        .collect();
     let (f0, f1) = scene.frame_range();
     let mut instances = 0;
     let mut frames = 0;
@@ -35,7 +55,13 @@ fn fit(scene: &Scene, params: FitterParams, setup: impl Fn(&mut Fitter), mut che
         let input: Vec<AgentInput> = scene
             .people
             .iter()
-            .filter_map(|t| t.index_of(fr).map(|k| AgentInput { id: id_of(&t.id), pos: t.positions[k], heading: None }))
+            .filter_map(|t| {
+                t.index_of(fr).map(|k| AgentInput {
+                    id: id_of(&t.id),
+                    pos: t.positions[k],
+                    heading: None,
+                })
+            })
             .collect();
         let tags = f.step(fr, &input, &pois).to_vec();
         for (id, t) in &tags {
@@ -55,17 +81,42 @@ fn fit(scene: &Scene, params: FitterParams, setup: impl Fn(&mut Fitter), mut che
 #[test]
 fn no_fitted_directed_tag_ever_fails_its_validity_test() {
     let g = graph();
-    let constrained: Vec<u16> = (0..g.actions.len() as u16).filter(|&a| g.maps.constrained(a)).collect();
-    assert!(constrained.iter().any(|&a| g.actions.name(a).starts_with("talk")), "talk must be constrained");
+    let constrained: Vec<u16> = (0..g.actions.len() as u16)
+        .filter(|&a| g.maps.constrained(a))
+        .collect();
+    assert!(
+        constrained
+            .iter()
+            .any(|&a| g.actions.name(a).starts_with("talk")),
+        "talk must be constrained"
+    );
     let mut checked = 0;
     for seed in 0..4u64 {
         // Random crowds, random weights favouring the constrained actions.
-        let crowd = rules(&RulesParams { seconds: 40.0, agents: 8 + 4 * seed as usize, ..RulesParams::default() }, seed);
-        let weights: Vec<(String, f64)> =
-            constrained.iter().map(|&a| (g.actions.name(a).to_owned(), 1.0 + 20.0 * ((seed + a as u64) % 3) as f64)).collect();
+        let crowd = rules(
+            &RulesParams {
+                seconds: 40.0,
+                agents: 8 + 4 * seed as usize,
+                ..RulesParams::default()
+            },
+            seed,
+        );
+        let weights: Vec<(String, f64)> = constrained
+            .iter()
+            .map(|&a| {
+                (
+                    g.actions.name(a).to_owned(),
+                    1.0 + 20.0 * ((seed + a as u64) % 3) as f64,
+                )
+            })
+            .collect();
         fit(
             &crowd,
-            FitterParams { seed, none_weight: 0.1 * seed as f64, ..FitterParams::default() },
+            FitterParams {
+                seed,
+                none_weight: 0.1 * seed as f64,
+                ..FitterParams::default()
+            },
             |f| {
                 for (a, w) in &weights {
                     f.set_action_weight(a, *w).unwrap();
@@ -75,7 +126,11 @@ fn no_fitted_directed_tag_ever_fails_its_validity_test() {
                 for (id, t) in tags {
                     if constrained.contains(&t.action) {
                         let q = f.config_of(*id).unwrap();
-                        assert!(g.maps.valid(t.action, &q), "frame {fr}: agent {id} does {} to thin air", g.actions.name(t.action));
+                        assert!(
+                            g.maps.valid(t.action, &q),
+                            "frame {fr}: agent {id} does {} to thin air",
+                            g.actions.name(t.action)
+                        );
                         assert!(t.target.is_some(), "a directed action names its target");
                         checked += 1;
                     }
@@ -84,15 +139,35 @@ fn no_fitted_directed_tag_ever_fails_its_validity_test() {
         );
     }
     println!("checked {checked} directed tags");
-    assert!(checked > 100, "the weights must make directed actions happen: {checked}");
+    assert!(
+        checked > 100,
+        "the weights must make directed actions happen: {checked}"
+    );
 }
 
 #[test]
 fn raising_none_weight_lowers_the_number_of_actions() {
-    let scene = generate(&StorefrontParams { seconds: 120.0, ..StorefrontParams::default() }, 5).scene;
+    let scene = generate(
+        &StorefrontParams {
+            seconds: 120.0,
+            ..StorefrontParams::default()
+        },
+        5,
+    )
+    .scene;
     let runs: Vec<(u64, u64)> = [0.0, 1.0, 10.0, 40.0, 100.0]
         .iter()
-        .map(|&w| fit(&scene, FitterParams { none_weight: w, ..FitterParams::default() }, |_| {}, |_, _, _| {}))
+        .map(|&w| {
+            fit(
+                &scene,
+                FitterParams {
+                    none_weight: w,
+                    ..FitterParams::default()
+                },
+                |_| {},
+                |_, _, _| {},
+            )
+        })
         .collect();
     println!("(instances, action frames) by W_none 0/1/10/40/100: {runs:?}");
     // Action frames fall at every step of the sweep.
@@ -106,10 +181,24 @@ fn raising_none_weight_lowers_the_number_of_actions() {
 
 #[test]
 fn results_do_not_depend_on_input_order() {
-    let scene = generate(&StorefrontParams { seconds: 60.0, ..StorefrontParams::default() }, 6).scene;
+    let scene = generate(
+        &StorefrontParams {
+            seconds: 60.0,
+            ..StorefrontParams::default()
+        },
+        6,
+    )
+    .scene;
     let mut a = Fitter::new(graph(), FitterParams::default()).unwrap();
     let mut b = Fitter::new(graph(), FitterParams::default()).unwrap();
-    let pois: Vec<PoiInput> = scene.pois.iter().map(|p| PoiInput { id: id_of(&p.id), pos: p.pos }).collect();
+    let pois: Vec<PoiInput> = scene
+        .pois
+        .iter()
+        .map(|p| PoiInput {
+            id: id_of(&p.id),
+            pos: p.pos,
+        })
+        .collect();
     let mut rev_pois = pois.clone();
     rev_pois.reverse();
     let (f0, f1) = scene.frame_range();
@@ -118,7 +207,13 @@ fn results_do_not_depend_on_input_order() {
         let input: Vec<AgentInput> = scene
             .people
             .iter()
-            .filter_map(|t| t.index_of(fr).map(|k| AgentInput { id: id_of(&t.id), pos: t.positions[k], heading: None }))
+            .filter_map(|t| {
+                t.index_of(fr).map(|k| AgentInput {
+                    id: id_of(&t.id),
+                    pos: t.positions[k],
+                    heading: None,
+                })
+            })
             .collect();
         let mut shuffled = input.clone();
         shuffled.reverse();
@@ -134,19 +229,47 @@ fn results_do_not_depend_on_input_order() {
 #[test]
 fn weights_and_errors() {
     let mut f = Fitter::new(graph(), FitterParams::default()).unwrap();
-    assert!(f.set_action_weight("dance", 1.0).unwrap_err().to_string().contains("unknown action `dance`"));
+    assert!(
+        f.set_action_weight("dance", 1.0)
+            .unwrap_err()
+            .to_string()
+            .contains("unknown action `dance`")
+    );
     assert!(f.set_none_weight(f64::NAN).is_err());
-    assert!(f.set_agent_weight(42, "phone", 2.0).is_err(), "agent not joined yet");
-    f.step(0, &[AgentInput { id: 42, pos: crowdfit_traj::Vec2::ZERO, heading: None }], &[]);
+    assert!(
+        f.set_agent_weight(42, "phone", 2.0).is_err(),
+        "agent not joined yet"
+    );
+    f.step(
+        0,
+        &[AgentInput {
+            id: 42,
+            pos: crowdfit_traj::Vec2::ZERO,
+            heading: None,
+        }],
+        &[],
+    );
     assert!(f.set_agent_weight(42, "phone", 2.0).is_ok());
     assert_eq!(f.agents(), 1);
     f.step(1, &[], &[]);
     assert_eq!(f.agents(), 0, "an agent missing from the input has left");
     // Zero weight for an action: it never appears.
-    let scene = generate(&StorefrontParams { seconds: 60.0, ..StorefrontParams::default() }, 8).scene;
+    let scene = generate(
+        &StorefrontParams {
+            seconds: 60.0,
+            ..StorefrontParams::default()
+        },
+        8,
+    )
+    .scene;
     let g = graph();
     let talk = g.actions.id("talk_left").unwrap();
-    fit(&scene, FitterParams::default(), |f| f.set_action_weight("talk_left", 0.0).unwrap(), |_, _, tags| {
-        assert!(tags.iter().all(|(_, t)| t.action != talk));
-    });
+    fit(
+        &scene,
+        FitterParams::default(),
+        |f| f.set_action_weight("talk_left", 0.0).unwrap(),
+        |_, _, tags| {
+            assert!(tags.iter().all(|(_, t)| t.action != talk));
+        },
+    );
 }
