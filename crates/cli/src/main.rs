@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod cmd_cluster;
+mod cmd_demo;
 mod cmd_eval;
 mod cmd_extract;
 mod cmd_fit;
@@ -21,6 +22,7 @@ mod eval;
 mod font;
 mod inputs;
 mod paper;
+mod plot;
 mod raster;
 mod stage;
 
@@ -38,6 +40,7 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    Demo(cmd_demo::Args),
     Import(cmd_import::Args),
     Inspect(cmd_inspect::Args),
     Simulate(cmd_simulate::Args),
@@ -54,6 +57,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Demo(a) => cmd_demo::run(a),
         Command::Import(a) => cmd_import::run(a),
         Command::Inspect(a) => cmd_inspect::run(a),
         Command::Simulate(a) => cmd_simulate::run(a),
