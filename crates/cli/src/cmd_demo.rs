@@ -112,29 +112,78 @@ pub fn run(a: Args) -> Result<()> {
     // 3. Fits.
     say("fitting: Table 1 methods, the W_none sweep and the crowds");
     let mut crowds = vec![
-        Crowd { label: "store-front (held out)".into(), scene: test.scene.clone() },
-        Crowd { label: "flock".into(), scene: flock },
-        Crowd { label: "rule-based".into(), scene: rules },
+        Crowd {
+            label: "store-front (held out)".into(),
+            scene: test.scene.clone(),
+        },
+        Crowd {
+            label: "flock".into(),
+            scene: flock,
+        },
+        Crowd {
+            label: "rule-based".into(),
+            scene: rules,
+        },
     ];
-    for (label, file) in [("UCY zara01", "ucy/crowds_zara01.vsp"), ("ETH hotel", "eth/seq_hotel/obsmat.txt")] {
+    for (label, file) in [
+        ("UCY zara01", "ucy/crowds_zara01.vsp"),
+        ("ETH hotel", "eth/seq_hotel/obsmat.txt"),
+    ] {
         let p = a.data.join(file);
         if p.exists() {
-            let s = load_scene(&p, &ReadOptions { fps: graph.fps, ..ReadOptions::default() })?.scene;
-            crowds.push(Crowd { label: label.into(), scene: s });
+            let s = load_scene(
+                &p,
+                &ReadOptions {
+                    fps: graph.fps,
+                    ..ReadOptions::default()
+                },
+            )?
+            .scene;
+            crowds.push(Crowd {
+                label: label.into(),
+                scene: s,
+            });
         }
     }
     let sweep = [0.0, 1.0, 10.0, 40.0, 100.0];
     // (file name, scene index, params)
     let mut jobs: Vec<(String, usize, FitterParams)> = Vec::new();
-    for (name, m) in [("graph", Method::Graph), ("random", Method::Random), ("random-vm", Method::RandomValidity)] {
-        jobs.push((format!("fit-test-{name}.csv"), 0, FitterParams { seed: a.seed, method: m, ..FitterParams::default() }));
+    for (name, m) in [
+        ("graph", Method::Graph),
+        ("random", Method::Random),
+        ("random-vm", Method::RandomValidity),
+    ] {
+        jobs.push((
+            format!("fit-test-{name}.csv"),
+            0,
+            FitterParams {
+                seed: a.seed,
+                method: m,
+                ..FitterParams::default()
+            },
+        ));
     }
     for w in sweep {
-        jobs.push((format!("fit-test-wnone-{w}.csv"), 0, FitterParams { seed: a.seed, none_weight: w, ..FitterParams::default() }));
+        jobs.push((
+            format!("fit-test-wnone-{w}.csv"),
+            0,
+            FitterParams {
+                seed: a.seed,
+                none_weight: w,
+                ..FitterParams::default()
+            },
+        ));
     }
     for (ci, c) in crowds.iter().enumerate().skip(1) {
         let name = c.label.to_lowercase().replace([' ', '(', ')'], "-");
-        jobs.push((format!("fit-{name}.csv"), ci, FitterParams { seed: a.seed, ..FitterParams::default() }));
+        jobs.push((
+            format!("fit-{name}.csv"),
+            ci,
+            FitterParams {
+                seed: a.seed,
+                ..FitterParams::default()
+            },
+        ));
     }
     let fitted: Vec<Result<Scene>> = jobs
         .par_iter()
@@ -163,16 +212,33 @@ pub fn run(a: Args) -> Result<()> {
         "ACTION FREQUENCY PER METHOD",
         "% OF INSTANCES",
         &names,
-        &all.iter().map(|m| (m.label.clone(), names.iter().map(|n| 100.0 * m.share(n)).collect())).collect::<Vec<_>>(),
+        &all.iter()
+            .map(|m| {
+                (
+                    m.label.clone(),
+                    names.iter().map(|n| 100.0 * m.share(n)).collect(),
+                )
+            })
+            .collect::<Vec<_>>(),
     )?;
     grouped_bars(
         &path("plot_length.png"),
         "MEAN ACTION LENGTH PER METHOD",
         "FRAMES",
         &names,
-        &all.iter().map(|m| (m.label.clone(), names.iter().map(|n| m.mean_len(n)).collect())).collect::<Vec<_>>(),
+        &all.iter()
+            .map(|m| {
+                (
+                    m.label.clone(),
+                    names.iter().map(|n| m.mean_len(n)).collect(),
+                )
+            })
+            .collect::<Vec<_>>(),
     )?;
-    let sweep_counts: Vec<u64> = fitted[3..3 + sweep.len()].iter().map(|s| s.action_stats().total_action_instances()).collect();
+    let sweep_counts: Vec<u64> = fitted[3..3 + sweep.len()]
+        .iter()
+        .map(|s| s.action_stats().total_action_instances())
+        .collect();
     let paper_t2 = [642.0, 625.0, 530.0, 245.0, 124.0];
     grouped_bars(
         &path("plot_wnone.png"),
@@ -180,7 +246,10 @@ pub fn run(a: Args) -> Result<()> {
         "INSTANCES",
         &sweep.iter().map(|w| format!("W={w}")).collect::<Vec<_>>(),
         &[
-            ("crowdfit".to_owned(), sweep_counts.iter().map(|&c| c as f64).collect()),
+            (
+                "crowdfit".to_owned(),
+                sweep_counts.iter().map(|&c| c as f64).collect(),
+            ),
             ("paper".to_owned(), paper_t2.to_vec()),
         ],
     )?;
@@ -201,10 +270,19 @@ pub fn run(a: Args) -> Result<()> {
         test.scene.people.len(),
         a.seconds
     )?;
-    writeln!(r, "## Table 1: fitted actions against the held-out scene's true tags\n")?;
+    writeln!(
+        r,
+        "## Table 1: fitted actions against the held-out scene's true tags\n"
+    )?;
     r.push_str(&table1);
-    writeln!(r, "\nThe paper's own Table 1 (action graph against its real data): TV distance 0.173, mean length error 0.186.\n")?;
-    writeln!(r, "![frequency](plot_frequency.png)\n![length](plot_length.png)\n")?;
+    writeln!(
+        r,
+        "\nThe paper's own Table 1 (action graph against its real data): TV distance 0.173, mean length error 0.186.\n"
+    )?;
+    writeln!(
+        r,
+        "![frequency](plot_frequency.png)\n![length](plot_length.png)\n"
+    )?;
     writeln!(r, "## Table 2: action instances against W_none\n")?;
     writeln!(r, "| W_none | crowdfit | paper |\n|---:|---:|---:|")?;
     for ((w, c), p) in sweep.iter().zip(&sweep_counts).zip(paper_t2) {
@@ -212,23 +290,52 @@ pub fn run(a: Args) -> Result<()> {
     }
     writeln!(r, "\n![W_none](plot_wnone.png)\n")?;
     writeln!(r, "## §6.3: one graph, different crowds\n")?;
-    writeln!(r, "| crowd | people | action instances | talk % | solo % (phone, look down, watch) | mean talk length |\n|---|---:|---:|---:|---:|---:|")?;
-    let crowd_fits: Vec<&Scene> = std::iter::once(&fitted[0]).chain(fitted[3 + sweep.len()..].iter()).collect();
+    writeln!(
+        r,
+        "| crowd | people | action instances | talk % | solo % (phone, look down, watch) | mean talk length |\n|---|---:|---:|---:|---:|---:|"
+    )?;
+    let crowd_fits: Vec<&Scene> = std::iter::once(&fitted[0])
+        .chain(fitted[3 + sweep.len()..].iter())
+        .collect();
     let mut crowd_rows = Vec::new();
     for (c, s) in crowds.iter().zip(crowd_fits) {
         let row = crowd_row(s);
-        writeln!(r, "| {} | {} | {} | {:.1} | {:.1} | {:.0} |", c.label, s.people.len(), row.0, row.1, row.2, row.3)?;
+        writeln!(
+            r,
+            "| {} | {} | {} | {:.1} | {:.1} | {:.0} |",
+            c.label,
+            s.people.len(),
+            row.0,
+            row.1,
+            row.2,
+            row.3
+        )?;
         crowd_rows.push((c.label.clone(), row));
     }
-    writeln!(r, "\nThe paper: talk 52.8% (flock), 20.4% (example-based), 3.5% (rule-based); solo 10.4% / 12.3% / 23.6%.\n")?;
-    writeln!(r, "## Maps\n\nOne picture per action and stimulus type in `maps/` (heat: influence; blue: validity circles; arrow: the subject).\n")?;
-    for img in ["talk_left_person", "talk_right_person", "look_left_poi", "look_right_poi"] {
+    writeln!(
+        r,
+        "\nThe paper: talk 52.8% (flock), 20.4% (example-based), 3.5% (rule-based); solo 10.4% / 12.3% / 23.6%.\n"
+    )?;
+    writeln!(
+        r,
+        "## Maps\n\nOne picture per action and stimulus type in `maps/` (heat: influence; blue: validity circles; arrow: the subject).\n"
+    )?;
+    for img in [
+        "talk_left_person",
+        "talk_right_person",
+        "look_left_poi",
+        "look_right_poi",
+    ] {
         writeln!(r, "![{img}](maps/map_{img}.png)")?;
     }
     crowdfit_artifact::write_atomic(&path("report.md"), r.as_bytes())?;
 
     // 6. Summary on stdout.
-    println!("crowdfit demo: done in {:.1} s, everything in {}", start.elapsed().as_secs_f64(), dir.display());
+    println!(
+        "crowdfit demo: done in {:.1} s, everything in {}",
+        start.elapsed().as_secs_f64(),
+        dir.display()
+    );
     println!("  held-out store-front, against its true tags:");
     for (m, s) in methods.iter().zip(&sums) {
         println!(
@@ -237,15 +344,25 @@ pub fn run(a: Args) -> Result<()> {
         );
     }
     println!("    (the paper's action graph: TV 0.173, mean length error 0.186)");
-    println!("  W_none 0/1/10/40/100 -> action instances {sweep_counts:?} (paper: 642/625/530/245/124)");
+    println!(
+        "  W_none 0/1/10/40/100 -> action instances {sweep_counts:?} (paper: 642/625/530/245/124)"
+    );
     for (label, row) in &crowd_rows {
-        println!("  {label:<24} talk {:5.1}%  solo {:5.1}%  mean talk {:3.0} frames", row.1, row.2, row.3);
+        println!(
+            "  {label:<24} talk {:5.1}%  solo {:5.1}%  mean talk {:3.0} frames",
+            row.1, row.2, row.3
+        );
     }
     println!("  report:   {}", path("report.md").display());
     println!("  graph:    {}", graph_path.display());
     println!("  tagged:   {}", path("fit-test-graph.csv").display());
     println!("  maps:     {}/", maps_dir.display());
-    println!("  plots:    {}, {}, {}", path("plot_frequency.png").display(), path("plot_length.png").display(), path("plot_wnone.png").display());
+    println!(
+        "  plots:    {}, {}, {}",
+        path("plot_frequency.png").display(),
+        path("plot_length.png").display(),
+        path("plot_wnone.png").display()
+    );
     Ok(())
 }
 
@@ -253,12 +370,33 @@ pub fn run(a: Args) -> Result<()> {
 fn crowd_row(s: &Scene) -> (u64, f64, f64, f64) {
     let st = s.action_stats();
     let total = st.total_action_instances();
-    let ids = |names: &[&str]| -> Vec<usize> { names.iter().filter_map(|n| s.actions.id(n)).map(|i| i as usize).collect() };
+    let ids = |names: &[&str]| -> Vec<usize> {
+        names
+            .iter()
+            .filter_map(|n| s.actions.id(n))
+            .map(|i| i as usize)
+            .collect()
+    };
     let talk = ids(&["talk_left", "talk_right"]);
     let solo = ids(&["phone", "look_down", "look_at_watch"]);
     let count = |v: &[usize]| v.iter().map(|&i| st.instances[i]).sum::<u64>();
     let frames = |v: &[usize]| v.iter().map(|&i| st.frames[i]).sum::<u64>();
-    let pct = |x: u64| if total == 0 { 0.0 } else { 100.0 * x as f64 / total as f64 };
+    let pct = |x: u64| {
+        if total == 0 {
+            0.0
+        } else {
+            100.0 * x as f64 / total as f64
+        }
+    };
     let talk_n = count(&talk);
-    (total, pct(talk_n), pct(count(&solo)), if talk_n == 0 { 0.0 } else { frames(&talk) as f64 / talk_n as f64 })
+    (
+        total,
+        pct(talk_n),
+        pct(count(&solo)),
+        if talk_n == 0 {
+            0.0
+        } else {
+            frames(&talk) as f64 / talk_n as f64
+        },
+    )
 }

@@ -96,6 +96,7 @@ pub(crate) fn sim_reaching(
 #[derive(Debug, Clone, Default)]
 pub struct QueryScratch {
     stamp: Vec<u32>,
+    count: Vec<u32>,
     generation: u32,
     candidates: Vec<u32>,
     stack: Vec<u32>,
@@ -107,6 +108,7 @@ impl QueryScratch {
     fn begin(&mut self, reps: usize) {
         if self.stamp.len() < reps {
             self.stamp.resize(reps, 0);
+            self.count.resize(reps, 0);
         }
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
@@ -158,14 +160,16 @@ impl EdgeIndex {
     /// Σ weight × κ(Sim(Q, rep)) over `reps`, equal (bit for bit) to
     /// [`exhaustive_score`] over the same representatives in order.
     ///
-    /// Only representatives that can reach the kernel floor are scored. With k external
-    /// stimuli, w_p = 1/(k+1) (or 1); a representative none of whose stimuli reaches
-    /// S ≥ λ = (floor − w_p)/(1 − w_p) against a query stimulus of its type has
-    /// Sim < w_p + (1 − w_p)·λ = floor, so κ = 0: each query stimulus searches its type's
-    /// tree at level λ and only representatives found are scored. With no stimuli,
-    /// Sim = S(subject) and the subject tree is searched at the floor itself. Scoring a
-    /// candidate stops as soon as even perfect matches of its remaining stimuli could not
-    /// lift it to the floor.
+    /// Only representatives that can reach the kernel floor are scored. Since
+    /// Sim ≤ 1 − w_i·(1 − M_i) for every query stimulus i (M_i its best S against the
+    /// representative's stimuli of its type), Sim ≥ floor needs M_i ≥ β_i =
+    /// 1 − (1 − floor)/w_i: each stimulus with β_i > 0 searches its type's tree at β_i and
+    /// only representatives found by all of them are scored. When no stimulus weighs
+    /// that much, one must still reach λ = (floor − w_p)/(1 − w_p) (pigeonhole) and the
+    /// union of those searches is scored. With no stimuli, Sim = S(subject) and the
+    /// subject tree is searched at the floor itself. In symmetric mode a candidate is first
+    /// checked against Sim(E, Q) ≤ w_p(E) + Σ of E's stimuli whose type Q has. Scoring stops
+    /// as soon as even perfect matches of the remaining stimuli could not reach the floor.
     #[allow(clippy::too_many_arguments)]
     pub fn score(
         &self,
@@ -198,20 +202,54 @@ impl EdgeIndex {
                     }
                 });
         } else {
-            let level = (floor - w_p) / (1.0 - w_p);
-            if level <= 0.0 {
-                s.candidates.extend(0..reps.len() as u32);
+            // Sim ≤ 1 − w_i·(1 − M_i) for every query stimulus i (all other terms ≤ their
+            // weight), so reaching the floor needs M_i ≥ β_i = 1 − (1 − floor)/w_i: every
+            // stimulus with β_i > 0 must find the representative in its type's tree.
+            let searched: Vec<(usize, f64)> = (0..k)
+                .map(|i| (i, 1.0 - (1.0 - floor) / pq.w[i + 1].max(1e-300)))
+                .filter(|&(_, b)| b > 0.0)
+                .collect();
+            if searched.is_empty() {
+                // No stimulus weighs enough alone: at least one must reach
+                // λ = (floor − w_p)/(1 − w_p) (pigeonhole).
+                let level = (floor - w_p) / (1.0 - w_p);
+                if level <= 0.0 {
+                    s.candidates.extend(0..reps.len() as u32);
+                } else {
+                    for i in 0..k {
+                        let tree = &self.stimuli[q.kinds[i].index()];
+                        let (stamp, cand) = (&mut s.stamp, &mut s.candidates);
+                        tree.search(p, topo, pq, q, i + 1, level, &mut s.stack, |r| {
+                            if stamp[r as usize] != generation {
+                                stamp[r as usize] = generation;
+                                cand.push(r);
+                            }
+                        });
+                    }
+                }
             } else {
-                for i in 0..k {
+                // Count, per representative, the searched stimuli that found it; keep
+                // those found by all.
+                let need = searched.len() as u32;
+                for (pass, &(i, level)) in searched.iter().enumerate() {
                     let tree = &self.stimuli[q.kinds[i].index()];
-                    let (stamp, cand) = (&mut s.stamp, &mut s.candidates);
+                    let pass = pass as u32;
+                    let (stamp, count, cand) = (&mut s.stamp, &mut s.count, &mut s.candidates);
                     tree.search(p, topo, pq, q, i + 1, level, &mut s.stack, |r| {
-                        if stamp[r as usize] != generation {
-                            stamp[r as usize] = generation;
-                            cand.push(r);
+                        let r = r as usize;
+                        if pass == 0 {
+                            if stamp[r] != generation {
+                                stamp[r] = generation;
+                                count[r] = 1;
+                                cand.push(r as u32);
+                            }
+                        } else if stamp[r] == generation && count[r] == pass {
+                            count[r] = pass + 1;
                         }
                     });
                 }
+                let count = &s.count;
+                s.candidates.retain(|&r| count[r as usize] == need);
             }
         }
         s.candidates.sort_unstable();
@@ -238,13 +276,17 @@ impl EdgeIndex {
                 }
             }
             evaluated += 1;
-            if let Some(v) = sim_reaching(p, topo, pq, q, &reps[r], floor) {
-                let v = match prepared.get(r) {
-                    Some(pe) if v >= floor => v.min(sim(p, topo, pe, &reps[r], q)),
-                    _ => v,
-                };
-                total += weights[r] * kernel.eval(v);
-            }
+            let Some(v) = sim_reaching(p, topo, pq, q, &reps[r], floor) else {
+                continue;
+            };
+            let v = match prepared.get(r) {
+                Some(pe) if v >= floor => match sim_reaching(p, topo, pe, &reps[r], q, floor) {
+                    Some(back) => v.min(back),
+                    None => continue,
+                },
+                _ => v,
+            };
+            total += weights[r] * kernel.eval(v);
         }
         s.evaluated = evaluated;
         total

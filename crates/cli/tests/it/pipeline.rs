@@ -1,0 +1,166 @@
+use crate::{crowdfit, scratch, stderr, stdout};
+
+/// preprocess → fit: make-style freshness, thread-count and row-order invariance.
+#[test]
+fn preprocess_is_make_style_and_fit_is_deterministic() {
+    let dir = scratch("pipeline");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let o = crowdfit(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "150",
+        "--seed",
+        "3",
+        "--out",
+        &p("train.csv"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = crowdfit(&[
+        "simulate",
+        "rules",
+        "--seconds",
+        "40",
+        "--seed",
+        "4",
+        "--out",
+        &p("crowd.csv"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = crowdfit(&["preprocess", &p("train.csv"), "--out", &p("g")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("action graph:"), "{}", stdout(&o));
+    // Nothing changed: nothing recomputed, and it says so.
+    let o = crowdfit(&["preprocess", &p("train.csv"), "--out", &p("g")]);
+    let e = stderr(&o);
+    assert!(
+        e.contains("everything up to date, nothing recomputed"),
+        "{e}"
+    );
+    assert!(!e.contains("wrote"), "{e}");
+    // One parameter of the maps stage changed: extract is kept, maps and later rerun.
+    let o = crowdfit(&[
+        "preprocess",
+        &p("train.csv"),
+        "--out",
+        &p("g"),
+        "--validity-threshold",
+        "0.9",
+    ]);
+    let e = stderr(&o);
+    assert!(
+        e.contains("extract: ") && e.contains("examples.bin is up to date"),
+        "{e}"
+    );
+    assert!(
+        e.contains("maps: wrote") && e.contains("cluster: wrote") && e.contains("graph: wrote"),
+        "{e}"
+    );
+    let graph = p("g/graph.bin");
+    let fit = |input: &str, out: &str, threads: &str| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_crowdfit"))
+            .args([
+                "fit", "--graph", &graph, "--input", input, "--out", out, "--seed", "9",
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read(out).unwrap()
+    };
+    let one = fit(&p("crowd.csv"), &p("fit1.csv"), "1");
+    let two = fit(&p("crowd.csv"), &p("fit2.csv"), "2");
+    assert_eq!(one, two, "thread count changed the output");
+    // Shuffle the input's rows (header first), deterministically.
+    let text = std::fs::read_to_string(p("crowd.csv")).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    let header = lines.remove(0);
+    let n = lines.len();
+    let mut shuffled: Vec<&str> = (0..n).map(|i| lines[(i * 7919) % n]).collect();
+    shuffled.dedup();
+    assert_eq!(shuffled.len(), n, "7919 is coprime with the row count");
+    let body = format!("{header}\n{}\n", shuffled.join("\n"));
+    std::fs::write(p("shuffled.csv"), body).unwrap();
+    let three = fit(&p("shuffled.csv"), &p("fit3.csv"), "2");
+    assert_eq!(one, three, "row order changed the output");
+    let out = String::from_utf8(one).unwrap();
+    assert!(out.starts_with("frame,id,kind,x,y,action,target\n"));
+    // The fitted file evaluates against itself with zero distance.
+    let o = crowdfit(&[
+        "eval",
+        "--truth",
+        &p("fit1.csv"),
+        "--fitted",
+        &p("fit2.csv"),
+        "--format",
+        "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("fit2,0.000000,0.000000"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
+fn fit_rejects_bad_weights_and_missing_graph() {
+    let dir = scratch("fit_bad");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    std::fs::write(p("g.bin"), b"not an artifact at all, too short?").unwrap();
+    let o = crowdfit(&[
+        "fit",
+        "--graph",
+        &p("g.bin"),
+        "--input",
+        &p("x.csv"),
+        "--out",
+        &p("o.csv"),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("not a crowdfit graph artifact"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("o.csv").exists());
+}
+
+/// The main job on a short scene: everything it promises is written.
+#[test]
+fn demo_writes_report_plots_and_artifacts() {
+    let dir = scratch("demo");
+    let o = crowdfit(&[
+        "demo",
+        "--out",
+        dir.to_str().unwrap(),
+        "--seconds",
+        "120",
+        "--crowd-seconds",
+        "20",
+        "--data",
+        "/nonexistent",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("TV distance") && text.contains("report:"),
+        "{text}"
+    );
+    for f in [
+        "report.md",
+        "plot_frequency.png",
+        "plot_length.png",
+        "plot_wnone.png",
+        "graph/graph.bin",
+        "fit-test-graph.csv",
+        "maps/map_talk_left_person.png",
+    ] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(
+        report.contains("## Table 1") && report.contains("## Table 2") && report.contains("flock"),
+        "{report}"
+    );
+}
