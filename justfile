@@ -86,6 +86,7 @@ scoring-modes:
       {{crowdfit}} preprocess {{out}}/modes/train.csv --out {{out}}/modes/g-$1-$2 --similarity $1 --weights $2 >/dev/null 2>&1; \
       {{crowdfit}} fit --graph {{out}}/modes/g-$1-$2/graph.bin --input {{out}}/modes/test.csv --out {{out}}/modes/fit-$1-$2.csv 2>/dev/null; \
     done
+    for g in spec-map spec-uniform symmetric-map symmetric-uniform; do echo "== $g"; {{crowdfit}} calibration --graph {{out}}/modes/g-$g/graph.bin --truth {{out}}/modes/test.csv; done
     {{crowdfit}} eval --truth {{out}}/modes/test.csv --fitted {{out}}/modes/fit-spec-map.csv {{out}}/modes/fit-spec-uniform.csv {{out}}/modes/fit-symmetric-map.csv {{out}}/modes/fit-symmetric-uniform.csv --labels spec-map,spec-uniform,symmetric-map,symmetric-uniform
 
 # Paper Table 1, Table 2 and section 6.3 (all written by the demo into its report.md).

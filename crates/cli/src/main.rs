@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod cmd_calibration;
 mod cmd_cluster;
 mod cmd_demo;
 mod cmd_eval;
@@ -51,6 +52,7 @@ enum Command {
     Preprocess(cmd_preprocess::Args),
     Fit(cmd_fit::Args),
     Eval(cmd_eval::Args),
+    Calibration(cmd_calibration::Args),
     Render(cmd_render::Args),
 }
 
@@ -68,6 +70,7 @@ fn main() -> ExitCode {
         Command::Preprocess(a) => cmd_preprocess::run(a),
         Command::Fit(a) => cmd_fit::run(a),
         Command::Eval(a) => cmd_eval::run(a),
+        Command::Calibration(a) => cmd_calibration::run(a),
         Command::Render(a) => cmd_render::run(a),
     };
     match result {
