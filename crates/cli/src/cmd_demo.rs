@@ -92,6 +92,15 @@ pub fn run(a: Args) -> Result<()> {
         },
         a.seed + 3,
     );
+    let example_based = crate::example_crowd::generate(
+        &[&train.scene],
+        &crate::example_crowd::ExampleCrowdParams {
+            seconds: a.crowd_seconds,
+            ..Default::default()
+        },
+        a.seed + 4,
+    )?;
+    write_csv(&path("example-based.csv"), &example_based, None)?;
     write_csv(&path("flock.csv"), &flock, None)?;
     write_csv(&path("rules.csv"), &rules, None)?;
 
@@ -314,7 +323,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     writeln!(
         r,
-        "\nThe paper: talk 52.8% (flock), 20.4% (example-based), 3.5% (rule-based); solo 10.4% / 12.3% / 23.6%.\n"
+        "\nThe held-out store-front row is the reference (the crowd the graph was trained on the like of). The paper: talk 52.8% (flock), 20.4% (example-based), 3.5% (rule-based); solo 10.4% / 12.3% / 23.6%.\n"
     )?;
     writeln!(
         r,

@@ -18,6 +18,8 @@ pub enum Kind {
     Flock,
     /// individuals crossing both ways (social forces)
     Rules,
+    /// agents steering by the most similar stored example (needs --examples)
+    ExampleBased,
 }
 
 /// Generate a scene or crowd, deterministically from a seed, as annotated CSV.
@@ -64,6 +66,10 @@ pub struct Args {
     /// Storefront: a behaviour rule's mean duration in frames, `RULE=F` (repeatable).
     #[arg(long = "mean-frames", value_name = "RULE=F")]
     pub mean_frames: Vec<String>,
+    /// Example-based: annotated scenes (CSV or scene .bin) whose people's next steps the
+    /// agents follow.
+    #[arg(long, num_args = 1..)]
+    pub examples: Vec<PathBuf>,
     /// Output CSV.
     #[arg(long)]
     pub out: PathBuf,
@@ -146,6 +152,36 @@ pub fn run(a: Args) -> Result<()> {
                 ..RulesParams::default()
             };
             (crowdfit_sim::rules::generate(&p, a.seed), None)
+        }
+        Kind::ExampleBased => {
+            if a.examples.is_empty() {
+                bail!(
+                    "example-based needs --examples FILE ... (annotated scenes to learn steering from)"
+                );
+            }
+            let mut sources = Vec::new();
+            for f in &a.examples {
+                sources.push(
+                    crate::inputs::load_scene(
+                        f,
+                        &crate::inputs::ReadOptions {
+                            fps: a.fps,
+                            ..Default::default()
+                        },
+                    )?
+                    .scene,
+                );
+            }
+            let refs: Vec<_> = sources.iter().collect();
+            let p = crate::example_crowd::ExampleCrowdParams {
+                seconds: a.seconds.unwrap_or(120.0),
+                fps: a.fps,
+                world,
+                max_people: a.agents.unwrap_or(18),
+                group_share: a.group_share.clamp(0.0, 1.0),
+                ..Default::default()
+            };
+            (crate::example_crowd::generate(&refs, &p, a.seed)?, None)
         }
     };
     write_csv(&a.out, &scene, targets.as_deref())?;

@@ -20,6 +20,7 @@ mod cmd_preprocess;
 mod cmd_render;
 mod cmd_simulate;
 mod eval;
+mod example_crowd;
 mod font;
 mod inputs;
 mod paper;

@@ -106,11 +106,14 @@ fn decide_exhaustive(s: &Setup, from: u16, q: &Config, w: &mut Vec<f64>) -> f64 
     for e in c.edges.iter().filter(|e| e.from == from) {
         s.clusters.params.weights(&s.maps, e.to, q, w);
         let pq = Prepared::new(&p.sim, q, w);
+        // The same score as the fast query: symmetric when the graph is.
+        let symmetric = p.symmetric;
         let items =
             s.ex.examples
                 .iter()
-                .filter(|x| x.from == e.from && x.to == e.to)
-                .map(|x| (&x.config, 1.0, None));
+                .zip(&s.prepared)
+                .filter(|(x, _)| x.from == e.from && x.to == e.to)
+                .map(|(x, pe)| (&x.config, 1.0, symmetric.then_some(pe)));
         total += exhaustive_score(&p.sim, &c.topology, &p.kernel, &pq, q, items);
     }
     total

@@ -124,6 +124,8 @@ impl QueryScratch {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct EdgeIndex {
     subject: BoxTree,
+    /// Subject trajectories of the representatives without external stimuli.
+    alone: BoxTree,
     stimuli: [BoxTree; 2],
 }
 
@@ -135,6 +137,7 @@ impl EdgeIndex {
         };
         let dims = 2 * n;
         let (mut sp, mut st, mut si) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut ap, mut at, mut ai) = (Vec::new(), Vec::new(), Vec::new());
         let mut kp = [Vec::new(), Vec::new()];
         let mut kt = [Vec::new(), Vec::new()];
         let mut ki = [Vec::new(), Vec::new()];
@@ -142,6 +145,11 @@ impl EdgeIndex {
             sp.extend(c.traj_pos(0).iter().flatten());
             st.extend_from_slice(c.traj_tags(0));
             si.push(r as u32);
+            if c.stimuli() == 0 {
+                ap.extend(c.traj_pos(0).iter().flatten());
+                at.extend_from_slice(c.traj_tags(0));
+                ai.push(r as u32);
+            }
             for (j, k) in c.kinds.iter().enumerate() {
                 kp[k.index()].extend(c.traj_pos(j + 1).iter().flatten());
                 kt[k.index()].extend_from_slice(c.traj_tags(j + 1));
@@ -150,6 +158,7 @@ impl EdgeIndex {
         }
         Self {
             subject: BoxTree::build(dims, &sp, &st, &si),
+            alone: BoxTree::build(dims, &ap, &at, &ai),
             stimuli: [
                 BoxTree::build(dims, &kp[0], &kt[0], &ki[0]),
                 BoxTree::build(dims, &kp[1], &kt[1], &ki[1]),

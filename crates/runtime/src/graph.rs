@@ -76,7 +76,7 @@ impl Body for GraphBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFGR",
         name: "graph",
-        schema_version: 1,
+        schema_version: 2,
         remake: "crowdfit preprocess TRAIN.csv --out DIR",
     };
 }
