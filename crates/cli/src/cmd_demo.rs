@@ -130,6 +130,10 @@ pub fn run(a: Args) -> Result<()> {
             scene: flock,
         },
         Crowd {
+            label: "example-based".into(),
+            scene: example_based,
+        },
+        Crowd {
             label: "rule-based".into(),
             scene: rules,
         },
@@ -323,7 +327,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     writeln!(
         r,
-        "\nThe held-out store-front row is the reference (the crowd the graph was trained on the like of). The paper: talk 52.8% (flock), 20.4% (example-based), 3.5% (rule-based); solo 10.4% / 12.3% / 23.6%.\n"
+        "\nThe held-out store-front row is the reference (a crowd like the one the graph was trained on). The paper: talk 52.8% (flock), 20.4% (example-based), 3.5% (rule-based); solo 10.4% / 12.3% / 23.6%.\n"
     )?;
     writeln!(
         r,
