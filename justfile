@@ -93,7 +93,3 @@ scoring-modes:
 table1: demo
 table2: demo
 crowds: demo
-
-# The scale command of issue 8 (quick: a CI-sized run).
-bench quick="":
-    {{crowdfit}} bench scale {{quick}}
