@@ -4,7 +4,7 @@ use crowdfit_extract::{Config, StimKind};
 use serde::{Deserialize, Serialize};
 
 use crate::boxtree::BoxTree;
-use crate::sim::{Prepared, SimParams, Topology, s_pair, sim};
+use crate::sim::{Prepared, SimParams, Topology, sim, sim_reaching};
 
 /// κ(s) = clamp((s − floor) / (1 − floor), 0, 1): 0 at the similarity floor, 1 at Sim = 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -57,39 +57,6 @@ pub fn exhaustive_score<'a>(
         total += w * kernel.eval(pair_sim(p, topo, pq, q, e, pe));
     }
     total
-}
-
-/// Sim(Q, E) when it can reach `floor`; `None` as soon as it cannot (the subject term,
-/// the stimuli scored so far and perfect scores for the rest fall below the floor). When
-/// it returns a value, the value is bit-identical to [`sim`].
-pub(crate) fn sim_reaching(
-    p: &SimParams,
-    topo: &Topology,
-    pq: &Prepared,
-    q: &Config,
-    e: &Config,
-    floor: f64,
-) -> Option<f64> {
-    let mut total = pq.w[0] * s_pair(p, topo, pq, q, 0, e, 0);
-    let mut rest: f64 = pq.w[1..].iter().sum();
-    for i in 0..q.stimuli() {
-        if total + rest < floor {
-            return None;
-        }
-        let kind = q.kinds[i];
-        let mut best: Option<f64> = None;
-        for j in 0..e.stimuli() {
-            if e.kinds[j] == kind {
-                let s = s_pair(p, topo, pq, q, i + 1, e, j + 1);
-                best = Some(best.map_or(s, |b: f64| b.max(s)));
-            }
-        }
-        if let Some(b) = best {
-            total += pq.w[i + 1] * b;
-        }
-        rest -= pq.w[i + 1];
-    }
-    Some(total)
 }
 
 /// Reusable buffers of the fast query.

@@ -356,21 +356,7 @@ impl Fitter {
             self.agents.push(a);
         }
         let outcomes = {
-            let snap = Snapshot {
-                graph: &self.graph,
-                params: &self.params,
-                weights: &self.weights,
-                frequencies: &self.frequencies,
-                agents: &self.agents,
-                pois: &self.pois,
-                grid: Grid::new(
-                    2.0,
-                    self.agents
-                        .iter()
-                        .map(|a| *a.pos.back().unwrap_or(&Vec2::ZERO)),
-                ),
-                frame,
-            };
+            let snap = self.snapshot(frame);
             let one = |i: usize, s: &mut Scratch| -> Outcome {
                 let a = &snap.agents[i];
                 let warm = a.frames_present > u64::from(snap.graph.extract.history_frames);
@@ -436,10 +422,9 @@ impl Fitter {
             })
     }
 
-    /// The stimuli configuration agent `id` sees now (as its next query would be built).
-    pub fn config_of(&self, id: u64) -> Option<Config> {
-        let i = self.agents.binary_search_by_key(&id, |a| a.id).ok()?;
-        let snap = Snapshot {
+    /// What every decision of a frame reads.
+    fn snapshot(&self, frame: i64) -> Snapshot<'_> {
+        Snapshot {
             graph: &self.graph,
             params: &self.params,
             weights: &self.weights,
@@ -452,8 +437,14 @@ impl Fitter {
                     .iter()
                     .map(|a| *a.pos.back().unwrap_or(&Vec2::ZERO)),
             ),
-            frame: 0,
-        };
+            frame,
+        }
+    }
+
+    /// The stimuli configuration agent `id` sees now (as its next query would be built).
+    pub fn config_of(&self, id: u64) -> Option<Config> {
+        let i = self.agents.binary_search_by_key(&id, |a| a.id).ok()?;
+        let snap = self.snapshot(0);
         let mut s = Scratch::default();
         snap.configure(i, &mut s);
         Some(s.config)

@@ -233,8 +233,26 @@ pub fn s_pair(
 /// Sim(Q, E) = w_p·S(q_p, e_p) + Σ_i w_i · max over E's stimuli of q_i's type of S(q_i, e_j);
 /// a q_i with no stimulus of its type in E adds 0. People are never matched to POIs.
 pub fn sim(p: &SimParams, topo: &Topology, pq: &Prepared, q: &Config, e: &Config) -> f64 {
+    sim_reaching(p, topo, pq, q, e, f64::NEG_INFINITY).unwrap_or(0.0)
+}
+
+/// Sim(Q, E) when it can reach `floor`; `None` as soon as it cannot (the subject term,
+/// the stimuli scored so far and perfect scores for the rest fall below the floor). A
+/// returned value is the full Sim, computed in the same order as [`sim`], so bit-identical.
+pub fn sim_reaching(
+    p: &SimParams,
+    topo: &Topology,
+    pq: &Prepared,
+    q: &Config,
+    e: &Config,
+    floor: f64,
+) -> Option<f64> {
     let mut total = pq.w[0] * s_pair(p, topo, pq, q, 0, e, 0);
+    let mut rest: f64 = pq.w[1..].iter().sum();
     for i in 0..q.stimuli() {
+        if total + rest < floor {
+            return None;
+        }
         let kind = q.kinds[i];
         let mut best: Option<f64> = None;
         for j in 0..e.stimuli() {
@@ -246,8 +264,9 @@ pub fn sim(p: &SimParams, topo: &Topology, pq: &Prepared, q: &Config, e: &Config
         if let Some(b) = best {
             total += pq.w[i + 1] * b;
         }
+        rest -= pq.w[i + 1];
     }
-    total
+    Some(total)
 }
 
 #[cfg(test)]
