@@ -156,6 +156,7 @@ pub fn run(a: Args) -> Result<()> {
             MethodArg::Random => Method::Random,
             MethodArg::RandomVm => Method::RandomValidity,
         },
+        ..FitterParams::default()
     };
     let start = std::time::Instant::now();
     let (scene, targets) = fit_scene(graph, &loaded.scene, params, &parse_weights(&a.weights)?)?;

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod cmd_bench;
 mod cmd_calibration;
 mod cmd_cluster;
 mod cmd_demo;
@@ -54,6 +55,7 @@ enum Command {
     Fit(cmd_fit::Args),
     Eval(cmd_eval::Args),
     Calibration(cmd_calibration::Args),
+    Bench(cmd_bench::Args),
     Render(cmd_render::Args),
 }
 
@@ -72,6 +74,7 @@ fn main() -> ExitCode {
         Command::Fit(a) => cmd_fit::run(a),
         Command::Eval(a) => cmd_eval::run(a),
         Command::Calibration(a) => cmd_calibration::run(a),
+        Command::Bench(a) => cmd_bench::run(a),
         Command::Render(a) => cmd_render::run(a),
     };
     match result {

@@ -130,18 +130,37 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
                     None => {
                         p.weights(maps, k, &s.config, &mut s.weights);
                         s.prepared.reset(&p.sim, &s.config, &s.weights);
-                        let v = e.index.score(
-                            &p.sim,
-                            &g.topology,
-                            &p.kernel,
-                            &s.prepared,
-                            &s.config,
-                            &e.reps,
-                            &e.weights,
-                            &e.prepared,
-                            &mut s.query,
-                        );
-                        stats.scored += s.query.evaluated as u64;
+                        let v = if snap.params.exhaustive {
+                            crowdfit_cluster::exhaustive_score(
+                                &p.sim,
+                                &g.topology,
+                                &p.kernel,
+                                &s.prepared,
+                                &s.config,
+                                e.reps
+                                    .iter()
+                                    .zip(e.weights.iter().copied())
+                                    .enumerate()
+                                    .map(|(r, (c, w))| (c, w, e.prepared.get(r))),
+                            )
+                        } else {
+                            e.index.score(
+                                &p.sim,
+                                &g.topology,
+                                &p.kernel,
+                                &s.prepared,
+                                &s.config,
+                                &e.reps,
+                                &e.weights,
+                                &e.prepared,
+                                &mut s.query,
+                            )
+                        };
+                        stats.scored += if snap.params.exhaustive {
+                            e.reps.len()
+                        } else {
+                            s.query.evaluated
+                        } as u64;
                         v
                     }
                 };

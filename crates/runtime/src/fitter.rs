@@ -31,6 +31,9 @@ pub struct FitterParams {
     /// W_none: multiplies the score of `none` (0 = act whenever anything is possible).
     pub none_weight: f64,
     pub method: Method,
+    /// Score with the exhaustive reference instead of the fast query (same results,
+    /// slower; for benchmarks).
+    pub exhaustive: bool,
 }
 
 impl Default for FitterParams {
@@ -40,6 +43,7 @@ impl Default for FitterParams {
             decide_every: 0,
             none_weight: 1.0,
             method: Method::Graph,
+            exhaustive: false,
         }
     }
 }

@@ -164,3 +164,20 @@ fn demo_writes_report_plots_and_artifacts() {
         "{report}"
     );
 }
+
+/// `crowdfit bench scale --quick` runs end to end and reports every column.
+#[test]
+fn bench_scale_quick_runs() {
+    let dir = scratch("bench_scale");
+    let csv = dir.join("scale.csv");
+    let o = crowdfit(&["bench", "scale", "--quick", "--csv", csv.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("| graph 5k, 40 agents |") && text.contains("1000 agents, large area"),
+        "{text}"
+    );
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(rows.lines().count(), 1 + 6, "{rows}");
+    assert!(rows.starts_with("run,examples,agents,frames,wall_s,decisions_per_s"));
+}

@@ -1,0 +1,321 @@
+//! `crowdfit bench scale`: the paper's §6.2 experiments and large crowds, measured.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Result;
+use crowdfit_artifact::{Artifact, Provenance};
+use crowdfit_cluster::{ClusterParams, cluster_examples};
+use crowdfit_extract::{ExtractParams, extract};
+use crowdfit_maps::{MapParams, build_maps};
+use crowdfit_runtime::{
+    AgentInput, Fitter, FitterParams, Graph, GraphBody, GraphParams, PoiInput, build_graph, id_of,
+};
+use crowdfit_sim::World;
+use crowdfit_sim::rules::RulesParams;
+use crowdfit_sim::storefront::StorefrontParams;
+use crowdfit_traj::Scene;
+
+/// Benchmarks.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    pub what: What,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum What {
+    /// Replay the paper's §6.2 experiments (3000 frames; graphs from about 5k, 25k and 50k
+    /// examples; 6, 11, 20 and 40 agents in a small region) plus 1,000 and 10,000 agents in
+    /// a large area, and report wall time, decisions/s, agent-frames/s, frame times, peak
+    /// memory, graph size, and the ratio to the exhaustive reference query.
+    Scale {
+        /// A CI-sized run: fewer frames, no 10,000-agent crowd.
+        #[arg(long)]
+        quick: bool,
+        /// Also write the table as CSV.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
+}
+
+struct Row {
+    name: String,
+    examples: usize,
+    agents: usize,
+    frames: usize,
+    wall_s: f64,
+    decisions: u64,
+    mean_frame_ms: f64,
+    max_frame_ms: f64,
+    graph_mb: f64,
+    peak_rss_mb: f64,
+    exhaustive_ratio: Option<f64>,
+}
+
+fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or(0.0, |kb| kb / 1024.0)
+}
+
+fn graph_of(seconds: f64) -> Result<(Graph, usize, f64, f64)> {
+    let train = crowdfit_sim::storefront::generate(
+        &StorefrontParams {
+            seconds,
+            ..StorefrontParams::default()
+        },
+        1,
+    )
+    .scene;
+    let t = Instant::now();
+    let ex = extract(&[&train], &ExtractParams::default())?;
+    let maps = build_maps(&ex, &MapParams::default())?;
+    let clusters = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
+    let n = ex.examples.len();
+    let g = build_graph(ex.params, ex.fps, maps, clusters, GraphParams::default())?;
+    let secs = t.elapsed().as_secs_f64();
+    let bytes = crowdfit_artifact::encode(&Artifact {
+        provenance: Provenance::new("graph"),
+        body: GraphBody { graph: g.clone() },
+    })?;
+    Ok((g, n, secs, bytes.len() as f64 / (1024.0 * 1024.0)))
+}
+
+/// Fits `scene` for `frames` frames; returns (wall s, decisions, mean ms, max ms).
+fn run_fit(
+    g: &Graph,
+    scene: &Scene,
+    frames: usize,
+    exhaustive: bool,
+) -> Result<(f64, u64, f64, f64)> {
+    let mut f = Fitter::new(
+        g.clone(),
+        FitterParams {
+            exhaustive,
+            ..FitterParams::default()
+        },
+    )?;
+    let pois: Vec<PoiInput> = scene
+        .pois
+        .iter()
+        .map(|p| PoiInput {
+            id: id_of(&p.id),
+            pos: p.pos,
+        })
+        .collect();
+    let ids: Vec<u64> = scene.people.iter().map(|t| id_of(&t.id)).collect();
+    let (f0, _) = scene.frame_range();
+    let mut input = Vec::new();
+    let mut max_ms: f64 = 0.0;
+    let start = Instant::now();
+    for fr in f0..f0 + frames as i64 {
+        input.clear();
+        for (t, &id) in scene.people.iter().zip(&ids) {
+            if let Some(k) = t.index_of(fr) {
+                input.push(AgentInput {
+                    id,
+                    pos: t.positions[k],
+                    heading: None,
+                });
+            }
+        }
+        let t = Instant::now();
+        f.step(fr, &input, &pois);
+        max_ms = max_ms.max(t.elapsed().as_secs_f64() * 1e3);
+    }
+    let wall = start.elapsed().as_secs_f64();
+    Ok((
+        wall,
+        f.stats().decisions,
+        wall * 1e3 / frames as f64,
+        max_ms,
+    ))
+}
+
+fn crowd(agents: usize, world: World, seconds: f64, seed: u64) -> Scene {
+    crowdfit_sim::rules::generate(
+        &RulesParams {
+            seconds,
+            agents,
+            world,
+            ..RulesParams::default()
+        },
+        seed,
+    )
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let What::Scale { quick, csv } = a.what;
+    let frames = if quick { 250 } else { 3000 };
+    let secs = frames as f64 / 25.0;
+    let mut rows = Vec::new();
+    let mut prep = Vec::new();
+    let sizes: &[(&str, f64)] = if quick {
+        &[("5k", 51.0)]
+    } else {
+        &[("5k", 51.0), ("25k", 255.0), ("50k", 420.0)]
+    };
+    let mut graphs = Vec::new();
+    for &(label, s) in sizes {
+        eprintln!("bench scale: building the {label} graph");
+        let (g, n, t, mb) = graph_of(s)?;
+        prep.push((label, n, t, mb));
+        graphs.push((label, g, n, mb));
+    }
+    // Experiment 1: one crowd (20 agents) against graphs of growing size.
+    let small = crowd(20, World::default(), secs, 7);
+    for (label, g, n, mb) in &graphs {
+        eprintln!("bench scale: 20 agents on the {label} graph");
+        let (wall, dec, mean, max) = run_fit(g, &small, frames, false)?;
+        let ex = if quick {
+            None
+        } else {
+            Some(
+                run_fit(g, &small, frames.min(500), true)?.0
+                    / (wall * frames.min(500) as f64 / frames as f64),
+            )
+        };
+        rows.push(Row {
+            name: format!("graph {label}, 20 agents"),
+            examples: *n,
+            agents: 20,
+            frames,
+            wall_s: wall,
+            decisions: dec,
+            mean_frame_ms: mean,
+            max_frame_ms: max,
+            graph_mb: *mb,
+            peak_rss_mb: peak_rss_mb(),
+            exhaustive_ratio: ex,
+        });
+    }
+    // Experiment 2: density on the largest graph.
+    let (label, g, n, mb) = graphs
+        .last()
+        .map(|(l, g, n, m)| (*l, g, *n, *m))
+        .ok_or_else(|| anyhow::anyhow!("no graph"))?;
+    for agents in [6usize, 11, 20, 40] {
+        eprintln!("bench scale: {agents} agents on the {label} graph");
+        let c = crowd(agents, World::default(), secs, 8);
+        let (wall, dec, mean, max) = run_fit(g, &c, frames, false)?;
+        let ex = if quick || agents != 40 {
+            None
+        } else {
+            Some(run_fit(g, &c, 500, true)?.0 / (wall * 500.0 / frames as f64))
+        };
+        rows.push(Row {
+            name: format!("graph {label}, {agents} agents"),
+            examples: n,
+            agents,
+            frames,
+            wall_s: wall,
+            decisions: dec,
+            mean_frame_ms: mean,
+            max_frame_ms: max,
+            graph_mb: mb,
+            peak_rss_mb: peak_rss_mb(),
+            exhaustive_ratio: ex,
+        });
+    }
+    // Large crowds in a large area (density about that of the store-front sidewalk).
+    let large: &[usize] = if quick { &[1000] } else { &[1000, 10000] };
+    for &agents in large {
+        let big_frames = if quick { 50 } else { 250 };
+        let side = (agents as f64 * 12.0).sqrt();
+        let world = World {
+            length_m: side * 2.0,
+            width_m: side / 2.0,
+            window_x_m: vec![],
+            ..World::default()
+        };
+        eprintln!("bench scale: simulating {agents} agents");
+        let c = crowd(agents, world, big_frames as f64 / 25.0 + 2.0, 9);
+        eprintln!("bench scale: fitting {agents} agents for {big_frames} frames");
+        let (wall, dec, mean, max) = run_fit(g, &c, big_frames, false)?;
+        rows.push(Row {
+            name: format!("graph {label}, {agents} agents, large area"),
+            examples: n,
+            agents,
+            frames: big_frames,
+            wall_s: wall,
+            decisions: dec,
+            mean_frame_ms: mean,
+            max_frame_ms: max,
+            graph_mb: mb,
+            peak_rss_mb: peak_rss_mb(),
+            exhaustive_ratio: None,
+        });
+    }
+    let mut out = String::new();
+    writeln!(
+        out,
+        "preprocessing (extract + maps + cluster + graph, in memory):"
+    )?;
+    for (label, n, t, mb) in &prep {
+        writeln!(
+            out,
+            "  {label}: {n} examples in {t:.2} s, graph artifact {mb:.1} MB"
+        )?;
+    }
+    writeln!(
+        out,
+        "| run | examples | agents | frames | wall s | decisions/s | agent-frames/s | mean frame ms | max frame ms | graph MB | peak RSS MB | exhaustive / fast |"
+    )?;
+    writeln!(
+        out,
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    )?;
+    let mut csv_text = String::from(
+        "run,examples,agents,frames,wall_s,decisions_per_s,agent_frames_per_s,mean_frame_ms,max_frame_ms,graph_mb,peak_rss_mb,exhaustive_ratio\n",
+    );
+    for r in &rows {
+        let af = (r.agents * r.frames) as f64 / r.wall_s.max(1e-9);
+        let ds = r.decisions as f64 / r.wall_s.max(1e-9);
+        let ratio = r
+            .exhaustive_ratio
+            .map_or("-".to_owned(), |x| format!("{x:.1}"));
+        writeln!(
+            out,
+            "| {} | {} | {} | {} | {:.2} | {:.0} | {:.0} | {:.2} | {:.1} | {:.1} | {:.0} | {ratio} |",
+            r.name,
+            r.examples,
+            r.agents,
+            r.frames,
+            r.wall_s,
+            ds,
+            af,
+            r.mean_frame_ms,
+            r.max_frame_ms,
+            r.graph_mb,
+            r.peak_rss_mb
+        )?;
+        writeln!(
+            csv_text,
+            "{},{},{},{},{:.4},{:.1},{:.1},{:.4},{:.3},{:.3},{:.1},{ratio}",
+            r.name,
+            r.examples,
+            r.agents,
+            r.frames,
+            r.wall_s,
+            ds,
+            af,
+            r.mean_frame_ms,
+            r.max_frame_ms,
+            r.graph_mb,
+            r.peak_rss_mb
+        )?;
+    }
+    print!("{out}");
+    if let Some(p) = csv {
+        crowdfit_artifact::write_atomic(&p, csv_text.as_bytes())?;
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
