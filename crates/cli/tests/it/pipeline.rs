@@ -180,4 +180,10 @@ fn bench_scale_quick_runs() {
     let rows = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(rows.lines().count(), 1 + 6, "{rows}");
     assert!(rows.starts_with("run,examples,agents,frames,wall_s,decisions_per_s"));
+    assert!(
+        rows.lines()
+            .nth(1)
+            .is_some_and(|l| l.starts_with("\"graph 5k, 20 agents\",")),
+        "{rows}"
+    );
 }
