@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crowdfit_extract::Config;
 
-use crate::sim::{Prepared, SimParams, Topology, d_p};
+use crate::sim::{Prepared, SimParams, Topology, d_p_sq};
 
 const LEAF: usize = 8;
 
@@ -144,6 +144,10 @@ impl BoxTree {
         let base = traj * n;
         // Largest admissible Σ c_t (α dP_t + β dB_t).
         let budget = 1.0 - level;
+        let rm = &pq.r_min[base..base + n];
+        let is = &pq.inv_span[base..base + n];
+        let ca: Vec<f64> = p.c_t[..n].iter().map(|c| c * p.alpha).collect();
+        let cb: Vec<f64> = p.c_t[..n].iter().map(|c| c * p.beta).collect();
         stack.clear();
         stack.push(0);
         while let Some(id) = stack.pop() {
@@ -152,10 +156,7 @@ impl BoxTree {
             for t in 0..n {
                 let dx = gap(qp[t][0], node.lo[2 * t], node.hi[2 * t]);
                 let dy = gap(qp[t][1], node.lo[2 * t + 1], node.hi[2 * t + 1]);
-                let d = (dx * dx + dy * dy).sqrt();
-                loss += p.c_t[t]
-                    * p.alpha
-                    * d_p(d, pq.r_min[base + t], pq.inv_span[base + t], p.r_max_m);
+                loss += ca[t] * d_p_sq(dx * dx + dy * dy, rm[t], is[t], p.r_max_m);
                 if loss > budget {
                     break;
                 }
@@ -168,14 +169,17 @@ impl BoxTree {
                 for k in node.start as usize..node.end as usize {
                     let pt = &self.points[k * dims..(k + 1) * dims];
                     let tg = &self.tags[k * n..(k + 1) * n];
-                    let mut s = 0.0;
+                    let mut loss = 0.0;
                     for t in 0..n {
-                        let d = ((qp[t][0] - pt[2 * t]).powi(2)
-                            + (qp[t][1] - pt[2 * t + 1]).powi(2))
-                        .sqrt();
-                        let dp = d_p(d, pq.r_min[base + t], pq.inv_span[base + t], p.r_max_m);
-                        s += p.c_t[t] * (1.0 - p.alpha * dp - p.beta * topo.db(qt[t], tg[t]));
+                        let dx = qp[t][0] - pt[2 * t];
+                        let dy = qp[t][1] - pt[2 * t + 1];
+                        let dp = d_p_sq(dx * dx + dy * dy, rm[t], is[t], p.r_max_m);
+                        loss += ca[t] * dp + cb[t] * topo.db(qt[t], tg[t]);
+                        if loss > budget {
+                            break;
+                        }
                     }
+                    let s = 1.0 - loss;
                     if s >= level {
                         found(self.items[k]);
                     }

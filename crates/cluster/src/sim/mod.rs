@@ -190,7 +190,7 @@ pub fn d_p(d: f64, r_min: f64, inv_span: f64, r_max: f64) -> f64 {
 /// dP from a squared distance: avoids the square root when the sample is within r_min
 /// or beyond r_max (most samples), same value as [`d_p`].
 #[inline]
-fn d_p_sq(d2: f64, r_min: f64, inv_span: f64, r_max: f64) -> f64 {
+pub(crate) fn d_p_sq(d2: f64, r_min: f64, inv_span: f64, r_max: f64) -> f64 {
     if d2 < r_min * r_min {
         0.0
     } else if d2 > r_max * r_max {
