@@ -93,3 +93,8 @@ scoring-modes:
 table1: demo
 table2: demo
 crowds: demo
+
+# Refresh the golden outputs under fixtures/expected/ (review the diff before committing).
+bless:
+    CROWDFIT_BLESS=1 cargo test -p crowdfit_cli --test it golden
+    git diff --stat fixtures/expected

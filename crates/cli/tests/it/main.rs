@@ -1,5 +1,6 @@
 //! End-to-end tests of the `crowdfit` binary.
 
+mod golden;
 mod import_inspect;
 mod pipeline;
 mod simulate;
