@@ -10,7 +10,7 @@ use crowdfit_cluster::{ClusterParams, cluster_examples};
 use crowdfit_extract::{ExtractParams, extract};
 use crowdfit_maps::{MapParams, build_maps};
 use crowdfit_runtime::{
-    AgentInput, Fitter, FitterParams, Graph, GraphBody, GraphParams, PoiInput, build_graph, id_of,
+    Fitter, FitterParams, Graph, GraphBody, GraphParams, SceneFeed, build_graph,
 };
 use crowdfit_sim::World;
 use crowdfit_sim::rules::RulesParams;
@@ -102,32 +102,15 @@ fn run_fit(
             ..FitterParams::default()
         },
     )?;
-    let pois: Vec<PoiInput> = scene
-        .pois
-        .iter()
-        .map(|p| PoiInput {
-            id: id_of(&p.id),
-            pos: p.pos,
-        })
-        .collect();
-    let ids: Vec<u64> = scene.people.iter().map(|t| id_of(&t.id)).collect();
+    let feed = SceneFeed::new(scene);
     let (f0, _) = scene.frame_range();
     let mut input = Vec::new();
     let mut max_ms: f64 = 0.0;
     let start = Instant::now();
     for fr in f0..f0 + frames as i64 {
-        input.clear();
-        for (t, &id) in scene.people.iter().zip(&ids) {
-            if let Some(k) = t.index_of(fr) {
-                input.push(AgentInput {
-                    id,
-                    pos: t.positions[k],
-                    heading: None,
-                });
-            }
-        }
+        feed.agents_at(fr, &mut input);
         let t = Instant::now();
-        f.step(fr, &input, &pois);
+        f.step(fr, &input, &feed.pois);
         max_ms = max_ms.max(t.elapsed().as_secs_f64() * 1e3);
     }
     let wall = start.elapsed().as_secs_f64();

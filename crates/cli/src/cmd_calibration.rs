@@ -4,9 +4,8 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::Result;
-use crowdfit_cluster::{Prepared, QueryScratch};
 use crowdfit_extract::extract;
-use crowdfit_runtime::Graph;
+use crowdfit_runtime::{EdgeScratch, Graph};
 
 use crate::inputs::{ReadOptions, load_scene};
 
@@ -49,8 +48,8 @@ pub fn run(a: Args) -> Result<()> {
             g.actions.names().join(", ")
         );
     };
-    let mut scratch = QueryScratch::default();
-    let mut w = Vec::new();
+    let mut scratch = EdgeScratch::default();
+    let mut scores = Vec::new();
     let mut rows: BTreeMap<u16, (f64, f64)> = BTreeMap::new();
     let mut n = 0usize;
     let p = &g.cluster;
@@ -58,40 +57,13 @@ pub fn run(a: Args) -> Result<()> {
         if g.actions.id(ex.actions.name(e.from)) != Some(from) {
             continue;
         }
-        let q = &e.config;
-        let mut scores = Vec::new();
-        for &ei in &g.nodes[from as usize].out_edges {
-            let ed = &g.edges[ei as usize];
-            if ed.to != 0 && !g.maps.valid(ed.to, q) {
-                scores.push((ed.to, 0.0));
-                continue;
-            }
-            let v = match ed.constant {
-                Some(c) => c,
-                None => {
-                    p.weights(&g.maps, ed.to, q, &mut w);
-                    let pq = Prepared::new(&p.sim, q, &w);
-                    ed.index.score(
-                        &p.sim,
-                        &g.topology,
-                        &p.kernel,
-                        &pq,
-                        q,
-                        &ed.reps,
-                        &ed.weights,
-                        &ed.prepared,
-                        &mut scratch,
-                    )
-                }
-            };
-            scores.push((ed.to, v));
-        }
+        g.edge_scores(from, &e.config, false, &mut scratch, &mut scores);
         let total: f64 = scores.iter().map(|s| s.1).sum();
         if total <= 0.0 {
             continue;
         }
         n += 1;
-        for (k, v) in scores {
+        for &(k, v) in &scores {
             rows.entry(k).or_default().0 += v / total;
         }
         if let Some(t) = g.actions.id(ex.actions.name(e.to)) {

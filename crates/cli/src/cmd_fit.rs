@@ -4,9 +4,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use crowdfit_runtime::{
-    AgentInput, Fitter, FitterParams, Graph, Method, PoiInput, TargetId, id_of,
-};
+use crowdfit_runtime::{Fitter, FitterParams, Graph, Method, SceneFeed, TargetId, id_of};
 use crowdfit_traj::{Scene, write_csv};
 
 use crate::inputs::{ReadOptions, load_scene};
@@ -79,36 +77,20 @@ pub fn fit_scene(
     if names.len() != scene.people.len() + scene.pois.len() {
         bail!("two ids of the input hash alike; rename one");
     }
-    let index: HashMap<u64, usize> = scene
-        .people
+    let feed = SceneFeed::new(scene);
+    let index: HashMap<u64, usize> = feed
+        .ids
         .iter()
         .enumerate()
-        .map(|(i, t)| (id_of(&t.id), i))
-        .collect();
-    let pois: Vec<PoiInput> = scene
-        .pois
-        .iter()
-        .map(|p| PoiInput {
-            id: id_of(&p.id),
-            pos: p.pos,
-        })
+        .map(|(i, &id)| (id, i))
         .collect();
     let mut targets: Vec<Vec<Option<String>>> =
         scene.people.iter().map(|t| vec![None; t.len()]).collect();
     let (f0, f1) = scene.frame_range();
     let mut input = Vec::new();
     for f in f0..f1 {
-        input.clear();
-        for t in &scene.people {
-            if let Some(k) = t.index_of(f) {
-                input.push(AgentInput {
-                    id: id_of(&t.id),
-                    pos: t.positions[k],
-                    heading: None,
-                });
-            }
-        }
-        for (id, tag) in fitter.step(f, &input, &pois) {
+        feed.agents_at(f, &mut input);
+        for (id, tag) in fitter.step(f, &input, &feed.pois) {
             let ti = index[id];
             let k = (f - out.people[ti].start_frame) as usize;
             out.people[ti].tags[k] = tag.action;

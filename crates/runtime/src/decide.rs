@@ -64,7 +64,7 @@ pub(crate) fn validate(snap: &Snapshot<'_>, i: usize, s: &mut Scratch) -> Outcom
     match maps.valid_target(a.action, &s.config) {
         Some(t) => Outcome {
             action: a.action,
-            target: t.and_then(|st| snap.target_of(i, s, st)),
+            target: t.and_then(|st| snap.target_of(s, st)),
             rng: None,
             stats: DecisionStats::default(),
         },
@@ -117,53 +117,15 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
     let maps = &g.maps;
     match snap.params.method {
         Method::Graph => {
-            let p = &g.cluster;
-            let node = g.nodes.get(current as usize).or_else(|| g.nodes.first());
-            for &ei in node.map(|n| n.out_edges.as_slice()).unwrap_or(&[]) {
-                let e = &g.edges[ei as usize];
-                let k = e.to;
-                if k != NONE && !maps.valid(k, &s.config) {
-                    continue;
-                }
-                let raw = match e.constant {
-                    Some(c) => c,
-                    None => {
-                        p.weights(maps, k, &s.config, &mut s.weights);
-                        s.prepared.reset(&p.sim, &s.config, &s.weights);
-                        let v = if snap.params.exhaustive {
-                            crowdfit_cluster::exhaustive_score(
-                                &p.sim,
-                                &g.topology,
-                                &p.kernel,
-                                &s.prepared,
-                                &s.config,
-                                e.reps
-                                    .iter()
-                                    .zip(e.weights.iter().copied())
-                                    .enumerate()
-                                    .map(|(r, (c, w))| (c, w, e.prepared.get(r))),
-                            )
-                        } else {
-                            e.index.score(
-                                &p.sim,
-                                &g.topology,
-                                &p.kernel,
-                                &s.prepared,
-                                &s.config,
-                                &e.reps,
-                                &e.weights,
-                                &e.prepared,
-                                &mut s.query,
-                            )
-                        };
-                        stats.scored += if snap.params.exhaustive {
-                            e.reps.len()
-                        } else {
-                            s.query.evaluated
-                        } as u64;
-                        v
-                    }
-                };
+            g.edge_scores(
+                current,
+                &s.config,
+                snap.params.exhaustive,
+                &mut s.edges,
+                &mut s.raw,
+            );
+            stats.scored = std::mem::take(&mut s.edges.scored);
+            for &(k, raw) in &s.raw {
                 if k == current && k != NONE && raw <= 0.0 {
                     stats.continuation_refused += 1;
                     continue;
@@ -206,7 +168,8 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
         // Probabilities, with leaving scaled by every/Δ when the current action may stay.
         let factor = f64::from(every) / f64::from(g.extract.delta_frames.max(1));
         let stay = s.scores.iter().position(|(k, _)| *k == current);
-        let mut probs: Vec<(u16, f64)> = s.scores.iter().map(|&(k, v)| (k, v / total)).collect();
+        let probs = &mut s.scores;
+        probs.iter_mut().for_each(|p| p.1 /= total);
         if let (Some(si), true) = (stay, (factor - 1.0).abs() > 1e-12) {
             let leave: f64 = probs
                 .iter()
@@ -225,7 +188,7 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
         }
         let mut acc = 0.0;
         let mut pick = probs.last().map_or(NONE, |p| p.0);
-        for (k, p) in &probs {
+        for (k, p) in probs.iter() {
             acc += p;
             if u < acc {
                 pick = *k;
@@ -237,7 +200,7 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
     let target = if chosen != NONE {
         maps.valid_target(chosen, &s.config)
             .flatten()
-            .and_then(|st| snap.target_of(i, s, st))
+            .and_then(|st| snap.target_of(s, st))
     } else {
         None
     };

@@ -1,12 +1,12 @@
 use std::collections::VecDeque;
 
-use crowdfit_cluster::QueryScratch;
 use crowdfit_extract::{Config, StimKind, Trajectory, build_config};
 use crowdfit_traj::{Grid, LocalFrame, NONE, Vec2};
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
 
 use crate::decide::{DecisionStats, Outcome, decide, validate};
+use crate::graph::EdgeScratch;
 use crate::{Error, Graph};
 
 /// How actions are chosen.
@@ -147,10 +147,10 @@ pub struct Fitter {
 pub(crate) struct Scratch {
     pub config: Config,
     pub included: Vec<usize>,
+    /// The other agents near the subject (its candidate stimuli), by index.
     pub near: Vec<u32>,
-    pub weights: Vec<f64>,
-    pub prepared: crowdfit_cluster::Prepared,
-    pub query: QueryScratch,
+    pub edges: EdgeScratch,
+    pub raw: Vec<(u16, f64)>,
     pub scores: Vec<(u16, f64)>,
 }
 
@@ -175,12 +175,13 @@ impl Snapshot<'_> {
         let pos = *a.pos.back().unwrap_or(&Vec2::ZERO);
         let frame = LocalFrame::new(pos, a.heading.unwrap_or(Vec2::Y));
         self.grid.near(pos, p.region.bound_m(), &mut s.near);
-        let agents = s
-            .near
-            .iter()
-            .map(|&j| j as usize)
-            .filter(|&j| j != i)
-            .map(|j| (StimKind::Person, Cand::Agent(History(&self.agents[j]))));
+        s.near.retain(|&j| j as usize != i);
+        let agents = s.near.iter().map(|&j| {
+            (
+                StimKind::Person,
+                Cand::Agent(History(&self.agents[j as usize])),
+            )
+        });
         let pois = self
             .pois
             .iter()
@@ -196,18 +197,11 @@ impl Snapshot<'_> {
     }
 
     /// The target id of stimulus `stim` of the last configuration.
-    pub fn target_of(&self, i: usize, s: &Scratch, stim: usize) -> Option<TargetId> {
+    pub fn target_of(&self, s: &Scratch, stim: usize) -> Option<TargetId> {
         let c = *s.included.get(stim)?;
-        let others: Vec<usize> = s
-            .near
-            .iter()
-            .map(|&j| j as usize)
-            .filter(|&j| j != i)
-            .collect();
-        if c < others.len() {
-            Some(TargetId::Agent(self.agents[others[c]].id))
-        } else {
-            self.pois.get(c - others.len()).map(|p| TargetId::Poi(p.id))
+        match s.near.get(c) {
+            Some(&j) => Some(TargetId::Agent(self.agents[j as usize].id)),
+            None => self.pois.get(c - s.near.len()).map(|p| TargetId::Poi(p.id)),
         }
     }
 }
@@ -349,13 +343,11 @@ impl Fitter {
             a.frames_present += 1;
             a.heading = match inp.heading.and_then(|h| h.try_normalize()) {
                 Some(h) => Some(h),
-                None => {
-                    let w: Vec<Vec2> = a.pos.iter().copied().collect();
-                    self.graph
-                        .extract
-                        .heading
-                        .step(&w, self.graph.fps, a.heading)
-                }
+                None => self.graph.extract.heading.step(
+                    a.pos.make_contiguous(),
+                    self.graph.fps,
+                    a.heading,
+                ),
             };
             self.agents.push(a);
         }

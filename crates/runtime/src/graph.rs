@@ -1,10 +1,14 @@
 use std::path::Path;
 
 use crowdfit_artifact::{ArtifactKind, Body};
-use crowdfit_cluster::{ClusterParams, ClusteredEdge, ClustersBody, Topology};
+use crowdfit_cluster::{
+    ClusterParams, ClusteredEdge, ClustersBody, Prepared, QueryScratch, Topology, Weighting,
+    exhaustive_score,
+};
+use crowdfit_extract::Config;
 use crowdfit_extract::ExtractParams;
 use crowdfit_maps::Maps;
-use crowdfit_traj::ActionSet;
+use crowdfit_traj::{ActionSet, NONE};
 use serde::{Deserialize, Serialize};
 
 use crate::Error;
@@ -131,7 +135,83 @@ pub fn build_graph(
     })
 }
 
+/// Reusable buffers of [`Graph::edge_scores`].
+#[derive(Debug, Default)]
+pub struct EdgeScratch {
+    weights: Vec<f64>,
+    prepared: Prepared,
+    query: QueryScratch,
+    /// Representatives scored since the counter was last taken.
+    pub scored: u64,
+}
+
 impl Graph {
+    /// The raw score of every out-edge of `from` (the first node for an unknown action)
+    /// for configuration `q`, in edge order, into `out`: the kernel sum of the fast query
+    /// (or of every representative with `exhaustive`), or an edge's constant. Candidates
+    /// other than `none` that fail their validity test are left out.
+    pub fn edge_scores(
+        &self,
+        from: u16,
+        q: &Config,
+        exhaustive: bool,
+        s: &mut EdgeScratch,
+        out: &mut Vec<(u16, f64)>,
+    ) {
+        out.clear();
+        let p = &self.cluster;
+        let Some(node) = self.nodes.get(from as usize).or_else(|| self.nodes.first()) else {
+            return;
+        };
+        // Uniform weights do not depend on the candidate: prepare the query once.
+        let uniform = p.weighting == Weighting::Uniform;
+        if uniform {
+            p.weights(&self.maps, NONE, q, &mut s.weights);
+            s.prepared.reset(&p.sim, q, &s.weights);
+        }
+        for &ei in &node.out_edges {
+            let e = &self.edges[ei as usize];
+            let k = e.to;
+            if k != NONE && !self.maps.valid(k, q) {
+                continue;
+            }
+            let raw = match e.constant {
+                Some(c) => c,
+                None => {
+                    if !uniform {
+                        p.weights(&self.maps, k, q, &mut s.weights);
+                        s.prepared.reset(&p.sim, q, &s.weights);
+                    }
+                    if exhaustive {
+                        s.scored += e.reps.len() as u64;
+                        let items = e
+                            .reps
+                            .iter()
+                            .zip(e.weights.iter().copied())
+                            .enumerate()
+                            .map(|(r, (c, w))| (c, w, e.prepared.get(r)));
+                        exhaustive_score(&p.sim, &self.topology, &p.kernel, &s.prepared, q, items)
+                    } else {
+                        let v = e.index.score(
+                            &p.sim,
+                            &self.topology,
+                            &p.kernel,
+                            &s.prepared,
+                            q,
+                            &e.reps,
+                            &e.weights,
+                            &e.prepared,
+                            &mut s.query,
+                        );
+                        s.scored += s.query.evaluated as u64;
+                        v
+                    }
+                }
+            };
+            out.push((k, raw));
+        }
+    }
+
     /// Loads a graph artifact.
     pub fn load(path: &Path) -> Result<Self, Error> {
         let a: crowdfit_artifact::Artifact<GraphBody> = crowdfit_artifact::read(path)?;

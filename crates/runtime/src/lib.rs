@@ -16,12 +16,14 @@
 //! its own artifact.
 
 mod decide;
+mod feed;
 mod fitter;
 mod graph;
 
 pub use decide::DecisionStats;
+pub use feed::SceneFeed;
 pub use fitter::{AgentInput, Fitter, FitterParams, Method, PoiInput, Tag, TargetId};
-pub use graph::{Graph, GraphBody, GraphParams, Node, build_graph};
+pub use graph::{EdgeScratch, Graph, GraphBody, GraphParams, Node, build_graph};
 
 /// Errors of this crate.
 #[derive(Debug, thiserror::Error)]

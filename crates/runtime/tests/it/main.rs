@@ -6,7 +6,7 @@ use crowdfit_cluster::{ClusterParams, cluster_examples};
 use crowdfit_extract::{ExtractParams, extract};
 use crowdfit_maps::{MapParams, build_maps};
 use crowdfit_runtime::{
-    AgentInput, Fitter, FitterParams, Graph, GraphParams, PoiInput, build_graph, id_of,
+    AgentInput, Fitter, FitterParams, Graph, GraphParams, SceneFeed, build_graph,
 };
 use crowdfit_sim::rules::{RulesParams, generate as rules};
 use crowdfit_sim::storefront::{StorefrontParams, generate};
@@ -39,30 +39,15 @@ fn fit(
 ) -> (u64, u64) {
     let mut f = Fitter::new(graph(), params).unwrap();
     setup(&mut f);
-    let pois: Vec<PoiInput> = scene
-        .pois
-        .iter()
-        .map(|p| PoiInput {
-            id: id_of(&p.id),
-            pos: p.pos,
-        })
-        .collect();
+    let feed = SceneFeed::new(scene);
+    let pois = feed.pois.clone();
+    let mut input = Vec::new();
     let (f0, f1) = scene.frame_range();
     let mut instances = 0;
     let mut frames = 0;
     let mut last: std::collections::HashMap<u64, u16> = Default::default();
     for fr in f0..f1 {
-        let input: Vec<AgentInput> = scene
-            .people
-            .iter()
-            .filter_map(|t| {
-                t.index_of(fr).map(|k| AgentInput {
-                    id: id_of(&t.id),
-                    pos: t.positions[k],
-                    heading: None,
-                })
-            })
-            .collect();
+        feed.agents_at(fr, &mut input);
         let tags = f.step(fr, &input, &pois).to_vec();
         for (id, t) in &tags {
             if t.action != NONE {
@@ -147,7 +132,7 @@ fn no_fitted_directed_tag_ever_fails_its_validity_test() {
 
 #[test]
 fn raising_none_weight_lowers_the_number_of_actions() {
-    let scene = generate(
+    let scene = &generate(
         &StorefrontParams {
             seconds: 120.0,
             ..StorefrontParams::default()
@@ -181,7 +166,7 @@ fn raising_none_weight_lowers_the_number_of_actions() {
 
 #[test]
 fn results_do_not_depend_on_input_order() {
-    let scene = generate(
+    let scene = &generate(
         &StorefrontParams {
             seconds: 60.0,
             ..StorefrontParams::default()
@@ -191,30 +176,15 @@ fn results_do_not_depend_on_input_order() {
     .scene;
     let mut a = Fitter::new(graph(), FitterParams::default()).unwrap();
     let mut b = Fitter::new(graph(), FitterParams::default()).unwrap();
-    let pois: Vec<PoiInput> = scene
-        .pois
-        .iter()
-        .map(|p| PoiInput {
-            id: id_of(&p.id),
-            pos: p.pos,
-        })
-        .collect();
+    let feed = SceneFeed::new(scene);
+    let pois = feed.pois.clone();
+    let mut input = Vec::new();
     let mut rev_pois = pois.clone();
     rev_pois.reverse();
     let (f0, f1) = scene.frame_range();
     let mut acted = 0;
     for fr in f0..f1 {
-        let input: Vec<AgentInput> = scene
-            .people
-            .iter()
-            .filter_map(|t| {
-                t.index_of(fr).map(|k| AgentInput {
-                    id: id_of(&t.id),
-                    pos: t.positions[k],
-                    heading: None,
-                })
-            })
-            .collect();
+        feed.agents_at(fr, &mut input);
         let mut shuffled = input.clone();
         shuffled.reverse();
         shuffled.rotate_left(input.len() / 3);
@@ -254,7 +224,7 @@ fn weights_and_errors() {
     f.step(1, &[], &[]);
     assert_eq!(f.agents(), 0, "an agent missing from the input has left");
     // Zero weight for an action: it never appears.
-    let scene = generate(
+    let scene = &generate(
         &StorefrontParams {
             seconds: 60.0,
             ..StorefrontParams::default()
