@@ -144,7 +144,7 @@ fn raising_none_weight_lowers_the_number_of_actions() {
         .iter()
         .map(|&w| {
             fit(
-                &scene,
+                scene,
                 FitterParams {
                     none_weight: w,
                     ..FitterParams::default()
@@ -235,7 +235,7 @@ fn weights_and_errors() {
     let g = graph();
     let talk = g.actions.id("talk_left").unwrap();
     fit(
-        &scene,
+        scene,
         FitterParams::default(),
         |f| f.set_action_weight("talk_left", 0.0).unwrap(),
         |_, _, tags| {
