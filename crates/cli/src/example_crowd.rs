@@ -6,9 +6,9 @@
 use std::num::NonZero;
 
 use anyhow::{Result, bail};
-use crowdfit_cluster::{Prepared, SimParams, Topology, sim};
+use crowdfit_cluster::{Prepared, SimParams, Topology, descriptor, sim};
 use crowdfit_extract::{Config, ExtractParams, StimKind, Trajectory, build_config, extract};
-use crowdfit_sim::World;
+use crowdfit_sim::{World, separate};
 use crowdfit_traj::{Grid, LocalFrame, NONE, Scene, Track, Vec2};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rand_chacha::ChaCha8Rng;
@@ -46,27 +46,6 @@ struct Stored {
     config: Config,
     /// Displacement to the next frame, in the subject's local frame.
     step: Vec2,
-}
-
-fn descriptor(c: &Config) -> [f64; 6] {
-    let s0 = c.traj_pos(0)[0];
-    let mut near = [[0.0, 9.0], [0.0, -9.0]];
-    let mut best = [f64::INFINITY; 2];
-    for (i, k) in c.kinds.iter().enumerate() {
-        let p = c.stim_at_t(i);
-        if p.length() < best[k.index()] {
-            best[k.index()] = p.length();
-            near[k.index()] = [p.x, p.y];
-        }
-    }
-    [
-        s0[0] * 2.0,
-        s0[1] * 2.0,
-        near[0][0],
-        near[0][1],
-        near[1][0],
-        near[1][1],
-    ]
 }
 
 struct Hist<'a>(&'a [Vec2]);
@@ -112,11 +91,7 @@ pub fn generate(sources: &[&Scene], p: &ExampleCrowdParams, seed: u64) -> Result
     let points: Vec<[f64; 6]> = stored
         .iter()
         .enumerate()
-        .map(|(i, s)| {
-            let mut d = descriptor(&s.config);
-            d.iter_mut().for_each(|v| *v += i as f64 * 1e-9);
-            d
-        })
+        .map(|(i, s)| descriptor(&s.config, i as f64 * 1e-9))
         .collect();
     let tree: ImmutableKdTree<f64, 6> = ImmutableKdTree::new_from_slice(&points)
         .map_err(|e| anyhow::anyhow!("building the example index: {e:?}"))?;
@@ -200,7 +175,7 @@ pub fn generate(sources: &[&Scene], p: &ExampleCrowdParams, seed: u64) -> Result
             let e = 1.0 / (cfg.stimuli() + 1) as f64;
             pq.reset(&simp, &cfg, &vec![e; cfg.stimuli() + 1]);
             let best = tree
-                .query(&descriptor(&cfg))
+                .query(&descriptor(&cfg, 0.0))
                 .nearest_n::<SquaredEuclidean<f64>>(want)
                 .execute()
                 .into_iter()
@@ -220,20 +195,7 @@ pub fn generate(sources: &[&Scene], p: &ExampleCrowdParams, seed: u64) -> Result
             q.y = q.y.clamp(0.3, w.width_m - 0.3);
         }
         // No one inside another.
-        for _ in 0..3 {
-            for i in 0..next_pos.len() {
-                for j in i + 1..next_pos.len() {
-                    let d = next_pos[i] - next_pos[j];
-                    let l = d.length();
-                    if l < 0.45 {
-                        let n = if l > 1e-9 { d / l } else { Vec2::Y };
-                        let push = n * (0.5 * (0.45 - l) + 1e-4);
-                        next_pos[i] += push;
-                        next_pos[j] -= push;
-                    }
-                }
-            }
-        }
+        separate(next_pos.iter_mut(), 0.45);
         let mut k = 0;
         while k < agents.len() {
             let a = &mut agents[k];

@@ -143,7 +143,7 @@ impl ClustersBody {
 /// The clustering descriptor: the subject's oldest sample, the nearest person and the
 /// nearest POI at t (far sentinels when absent). A per-item jitter keeps coordinates
 /// distinct, as kiddo's mutable tree cannot split more than a bucket of equal values.
-fn descriptor(c: &Config, jitter: f64) -> [f64; 6] {
+pub fn descriptor(c: &Config, jitter: f64) -> [f64; 6] {
     let s0 = c.traj_pos(0)[0];
     let mut near = [[0.0, 9.0], [0.0, -9.0]];
     let mut best = [f64::INFINITY; 2];

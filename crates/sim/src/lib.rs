@@ -21,4 +21,5 @@ pub mod storefront;
 mod world;
 
 pub use rng::Rng;
+pub use steer::separate;
 pub use world::World;

@@ -110,7 +110,7 @@ pub(crate) fn step(walkers: &mut [Walker], party_x: &[f64], world: &World, f: &F
 
 /// Pushes apart every pair closer than `min_dist` (a few Gauss-Seidel sweeps in a fixed
 /// order, so the result is deterministic).
-pub(crate) fn separate<'a>(points: impl Iterator<Item = &'a mut Vec2>, min_dist: f64) {
+pub fn separate<'a>(points: impl Iterator<Item = &'a mut Vec2>, min_dist: f64) {
     let mut pts: Vec<&mut Vec2> = points.collect();
     for _ in 0..4 {
         let grid = Grid::new(min_dist * 2.0, pts.iter().map(|p| **p));
