@@ -264,35 +264,35 @@ pub fn run(a: Args) -> Result<()> {
         let ratio = r
             .exhaustive_ratio
             .map_or("-".to_owned(), |x| format!("{x:.1}"));
+        // (value, decimals in the table, decimals in the CSV)
+        let vals = [
+            (r.wall_s, 2, 4),
+            (ds, 0, 1),
+            (af, 0, 1),
+            (r.mean_frame_ms, 2, 4),
+            (r.max_frame_ms, 1, 3),
+            (r.graph_mb, 1, 3),
+            (r.peak_rss_mb, 0, 1),
+        ];
+        let md: Vec<String> = vals.iter().map(|&(v, d, _)| format!("{v:.d$}")).collect();
+        let cs: Vec<String> = vals.iter().map(|&(v, _, d)| format!("{v:.d$}")).collect();
         writeln!(
             out,
-            "| {} | {} | {} | {} | {:.2} | {:.0} | {:.0} | {:.2} | {:.1} | {:.1} | {:.0} | {ratio} |",
+            "| {} | {} | {} | {} | {} | {ratio} |",
             r.name,
             r.examples,
             r.agents,
             r.frames,
-            r.wall_s,
-            ds,
-            af,
-            r.mean_frame_ms,
-            r.max_frame_ms,
-            r.graph_mb,
-            r.peak_rss_mb
+            md.join(" | ")
         )?;
         writeln!(
             csv_text,
-            "\"{}\",{},{},{},{:.4},{:.1},{:.1},{:.4},{:.3},{:.3},{:.1},{ratio}",
+            "\"{}\",{},{},{},{},{ratio}",
             r.name,
             r.examples,
             r.agents,
             r.frames,
-            r.wall_s,
-            ds,
-            af,
-            r.mean_frame_ms,
-            r.max_frame_ms,
-            r.graph_mb,
-            r.peak_rss_mb
+            cs.join(",")
         )?;
     }
     print!("{out}");

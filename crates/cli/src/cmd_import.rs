@@ -54,7 +54,7 @@ pub fn run(a: Args) -> Result<()> {
     match ext.as_deref() {
         Some("csv") => write_csv(&a.out, &loaded.scene, None)?,
         Some("bin") => {
-            let provenance = import_provenance(&a.input, &opts, &loaded)?;
+            let provenance = import_provenance(&a.input, &opts, loaded.format, loaded.digest)?;
             let artifact = Artifact {
                 provenance,
                 body: SceneBody {

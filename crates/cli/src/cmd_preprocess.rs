@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use crowdfit_artifact::{Artifact, Provenance};
+use crowdfit_artifact::Artifact;
 use crowdfit_cluster::ClustersBody;
 use crowdfit_extract::ExamplesBody;
 use crowdfit_maps::MapsBody;
@@ -14,7 +14,7 @@ use crowdfit_traj::SceneBody;
 use crate::cmd_cluster::ClusterFlags;
 use crate::cmd_extract::ExtractFlags;
 use crate::cmd_maps::MapFlags;
-use crate::inputs::{Format, ReadOptions, load_scene};
+use crate::inputs::{Format, ReadOptions, import_provenance, load_scene, resolve_format};
 use crate::stage::{self, Outcome};
 
 /// Graph-building parameters.
@@ -163,20 +163,8 @@ pub fn preprocess(a: &Args) -> Result<(PathBuf, bool)> {
             ..ReadOptions::default()
         };
         // The import's provenance needs the input's digest only.
-        let digest = crowdfit_artifact::digest_file(input)?;
-        let name = input
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let prov = Provenance::new("import")
-            .param(
-                "format",
-                format!("{:?}", Format::guess(input)).to_lowercase(),
-            )
-            .param("fps", opts.fps)
-            .param("px_to_m", format!("{:?}", opts.px_to_m))
-            .param("max_gap_frames", opts.max_gap_frames)
-            .input(&name, digest);
+        let format = resolve_format(input, &opts)?;
+        let prov = import_provenance(input, &opts, format, crowdfit_artifact::digest_file(input)?)?;
         let o = stage::run::<SceneBody>("import", &out, prov, a.force, |bar| {
             bar.set_message(format!("reading {}", input.display()));
             let loaded = load_scene(input, &opts)?;

@@ -71,15 +71,20 @@ pub struct LoadedScene {
     pub format: Format,
 }
 
-/// Reads a scene from CSV, vsp, obsmat or a scene artifact.
-pub fn load_scene(path: &Path, opts: &ReadOptions) -> Result<LoadedScene> {
-    let format = match opts.format.or_else(|| Format::guess(path)) {
-        Some(f) => f,
+/// The format of `path`: the one given, else the one its name suggests.
+pub fn resolve_format(path: &Path, opts: &ReadOptions) -> Result<Format> {
+    match opts.format.or_else(|| Format::guess(path)) {
+        Some(f) => Ok(f),
         None => bail!(
             "{}: cannot tell the format from the name; pass --format csv|vsp|eth|scene",
             path.display()
         ),
-    };
+    }
+}
+
+/// Reads a scene from CSV, vsp, obsmat or a scene artifact.
+pub fn load_scene(path: &Path, opts: &ReadOptions) -> Result<LoadedScene> {
+    let format = resolve_format(path, opts)?;
     let (mut scene, mut report, digest) = match format {
         Format::Scene => {
             let a: Artifact<SceneBody> = crowdfit_artifact::read(path)?;
@@ -131,18 +136,19 @@ pub fn load_scene(path: &Path, opts: &ReadOptions) -> Result<LoadedScene> {
 pub fn import_provenance(
     path: &Path,
     opts: &ReadOptions,
-    loaded: &LoadedScene,
+    format: Format,
+    digest: Digest,
 ) -> Result<Provenance> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let mut p = Provenance::new("import")
-        .param("format", format!("{:?}", loaded.format).to_lowercase())
+        .param("format", format!("{format:?}").to_lowercase())
         .param("fps", opts.fps)
         .param("px_to_m", format!("{:?}", opts.px_to_m))
         .param("max_gap_frames", opts.max_gap_frames)
-        .input(&name, loaded.digest);
+        .input(&name, digest);
     if let Some(g) = &opts.groups {
         let d = crowdfit_artifact::digest_file(g)
             .with_context(|| format!("reading groups {}", g.display()))?;

@@ -18,7 +18,8 @@ mod sim;
 
 pub use boxtree::BoxTree;
 pub use cluster::{
-    ClusterParams, ClusteredEdge, ClustersBody, NoneMode, Weighting, descriptor, cluster_edge, cluster_examples,
+    ClusterParams, ClusteredEdge, ClustersBody, NoneMode, Weighting, cluster_edge,
+    cluster_examples, descriptor,
 };
 pub use query::{EdgeIndex, Kernel, QueryScratch, exhaustive_score, pair_sim};
 pub use sim::{Prepared, SimParams, Topology, d_p, s_pair, sim, sim_reaching};

@@ -170,35 +170,34 @@ fn gaussian_kernel(size: u32, sigma: f64) -> Vec<f64> {
     k.into_iter().map(|v| v / sum).collect()
 }
 
-/// Separable convolution with zero padding.
+/// Separable convolution with zero padding: along x, then along y.
 fn blur(src: &[f64], w: usize, h: usize, k: &[f64]) -> Vec<f64> {
+    let tmp = blur_1d(src, w, h, 1, w, k);
+    blur_1d(&tmp, h, w, w, 1, k)
+}
+
+/// Convolves `lines` lines of `len` cells with `k`; cell i of line l is at
+/// `l * line_step + i * step`. Zero cells are skipped (maps are sparse).
+fn blur_1d(
+    src: &[f64],
+    len: usize,
+    lines: usize,
+    step: usize,
+    line_step: usize,
+    k: &[f64],
+) -> Vec<f64> {
     let r = (k.len() / 2) as i64;
-    let mut tmp = vec![0.0; src.len()];
-    for y in 0..h {
-        for x in 0..w {
-            let v = src[y * w + x];
-            if v == 0.0 {
-                continue;
-            }
-            for (j, kv) in k.iter().enumerate() {
-                let xx = x as i64 + j as i64 - r;
-                if (0..w as i64).contains(&xx) {
-                    tmp[y * w + xx as usize] += v * kv;
-                }
-            }
-        }
-    }
     let mut out = vec![0.0; src.len()];
-    for y in 0..h {
-        for x in 0..w {
-            let v = tmp[y * w + x];
+    for l in 0..lines {
+        for i in 0..len {
+            let v = src[l * line_step + i * step];
             if v == 0.0 {
                 continue;
             }
             for (j, kv) in k.iter().enumerate() {
-                let yy = y as i64 + j as i64 - r;
-                if (0..h as i64).contains(&yy) {
-                    out[yy as usize * w + x] += v * kv;
+                let ii = i as i64 + j as i64 - r;
+                if (0..len as i64).contains(&ii) {
+                    out[l * line_step + ii as usize * step] += v * kv;
                 }
             }
         }
