@@ -124,6 +124,20 @@ pub fn scene_summary(out: &mut String, s: &Scene, paper: bool) -> Result<()> {
         (f1 - f0) as f64 / s.fps,
         s.fps
     )?;
+    let mut present = vec![0usize; (f1 - f0).max(0) as usize];
+    for t in &s.people {
+        for k in 0..t.len() {
+            present[(t.start_frame + k as i64 - f0) as usize] += 1;
+        }
+    }
+    if !present.is_empty() {
+        writeln!(
+            out,
+            "people at once: mean {:.1}, most {}",
+            present.iter().sum::<usize>() as f64 / present.len() as f64,
+            present.iter().max().unwrap_or(&0)
+        )?;
+    }
     let st = s.action_stats();
     write!(
         out,

@@ -68,6 +68,25 @@ fn preprocess_is_make_style_and_fit_is_deterministic() {
         assert!(o.status.success(), "{}", stderr(&o));
         std::fs::read(out).unwrap()
     };
+    // An unknown action in --weight: a clear error, nothing written.
+    let o = crowdfit(&[
+        "fit",
+        "--graph",
+        &graph,
+        "--input",
+        &p("crowd.csv"),
+        "--out",
+        &p("bad.csv"),
+        "--weight",
+        "dance=2",
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("unknown action `dance`"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("bad.csv").exists());
     let one = fit(&p("crowd.csv"), &p("fit1.csv"), "1");
     let two = fit(&p("crowd.csv"), &p("fit2.csv"), "2");
     assert_eq!(one, two, "thread count changed the output");
@@ -104,7 +123,7 @@ fn preprocess_is_make_style_and_fit_is_deterministic() {
 }
 
 #[test]
-fn fit_rejects_bad_weights_and_missing_graph() {
+fn fit_rejects_a_file_that_is_not_a_graph() {
     let dir = scratch("fit_bad");
     let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
     std::fs::write(p("g.bin"), b"not an artifact at all, too short?").unwrap();

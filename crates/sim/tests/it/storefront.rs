@@ -122,6 +122,17 @@ fn scene_shape_matches_the_brief() {
     );
     assert!((4.5..=7.0).contains(&mean), "mean people {mean}");
     assert!(max <= 18);
+    // Over seeds 1-6 the 5-minute scene averages about five people at once.
+    let means: Vec<f64> = (1..=6)
+        .map(|seed| {
+            let s = generate(&StorefrontParams::default(), seed).scene;
+            let (f0, f1) = s.frame_range();
+            s.people.iter().map(|t| t.len()).sum::<usize>() as f64 / (f1 - f0) as f64
+        })
+        .collect();
+    let overall = means.iter().sum::<f64>() / means.len() as f64;
+    println!("people at once by seed 1-6: {means:.2?}, overall {overall:.2}");
+    assert!((4.5..=6.5).contains(&overall), "{means:?}");
     assert_eq!(s.pois.len(), 4);
     // Walking speeds are realistic.
     let mut v: Vec<f64> = s
