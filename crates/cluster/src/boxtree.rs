@@ -7,7 +7,8 @@
 //! bound of d_t for every point inside, and dP is non-decreasing in d, so
 //! `1 − α Σ_t c_t dP_t(dmin_t)` bounds S(q, e) from above for the whole node (the tag term
 //! only lowers S). Nodes whose bound is below the caller's level are skipped; in leaves the
-//! exact S (tags included) decides. The search returns exactly the items with S ≥ level.
+//! exact S (tags included) decides. The search returns exactly the items with S ≥ level
+//! (up to rounding of about 1e-15; callers lower their levels by a slack).
 
 use serde::{Deserialize, Serialize};
 
@@ -15,13 +16,10 @@ use crowdfit_extract::Config;
 
 use crate::sim::{Prepared, SimParams, Topology, d_p_sq};
 
-const LEAF: usize = 8;
+const LEAF: usize = 32;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Node {
-    /// Box corners, 2n coordinates each.
-    lo: Vec<f64>,
-    hi: Vec<f64>,
     start: u32,
     end: u32,
     /// Children (0 = leaf; the root is node 0 and never a child).
@@ -39,6 +37,9 @@ pub struct BoxTree {
     tags: Vec<u16>,
     items: Vec<u32>,
     nodes: Vec<Node>,
+    /// Per node, its box: (lo, hi) for each of the 2n coordinates, in one flat array so
+    /// that the search reads one node's box from one place.
+    bounds: Vec<f64>,
 }
 
 impl BoxTree {
@@ -53,6 +54,7 @@ impl BoxTree {
             tags: Vec::with_capacity(n * dims / 2),
             items: Vec::with_capacity(n),
             nodes: Vec::new(),
+            bounds: Vec::new(),
         };
         if n == 0 {
             return tree;
@@ -86,9 +88,11 @@ impl BoxTree {
             }
         }
         let id = self.nodes.len() as u32;
+        for d in 0..dims {
+            self.bounds.push(lo[d]);
+            self.bounds.push(hi[d]);
+        }
         self.nodes.push(Node {
-            lo: lo.clone(),
-            hi: hi.clone(),
             start: start as u32,
             end: end as u32,
             left: 0,
@@ -121,8 +125,9 @@ impl BoxTree {
         self.items.is_empty()
     }
 
-    /// Calls `found(item)` for every item with S(q_traj, item) ≥ `level`, where `traj` is
-    /// the query trajectory's index in `q` (0 = subject).
+    /// Calls `found(item, s)` for every item with s = S(q_traj, item) ≥ `level`, where
+    /// `traj` is the query trajectory's index in `q` (0 = subject). `s` is summed in another
+    /// order than [`crate::s_pair`], so it may differ from it by rounding (about 1e-15).
     #[allow(clippy::too_many_arguments)]
     pub fn search(
         &self,
@@ -133,7 +138,7 @@ impl BoxTree {
         traj: usize,
         level: f64,
         stack: &mut Vec<u32>,
-        mut found: impl FnMut(u32),
+        mut found: impl FnMut(u32, f64),
     ) {
         if self.nodes.is_empty() {
             return;
@@ -142,21 +147,24 @@ impl BoxTree {
         let qt = q.traj_tags(traj);
         let n = qp.len();
         let base = traj * n;
-        // Largest admissible Σ c_t (α dP_t + β dB_t).
-        let budget = 1.0 - level;
+        // S = Σ c_t − Σ c_t (α dP_t + β dB_t); the largest admissible loss (the second sum).
+        let (alpha, beta) = (p.alpha, p.beta);
+        let c = &p.c_t[..n];
+        let c_sum: f64 = c.iter().sum();
+        let budget = c_sum - level;
         let rm = &pq.r_min[base..base + n];
         let is = &pq.inv_span[base..base + n];
-        let ca: Vec<f64> = p.c_t[..n].iter().map(|c| c * p.alpha).collect();
-        let cb: Vec<f64> = p.c_t[..n].iter().map(|c| c * p.beta).collect();
+        let dims = self.dims as usize;
         stack.clear();
         stack.push(0);
         while let Some(id) = stack.pop() {
             let node = &self.nodes[id as usize];
+            let b = &self.bounds[id as usize * 2 * dims..(id as usize + 1) * 2 * dims];
             let mut loss = 0.0;
             for t in 0..n {
-                let dx = gap(qp[t][0], node.lo[2 * t], node.hi[2 * t]);
-                let dy = gap(qp[t][1], node.lo[2 * t + 1], node.hi[2 * t + 1]);
-                loss += ca[t] * d_p_sq(dx * dx + dy * dy, rm[t], is[t], p.r_max_m);
+                let dx = gap(qp[t][0], b[4 * t], b[4 * t + 1]);
+                let dy = gap(qp[t][1], b[4 * t + 2], b[4 * t + 3]);
+                loss += alpha * c[t] * d_p_sq(dx * dx + dy * dy, rm[t], is[t], p.r_max_m);
                 if loss > budget {
                     break;
                 }
@@ -165,7 +173,6 @@ impl BoxTree {
                 continue;
             }
             if node.left == 0 {
-                let dims = self.dims as usize;
                 for k in node.start as usize..node.end as usize {
                     let pt = &self.points[k * dims..(k + 1) * dims];
                     let tg = &self.tags[k * n..(k + 1) * n];
@@ -174,14 +181,14 @@ impl BoxTree {
                         let dx = qp[t][0] - pt[2 * t];
                         let dy = qp[t][1] - pt[2 * t + 1];
                         let dp = d_p_sq(dx * dx + dy * dy, rm[t], is[t], p.r_max_m);
-                        loss += ca[t] * dp + cb[t] * topo.db(qt[t], tg[t]);
+                        loss += alpha * c[t] * dp + beta * c[t] * topo.db(qt[t], tg[t]);
                         if loss > budget {
                             break;
                         }
                     }
-                    let s = 1.0 - loss;
+                    let s = c_sum - loss;
                     if s >= level {
-                        found(self.items[k]);
+                        found(self.items[k], s);
                     }
                 }
             } else {

@@ -128,7 +128,7 @@ impl Body for ClustersBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFCL",
         name: "clusters",
-        schema_version: 2,
+        schema_version: 3,
         remake: "crowdfit cluster examples.bin --maps maps.bin --out clusters.bin",
     };
 }

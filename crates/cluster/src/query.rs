@@ -59,6 +59,10 @@ pub fn exhaustive_score<'a>(
     total
 }
 
+/// Lowest search level the fast query accepts for its intersection of searches before it
+/// switches to their union (see [`EdgeIndex::score`]).
+const MIN_INTERSECTION_LEVEL: f64 = 0.3;
+
 /// Reusable buffers of the fast query.
 #[derive(Debug, Clone, Default)]
 pub struct QueryScratch {
@@ -66,6 +70,13 @@ pub struct QueryScratch {
     count: Vec<u32>,
     generation: u32,
     candidates: Vec<u32>,
+    /// Per representative: upper bound of Sim from the searches so far.
+    bound: Vec<f64>,
+    /// Per representative, within one search: its best S and that search's stamp.
+    pass_stamp: Vec<u32>,
+    pass_best: Vec<f64>,
+    pass_gen: u32,
+    touched: Vec<u32>,
     stack: Vec<u32>,
     /// Similarities evaluated by the last query (for benchmarks and tests).
     pub evaluated: usize,
@@ -76,6 +87,7 @@ impl QueryScratch {
         if self.stamp.len() < reps {
             self.stamp.resize(reps, 0);
             self.count.resize(reps, 0);
+            self.bound.resize(reps, 0.0);
         }
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
@@ -83,6 +95,19 @@ impl QueryScratch {
             self.generation = 1;
         }
         self.candidates.clear();
+    }
+
+    fn begin_pass(&mut self, reps: usize) {
+        if self.pass_stamp.len() < reps {
+            self.pass_stamp.resize(reps, 0);
+            self.pass_best.resize(reps, 0.0);
+        }
+        self.pass_gen = self.pass_gen.wrapping_add(1);
+        if self.pass_gen == 0 {
+            self.pass_stamp.iter_mut().for_each(|x| *x = 0);
+            self.pass_gen = 1;
+        }
+        self.touched.clear();
     }
 }
 
@@ -136,16 +161,22 @@ impl EdgeIndex {
     /// Σ weight × κ(Sim(Q, rep)) over `reps`, equal (bit for bit) to
     /// [`exhaustive_score`] over the same representatives in order.
     ///
-    /// Only representatives that can reach the kernel floor are scored. Since
-    /// Sim ≤ 1 − w_i·(1 − M_i) for every query stimulus i (M_i its best S against the
-    /// representative's stimuli of its type), Sim ≥ floor needs M_i ≥ β_i =
-    /// 1 − (1 − floor)/w_i: each stimulus with β_i > 0 searches its type's tree at β_i and
-    /// only representatives found by all of them are scored. When no stimulus weighs
-    /// that much, one must still reach λ = (floor − w_p)/(1 − w_p) (pigeonhole) and the
-    /// union of those searches is scored. With no stimuli, Sim = S(subject) and the
-    /// subject tree is searched at the floor itself. In symmetric mode a candidate is first
-    /// checked against Sim(E, Q) ≤ w_p(E) + Σ of E's stimuli whose type Q has. Scoring stops
-    /// as soon as even perfect matches of the remaining stimuli could not reach the floor.
+    /// Only representatives that can reach the kernel floor are scored. With M_i the best
+    /// S of query stimulus i against the representative's stimuli of its type,
+    /// Sim = w_p·S_p + Σ_i w_i·M_i ≤ w_p + Σ_i w_i·M_i. Each searched stimulus finds, in its
+    /// type's box tree, every representative with M_i at or above a level, together with
+    /// M_i; a representative not found has M_i below the level. That gives every
+    /// representative an upper bound of Sim, and only those whose bound reaches the floor
+    /// are scored. The levels are either β_i = 1 − (1 − floor)/w_i for every stimulus where
+    /// that is positive (a representative must then be found by all: intersection) or
+    /// λ = (floor − w_p)/(1 − w_p) for all (found by at least one: union), whichever the
+    /// bench measured faster (see the comment in the body). With no stimuli, Sim = S_p and
+    /// the subject tree is searched at the floor.
+    ///
+    /// In symmetric mode a candidate is then checked against
+    /// Sim(E, Q) ≤ w_p(E) + Σ of E's stimuli whose type Q has, and Sim(E, Q) is computed
+    /// before Sim(Q, E), since it rejects most of those left. Both stop as soon as they
+    /// cannot reach the floor ([`sim_reaching`]).
     #[allow(clippy::too_many_arguments)]
     pub fn score(
         &self,
@@ -171,61 +202,94 @@ impl EdgeIndex {
             // Sim = S(subject), which must reach the floor.
             let (stamp, cand) = (&mut s.stamp, &mut s.candidates);
             self.subject
-                .search(p, topo, pq, q, 0, floor, &mut s.stack, |r| {
+                .search(p, topo, pq, q, 0, floor, &mut s.stack, |r, _| {
                     if stamp[r as usize] != generation {
                         stamp[r as usize] = generation;
                         cand.push(r);
                     }
                 });
         } else {
-            // Sim ≤ 1 − w_i·(1 − M_i) for every query stimulus i (all other terms ≤ their
-            // weight), so reaching the floor needs M_i ≥ β_i = 1 − (1 − floor)/w_i: every
-            // stimulus with β_i > 0 must find the representative in its type's tree.
-            let searched: Vec<(usize, f64)> = (0..k)
+            // Sim = w_p·S_p + Σ_i w_i·M_i with S_p ≤ 1. A search of stimulus i's type tree
+            // at level ℓ_i finds every representative with M_i ≥ ℓ_i, with M_i itself, so
+            // after the searches each representative has the upper bound
+            //   U = w_p + Σ_i w_i·(M_i if found by search i, else ℓ_i, or 1 if unsearched),
+            // and only those with U ≥ floor are scored. Two choices of levels:
+            // - every stimulus at β_i = 1 − (1 − floor)/w_i where that is positive (all
+            //   other terms at most their weight); the unsearched count 1, so a
+            //   representative must be found by every search (intersection);
+            // - every stimulus at λ = (floor − w_p)/(1 − w_p), which puts Σ_i w_i·λ + w_p
+            //   at the floor, so a representative found by none has U < floor (union).
+            // Intersection prunes harder but its levels fall fast with more stimuli (a
+            // search at a low level returns most of the tree); measured on the query
+            // bench, it is faster while no level is below 0.3 (one or two stimuli with
+            // uniform weights) and union is faster beyond.
+            let lambda = (floor - w_p) / (1.0 - w_p);
+            let beta: Vec<(usize, f64)> = (0..k)
                 .map(|i| (i, 1.0 - (1.0 - floor) / pq.w[i + 1].max(1e-300)))
                 .filter(|&(_, b)| b > 0.0)
                 .collect();
-            if searched.is_empty() {
-                // No stimulus weighs enough alone: at least one must reach
-                // λ = (floor − w_p)/(1 − w_p) (pigeonhole).
-                let level = (floor - w_p) / (1.0 - w_p);
-                if level <= 0.0 {
-                    s.candidates.extend(0..reps.len() as u32);
-                } else {
-                    for i in 0..k {
-                        let tree = &self.stimuli[q.kinds[i].index()];
-                        let (stamp, cand) = (&mut s.stamp, &mut s.candidates);
-                        tree.search(p, topo, pq, q, i + 1, level, &mut s.stack, |r| {
-                            if stamp[r as usize] != generation {
-                                stamp[r as usize] = generation;
-                                cand.push(r);
-                            }
-                        });
-                    }
-                }
+            let low = beta.is_empty() || beta.iter().any(|&(_, b)| b < MIN_INTERSECTION_LEVEL);
+            let union = lambda > 0.0 && low;
+            let levels: Vec<(usize, f64)> = if union {
+                (0..k).map(|i| (i, lambda)).collect()
             } else {
-                // Count, per representative, the searched stimuli that found it; keep
-                // those found by all.
-                let need = searched.len() as u32;
-                for (pass, &(i, level)) in searched.iter().enumerate() {
+                beta
+            };
+            if levels.is_empty() {
+                // λ ≤ 0 and no β_i > 0: nothing prunes.
+                s.candidates.extend(0..reps.len() as u32);
+            } else {
+                // The bound of a representative before any search found it.
+                let base = if union {
+                    w_p + levels.iter().map(|&(i, l)| pq.w[i + 1] * l).sum::<f64>()
+                } else {
+                    w_p + (0..k)
+                        .filter(|i| !levels.iter().any(|&(j, _)| j == *i))
+                        .map(|i| pq.w[i + 1])
+                        .sum::<f64>()
+                };
+                let need = levels.len() as u32;
+                for (pass, &(i, level)) in levels.iter().enumerate() {
                     let tree = &self.stimuli[q.kinds[i].index()];
-                    let pass = pass as u32;
-                    let (stamp, count, cand) = (&mut s.stamp, &mut s.count, &mut s.candidates);
-                    tree.search(p, topo, pq, q, i + 1, level, &mut s.stack, |r| {
+                    s.begin_pass(reps.len());
+                    let pass_gen = s.pass_gen;
+                    let (ps, pb, touched) = (&mut s.pass_stamp, &mut s.pass_best, &mut s.touched);
+                    tree.search(p, topo, pq, q, i + 1, level, &mut s.stack, |r, v| {
                         let r = r as usize;
-                        if pass == 0 {
-                            if stamp[r] != generation {
-                                stamp[r] = generation;
-                                count[r] = 1;
-                                cand.push(r as u32);
-                            }
-                        } else if stamp[r] == generation && count[r] == pass {
-                            count[r] = pass + 1;
+                        if ps[r] != pass_gen {
+                            ps[r] = pass_gen;
+                            pb[r] = v;
+                            touched.push(r as u32);
+                        } else if v > pb[r] {
+                            pb[r] = v;
                         }
                     });
+                    let w = pq.w[i + 1];
+                    let pass = pass as u32;
+                    for &r in &s.touched {
+                        let r = r as usize;
+                        let gain = if union {
+                            w * (s.pass_best[r] - level)
+                        } else {
+                            w * s.pass_best[r]
+                        };
+                        if s.stamp[r] != generation {
+                            if union || pass == 0 {
+                                s.stamp[r] = generation;
+                                s.count[r] = 1;
+                                s.bound[r] = base + gain;
+                                s.candidates.push(r as u32);
+                            }
+                        } else if union || s.count[r] == pass {
+                            s.count[r] += 1;
+                            s.bound[r] += gain;
+                        }
+                    }
                 }
-                let count = &s.count;
-                s.candidates.retain(|&r| count[r as usize] == need);
+                let (count, bound) = (&s.count, &s.bound);
+                s.candidates.retain(|&r| {
+                    (union || count[r as usize] == need) && bound[r as usize] >= floor
+                });
             }
         }
         s.candidates.sort_unstable();
@@ -252,16 +316,19 @@ impl EdgeIndex {
                 }
             }
             evaluated += 1;
+            // Sim(E, Q) first: it rejects most candidates (a representative's stimuli
+            // that the query lacks), so Sim(Q, E) is mostly not computed at all.
+            let back = match prepared.get(r) {
+                Some(pe) => match sim_reaching(p, topo, pe, &reps[r], q, floor) {
+                    Some(back) if back >= floor => Some(back),
+                    _ => continue,
+                },
+                None => None,
+            };
             let Some(v) = sim_reaching(p, topo, pq, q, &reps[r], floor) else {
                 continue;
             };
-            let v = match prepared.get(r) {
-                Some(pe) if v >= floor => match sim_reaching(p, topo, pe, &reps[r], q, floor) {
-                    Some(back) => v.min(back),
-                    None => continue,
-                },
-                _ => v,
-            };
+            let v = back.map_or(v, |b| v.min(b));
             total += weights[r] * kernel.eval(v);
         }
         s.evaluated = evaluated;

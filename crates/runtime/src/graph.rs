@@ -80,7 +80,7 @@ impl Body for GraphBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFGR",
         name: "graph",
-        schema_version: 2,
+        schema_version: 3,
         remake: "crowdfit preprocess TRAIN.csv --out DIR",
     };
 }

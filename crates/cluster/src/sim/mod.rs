@@ -232,13 +232,35 @@ pub fn s_pair(
 
 /// Sim(Q, E) = w_p·S(q_p, e_p) + Σ_i w_i · max over E's stimuli of q_i's type of S(q_i, e_j);
 /// a q_i with no stimulus of its type in E adds 0. People are never matched to POIs.
+///
+/// Written as the definition reads; [`sim_reaching`] is the fast form used by the query.
 pub fn sim(p: &SimParams, topo: &Topology, pq: &Prepared, q: &Config, e: &Config) -> f64 {
-    sim_reaching(p, topo, pq, q, e, f64::NEG_INFINITY).unwrap_or(0.0)
+    let mut total = pq.w[0] * s_pair(p, topo, pq, q, 0, e, 0);
+    for i in 0..q.stimuli() {
+        let kind = q.kinds[i];
+        let mut best: Option<f64> = None;
+        for j in 0..e.stimuli() {
+            if e.kinds[j] == kind {
+                let s = s_pair(p, topo, pq, q, i + 1, e, j + 1);
+                best = Some(best.map_or(s, |b: f64| b.max(s)));
+            }
+        }
+        if let Some(b) = best {
+            total += pq.w[i + 1] * b;
+        }
+    }
+    total
 }
 
-/// Sim(Q, E) when it can reach `floor`; `None` as soon as it cannot (the subject term,
-/// the stimuli scored so far and perfect scores for the rest fall below the floor). A
-/// returned value is the full Sim, computed in the same order as [`sim`], so bit-identical.
+/// Sim(Q, E) if it is at least `floor`, else `None`; equal, bit for bit, to [`sim`] when
+/// returned (the same sums in the same order). Stops as soon as Sim cannot reach the
+/// floor: the subject term, the stimuli matched so far and perfect matches for the rest
+/// fall below it. That bound is summed in another order than Sim, so a Sim within
+/// rounding (about 1e-15) of the floor may be dropped: callers that must keep those pass
+/// a floor lowered by a slack.
+///
+/// (Measured on the query bench: stopping S pairs part-way or matching the stimuli
+/// before the subject made this slower, so neither is done.)
 pub fn sim_reaching(
     p: &SimParams,
     topo: &Topology,
@@ -266,7 +288,7 @@ pub fn sim_reaching(
         }
         rest -= pq.w[i + 1];
     }
-    Some(total)
+    (total >= floor).then_some(total)
 }
 
 #[cfg(test)]

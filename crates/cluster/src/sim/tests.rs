@@ -249,3 +249,49 @@ fn topology_hops_and_normalisation() {
     assert_eq!(t.db(0, 3), 1.0, "unreachable");
     assert_eq!(t.db(3, 3), 0.0);
 }
+
+#[test]
+fn sim_reaching_returns_sim_bit_for_bit_exactly_when_it_reaches_the_floor() {
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let p = SimParams::defaults(5);
+    let topo = topo5();
+    let (mut kept, mut dropped) = (0, 0);
+    for i in 0..4000 {
+        let q = random_config(&mut rng, 5, 5);
+        // Half the time E is Q moved a little, so that many pairs sit near the floors.
+        let e = if i % 2 == 0 {
+            let mut e = q.clone();
+            let shift = 0.3 * (rng.next_u64() % 100) as f64 / 100.0;
+            for s in &mut e.pos {
+                s[0] += shift;
+            }
+            e
+        } else {
+            random_config(&mut rng, 5, 5)
+        };
+        let w = random_weights(&mut rng, &q);
+        let pq = Prepared::new(&p, &q, &w);
+        let full = sim(&p, &topo, &pq, &q, &e);
+        for floor in [0.2, 0.5, 0.8, 0.95] {
+            match sim_reaching(&p, &topo, &pq, &q, &e, floor) {
+                Some(v) => {
+                    assert_eq!(v.to_bits(), full.to_bits(), "floor {floor}");
+                    assert!(v >= floor);
+                    kept += 1;
+                }
+                None => {
+                    assert!(full < floor + 1e-12, "dropped Sim {full} at floor {floor}");
+                    dropped += 1;
+                }
+            }
+        }
+        assert_eq!(
+            sim_reaching(&p, &topo, &pq, &q, &e, f64::NEG_INFINITY).map(f64::to_bits),
+            Some(full.to_bits())
+        );
+    }
+    assert!(
+        kept > 1000 && dropped > 1000,
+        "kept {kept}, dropped {dropped}"
+    );
+}

@@ -2,7 +2,8 @@
 //! built-in store-front scene.
 
 use crowdfit_cluster::{
-    ClusterParams, ClustersBody, Prepared, QueryScratch, cluster_examples, exhaustive_score,
+    ClusterParams, ClustersBody, Kernel, Prepared, QueryScratch, Weighting, cluster_examples,
+    exhaustive_score,
 };
 use crowdfit_extract::{ExamplesBody, ExtractParams, extract};
 use crowdfit_maps::{MapParams, Maps, build_maps};
@@ -23,10 +24,14 @@ pub fn training(seconds: f64, seed: u64) -> (ExamplesBody, Maps, ClustersBody) {
     (ex, maps, clusters)
 }
 
-#[test]
-fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
-    let (_, maps, c) = training(120.0, 1);
-    // Queries: examples of a held-out scene (other seed), every 4th.
+/// Scores every held-out query (every `step`-th example of a 120 s scene, seed 99) with
+/// the fast query and the exhaustive reference over the same representatives, asserts
+/// they are bit-identical, and returns (queries, non-zero scores, evaluated, reps).
+fn fast_equals_exhaustive(
+    maps: &Maps,
+    c: &ClustersBody,
+    step: usize,
+) -> (usize, usize, usize, usize) {
     let held = generate(
         &StorefrontParams {
             seconds: 120.0,
@@ -39,15 +44,18 @@ fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
     let mut scratch = QueryScratch::default();
     let mut w = Vec::new();
     let (mut queries, mut nonzero, mut evaluated, mut total_reps) = (0, 0, 0usize, 0usize);
-    for e in qex.examples.iter().step_by(4) {
+    for e in qex.examples.iter().step_by(step) {
         let q = &e.config;
-        let from = c.actions.id(qex.actions.name(e.from)).unwrap();
+        // An action the training scene never showed has no edges to score.
+        let Some(from) = c.actions.id(qex.actions.name(e.from)) else {
+            continue;
+        };
         for edge in c
             .edges
             .iter()
             .filter(|x| x.from == from && x.constant.is_none())
         {
-            c.params.weights(&maps, edge.to, q, &mut w);
+            c.params.weights(maps, edge.to, q, &mut w);
             let pq = Prepared::new(&p.sim, q, &w);
             let fast = edge.index.score(
                 &p.sim,
@@ -85,6 +93,13 @@ fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
         }
         queries += 1;
     }
+    (queries, nonzero, evaluated, total_reps)
+}
+
+#[test]
+fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
+    let (_, maps, c) = training(120.0, 1);
+    let (queries, nonzero, evaluated, total_reps) = fast_equals_exhaustive(&maps, &c, 4);
     println!(
         "{queries} queries, {nonzero} non-zero edge scores, fast scored {evaluated} of {total_reps} representatives"
     );
@@ -94,6 +109,48 @@ fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
         "the test must exercise non-zero scores: {nonzero}"
     );
     assert!(evaluated < total_reps, "the index prunes something");
+}
+
+#[test]
+fn fast_query_equals_exhaustive_reference_in_the_other_scoring_modes() {
+    // SPEC's one-way Sim with map weights (uneven weights: some stimuli unsearched, the
+    // two level choices mixed), symmetric with map weights, and a low kernel floor (where
+    // λ ≤ 0 for crowded queries and nothing prunes).
+    let g = generate(
+        &StorefrontParams {
+            seconds: 90.0,
+            ..StorefrontParams::default()
+        },
+        5,
+    );
+    let ex = extract(&[&g.scene], &ExtractParams::default()).unwrap();
+    let maps = build_maps(&ex, &MapParams::default()).unwrap();
+    let n = ex.params.samples();
+    let spec = ClusterParams {
+        symmetric: false,
+        weighting: Weighting::TargetMap,
+        kernel: Kernel { floor: 0.85 },
+        ..ClusterParams::defaults(n)
+    };
+    let sym_map = ClusterParams {
+        weighting: Weighting::TargetMap,
+        ..ClusterParams::defaults(n)
+    };
+    let low = ClusterParams {
+        kernel: Kernel { floor: 0.55 },
+        ..ClusterParams::defaults(n)
+    };
+    for (label, params) in [
+        ("spec", spec),
+        ("symmetric map", sym_map),
+        ("floor 0.55", low),
+    ] {
+        let c = cluster_examples(&ex, &maps, &params);
+        let (queries, nonzero, _, _) = fast_equals_exhaustive(&maps, &c, 12);
+        println!("{label}: {queries} queries, {nonzero} non-zero edge scores");
+        assert!(queries >= 500, "{label}: only {queries} queries");
+        assert!(nonzero > queries / 4, "{label}: {nonzero} non-zero scores");
+    }
 }
 
 #[test]
