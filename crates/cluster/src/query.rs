@@ -316,19 +316,34 @@ impl EdgeIndex {
                 }
             }
             evaluated += 1;
-            // Sim(E, Q) first: it rejects most candidates (a representative's stimuli
-            // that the query lacks), so Sim(Q, E) is mostly not computed at all.
-            let back = match prepared.get(r) {
-                Some(pe) => match sim_reaching(p, topo, pe, &reps[r], q, floor) {
-                    Some(back) if back >= floor => Some(back),
-                    _ => continue,
+            // The side with more stimuli is the likelier to have some unmatched, so its
+            // direction is computed first: mostly Sim(E, Q) in sparse crowds (the
+            // representative's stimuli that the query lacks), Sim(Q, E) in dense ones.
+            let e = &reps[r];
+            let v = match prepared.get(r) {
+                Some(pe) if k > e.stimuli() => {
+                    let Some(fwd) = sim_reaching(p, topo, pq, q, e, floor) else {
+                        continue;
+                    };
+                    let Some(back) = sim_reaching(p, topo, pe, e, q, floor) else {
+                        continue;
+                    };
+                    fwd.min(back)
+                }
+                Some(pe) => {
+                    let Some(back) = sim_reaching(p, topo, pe, e, q, floor) else {
+                        continue;
+                    };
+                    let Some(fwd) = sim_reaching(p, topo, pq, q, e, floor) else {
+                        continue;
+                    };
+                    fwd.min(back)
+                }
+                None => match sim_reaching(p, topo, pq, q, e, floor) {
+                    Some(fwd) => fwd,
+                    None => continue,
                 },
-                None => None,
             };
-            let Some(v) = sim_reaching(p, topo, pq, q, &reps[r], floor) else {
-                continue;
-            };
-            let v = back.map_or(v, |b| v.min(b));
             total += weights[r] * kernel.eval(v);
         }
         s.evaluated = evaluated;
