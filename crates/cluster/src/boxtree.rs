@@ -126,8 +126,9 @@ impl BoxTree {
     }
 
     /// Calls `found(item, s)` for every item with s = S(q_traj, item) ≥ `level`, where
-    /// `traj` is the query trajectory's index in `q` (0 = subject). `s` is summed in another
-    /// order than [`crate::s_pair`], so it may differ from it by rounding (about 1e-15).
+    /// `traj` is the query trajectory's index in `q` (0 = subject). `s` is bit-identical to
+    /// [`crate::s_pair`] of the same pair; the pruning bounds are summed differently, so an
+    /// item within rounding (about 1e-15) of the level may be missed.
     #[allow(clippy::too_many_arguments)]
     pub fn search(
         &self,
@@ -155,6 +156,14 @@ impl BoxTree {
         let rm = &pq.r_min[base..base + n];
         let is = &pq.inv_span[base..base + n];
         let dims = self.dims as usize;
+        // Leaves stop a point once S so far is below thr[t] = level − Σ c after t (even
+        // perfect remaining samples could not reach the level). n ≤ 255 (a u8).
+        let mut thr = [f64::NEG_INFINITY; 256];
+        let mut rest = c_sum;
+        for t in 0..n {
+            rest -= c[t];
+            thr[t] = level - rest;
+        }
         stack.clear();
         stack.push(0);
         while let Some(id) = stack.pop() {
@@ -176,18 +185,23 @@ impl BoxTree {
                 for k in node.start as usize..node.end as usize {
                     let pt = &self.points[k * dims..(k + 1) * dims];
                     let tg = &self.tags[k * n..(k + 1) * n];
-                    let mut loss = 0.0;
+                    // S summed exactly as `s_pair` sums it (so the value handed to
+                    // `found` is bit-identical to it), stopping once even perfect
+                    // remaining samples could not reach the level.
+                    let mut s = 0.0;
+                    let mut reached = true;
                     for t in 0..n {
                         let dx = qp[t][0] - pt[2 * t];
                         let dy = qp[t][1] - pt[2 * t + 1];
                         let dp = d_p_sq(dx * dx + dy * dy, rm[t], is[t], p.r_max_m);
-                        loss += alpha * c[t] * dp + beta * c[t] * topo.db(qt[t], tg[t]);
-                        if loss > budget {
+                        let db = topo.db(qt[t], tg[t]);
+                        s += c[t] * (1.0 - alpha * dp - beta * db);
+                        if s < thr[t] {
+                            reached = false;
                             break;
                         }
                     }
-                    let s = c_sum - loss;
-                    if s >= level {
+                    if reached && s >= level {
                         found(self.items[k], s);
                     }
                 }

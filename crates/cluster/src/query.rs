@@ -4,7 +4,7 @@ use crowdfit_extract::{Config, StimKind};
 use serde::{Deserialize, Serialize};
 
 use crate::boxtree::BoxTree;
-use crate::sim::{Prepared, SimParams, Topology, sim, sim_reaching};
+use crate::sim::{Prepared, SimParams, Topology, sim, sim_reaching, sim_reaching_with};
 
 /// κ(s) = clamp((s − floor) / (1 − floor), 0, 1): 0 at the similarity floor, 1 at Sim = 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -77,6 +77,10 @@ pub struct QueryScratch {
     pass_best: Vec<f64>,
     pass_gen: u32,
     touched: Vec<u32>,
+    /// Per candidate: which query stimuli a search found it for (bit i) and, `k` per
+    /// representative, those stimuli's best S, exact, so scoring need not recompute them.
+    known_mask: Vec<u64>,
+    known: Vec<f64>,
     stack: Vec<u32>,
     /// Similarities evaluated by the last query (for benchmarks and tests).
     pub evaluated: usize,
@@ -88,6 +92,7 @@ impl QueryScratch {
             self.stamp.resize(reps, 0);
             self.count.resize(reps, 0);
             self.bound.resize(reps, 0.0);
+            self.known_mask.resize(reps, 0);
         }
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
@@ -208,6 +213,7 @@ impl EdgeIndex {
                         cand.push(r);
                     }
                 });
+            // (No stimuli: nothing known; `known_mask` is not read.)
         } else {
             // Sim = w_p·S_p + Σ_i w_i·M_i with S_p ≤ 1. A search of stimulus i's type tree
             // at level ℓ_i finds every representative with M_i ≥ ℓ_i, with M_i itself, so
@@ -236,8 +242,9 @@ impl EdgeIndex {
                 beta
             };
             if levels.is_empty() {
-                // λ ≤ 0 and no β_i > 0: nothing prunes.
+                // λ ≤ 0 and no β_i > 0: nothing prunes, nothing is known.
                 s.candidates.extend(0..reps.len() as u32);
+                s.known_mask[..reps.len()].fill(0);
             } else {
                 // The bound of a representative before any search found it.
                 let base = if union {
@@ -249,6 +256,11 @@ impl EdgeIndex {
                         .sum::<f64>()
                 };
                 let need = levels.len() as u32;
+                // Matches are kept for at most 64 stimuli (the mask's bits).
+                let keep = k <= 64;
+                if keep && s.known.len() < reps.len() * k {
+                    s.known.resize(reps.len() * k, 0.0);
+                }
                 for (pass, &(i, level)) in levels.iter().enumerate() {
                     let tree = &self.stimuli[q.kinds[i].index()];
                     s.begin_pass(reps.len());
@@ -274,15 +286,23 @@ impl EdgeIndex {
                             w * s.pass_best[r]
                         };
                         if s.stamp[r] != generation {
-                            if union || pass == 0 {
-                                s.stamp[r] = generation;
-                                s.count[r] = 1;
-                                s.bound[r] = base + gain;
-                                s.candidates.push(r as u32);
+                            if !(union || pass == 0) {
+                                continue;
                             }
+                            s.stamp[r] = generation;
+                            s.count[r] = 1;
+                            s.bound[r] = base + gain;
+                            s.known_mask[r] = 0;
+                            s.candidates.push(r as u32);
                         } else if union || s.count[r] == pass {
                             s.count[r] += 1;
                             s.bound[r] += gain;
+                        } else {
+                            continue;
+                        }
+                        if keep {
+                            s.known_mask[r] |= 1 << i;
+                            s.known[r * k + i] = s.pass_best[r];
                         }
                     }
                 }
@@ -320,9 +340,12 @@ impl EdgeIndex {
             // direction is computed first: mostly Sim(E, Q) in sparse crowds (the
             // representative's stimuli that the query lacks), Sim(Q, E) in dense ones.
             let e = &reps[r];
+            // The searches' exact best matches of the query stimuli they found it for.
+            let mask = if k > 0 { s.known_mask[r] } else { 0 };
+            let known = |i: usize| ((mask >> i) & 1 == 1).then(|| s.known[r * k + i]);
             let v = match prepared.get(r) {
                 Some(pe) if k > e.stimuli() => {
-                    let Some(fwd) = sim_reaching(p, topo, pq, q, e, floor) else {
+                    let Some(fwd) = sim_reaching_with(p, topo, pq, q, e, floor, known) else {
                         continue;
                     };
                     let Some(back) = sim_reaching(p, topo, pe, e, q, floor) else {
@@ -334,12 +357,12 @@ impl EdgeIndex {
                     let Some(back) = sim_reaching(p, topo, pe, e, q, floor) else {
                         continue;
                     };
-                    let Some(fwd) = sim_reaching(p, topo, pq, q, e, floor) else {
+                    let Some(fwd) = sim_reaching_with(p, topo, pq, q, e, floor, known) else {
                         continue;
                     };
                     fwd.min(back)
                 }
-                None => match sim_reaching(p, topo, pq, q, e, floor) {
+                None => match sim_reaching_with(p, topo, pq, q, e, floor, known) {
                     Some(fwd) => fwd,
                     None => continue,
                 },

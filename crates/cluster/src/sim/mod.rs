@@ -269,20 +269,38 @@ pub fn sim_reaching(
     e: &Config,
     floor: f64,
 ) -> Option<f64> {
+    sim_reaching_with(p, topo, pq, q, e, floor, |_| None)
+}
+
+/// [`sim_reaching`] with the best matches of some query stimuli already known:
+/// `known(i)`, when `Some`, must be exactly the max over E's stimuli of q_i's type of
+/// `s_pair(q, i + 1, e, j + 1)` (the fast query's searches hand these over).
+pub(crate) fn sim_reaching_with(
+    p: &SimParams,
+    topo: &Topology,
+    pq: &Prepared,
+    q: &Config,
+    e: &Config,
+    floor: f64,
+    known: impl Fn(usize) -> Option<f64>,
+) -> Option<f64> {
     let mut total = pq.w[0] * s_pair(p, topo, pq, q, 0, e, 0);
     let mut rest: f64 = pq.w[1..].iter().sum();
     for i in 0..q.stimuli() {
         if total + rest < floor {
             return None;
         }
-        let kind = q.kinds[i];
-        let mut best: Option<f64> = None;
-        for j in 0..e.stimuli() {
-            if e.kinds[j] == kind {
-                let s = s_pair(p, topo, pq, q, i + 1, e, j + 1);
-                best = Some(best.map_or(s, |b: f64| b.max(s)));
+        let best = known(i).or_else(|| {
+            let kind = q.kinds[i];
+            let mut best: Option<f64> = None;
+            for j in 0..e.stimuli() {
+                if e.kinds[j] == kind {
+                    let s = s_pair(p, topo, pq, q, i + 1, e, j + 1);
+                    best = Some(best.map_or(s, |b: f64| b.max(s)));
+                }
             }
-        }
+            best
+        });
         if let Some(b) = best {
             total += pq.w[i + 1] * b;
         }
