@@ -157,13 +157,21 @@ impl BoxTree {
         let is = &pq.inv_span[base..base + n];
         let dims = self.dims as usize;
         // Leaves stop a point once S so far is below thr[t] = level − Σ c after t (even
-        // perfect remaining samples could not reach the level). n ≤ 255 (a u8).
-        let mut thr = [f64::NEG_INFINITY; 256];
+        // perfect remaining samples could not reach the level).
+        let mut thr_small = [0.0; 16];
+        let mut thr_large = Vec::new();
+        let thr: &mut [f64] = if n <= thr_small.len() {
+            &mut thr_small[..n]
+        } else {
+            thr_large.resize(n, 0.0);
+            &mut thr_large
+        };
         let mut rest = c_sum;
         for t in 0..n {
             rest -= c[t];
             thr[t] = level - rest;
         }
+        let thr = &*thr;
         stack.clear();
         stack.push(0);
         while let Some(id) = stack.pop() {
@@ -173,7 +181,7 @@ impl BoxTree {
             for t in 0..n {
                 let dx = gap(qp[t][0], b[4 * t], b[4 * t + 1]);
                 let dy = gap(qp[t][1], b[4 * t + 2], b[4 * t + 3]);
-                loss += alpha * c[t] * d_p_sq(dx * dx + dy * dy, rm[t], is[t], p.r_max_m);
+                loss += alpha * c[t] * d_p_sq(dx * dx + dy * dy, rm[t], is[t]);
                 if loss > budget {
                     break;
                 }
@@ -193,7 +201,7 @@ impl BoxTree {
                     for t in 0..n {
                         let dx = qp[t][0] - pt[2 * t];
                         let dy = qp[t][1] - pt[2 * t + 1];
-                        let dp = d_p_sq(dx * dx + dy * dy, rm[t], is[t], p.r_max_m);
+                        let dp = d_p_sq(dx * dx + dy * dy, rm[t], is[t]);
                         let db = topo.db(qt[t], tg[t]);
                         s += c[t] * (1.0 - alpha * dp - beta * db);
                         if s < thr[t] {

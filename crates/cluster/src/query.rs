@@ -81,6 +81,7 @@ pub struct QueryScratch {
     /// representative, those stimuli's best S, exact, so scoring need not recompute them.
     known_mask: Vec<u64>,
     known: Vec<f64>,
+    levels: Vec<(usize, f64)>,
     stack: Vec<u32>,
     /// Similarities evaluated by the last query (for benchmarks and tests).
     pub evaluated: usize,
@@ -230,17 +231,20 @@ impl EdgeIndex {
             // bench, it is faster while no level is below 0.3 (one or two stimuli with
             // uniform weights) and union is faster beyond.
             let lambda = (floor - w_p) / (1.0 - w_p);
-            let beta: Vec<(usize, f64)> = (0..k)
-                .map(|i| (i, 1.0 - (1.0 - floor) / pq.w[i + 1].max(1e-300)))
-                .filter(|&(_, b)| b > 0.0)
-                .collect();
-            let low = beta.is_empty() || beta.iter().any(|&(_, b)| b < MIN_INTERSECTION_LEVEL);
+            // (i, level) per searched stimulus, in a reused buffer.
+            let mut levels = std::mem::take(&mut s.levels);
+            levels.clear();
+            levels.extend(
+                (0..k)
+                    .map(|i| (i, 1.0 - (1.0 - floor) / pq.w[i + 1].max(1e-300)))
+                    .filter(|&(_, b)| b > 0.0),
+            );
+            let low = levels.is_empty() || levels.iter().any(|&(_, b)| b < MIN_INTERSECTION_LEVEL);
             let union = lambda > 0.0 && low;
-            let levels: Vec<(usize, f64)> = if union {
-                (0..k).map(|i| (i, lambda)).collect()
-            } else {
-                beta
-            };
+            if union {
+                levels.clear();
+                levels.extend((0..k).map(|i| (i, lambda)));
+            }
             if levels.is_empty() {
                 // λ ≤ 0 and no β_i > 0: nothing prunes, nothing is known.
                 s.candidates.extend(0..reps.len() as u32);
@@ -311,6 +315,7 @@ impl EdgeIndex {
                     (union || count[r as usize] == need) && bound[r as usize] >= floor
                 });
             }
+            s.levels = levels;
         }
         s.candidates.sort_unstable();
         let mut present = [false; 2];

@@ -187,17 +187,17 @@ pub fn d_p(d: f64, r_min: f64, inv_span: f64, r_max: f64) -> f64 {
     }
 }
 
-/// dP from a squared distance: avoids the square root when the sample is within r_min
-/// or beyond r_max (most samples), same value as [`d_p`].
+/// dP from a squared distance, without branches: u = (d − r_min)/(r_max − r_min) clamped
+/// to [0, 1], squared — the same as [`d_p`] (0 inside r_min, 1 beyond r_max) up to the
+/// last bit at the two borders. Data-dependent branches here cost more in mispredictions
+/// than the square root they would save (measured on the query bench).
 #[inline]
-pub(crate) fn d_p_sq(d2: f64, r_min: f64, inv_span: f64, r_max: f64) -> f64 {
-    if d2 < r_min * r_min {
-        0.0
-    } else if d2 > r_max * r_max {
-        1.0
-    } else {
-        d_p(d2.sqrt(), r_min, inv_span, r_max)
-    }
+pub(crate) fn d_p_sq(d2: f64, r_min: f64, inv_span: f64) -> f64 {
+    // f64::max and min return the number when the other side is NaN (0 × ∞ at r_min = r_max);
+    // clamp would return the NaN.
+    #[allow(clippy::manual_clamp)]
+    let u = ((d2.sqrt() - r_min) * inv_span).max(0.0).min(1.0);
+    u * u
 }
 
 /// S(q_i, e_j): trajectory `qi` of `q` against trajectory `ej` of `e`.
@@ -223,7 +223,7 @@ pub fn s_pair(
     for t in 0..n {
         let dx = qp[t][0] - ep[t][0];
         let dy = qp[t][1] - ep[t][1];
-        let dp = d_p_sq(dx * dx + dy * dy, rm[t], is[t], p.r_max_m);
+        let dp = d_p_sq(dx * dx + dy * dy, rm[t], is[t]);
         let db = topo.db(qt[t], et[t]);
         s += c[t] * (1.0 - p.alpha * dp - p.beta * db);
     }

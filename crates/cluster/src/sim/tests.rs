@@ -295,3 +295,30 @@ fn sim_reaching_returns_sim_bit_for_bit_exactly_when_it_reaches_the_floor() {
         "kept {kept}, dropped {dropped}"
     );
 }
+
+#[test]
+fn branch_free_dp_matches_the_definition() {
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let r_max = 1.0;
+    let mut inside = 0;
+    for _ in 0..20000 {
+        let r_min = 0.5 * (rng.next_u64() % 1000) as f64 / 1000.0;
+        let inv = 1.0 / (r_max - r_min);
+        let d = 2.0 * (rng.next_u64() % 100_000) as f64 / 100_000.0;
+        let a = d_p(d, r_min, inv, r_max);
+        let b = d_p_sq(d * d, r_min, inv);
+        assert!((a - b).abs() < 1e-12, "d {d}, r_min {r_min}: {a} vs {b}");
+        if d < r_min - 1e-9 {
+            assert_eq!(b, 0.0);
+        } else if d > r_max + 1e-9 {
+            assert_eq!(b, 1.0);
+        } else {
+            inside += 1;
+        }
+    }
+    assert!(inside > 1000);
+    // r_min = r_max (no span): 0 up to it, 1 beyond, never NaN.
+    assert_eq!(d_p_sq(0.25, 1.0, f64::INFINITY), 0.0);
+    assert_eq!(d_p_sq(1.0, 1.0, f64::INFINITY), 0.0);
+    assert_eq!(d_p_sq(1.21, 1.0, f64::INFINITY), 1.0);
+}
