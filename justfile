@@ -76,6 +76,10 @@ cluster-growth:
 bench-query:
     cargo bench -p crowdfit_cluster --bench query
 
+# docs/results.md: where the fast query's time goes, per number of query stimuli.
+query-profile:
+    cargo run --release -p crowdfit_cluster --example query_profile
+
 # docs/matching.md: the four scoring modes on 20-minute training and held-out scenes.
 scoring-modes:
     mkdir -p {{out}}/modes

@@ -21,7 +21,7 @@ pub use cluster::{
     ClusterParams, ClusteredEdge, ClustersBody, NoneMode, Weighting, cluster_edge,
     cluster_examples, descriptor,
 };
-pub use query::{EdgeIndex, Kernel, QueryScratch, exhaustive_score, pair_sim};
+pub use query::{EdgeIndex, Kernel, Levels, QueryScratch, exhaustive_score, pair_sim};
 pub use sim::{Prepared, SimParams, Topology, d_p, s_pair, sim, sim_reaching};
 
 /// Errors of this crate.

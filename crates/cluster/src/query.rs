@@ -63,6 +63,19 @@ pub fn exhaustive_score<'a>(
 /// switches to their union (see [`EdgeIndex::score`]).
 const MIN_INTERSECTION_LEVEL: f64 = 0.3;
 
+/// The levels the fast query searches at (see [`EdgeIndex::score`]). All give the same
+/// score; they differ in speed. `Auto` is the measured best; the others are for
+/// measurement (`cargo run --release -p crowdfit_cluster --example query_profile`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Levels {
+    #[default]
+    Auto,
+    /// β_i for every stimulus (union only when no β_i is positive).
+    Intersection,
+    /// λ for every stimulus (intersection only when λ ≤ 0).
+    Union,
+}
+
 /// Reusable buffers of the fast query.
 #[derive(Debug, Clone, Default)]
 pub struct QueryScratch {
@@ -81,10 +94,12 @@ pub struct QueryScratch {
     /// representative, those stimuli's best S, exact, so scoring need not recompute them.
     known_mask: Vec<u64>,
     known: Vec<f64>,
-    levels: Vec<(usize, f64)>,
+    level_buf: Vec<(usize, f64)>,
     stack: Vec<u32>,
     /// Similarities evaluated by the last query (for benchmarks and tests).
     pub evaluated: usize,
+    /// Which levels the searches use; [`Levels::Auto`] unless measuring.
+    pub levels: Levels,
 }
 
 impl QueryScratch {
@@ -232,14 +247,20 @@ impl EdgeIndex {
             // uniform weights) and union is faster beyond.
             let lambda = (floor - w_p) / (1.0 - w_p);
             // (i, level) per searched stimulus, in a reused buffer.
-            let mut levels = std::mem::take(&mut s.levels);
+            let mut levels = std::mem::take(&mut s.level_buf);
             levels.clear();
             levels.extend(
                 (0..k)
                     .map(|i| (i, 1.0 - (1.0 - floor) / pq.w[i + 1].max(1e-300)))
                     .filter(|&(_, b)| b > 0.0),
             );
-            let low = levels.is_empty() || levels.iter().any(|&(_, b)| b < MIN_INTERSECTION_LEVEL);
+            let low = match s.levels {
+                Levels::Auto => {
+                    levels.is_empty() || levels.iter().any(|&(_, b)| b < MIN_INTERSECTION_LEVEL)
+                }
+                Levels::Intersection => levels.is_empty(),
+                Levels::Union => true,
+            };
             let union = lambda > 0.0 && low;
             if union {
                 levels.clear();
@@ -315,7 +336,7 @@ impl EdgeIndex {
                     (union || count[r as usize] == need) && bound[r as usize] >= floor
                 });
             }
-            s.levels = levels;
+            s.level_buf = levels;
         }
         s.candidates.sort_unstable();
         let mut present = [false; 2];

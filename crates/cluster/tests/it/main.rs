@@ -2,8 +2,8 @@
 //! built-in store-front scene.
 
 use crowdfit_cluster::{
-    ClusterParams, ClustersBody, Kernel, Prepared, QueryScratch, Weighting, cluster_examples,
-    exhaustive_score,
+    ClusterParams, ClustersBody, Kernel, Levels, Prepared, QueryScratch, Weighting,
+    cluster_examples, exhaustive_score,
 };
 use crowdfit_extract::{ExamplesBody, ExtractParams, extract};
 use crowdfit_maps::{MapParams, Maps, build_maps};
@@ -31,6 +31,7 @@ fn fast_equals_exhaustive(
     maps: &Maps,
     c: &ClustersBody,
     step: usize,
+    levels: Levels,
 ) -> (usize, usize, usize, usize) {
     let held = generate(
         &StorefrontParams {
@@ -42,6 +43,7 @@ fn fast_equals_exhaustive(
     let qex = extract(&[&held.scene], &ExtractParams::default()).unwrap();
     let p = &c.params;
     let mut scratch = QueryScratch::default();
+    scratch.levels = levels;
     let mut w = Vec::new();
     let (mut queries, mut nonzero, mut evaluated, mut total_reps) = (0, 0, 0usize, 0usize);
     for e in qex.examples.iter().step_by(step) {
@@ -99,7 +101,8 @@ fn fast_equals_exhaustive(
 #[test]
 fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
     let (_, maps, c) = training(120.0, 1);
-    let (queries, nonzero, evaluated, total_reps) = fast_equals_exhaustive(&maps, &c, 4);
+    let (queries, nonzero, evaluated, total_reps) =
+        fast_equals_exhaustive(&maps, &c, 4, Levels::Auto);
     println!(
         "{queries} queries, {nonzero} non-zero edge scores, fast scored {evaluated} of {total_reps} representatives"
     );
@@ -146,10 +149,13 @@ fn fast_query_equals_exhaustive_reference_in_the_other_scoring_modes() {
         ("floor 0.55", low),
     ] {
         let c = cluster_examples(&ex, &maps, &params);
-        let (queries, nonzero, _, _) = fast_equals_exhaustive(&maps, &c, 12);
-        println!("{label}: {queries} queries, {nonzero} non-zero edge scores");
-        assert!(queries >= 500, "{label}: only {queries} queries");
-        assert!(nonzero > queries / 4, "{label}: {nonzero} non-zero scores");
+        // Every choice of levels gives the same bits (the default one is checked above).
+        for levels in [Levels::Auto, Levels::Intersection, Levels::Union] {
+            let (queries, nonzero, _, _) = fast_equals_exhaustive(&maps, &c, 12, levels);
+            println!("{label}, {levels:?}: {queries} queries, {nonzero} non-zero edge scores");
+            assert!(queries >= 500, "{label}: only {queries} queries");
+            assert!(nonzero > queries / 4, "{label}: {nonzero} non-zero scores");
+        }
     }
 }
 

@@ -1,0 +1,116 @@
+//! The query bench's setup, shared by `benches/query.rs` and `examples/query_profile.rs` (which includes
+//! it by path):
+//! a training graph from the built-in store-front scene (seed 1) and 64 held-out queries
+//! (seed 77, every 47th example), and one decision with either query.
+
+use crowdfit_cluster::{
+    ClusterParams, ClustersBody, Prepared, QueryScratch, cluster_examples, exhaustive_score,
+};
+use crowdfit_extract::{Config, ExamplesBody, ExtractParams, extract};
+use crowdfit_maps::{MapParams, Maps, build_maps};
+use crowdfit_sim::storefront::{StorefrontParams, generate};
+
+pub struct Setup {
+    pub ex: ExamplesBody,
+    /// Every example prepared as a query for its own target (symmetric similarity).
+    pub prepared: Vec<Prepared>,
+    pub maps: Maps,
+    pub clusters: ClustersBody,
+    pub queries: Vec<(u16, Config)>,
+}
+
+pub fn setup(seconds: f64) -> Setup {
+    let scene = |seconds: f64, seed: u64| {
+        generate(
+            &StorefrontParams {
+                seconds,
+                ..StorefrontParams::default()
+            },
+            seed,
+        )
+        .scene
+    };
+    let train = scene(seconds, 1);
+    let ex = extract(&[&train], &ExtractParams::default()).expect("extract");
+    let maps = build_maps(&ex, &MapParams::default()).expect("maps");
+    let clusters = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
+    let held = extract(&[&scene(60.0, 77)], &ExtractParams::default()).expect("extract");
+    let queries = held
+        .examples
+        .iter()
+        .step_by(47)
+        .take(64)
+        .map(|e| {
+            (
+                ex.actions.id(held.actions.name(e.from)).unwrap_or(0),
+                e.config.clone(),
+            )
+        })
+        .collect();
+    let mut w = Vec::new();
+    let prepared = ex
+        .examples
+        .iter()
+        .map(|e| {
+            clusters.params.weights(&maps, e.to, &e.config, &mut w);
+            Prepared::new(&clusters.params.sim, &e.config, &w)
+        })
+        .collect();
+    Setup {
+        ex,
+        prepared,
+        maps,
+        clusters,
+        queries,
+    }
+}
+
+/// One decision with the fast query: every out-edge of the query's node.
+pub fn decide_fast(
+    s: &Setup,
+    from: u16,
+    q: &Config,
+    scratch: &mut QueryScratch,
+    w: &mut Vec<f64>,
+) -> f64 {
+    let c = &s.clusters;
+    let p = &c.params;
+    let mut total = 0.0;
+    for e in c.edges.iter().filter(|e| e.from == from) {
+        s.clusters.params.weights(&s.maps, e.to, q, w);
+        let pq = Prepared::new(&p.sim, q, w);
+        total += e.index.score(
+            &p.sim,
+            &c.topology,
+            &p.kernel,
+            &pq,
+            q,
+            &e.reps,
+            &e.weights,
+            &e.prepared,
+            scratch,
+        );
+    }
+    total
+}
+
+/// One decision with the exhaustive reference over the raw examples of every out-edge.
+pub fn decide_exhaustive(s: &Setup, from: u16, q: &Config, w: &mut Vec<f64>) -> f64 {
+    let c = &s.clusters;
+    let p = &c.params;
+    let mut total = 0.0;
+    for e in c.edges.iter().filter(|e| e.from == from) {
+        s.clusters.params.weights(&s.maps, e.to, q, w);
+        let pq = Prepared::new(&p.sim, q, w);
+        // The same score as the fast query: symmetric when the graph is.
+        let symmetric = p.symmetric;
+        let items =
+            s.ex.examples
+                .iter()
+                .zip(&s.prepared)
+                .filter(|(x, _)| x.from == e.from && x.to == e.to)
+                .map(|(x, pe)| (&x.config, 1.0, symmetric.then_some(pe)));
+        total += exhaustive_score(&p.sim, &c.topology, &p.kernel, &pq, q, items);
+    }
+    total
+}
