@@ -1,7 +1,8 @@
 //! Where the fast query's time goes, on the query bench's 64 held-out decisions (the same
 //! setup as `benches/query.rs`): per number of query stimuli, the time per decision with
 //! each choice of search levels, the representatives on the edges asked about and how
-//! many were scored; and how often each direction of the symmetric similarity rejects.
+//! many were scored; the time by the size of the edge queried; and how often each
+//! direction of the symmetric similarity rejects.
 //!
 //! Run: `cargo run --release -p crowdfit_cluster --example query_profile [-- SECONDS]`
 //! (SECONDS of training scene, default 420: about 50k examples). Wall-clock times, so
@@ -111,6 +112,61 @@ fn main() {
         totals[1],
         totals[2]
     );
+    // Time by the size of the edge queried (default levels).
+    const SIZES: [(usize, usize); 5] = [
+        (0, 50),
+        (51, 200),
+        (201, 800),
+        (801, 2000),
+        (2001, usize::MAX),
+    ];
+    let mut by_size = [(0usize, 0usize, 0.0f64); SIZES.len()];
+    let mut scratch = QueryScratch::default();
+    for _ in 0..LOOPS {
+        for (from, q) in &s.queries {
+            for e in c.edges.iter().filter(|e| e.from == *from) {
+                p.weights(&s.maps, e.to, q, &mut w);
+                pq.reset(&p.sim, q, &w);
+                let t = Instant::now();
+                std::hint::black_box(e.index.score(
+                    &p.sim,
+                    &c.topology,
+                    &p.kernel,
+                    &pq,
+                    q,
+                    &e.reps,
+                    &e.weights,
+                    &e.prepared,
+                    &mut scratch,
+                ));
+                let ms = t.elapsed().as_secs_f64() * 1e3;
+                if let Some(b) = SIZES
+                    .iter()
+                    .position(|&(lo, hi)| (lo..=hi).contains(&e.reps.len()))
+                {
+                    by_size[b].0 += 1;
+                    by_size[b].1 += e.reps.len();
+                    by_size[b].2 += ms;
+                }
+            }
+        }
+    }
+    println!();
+    println!("| representatives on the edge | edge queries | representatives | ms |");
+    println!("|---|---:|---:|---:|");
+    for (&(lo, hi), &(n, reps, ms)) in SIZES.iter().zip(&by_size) {
+        let range = if hi == usize::MAX {
+            format!("{lo}+")
+        } else {
+            format!("{lo}–{hi}")
+        };
+        println!(
+            "| {range} | {} | {} | {:.2} |",
+            n / LOOPS,
+            reps / LOOPS,
+            ms / LOOPS as f64
+        );
+    }
     // Which direction of min(Sim(Q, E), Sim(E, Q)) rejects, over every representative of
     // the edges asked about (exhaustively).
     let floor = p.kernel.floor;
