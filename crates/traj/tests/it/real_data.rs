@@ -13,7 +13,11 @@ fn data_dir() -> Option<PathBuf> {
     if dir.join("README.md").exists() {
         Some(dir)
     } else {
-        println!(
+        // Straight to the stderr stream, not through eprintln!, which the test harness
+        // captures: the reason shows in a plain `cargo test` run.
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
             "skipped: real data not found at {} (set CROWDFIT_DATA)",
             dir.display()
         );
