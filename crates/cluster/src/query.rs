@@ -195,9 +195,10 @@ impl EdgeIndex {
     /// the subject tree is searched at the floor.
     ///
     /// In symmetric mode a candidate is then checked against
-    /// Sim(E, Q) ≤ w_p(E) + Σ of E's stimuli whose type Q has, and Sim(E, Q) is computed
-    /// before Sim(Q, E), since it rejects most of those left. Both stop as soon as they
-    /// cannot reach the floor ([`sim_reaching`]).
+    /// Sim(E, Q) ≤ w_p(E) + Σ of E's stimuli whose type Q has, and of the two directions
+    /// the one whose side has more stimuli is computed first (the likelier to reject).
+    /// Sim(Q, E) reuses the M_i the searches found. Both stop as soon as they cannot reach
+    /// the floor ([`sim_reaching`]).
     #[allow(clippy::too_many_arguments)]
     pub fn score(
         &self,
