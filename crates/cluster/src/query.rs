@@ -63,6 +63,11 @@ pub fn exhaustive_score<'a>(
 /// switches to their union (see [`EdgeIndex::score`]).
 const MIN_INTERSECTION_LEVEL: f64 = 0.3;
 
+/// How far below λ the union of searches searches (but not below λ/2): measured best
+/// between 0.1 and 0.2 on the query bench's decisions and on a dense crowd's
+/// (`examples/query_profile.rs`).
+const UNION_LEVEL_DROP: f64 = 0.15;
+
 /// The levels the fast query searches at (see [`EdgeIndex::score`]). All give the same
 /// score; they differ in speed. `Auto` is the measured best; the others are for
 /// measurement (`cargo run --release -p crowdfit_cluster --example query_profile`).
@@ -72,7 +77,7 @@ pub enum Levels {
     Auto,
     /// β_i for every stimulus (union only when no β_i is positive).
     Intersection,
-    /// λ for every stimulus (intersection only when λ ≤ 0).
+    /// One level at or below λ for every stimulus (intersection only when λ ≤ 0).
     Union,
 }
 
@@ -100,6 +105,9 @@ pub struct QueryScratch {
     pub evaluated: usize,
     /// Which levels the searches use; [`Levels::Auto`] unless measuring.
     pub levels: Levels,
+    /// How far below λ a union of searches searches; `None` (the default) for the
+    /// measured best. For measurement.
+    pub union_drop: Option<f64>,
 }
 
 impl QueryScratch {
@@ -189,9 +197,9 @@ impl EdgeIndex {
     /// M_i; a representative not found has M_i below the level. That gives every
     /// representative an upper bound of Sim, and only those whose bound reaches the floor
     /// are scored. The levels are either β_i = 1 − (1 − floor)/w_i for every stimulus where
-    /// that is positive (a representative must then be found by all: intersection) or
-    /// λ = (floor − w_p)/(1 − w_p) for all (found by at least one: union), whichever the
-    /// bench measured faster (see the comment in the body). With no stimuli, Sim = S_p and
+    /// that is positive (a representative must then be found by all: intersection) or one
+    /// level ℓ ≤ λ = (floor − w_p)/(1 − w_p) for all (found by at least one: union),
+    /// whichever the bench measured faster (see the comment in the body). With no stimuli, Sim = S_p and
     /// the subject tree is searched at the floor.
     ///
     /// In symmetric mode a candidate is then checked against
@@ -240,8 +248,10 @@ impl EdgeIndex {
             // - every stimulus at β_i = 1 − (1 − floor)/w_i where that is positive (all
             //   other terms at most their weight); the unsearched count 1, so a
             //   representative must be found by every search (intersection);
-            // - every stimulus at λ = (floor − w_p)/(1 − w_p), which puts Σ_i w_i·λ + w_p
-            //   at the floor, so a representative found by none has U < floor (union).
+            // - every stimulus at one level ℓ ≤ λ = (floor − w_p)/(1 − w_p), which puts
+            //   Σ_i w_i·ℓ + w_p at or below the floor, so a representative found by none
+            //   has U < floor (union). ℓ = λ searches least; a lower ℓ searches more but
+            //   bounds the stimuli not found tighter: ℓ = λ − 0.15 measured best.
             // Intersection prunes harder but its levels fall fast with more stimuli (a
             // search at a low level returns most of the tree); measured on the query
             // bench, it is faster while no level is below 0.3 (one or two stimuli with
@@ -265,7 +275,11 @@ impl EdgeIndex {
             let union = lambda > 0.0 && low;
             if union {
                 levels.clear();
-                levels.extend((0..k).map(|i| (i, lambda)));
+                // Any level up to λ keeps a representative found by none below the floor;
+                // a lower one costs larger searches but bounds the unfound stimuli tighter.
+                let drop = s.union_drop.unwrap_or(UNION_LEVEL_DROP);
+                let level = (lambda - drop).max(lambda / 2.0);
+                levels.extend((0..k).map(|i| (i, level)));
             }
             if levels.is_empty() {
                 // λ ≤ 0 and no β_i > 0: nothing prunes, nothing is known.

@@ -32,6 +32,7 @@ fn fast_equals_exhaustive(
     c: &ClustersBody,
     step: usize,
     levels: Levels,
+    union_drop: Option<f64>,
 ) -> (usize, usize, usize, usize) {
     let held = generate(
         &StorefrontParams {
@@ -44,6 +45,7 @@ fn fast_equals_exhaustive(
     let p = &c.params;
     let mut scratch = QueryScratch::default();
     scratch.levels = levels;
+    scratch.union_drop = union_drop;
     let mut w = Vec::new();
     let (mut queries, mut nonzero, mut evaluated, mut total_reps) = (0, 0, 0usize, 0usize);
     for e in qex.examples.iter().step_by(step) {
@@ -102,7 +104,7 @@ fn fast_equals_exhaustive(
 fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
     let (_, maps, c) = training(120.0, 1);
     let (queries, nonzero, evaluated, total_reps) =
-        fast_equals_exhaustive(&maps, &c, 4, Levels::Auto);
+        fast_equals_exhaustive(&maps, &c, 4, Levels::Auto, None);
     println!(
         "{queries} queries, {nonzero} non-zero edge scores, fast scored {evaluated} of {total_reps} representatives"
     );
@@ -149,10 +151,19 @@ fn fast_query_equals_exhaustive_reference_in_the_other_scoring_modes() {
         ("floor 0.55", low),
     ] {
         let c = cluster_examples(&ex, &maps, &params);
-        // Every choice of levels gives the same bits (the default one is checked above).
-        for levels in [Levels::Auto, Levels::Intersection, Levels::Union] {
-            let (queries, nonzero, _, _) = fast_equals_exhaustive(&maps, &c, 12, levels);
-            println!("{label}, {levels:?}: {queries} queries, {nonzero} non-zero edge scores");
+        // Every choice of levels gives the same bits (the default one is checked above),
+        // unions searched at λ itself and far below it included.
+        for (levels, drop) in [
+            (Levels::Auto, None),
+            (Levels::Intersection, None),
+            (Levels::Union, None),
+            (Levels::Union, Some(0.0)),
+            (Levels::Union, Some(0.5)),
+        ] {
+            let (queries, nonzero, _, _) = fast_equals_exhaustive(&maps, &c, 12, levels, drop);
+            println!(
+                "{label}, {levels:?}, drop {drop:?}: {queries} queries, {nonzero} non-zero edge scores"
+            );
             assert!(queries >= 500, "{label}: only {queries} queries");
             assert!(nonzero > queries / 4, "{label}: {nonzero} non-zero scores");
         }
