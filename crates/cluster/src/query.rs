@@ -145,8 +145,6 @@ impl QueryScratch {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct EdgeIndex {
     subject: BoxTree,
-    /// Subject trajectories of the representatives without external stimuli.
-    alone: BoxTree,
     stimuli: [BoxTree; 2],
 }
 
@@ -158,7 +156,6 @@ impl EdgeIndex {
         };
         let dims = 2 * n;
         let (mut sp, mut st, mut si) = (Vec::new(), Vec::new(), Vec::new());
-        let (mut ap, mut at, mut ai) = (Vec::new(), Vec::new(), Vec::new());
         let mut kp = [Vec::new(), Vec::new()];
         let mut kt = [Vec::new(), Vec::new()];
         let mut ki = [Vec::new(), Vec::new()];
@@ -166,11 +163,6 @@ impl EdgeIndex {
             sp.extend(c.traj_pos(0).iter().flatten());
             st.extend_from_slice(c.traj_tags(0));
             si.push(r as u32);
-            if c.stimuli() == 0 {
-                ap.extend(c.traj_pos(0).iter().flatten());
-                at.extend_from_slice(c.traj_tags(0));
-                ai.push(r as u32);
-            }
             for (j, k) in c.kinds.iter().enumerate() {
                 kp[k.index()].extend(c.traj_pos(j + 1).iter().flatten());
                 kt[k.index()].extend_from_slice(c.traj_tags(j + 1));
@@ -179,7 +171,6 @@ impl EdgeIndex {
         }
         Self {
             subject: BoxTree::build(dims, &sp, &st, &si),
-            alone: BoxTree::build(dims, &ap, &at, &ai),
             stimuli: [
                 BoxTree::build(dims, &kp[0], &kt[0], &ki[0]),
                 BoxTree::build(dims, &kp[1], &kt[1], &ki[1]),
@@ -199,8 +190,8 @@ impl EdgeIndex {
     /// are scored. The levels are either β_i = 1 − (1 − floor)/w_i for every stimulus where
     /// that is positive (a representative must then be found by all: intersection) or one
     /// level ℓ ≤ λ = (floor − w_p)/(1 − w_p) for all (found by at least one: union),
-    /// whichever the bench measured faster (see the comment in the body). With no stimuli, Sim = S_p and
-    /// the subject tree is searched at the floor.
+    /// whichever the bench measured faster (see the comment in the body). With no
+    /// stimuli, Sim = S_p and the subject tree is searched at the floor.
     ///
     /// In symmetric mode a candidate is then checked against
     /// Sim(E, Q) ≤ w_p(E) + Σ of E's stimuli whose type Q has, and of the two directions
