@@ -16,7 +16,7 @@ use crowdfit_extract::Config;
 
 use crate::sim::{Prepared, SimParams, Topology, d_p_sq};
 
-const LEAF: usize = 32;
+const LEAF: usize = 16;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Node {
@@ -153,35 +153,52 @@ impl BoxTree {
         let c = &p.c_t[..n];
         let c_sum: f64 = c.iter().sum();
         let budget = c_sum - level;
-        let rm = &pq.r_min[base..base + n];
-        let is = &pq.inv_span[base..base + n];
         let dims = self.dims as usize;
-        // Leaves stop a point once S so far is below thr[t] = level − Σ c after t (even
-        // perfect remaining samples could not reach the level).
-        let mut thr_small = [0.0; 16];
-        let mut thr_large = Vec::new();
-        let thr: &mut [f64] = if n <= thr_small.len() {
-            &mut thr_small[..n]
+        // What every point needs of each query sample, side by side. Leaves stop a point
+        // once S so far is below thr = level − Σ c after t (even perfect remaining samples
+        // could not reach the level).
+        let mut small = [Lane::default(); 16];
+        let mut large = Vec::new();
+        let lanes: &mut [Lane] = if n <= small.len() {
+            &mut small[..n]
         } else {
-            thr_large.resize(n, 0.0);
-            &mut thr_large
+            large.resize(n, Lane::default());
+            &mut large
         };
         let mut rest = c_sum;
-        for t in 0..n {
+        for (t, lane) in lanes.iter_mut().enumerate() {
             rest -= c[t];
-            thr[t] = level - rest;
+            let a = qt[t] as usize;
+            *lane = Lane {
+                x: qp[t][0],
+                y: qp[t][1],
+                r_min: pq.r_min[base + t],
+                inv_span: pq.inv_span[base + t],
+                c: c[t],
+                ac: alpha * c[t],
+                thr: level - rest,
+                // Row of the query tag in the hop-distance table (None: unknown tag, 1).
+                row: if a < topo.n { a * topo.n } else { usize::MAX },
+            };
         }
-        let thr = &*thr;
+        let lanes = &*lanes;
+        let db_of = |lane: &Lane, tag: u16| -> f64 {
+            if lane.row == usize::MAX || tag as usize >= topo.n {
+                1.0
+            } else {
+                topo.db[lane.row + tag as usize]
+            }
+        };
         stack.clear();
         stack.push(0);
         while let Some(id) = stack.pop() {
             let node = &self.nodes[id as usize];
             let b = &self.bounds[id as usize * 2 * dims..(id as usize + 1) * 2 * dims];
             let mut loss = 0.0;
-            for t in 0..n {
-                let dx = gap(qp[t][0], b[4 * t], b[4 * t + 1]);
-                let dy = gap(qp[t][1], b[4 * t + 2], b[4 * t + 3]);
-                loss += alpha * c[t] * d_p_sq(dx * dx + dy * dy, rm[t], is[t]);
+            for (lane, bx) in lanes.iter().zip(b.chunks_exact(4)) {
+                let dx = gap(lane.x, bx[0], bx[1]);
+                let dy = gap(lane.y, bx[2], bx[3]);
+                loss += lane.ac * d_p_sq(dx * dx + dy * dy, lane.r_min, lane.inv_span);
                 if loss > budget {
                     break;
                 }
@@ -198,13 +215,13 @@ impl BoxTree {
                     // remaining samples could not reach the level.
                     let mut s = 0.0;
                     let mut reached = true;
-                    for t in 0..n {
-                        let dx = qp[t][0] - pt[2 * t];
-                        let dy = qp[t][1] - pt[2 * t + 1];
-                        let dp = d_p_sq(dx * dx + dy * dy, rm[t], is[t]);
-                        let db = topo.db(qt[t], tg[t]);
-                        s += c[t] * (1.0 - alpha * dp - beta * db);
-                        if s < thr[t] {
+                    for ((lane, xy), &tag) in lanes.iter().zip(pt.chunks_exact(2)).zip(tg) {
+                        let dx = lane.x - xy[0];
+                        let dy = lane.y - xy[1];
+                        let dp = d_p_sq(dx * dx + dy * dy, lane.r_min, lane.inv_span);
+                        let db = db_of(lane, tag);
+                        s += lane.c * (1.0 - alpha * dp - beta * db);
+                        if s < lane.thr {
                             reached = false;
                             break;
                         }
@@ -221,13 +238,22 @@ impl BoxTree {
     }
 }
 
+/// One query sample as the search reads it.
+#[derive(Debug, Clone, Copy, Default)]
+struct Lane {
+    x: f64,
+    y: f64,
+    r_min: f64,
+    inv_span: f64,
+    c: f64,
+    /// α c_t.
+    ac: f64,
+    thr: f64,
+    row: usize,
+}
+
+/// Distance from v to [lo, hi], without branches.
 #[inline]
 fn gap(v: f64, lo: f64, hi: f64) -> f64 {
-    if v < lo {
-        lo - v
-    } else if v > hi {
-        v - hi
-    } else {
-        0.0
-    }
+    (lo - v).max(v - hi).max(0.0)
 }
