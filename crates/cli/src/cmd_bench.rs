@@ -122,6 +122,39 @@ fn run_fit(
     ))
 }
 
+/// One row: fits `scene` for `frames` frames and, with `exhaustive_frames`, again for that
+/// many frames with the exhaustive query, as a ratio of wall time per frame.
+#[allow(clippy::too_many_arguments)]
+fn measure(
+    name: String,
+    g: &Graph,
+    examples: usize,
+    graph_mb: f64,
+    scene: &Scene,
+    agents: usize,
+    frames: usize,
+    exhaustive_frames: Option<usize>,
+) -> Result<Row> {
+    let (wall, decisions, mean, max) = run_fit(g, scene, frames, false)?;
+    let exhaustive_ratio = match exhaustive_frames {
+        Some(ef) => Some(run_fit(g, scene, ef, true)?.0 / (wall * ef as f64 / frames as f64)),
+        None => None,
+    };
+    Ok(Row {
+        name,
+        examples,
+        agents,
+        frames,
+        wall_s: wall,
+        decisions,
+        mean_frame_ms: mean,
+        max_frame_ms: max,
+        graph_mb,
+        peak_rss_mb: peak_rss_mb(),
+        exhaustive_ratio,
+    })
+}
+
 fn crowd(agents: usize, world: World, seconds: f64, seed: u64) -> Scene {
     crowdfit_sim::rules::generate(
         &RulesParams {
@@ -156,28 +189,16 @@ pub fn run(a: Args) -> Result<()> {
     let small = crowd(20, World::default(), secs, 7);
     for (label, g, n, mb) in &graphs {
         eprintln!("bench scale: 20 agents on the {label} graph");
-        let (wall, dec, mean, max) = run_fit(g, &small, frames, false)?;
-        let ex = if quick {
-            None
-        } else {
-            Some(
-                run_fit(g, &small, frames.min(500), true)?.0
-                    / (wall * frames.min(500) as f64 / frames as f64),
-            )
-        };
-        rows.push(Row {
-            name: format!("graph {label}, 20 agents"),
-            examples: *n,
-            agents: 20,
+        rows.push(measure(
+            format!("graph {label}, 20 agents"),
+            g,
+            *n,
+            *mb,
+            &small,
+            20,
             frames,
-            wall_s: wall,
-            decisions: dec,
-            mean_frame_ms: mean,
-            max_frame_ms: max,
-            graph_mb: *mb,
-            peak_rss_mb: peak_rss_mb(),
-            exhaustive_ratio: ex,
-        });
+            (!quick).then_some(frames.min(500)),
+        )?);
     }
     // Experiment 2: density on the largest graph.
     let (label, g, n, mb) = graphs
@@ -187,25 +208,16 @@ pub fn run(a: Args) -> Result<()> {
     for agents in [6usize, 11, 20, 40] {
         eprintln!("bench scale: {agents} agents on the {label} graph");
         let c = crowd(agents, World::default(), secs, 8);
-        let (wall, dec, mean, max) = run_fit(g, &c, frames, false)?;
-        let ex = if quick || agents != 40 {
-            None
-        } else {
-            Some(run_fit(g, &c, 500, true)?.0 / (wall * 500.0 / frames as f64))
-        };
-        rows.push(Row {
-            name: format!("graph {label}, {agents} agents"),
-            examples: n,
+        rows.push(measure(
+            format!("graph {label}, {agents} agents"),
+            g,
+            n,
+            mb,
+            &c,
             agents,
             frames,
-            wall_s: wall,
-            decisions: dec,
-            mean_frame_ms: mean,
-            max_frame_ms: max,
-            graph_mb: mb,
-            peak_rss_mb: peak_rss_mb(),
-            exhaustive_ratio: ex,
-        });
+            (!quick && agents == 40).then_some(500),
+        )?);
     }
     // Large crowds in a large area (density about that of the store-front sidewalk).
     let large: &[usize] = if quick { &[1000] } else { &[1000, 10000] };
@@ -221,20 +233,16 @@ pub fn run(a: Args) -> Result<()> {
         eprintln!("bench scale: simulating {agents} agents");
         let c = crowd(agents, world, big_frames as f64 / 25.0 + 2.0, 9);
         eprintln!("bench scale: fitting {agents} agents for {big_frames} frames");
-        let (wall, dec, mean, max) = run_fit(g, &c, big_frames, false)?;
-        rows.push(Row {
-            name: format!("graph {label}, {agents} agents, large area"),
-            examples: n,
+        rows.push(measure(
+            format!("graph {label}, {agents} agents, large area"),
+            g,
+            n,
+            mb,
+            &c,
             agents,
-            frames: big_frames,
-            wall_s: wall,
-            decisions: dec,
-            mean_frame_ms: mean,
-            max_frame_ms: max,
-            graph_mb: mb,
-            peak_rss_mb: peak_rss_mb(),
-            exhaustive_ratio: None,
-        });
+            big_frames,
+            None,
+        )?);
     }
     let mut out = String::new();
     writeln!(

@@ -46,11 +46,12 @@ fn benches(cr: &mut Criterion) {
         let mut g = cr.benchmark_group(format!("decision_{label}"));
         g.sample_size(10);
         let mut scratch = QueryScratch::default();
+        let mut pq = Prepared::default();
         g.bench_function("fast", |b| {
             b.iter(|| {
                 let mut t = 0.0;
                 for (from, q) in &s.queries {
-                    t += decide_fast(&s, *from, q, &mut scratch, &mut w);
+                    t += decide_fast(&s, *from, q, &mut scratch, &mut w, &mut pq);
                 }
                 black_box(t)
             })
@@ -59,7 +60,7 @@ fn benches(cr: &mut Criterion) {
             b.iter(|| {
                 let mut t = 0.0;
                 for (from, q) in &s.queries {
-                    t += decide_exhaustive(&s, *from, q, &mut w);
+                    t += decide_exhaustive(&s, *from, q, &mut w, &mut pq);
                 }
                 black_box(t)
             })

@@ -33,28 +33,14 @@ fn time(
     scratch: &mut QueryScratch,
     mut edge: impl FnMut(&ClusteredEdge, f64),
 ) -> (f64, usize, usize) {
-    let c = &s.clusters;
-    let p = &c.params;
     let (mut w, mut pq) = (Vec::new(), Prepared::default());
     let (mut reps, mut scored) = (0, 0);
     let start = Instant::now();
     for l in 0..LOOPS {
         for (from, q) in queries {
-            for e in c.edges.iter().filter(|e| e.from == *from) {
-                p.weights(&s.maps, e.to, q, &mut w);
-                pq.reset(&p.sim, q, &w);
+            for e in s.clusters.edges.iter().filter(|e| e.from == *from) {
                 let t = Instant::now();
-                std::hint::black_box(e.index.score(
-                    &p.sim,
-                    &c.topology,
-                    &p.kernel,
-                    &pq,
-                    q,
-                    &e.reps,
-                    &e.weights,
-                    &e.prepared,
-                    scratch,
-                ));
+                std::hint::black_box(common::edge_score(s, e, q, scratch, &mut w, &mut pq));
                 if l == 0 {
                     edge(e, t.elapsed().as_secs_f64() * 1e3);
                     reps += e.reps.len();

@@ -168,7 +168,6 @@ impl BoxTree {
         let mut rest = c_sum;
         for (t, lane) in lanes.iter_mut().enumerate() {
             rest -= c[t];
-            let a = qt[t] as usize;
             *lane = Lane {
                 x: qp[t][0],
                 y: qp[t][1],
@@ -177,18 +176,10 @@ impl BoxTree {
                 c: c[t],
                 ac: alpha * c[t],
                 thr: level - rest,
-                // Row of the query tag in the hop-distance table (None: unknown tag, 1).
-                row: if a < topo.n { a * topo.n } else { usize::MAX },
+                tag: qt[t],
             };
         }
         let lanes = &*lanes;
-        let db_of = |lane: &Lane, tag: u16| -> f64 {
-            if lane.row == usize::MAX || tag as usize >= topo.n {
-                1.0
-            } else {
-                topo.db[lane.row + tag as usize]
-            }
-        };
         stack.clear();
         stack.push(0);
         while let Some(id) = stack.pop() {
@@ -219,7 +210,7 @@ impl BoxTree {
                         let dx = lane.x - xy[0];
                         let dy = lane.y - xy[1];
                         let dp = d_p_sq(dx * dx + dy * dy, lane.r_min, lane.inv_span);
-                        let db = db_of(lane, tag);
+                        let db = topo.db(lane.tag, tag);
                         s += lane.c * (1.0 - alpha * dp - beta * db);
                         if s < lane.thr {
                             reached = false;
@@ -249,7 +240,7 @@ struct Lane {
     /// α c_t.
     ac: f64,
     thr: f64,
-    row: usize,
+    tag: u16,
 }
 
 /// Distance from v to [lo, hi], without branches.

@@ -90,9 +90,8 @@ pub struct QueryScratch {
     candidates: Vec<u32>,
     /// Per representative: upper bound of Sim from the searches so far.
     bound: Vec<f64>,
-    /// Per representative, within one search: its best S and that search's stamp.
+    /// Per representative, the stamp of the search that last found it.
     pass_stamp: Vec<u32>,
-    pass_best: Vec<f64>,
     pass_gen: u32,
     touched: Vec<u32>,
     /// Per candidate: which query stimuli a search found it for (bit i) and, `k` per
@@ -129,7 +128,6 @@ impl QueryScratch {
     fn begin_pass(&mut self, reps: usize) {
         if self.pass_stamp.len() < reps {
             self.pass_stamp.resize(reps, 0);
-            self.pass_best.resize(reps, 0.0);
         }
         self.pass_gen = self.pass_gen.wrapping_add(1);
         if self.pass_gen == 0 {
@@ -231,22 +229,13 @@ impl EdgeIndex {
                 });
             // (No stimuli: nothing known; `known_mask` is not read.)
         } else {
-            // Sim = w_p·S_p + Σ_i w_i·M_i with S_p ≤ 1. A search of stimulus i's type tree
-            // at level ℓ_i finds every representative with M_i ≥ ℓ_i, with M_i itself, so
-            // after the searches each representative has the upper bound
-            //   U = w_p + Σ_i w_i·(M_i if found by search i, else ℓ_i, or 1 if unsearched),
-            // and only those with U ≥ floor are scored. Two choices of levels:
-            // - every stimulus at β_i = 1 − (1 − floor)/w_i where that is positive (all
-            //   other terms at most their weight); the unsearched count 1, so a
-            //   representative must be found by every search (intersection);
-            // - every stimulus at one level ℓ ≤ λ = (floor − w_p)/(1 − w_p), which puts
-            //   Σ_i w_i·ℓ + w_p at or below the floor, so a representative found by none
-            //   has U < floor (union). ℓ = λ searches least; a lower ℓ searches more but
-            //   bounds the stimuli not found tighter: ℓ = λ − 0.15 measured best.
-            // Intersection prunes harder but its levels fall fast with more stimuli (a
-            // search at a low level returns most of the tree); measured on the query
-            // bench, it is faster while no level is below 0.3 (one or two stimuli with
-            // uniform weights) and union is faster beyond.
+            // Each representative's bound, from the searches at levels ℓ_i:
+            //   U = w_p + Σ_i w_i·(M_i if found by search i, else ℓ_i, or 1 if unsearched).
+            // Intersection (ℓ_i = β_i, the unsearched at 1) needs every search to find it;
+            // union (one ℓ ≤ λ for all) needs one. Intersection prunes harder but its
+            // levels fall fast with more stimuli (a search at a low level returns most of
+            // the tree): measured faster while no level is below 0.3, union beyond; a
+            // union's ℓ below λ searches more but bounds the stimuli not found tighter.
             let lambda = (floor - w_p) / (1.0 - w_p);
             // (i, level) per searched stimulus, in a reused buffer.
             let mut levels = std::mem::take(&mut s.level_buf);
@@ -287,35 +276,33 @@ impl EdgeIndex {
                         .sum::<f64>()
                 };
                 let need = levels.len() as u32;
-                // Matches are kept for at most 64 stimuli (the mask's bits).
+                // A search's best match per representative goes to known[r·k + i]; the
+                // mask marks it usable for scoring (for at most 64 stimuli, its bits).
                 let keep = k <= 64;
-                if keep && s.known.len() < reps.len() * k {
+                if s.known.len() < reps.len() * k {
                     s.known.resize(reps.len() * k, 0.0);
                 }
                 for (pass, &(i, level)) in levels.iter().enumerate() {
                     let tree = &self.stimuli[q.kinds[i].index()];
                     s.begin_pass(reps.len());
                     let pass_gen = s.pass_gen;
-                    let (ps, pb, touched) = (&mut s.pass_stamp, &mut s.pass_best, &mut s.touched);
+                    let (ps, known, touched) = (&mut s.pass_stamp, &mut s.known, &mut s.touched);
                     tree.search(p, topo, pq, q, i + 1, level, &mut s.stack, |r, v| {
-                        let r = r as usize;
+                        let (r, slot) = (r as usize, r as usize * k + i);
                         if ps[r] != pass_gen {
                             ps[r] = pass_gen;
-                            pb[r] = v;
+                            known[slot] = v;
                             touched.push(r as u32);
-                        } else if v > pb[r] {
-                            pb[r] = v;
+                        } else if v > known[slot] {
+                            known[slot] = v;
                         }
                     });
                     let w = pq.w[i + 1];
                     let pass = pass as u32;
                     for &r in &s.touched {
                         let r = r as usize;
-                        let gain = if union {
-                            w * (s.pass_best[r] - level)
-                        } else {
-                            w * s.pass_best[r]
-                        };
+                        let best = s.known[r * k + i];
+                        let gain = if union { w * (best - level) } else { w * best };
                         if s.stamp[r] != generation {
                             if !(union || pass == 0) {
                                 continue;
@@ -333,7 +320,6 @@ impl EdgeIndex {
                         }
                         if keep {
                             s.known_mask[r] |= 1 << i;
-                            s.known[r * k + i] = s.pass_best[r];
                         }
                     }
                 }
@@ -375,29 +361,20 @@ impl EdgeIndex {
             // The searches' exact best matches of the query stimuli they found it for.
             let mask = if k > 0 { s.known_mask[r] } else { 0 };
             let known = |i: usize| ((mask >> i) & 1 == 1).then(|| s.known[r * k + i]);
+            let fwd = || sim_reaching_with(p, topo, pq, q, e, floor, known);
             let v = match prepared.get(r) {
-                Some(pe) if k > e.stimuli() => {
-                    let Some(fwd) = sim_reaching_with(p, topo, pq, q, e, floor, known) else {
-                        continue;
-                    };
-                    let Some(back) = sim_reaching(p, topo, pe, e, q, floor) else {
-                        continue;
-                    };
-                    fwd.min(back)
-                }
+                None => fwd(),
                 Some(pe) => {
-                    let Some(back) = sim_reaching(p, topo, pe, e, q, floor) else {
-                        continue;
-                    };
-                    let Some(fwd) = sim_reaching_with(p, topo, pq, q, e, floor, known) else {
-                        continue;
-                    };
-                    fwd.min(back)
+                    let back = || sim_reaching(p, topo, pe, e, q, floor);
+                    if k > e.stimuli() {
+                        fwd().and_then(|f| back().map(|b| f.min(b)))
+                    } else {
+                        back().and_then(|b| fwd().map(|f| f.min(b)))
+                    }
                 }
-                None => match sim_reaching_with(p, topo, pq, q, e, floor, known) {
-                    Some(fwd) => fwd,
-                    None => continue,
-                },
+            };
+            let Some(v) = v else {
+                continue;
             };
             total += weights[r] * kernel.eval(v);
         }

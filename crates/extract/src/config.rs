@@ -181,6 +181,33 @@ pub trait Trajectory {
     fn at(&self, back: u32) -> (Vec2, u16);
 }
 
+/// A static point of influence: the same position at every time, tagged `none`.
+#[derive(Debug, Clone, Copy)]
+pub struct Fixed(pub Vec2);
+
+impl Trajectory for Fixed {
+    fn at(&self, _back: u32) -> (Vec2, u16) {
+        (self.0, crowdfit_traj::NONE)
+    }
+}
+
+/// A candidate external stimulus for [`build_config`]: a person whose history is `P`, or
+/// a POI.
+#[derive(Debug, Clone)]
+pub enum Candidate<P> {
+    Person(P),
+    Poi(Fixed),
+}
+
+impl<P: Trajectory> Trajectory for Candidate<P> {
+    fn at(&self, back: u32) -> (Vec2, u16) {
+        match self {
+            Candidate::Person(p) => p.at(back),
+            Candidate::Poi(f) => f.at(back),
+        }
+    }
+}
+
 /// Builds the configuration of a subject at t into `out`, and returns in `included` the
 /// indices (in the order given) of the candidates that fell inside the region.
 ///

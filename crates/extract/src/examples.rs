@@ -4,7 +4,7 @@ use crowdfit_artifact::{ArtifactKind, Body};
 use crowdfit_traj::{ActionSet, Grid, LocalFrame, Scene, Track, Vec2};
 use serde::{Deserialize, Serialize};
 
-use crate::{Config, ExtractParams, StimKind, Trajectory, build_config};
+use crate::{Candidate, Config, ExtractParams, Fixed, StimKind, Trajectory, build_config};
 
 /// One training example: the transition (tag at t, tag at t + Δ) of a subject and its
 /// configuration at t.
@@ -77,29 +77,6 @@ impl Trajectory for Recorded<'_> {
     fn at(&self, back: u32) -> (Vec2, u16) {
         let i = self.idx_t.saturating_sub(back as usize);
         (self.track.positions[i], self.tags[i])
-    }
-}
-
-/// A POI: static, tagged `none`.
-struct Fixed(Vec2);
-
-impl Trajectory for Fixed {
-    fn at(&self, _back: u32) -> (Vec2, u16) {
-        (self.0, crowdfit_traj::NONE)
-    }
-}
-
-enum Candidate<'a> {
-    Person(Recorded<'a>),
-    Poi(Fixed),
-}
-
-impl Trajectory for Candidate<'_> {
-    fn at(&self, back: u32) -> (Vec2, u16) {
-        match self {
-            Candidate::Person(r) => r.at(back),
-            Candidate::Poi(f) => f.at(back),
-        }
     }
 }
 

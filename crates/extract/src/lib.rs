@@ -15,7 +15,9 @@
 mod config;
 mod examples;
 
-pub use config::{Config, ExtractParams, Region, StimKind, Trajectory, build_config};
+pub use config::{
+    Candidate, Config, ExtractParams, Fixed, Region, StimKind, Trajectory, build_config,
+};
 pub use examples::{Example, ExamplesBody, TransitionCounts, extract, pool_actions};
 
 /// Errors of this crate.

@@ -1,6 +1,6 @@
 use std::collections::VecDeque;
 
-use crowdfit_extract::{Config, StimKind, Trajectory, build_config};
+use crowdfit_extract::{Candidate, Config, Fixed, StimKind, Trajectory, build_config};
 use crowdfit_traj::{Grid, LocalFrame, NONE, Vec2};
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
@@ -106,28 +106,6 @@ impl Trajectory for History<'_> {
     }
 }
 
-struct Fixed(Vec2);
-
-impl Trajectory for Fixed {
-    fn at(&self, _back: u32) -> (Vec2, u16) {
-        (self.0, NONE)
-    }
-}
-
-enum Cand<'a> {
-    Agent(History<'a>),
-    Poi(Fixed),
-}
-
-impl Trajectory for Cand<'_> {
-    fn at(&self, back: u32) -> (Vec2, u16) {
-        match self {
-            Cand::Agent(h) => h.at(back),
-            Cand::Poi(f) => f.at(back),
-        }
-    }
-}
-
 /// The fitter: tags every agent of a running crowd, frame by frame.
 #[derive(Debug)]
 pub struct Fitter {
@@ -179,13 +157,13 @@ impl Snapshot<'_> {
         let agents = s.near.iter().map(|&j| {
             (
                 StimKind::Person,
-                Cand::Agent(History(&self.agents[j as usize])),
+                Candidate::Person(History(&self.agents[j as usize])),
             )
         });
         let pois = self
             .pois
             .iter()
-            .map(|q| (StimKind::Poi, Cand::Poi(Fixed(q.pos))));
+            .map(|q| (StimKind::Poi, Candidate::Poi(Fixed(q.pos))));
         build_config(
             p,
             &frame,

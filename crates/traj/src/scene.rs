@@ -67,6 +67,15 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// Every frame-to-frame speed in m/s, track by track.
+    pub fn frame_speeds(&self) -> impl Iterator<Item = f64> + '_ {
+        self.people.iter().flat_map(move |t| {
+            t.positions
+                .windows(2)
+                .map(move |w| (w[1] - w[0]).length() * self.fps)
+        })
+    }
+
     /// An empty scene.
     pub fn new(name: &str, fps: f64) -> Self {
         Self {

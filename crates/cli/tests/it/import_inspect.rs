@@ -1,15 +1,23 @@
+use std::path::Path;
+use std::process::Output;
+
 use crate::{crowdfit, fixture, scratch, stderr, stdout};
+
+/// `crowdfit import INPUT --out OUT`.
+fn import(input: &Path, out: &Path) -> Output {
+    crowdfit(&[
+        "import",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
 
 #[test]
 fn import_csv_to_artifact_and_inspect_it() {
     let dir = scratch("import_inspect");
     let out = dir.join("scene.bin");
-    let o = crowdfit(&[
-        "import",
-        fixture("tiny.csv").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = import(&fixture("tiny.csv"), &out);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("3 people, 2 POIs"), "{}", stderr(&o));
     let o = crowdfit(&["inspect", out.to_str().unwrap()]);
@@ -20,20 +28,10 @@ fn import_csv_to_artifact_and_inspect_it() {
     assert!(text.contains("talk_left"), "{text}");
     // CSV back out equals the fixture's canonical form.
     let csv = dir.join("back.csv");
-    let o = crowdfit(&[
-        "import",
-        out.to_str().unwrap(),
-        "--out",
-        csv.to_str().unwrap(),
-    ]);
+    let o = import(&out, &csv);
     assert!(o.status.success(), "{}", stderr(&o));
     let again = dir.join("again.csv");
-    let o = crowdfit(&[
-        "import",
-        csv.to_str().unwrap(),
-        "--out",
-        again.to_str().unwrap(),
-    ]);
+    let o = import(&csv, &again);
     assert!(o.status.success());
     assert_eq!(std::fs::read(&csv).unwrap(), std::fs::read(&again).unwrap());
 }
@@ -49,12 +47,7 @@ fn bad_input_exits_nonzero_with_file_and_line_and_keeps_output() {
     .unwrap();
     let out = dir.join("out.bin");
     std::fs::write(&out, b"precious").unwrap();
-    let o = crowdfit(&[
-        "import",
-        bad.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = import(&bad, &out);
     assert!(!o.status.success());
     let e = stderr(&o);
     assert!(
@@ -69,12 +62,7 @@ fn bad_input_exits_nonzero_with_file_and_line_and_keeps_output() {
 fn corrupt_artifact_is_reported_with_remake_command() {
     let dir = scratch("corrupt");
     let out = dir.join("scene.bin");
-    let o = crowdfit(&[
-        "import",
-        fixture("tiny.csv").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = import(&fixture("tiny.csv"), &out);
     assert!(o.status.success());
     let mut bytes = std::fs::read(&out).unwrap();
     let n = bytes.len();

@@ -4,7 +4,8 @@
 //! (seed 77, every 47th example), and one decision with either query.
 
 use crowdfit_cluster::{
-    ClusterParams, ClustersBody, Prepared, QueryScratch, cluster_examples, exhaustive_score,
+    ClusterParams, ClusteredEdge, ClustersBody, Prepared, QueryScratch, cluster_examples,
+    exhaustive_score,
 };
 use crowdfit_extract::{Config, ExamplesBody, ExtractParams, extract};
 use crowdfit_maps::{MapParams, Maps, build_maps};
@@ -65,6 +66,31 @@ pub fn setup(seconds: f64) -> Setup {
     }
 }
 
+/// The fast query's score of one edge for `q` (weights and prepared query into `w`, `pq`).
+pub fn edge_score(
+    s: &Setup,
+    e: &ClusteredEdge,
+    q: &Config,
+    scratch: &mut QueryScratch,
+    w: &mut Vec<f64>,
+    pq: &mut Prepared,
+) -> f64 {
+    let p = &s.clusters.params;
+    p.weights(&s.maps, e.to, q, w);
+    pq.reset(&p.sim, q, w);
+    e.index.score(
+        &p.sim,
+        &s.clusters.topology,
+        &p.kernel,
+        pq,
+        q,
+        &e.reps,
+        &e.weights,
+        &e.prepared,
+        scratch,
+    )
+}
+
 /// One decision with the fast query: every out-edge of the query's node.
 pub fn decide_fast(
     s: &Setup,
@@ -72,45 +98,38 @@ pub fn decide_fast(
     q: &Config,
     scratch: &mut QueryScratch,
     w: &mut Vec<f64>,
+    pq: &mut Prepared,
+) -> f64 {
+    s.clusters
+        .edges
+        .iter()
+        .filter(|e| e.from == from)
+        .map(|e| edge_score(s, e, q, scratch, w, pq))
+        .sum()
+}
+
+/// One decision with the exhaustive reference over the raw examples of every out-edge.
+pub fn decide_exhaustive(
+    s: &Setup,
+    from: u16,
+    q: &Config,
+    w: &mut Vec<f64>,
+    pq: &mut Prepared,
 ) -> f64 {
     let c = &s.clusters;
     let p = &c.params;
     let mut total = 0.0;
     for e in c.edges.iter().filter(|e| e.from == from) {
-        s.clusters.params.weights(&s.maps, e.to, q, w);
-        let pq = Prepared::new(&p.sim, q, w);
-        total += e.index.score(
-            &p.sim,
-            &c.topology,
-            &p.kernel,
-            &pq,
-            q,
-            &e.reps,
-            &e.weights,
-            &e.prepared,
-            scratch,
-        );
-    }
-    total
-}
-
-/// One decision with the exhaustive reference over the raw examples of every out-edge.
-pub fn decide_exhaustive(s: &Setup, from: u16, q: &Config, w: &mut Vec<f64>) -> f64 {
-    let c = &s.clusters;
-    let p = &c.params;
-    let mut total = 0.0;
-    for e in c.edges.iter().filter(|e| e.from == from) {
-        s.clusters.params.weights(&s.maps, e.to, q, w);
-        let pq = Prepared::new(&p.sim, q, w);
+        p.weights(&s.maps, e.to, q, w);
+        pq.reset(&p.sim, q, w);
         // The same score as the fast query: symmetric when the graph is.
-        let symmetric = p.symmetric;
         let items =
             s.ex.examples
                 .iter()
                 .zip(&s.prepared)
                 .filter(|(x, _)| x.from == e.from && x.to == e.to)
-                .map(|(x, pe)| (&x.config, 1.0, symmetric.then_some(pe)));
-        total += exhaustive_score(&p.sim, &c.topology, &p.kernel, &pq, q, items);
+                .map(|(x, pe)| (&x.config, 1.0, p.symmetric.then_some(pe)));
+        total += exhaustive_score(&p.sim, &c.topology, &p.kernel, pq, q, items);
     }
     total
 }

@@ -237,19 +237,32 @@ pub fn s_pair(
 pub fn sim(p: &SimParams, topo: &Topology, pq: &Prepared, q: &Config, e: &Config) -> f64 {
     let mut total = pq.w[0] * s_pair(p, topo, pq, q, 0, e, 0);
     for i in 0..q.stimuli() {
-        let kind = q.kinds[i];
-        let mut best: Option<f64> = None;
-        for j in 0..e.stimuli() {
-            if e.kinds[j] == kind {
-                let s = s_pair(p, topo, pq, q, i + 1, e, j + 1);
-                best = Some(best.map_or(s, |b: f64| b.max(s)));
-            }
-        }
-        if let Some(b) = best {
+        if let Some(b) = best_match(p, topo, pq, q, i, e) {
             total += pq.w[i + 1] * b;
         }
     }
     total
+}
+
+/// M_i: the best S of query stimulus `i` against E's stimuli of its type (`None` when E
+/// has none of that type).
+fn best_match(
+    p: &SimParams,
+    topo: &Topology,
+    pq: &Prepared,
+    q: &Config,
+    i: usize,
+    e: &Config,
+) -> Option<f64> {
+    let kind = q.kinds[i];
+    let mut best: Option<f64> = None;
+    for j in 0..e.stimuli() {
+        if e.kinds[j] == kind {
+            let s = s_pair(p, topo, pq, q, i + 1, e, j + 1);
+            best = Some(best.map_or(s, |b: f64| b.max(s)));
+        }
+    }
+    best
 }
 
 /// Sim(Q, E) if it is at least `floor`, else `None`; equal, bit for bit, to [`sim`] when
@@ -290,18 +303,7 @@ pub(crate) fn sim_reaching_with(
         if total + rest < floor {
             return None;
         }
-        let best = known(i).or_else(|| {
-            let kind = q.kinds[i];
-            let mut best: Option<f64> = None;
-            for j in 0..e.stimuli() {
-                if e.kinds[j] == kind {
-                    let s = s_pair(p, topo, pq, q, i + 1, e, j + 1);
-                    best = Some(best.map_or(s, |b: f64| b.max(s)));
-                }
-            }
-            best
-        });
-        if let Some(b) = best {
+        if let Some(b) = known(i).or_else(|| best_match(p, topo, pq, q, i, e)) {
             total += pq.w[i + 1] * b;
         }
         rest -= pq.w[i + 1];

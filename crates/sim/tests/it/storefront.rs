@@ -135,15 +135,7 @@ fn scene_shape_matches_the_brief() {
     assert!((4.5..=6.5).contains(&overall), "{means:?}");
     assert_eq!(s.pois.len(), 4);
     // Walking speeds are realistic.
-    let mut v: Vec<f64> = s
-        .people
-        .iter()
-        .flat_map(|t| {
-            t.positions
-                .windows(2)
-                .map(|w| (w[1] - w[0]).length() * s.fps)
-        })
-        .collect();
+    let mut v: Vec<f64> = s.frame_speeds().collect();
     v.sort_by(f64::total_cmp);
     let med = v[v.len() / 2];
     assert!((1.15..=1.45).contains(&med), "median speed {med}");

@@ -30,16 +30,7 @@ fn data_dir() -> Option<PathBuf> {
 /// weigh little: compare walking frames, floor 0.3) and per-row speeds for ETH (every
 /// 0.4 s: compare all frames, floor -1).
 fn median_speed(s: &Scene, floor: f64) -> f64 {
-    let mut v: Vec<f64> = s
-        .people
-        .iter()
-        .flat_map(|t| {
-            t.positions
-                .windows(2)
-                .map(|w| (w[1] - w[0]).length() * s.fps)
-        })
-        .filter(|&v| v > floor)
-        .collect();
+    let mut v: Vec<f64> = s.frame_speeds().filter(|&v| v > floor).collect();
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
