@@ -63,8 +63,8 @@ pub fn exhaustive_score<'a>(
 /// switches to their union (see [`EdgeIndex::score`]).
 const MIN_INTERSECTION_LEVEL: f64 = 0.3;
 
-/// How far below λ the union of searches searches (but not below λ/2): measured best
-/// between 0.1 and 0.2 on the query bench's decisions and on a dense crowd's
+/// How far below λ the union of searches searches (but not below λ/2): measured best for a
+/// dense crowd's decisions, and as good as any from 0.1 on for the query bench's
 /// (`examples/query_profile.rs`).
 const UNION_LEVEL_DROP: f64 = 0.15;
 
