@@ -1,17 +1,20 @@
 //! `crowdfit eval`: the Table 1 comparison of fitted files against the truth.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Result, bail};
+use crowdfit_pipeline::eval::{Measured, ReportFormat, report};
+use crowdfit_pipeline::inputs::load_scene;
+use crowdfit_pipeline::params::ImportParams;
 
-use crate::eval::{Measured, Summary, actions, summary};
-use crate::inputs::{ReadOptions, load_scene};
-
+/// Report formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
+pub enum FormatArg {
+    /// markdown tables
     Md,
+    /// CSV
     Csv,
+    /// JSON
     Json,
 }
 
@@ -33,109 +36,9 @@ pub struct Args {
     /// Column labels for the fitted files [default: their file stems].
     #[arg(long, value_delimiter = ',')]
     pub labels: Vec<String>,
-    #[arg(long, value_enum, default_value_t = Format::Md)]
-    pub format: Format,
-}
-
-/// The report text.
-pub fn report(truth: &Measured, fitted: &[Measured], format: Format) -> String {
-    let all: Vec<&Measured> = std::iter::once(truth).chain(fitted.iter()).collect();
-    let names = actions(&all);
-    let sums: Vec<Summary> = fitted.iter().map(|f| summary(truth, f, &names)).collect();
-    let mut s = String::new();
-    match format {
-        Format::Md => {
-            let _ = write!(s, "| action |");
-            for m in &all {
-                let _ = write!(s, " {} % | {} len |", m.label, m.label);
-            }
-            let _ = writeln!(s);
-            let _ = writeln!(s, "|---|{}", "---:|---:|".repeat(all.len()));
-            for n in &names {
-                let _ = write!(s, "| {n} |");
-                for m in &all {
-                    let _ = write!(s, " {:.1} | {:.0} |", 100.0 * m.share(n), m.mean_len(n));
-                }
-                let _ = writeln!(s);
-            }
-            let _ = write!(s, "| instances |");
-            for m in &all {
-                let _ = write!(s, " {} | |", m.stats.total_action_instances());
-            }
-            let _ = writeln!(s);
-            let _ = writeln!(s);
-            let _ = writeln!(
-                s,
-                "| against {} | TV distance | mean length error | thin-air rate | instances fitted/true |",
-                truth.label
-            );
-            let _ = writeln!(s, "|---|---:|---:|---:|---:|");
-            let _ = writeln!(
-                s,
-                "| {} (itself) | 0.000 | 0.000 | {:.3} | 1.00 |",
-                truth.label,
-                truth.thin_air_rate()
-            );
-            for (m, x) in fitted.iter().zip(&sums) {
-                let _ = writeln!(
-                    s,
-                    "| {} | {:.3} | {:.3} | {:.3} | {:.2} |",
-                    m.label, x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio
-                );
-            }
-        }
-        Format::Csv => {
-            let _ = writeln!(s, "file,action,share_pct,mean_len_frames,instances");
-            for m in &all {
-                for n in &names {
-                    let _ = writeln!(
-                        s,
-                        "{},{n},{:.3},{:.3},{}",
-                        m.label,
-                        100.0 * m.share(n),
-                        m.mean_len(n),
-                        m.instances(n)
-                    );
-                }
-            }
-            let _ = writeln!(s);
-            let _ = writeln!(
-                s,
-                "file,tv_distance,mean_length_error,thin_air_rate,instance_ratio"
-            );
-            for (m, x) in fitted.iter().zip(&sums) {
-                let _ = writeln!(
-                    s,
-                    "{},{:.6},{:.6},{:.6},{:.6}",
-                    m.label, x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio
-                );
-            }
-        }
-        Format::Json => {
-            let files: Vec<serde_json::Value> = all
-                .iter()
-                .map(|m| {
-                    serde_json::json!({
-                        "label": m.label,
-                        "instances": m.stats.total_action_instances(),
-                        "thin_air_rate": m.thin_air_rate(),
-                        "actions": names.iter().map(|n| serde_json::json!({
-                            "action": n, "share": m.share(n), "mean_len_frames": m.mean_len(n), "instances": m.instances(n)
-                        })).collect::<Vec<_>>(),
-                    })
-                })
-                .collect();
-            let summaries: Vec<serde_json::Value> = fitted
-                .iter()
-                .zip(&sums)
-                .map(|(m, x)| serde_json::json!({"label": m.label, "summary": x}))
-                .collect();
-            let v = serde_json::json!({"truth": truth.label, "files": files, "against_truth": summaries});
-            s = serde_json::to_string_pretty(&v).unwrap_or_default();
-            s.push('\n');
-        }
-    }
-    s
+    /// Report format.
+    #[arg(long, value_enum, default_value_t = FormatArg::Md)]
+    pub format: FormatArg,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -151,13 +54,18 @@ pub fn run(a: Args) -> Result<()> {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default()
     };
-    let opts = ReadOptions::default();
-    let truth = Measured::of("truth", &load_scene(&a.truth, &opts)?.scene);
+    let p = ImportParams::default();
+    let truth = Measured::of("truth", &load_scene(&a.truth, &p, None)?.scene);
     let mut fitted = Vec::new();
     for (i, f) in a.fitted.iter().enumerate() {
         let name = a.labels.get(i).cloned().unwrap_or_else(|| label(f));
-        fitted.push(Measured::of(&name, &load_scene(f, &opts)?.scene));
+        fitted.push(Measured::of(&name, &load_scene(f, &p, None)?.scene));
     }
-    print!("{}", report(&truth, &fitted, a.format));
+    let format = match a.format {
+        FormatArg::Md => ReportFormat::Md,
+        FormatArg::Csv => ReportFormat::Csv,
+        FormatArg::Json => ReportFormat::Json,
+    };
+    print!("{}", report(&truth, &fitted, format));
     Ok(())
 }

@@ -2,11 +2,27 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
-use crowdfit_artifact::Artifact;
-use crowdfit_traj::{PxToM, SceneBody, write_csv};
+use anyhow::Result;
+use crowdfit_pipeline::inputs::{self, Format};
+use crowdfit_pipeline::params::ImportParams;
+use crowdfit_pipeline::traj::PxToM;
 
-use crate::inputs::{Format, ReadOptions, import_provenance, load_scene};
+fn d() -> ImportParams {
+    ImportParams::default()
+}
+
+/// Input formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FormatArg {
+    /// crowdfit's annotated CSV (`frame,id,kind,x,y,action`)
+    Csv,
+    /// UCY "Crowds by Example" spline file
+    Vsp,
+    /// ETH/EWAP obsmat.txt
+    Eth,
+    /// a crowdfit scene artifact (`.bin`)
+    Scene,
+}
 
 /// Import trajectories (annotated CSV, UCY .vsp, ETH obsmat.txt) into a scene.
 ///
@@ -18,12 +34,12 @@ pub struct Args {
     pub input: PathBuf,
     /// Input format; guessed from the name when absent (.csv, .vsp, obsmat*, .bin).
     #[arg(long, value_enum)]
-    pub format: Option<Format>,
+    pub format: Option<FormatArg>,
     /// Group file to attach: one group per line, member ids separated by spaces.
     #[arg(long)]
     pub groups: Option<PathBuf>,
     /// Frames per second of the scene (CSV), or to resample to (vsp, ETH).
-    #[arg(long, default_value_t = 25.0)]
+    #[arg(long, default_value_t = d().fps)]
     pub fps: f64,
     /// Pixel-to-metre conversion for .vsp: a preset (trajnet, trajnetpp, px) or four
     /// numbers `ax,bx,ay,by` meaning X = ax·x + bx, Y = ay·y + by.
@@ -31,7 +47,7 @@ pub struct Args {
     pub px_to_m: PxToM,
     /// Gaps inside a track of at most this many frames are interpolated; longer ones
     /// split the track (the later piece gets id `ID~2`).
-    #[arg(long, default_value_t = 25)]
+    #[arg(long, default_value_t = d().max_gap_frames)]
     pub max_gap_frames: i64,
     /// Output file: `.bin` (scene artifact) or `.csv`.
     #[arg(long)]
@@ -39,49 +55,30 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let opts = ReadOptions {
-        format: a.format,
+    let p = ImportParams {
+        format: a.format.map(|f| match f {
+            FormatArg::Csv => Format::Csv,
+            FormatArg::Vsp => Format::Vsp,
+            FormatArg::Eth => Format::Eth,
+            FormatArg::Scene => Format::Scene,
+        }),
         fps: a.fps,
         px_to_m: a.px_to_m,
         max_gap_frames: a.max_gap_frames,
-        groups: a.groups.clone(),
     };
-    let loaded = load_scene(&a.input, &opts)?;
-    let ext = a
-        .out
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase());
-    match ext.as_deref() {
-        Some("csv") => write_csv(&a.out, &loaded.scene, None)?,
-        Some("bin") => {
-            let provenance = import_provenance(&a.input, &opts, loaded.format, loaded.digest)?;
-            let artifact = Artifact {
-                provenance,
-                body: SceneBody {
-                    scene: loaded.scene.clone(),
-                    report: loaded.report.clone(),
-                },
-            };
-            crowdfit_artifact::write(&a.out, &artifact)
-                .with_context(|| format!("writing {}", a.out.display()))?;
-        }
-        _ => anyhow::bail!(
-            "{}: output must end in .bin (scene artifact) or .csv (annotated CSV)",
-            a.out.display()
-        ),
-    }
-    let s = &loaded.scene;
+    let done = inputs::import(&a.input, &p, a.groups.as_deref(), &a.out)?;
+    let s = &done.loaded.scene;
     let (f0, f1) = s.frame_range();
     eprintln!(
-        "imported {} ({:?}): {} people, {} POIs, {} groups, frames {f0}..{f1} at {} fps",
+        "imported {} ({}): {} people, {} POIs, {} groups, frames {f0}..{f1} at {} fps",
         a.input.display(),
-        loaded.format,
+        done.loaded.format.name(),
         s.people.len(),
         s.pois.len(),
         s.groups.len(),
         s.fps
     );
-    eprintln!("import report: {}", loaded.report);
-    eprintln!("wrote {}", a.out.display());
+    eprintln!("import report: {}", done.loaded.report);
+    eprintln!("wrote {}", done.out.display());
     Ok(())
 }

@@ -1,7 +1,8 @@
-//! `crowdfit`: the command line over the pipeline stages.
+//! `crowdfit`: the command line over the pipeline.
 //!
-//! Every command reads and writes the stage artifacts of the library crates; this crate
-//! holds no algorithm of its own. anyhow, clap and indicatif live here and in tools only.
+//! Each `cmd_*` module turns its clap arguments into one call of `crowdfit_pipeline` and
+//! prints what it returns; no command calls another, and no algorithm lives here. anyhow,
+//! clap and indicatif live here and in tools only.
 
 use std::process::ExitCode;
 
@@ -9,25 +10,16 @@ use clap::{Parser, Subcommand};
 
 mod cmd_bench;
 mod cmd_calibration;
-mod cmd_cluster;
 mod cmd_demo;
 mod cmd_eval;
-mod cmd_extract;
 mod cmd_fit;
 mod cmd_import;
 mod cmd_inspect;
-mod cmd_maps;
-mod cmd_preprocess;
 mod cmd_render;
 mod cmd_simulate;
-mod eval;
-mod example_crowd;
-mod font;
-mod inputs;
-mod paper;
-mod plot;
-mod raster;
-mod stage;
+mod cmd_stages;
+mod flags;
+mod progress;
 
 /// Fit behaviours (talk, look, phone, ...) to pedestrian crowds from annotated examples.
 ///
@@ -47,11 +39,11 @@ enum Command {
     Import(cmd_import::Args),
     Inspect(cmd_inspect::Args),
     Simulate(cmd_simulate::Args),
-    Extract(cmd_extract::Args),
-    Maps(cmd_maps::Args),
-    Cluster(cmd_cluster::Args),
-    Graph(cmd_preprocess::GraphArgs),
-    Preprocess(cmd_preprocess::Args),
+    Extract(cmd_stages::ExtractArgs),
+    Maps(cmd_stages::MapsArgs),
+    Cluster(cmd_stages::ClusterArgs),
+    Graph(cmd_stages::GraphArgs),
+    Preprocess(cmd_stages::PreprocessArgs),
     Fit(cmd_fit::Args),
     Eval(cmd_eval::Args),
     Calibration(cmd_calibration::Args),
@@ -66,11 +58,11 @@ fn main() -> ExitCode {
         Command::Import(a) => cmd_import::run(a),
         Command::Inspect(a) => cmd_inspect::run(a),
         Command::Simulate(a) => cmd_simulate::run(a),
-        Command::Extract(a) => cmd_extract::run(a),
-        Command::Maps(a) => cmd_maps::run(a),
-        Command::Cluster(a) => cmd_cluster::run(a),
-        Command::Graph(a) => cmd_preprocess::run_graph(a),
-        Command::Preprocess(a) => cmd_preprocess::run(a),
+        Command::Extract(a) => cmd_stages::run_extract(a),
+        Command::Maps(a) => cmd_stages::run_maps(a),
+        Command::Cluster(a) => cmd_stages::run_cluster(a),
+        Command::Graph(a) => cmd_stages::run_graph(a),
+        Command::Preprocess(a) => cmd_stages::run_preprocess(a),
         Command::Fit(a) => cmd_fit::run(a),
         Command::Eval(a) => cmd_eval::run(a),
         Command::Calibration(a) => cmd_calibration::run(a),

@@ -7,7 +7,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use crowdfit_cluster::{Prepared, QueryScratch, sim};
+use crowdfit_cluster::{Prepared, Query, QueryScratch, similarity};
 
 mod common;
 use common::{decide_exhaustive, decide_fast, setup};
@@ -21,11 +21,9 @@ fn benches(cr: &mut Criterion) {
     let pq = Prepared::new(&s.clusters.params.sim, q, &w);
     cr.bench_function("sim_one_pair", |b| {
         b.iter(|| {
-            black_box(sim(
-                &s.clusters.params.sim,
-                &s.clusters.topology,
-                &pq,
-                black_box(q),
+            black_box(similarity(
+                &s.clusters.params.scoring(&s.clusters.topology),
+                Query::new(black_box(q), &pq),
                 black_box(e),
             ))
         })
@@ -40,7 +38,7 @@ fn benches(cr: &mut Criterion) {
                 .edges
                 .iter()
                 .filter(|e| e.to != 0)
-                .map(|e| e.reps.len())
+                .map(|e| e.reps_len())
                 .sum::<usize>()
         );
         let mut g = cr.benchmark_group(format!("decision_{label}"));

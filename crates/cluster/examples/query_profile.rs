@@ -16,7 +16,7 @@ mod common;
 
 use std::time::Instant;
 
-use crowdfit_cluster::{ClusteredEdge, Levels, Prepared, QueryScratch, sim};
+use crowdfit_cluster::{ClusteredEdge, Levels, Prepared, Query, QueryScratch, similarity};
 use crowdfit_extract::{Config, ExtractParams, extract};
 use crowdfit_sim::rules::RulesParams;
 
@@ -43,7 +43,7 @@ fn time(
                 std::hint::black_box(common::edge_score(s, e, q, scratch, &mut w, &mut pq));
                 if l == 0 {
                     edge(e, t.elapsed().as_secs_f64() * 1e3);
-                    reps += e.reps.len();
+                    reps += e.reps_len();
                     scored += scratch.evaluated;
                 }
             }
@@ -180,10 +180,10 @@ fn main() {
     time(&s, &bench, &mut QueryScratch::default(), |e, ms| {
         if let Some(b) = SIZES
             .iter()
-            .position(|&(lo, hi)| (lo..=hi).contains(&e.reps.len()))
+            .position(|&(lo, hi)| (lo..=hi).contains(&e.reps_len()))
         {
             by_size[b].0 += 1;
-            by_size[b].1 += e.reps.len();
+            by_size[b].1 += e.reps_len();
             by_size[b].2 += ms;
         }
     });
@@ -207,13 +207,18 @@ fn main() {
         for e in c.edges.iter().filter(|e| e.from == *from) {
             p.weights(&s.maps, e.to, q, &mut w);
             pq.reset(&p.sim, q, &w);
-            for (r, rep) in e.reps.iter().enumerate() {
+            let Some(cl) = e.clusters() else {
+                continue;
+            };
+            let sc = p.scoring(&c.topology);
+            for (r, rep) in cl.reps.iter().enumerate() {
                 all += 1;
-                if sim(&p.sim, &c.topology, &pq, q, rep) >= floor {
+                if similarity(&sc, Query::new(q, &pq), rep) >= floor {
                     fwd_ok += 1;
-                    if e.prepared
+                    if cl
+                        .prepared
                         .get(r)
-                        .is_none_or(|pe| sim(&p.sim, &c.topology, pe, rep, q) >= floor)
+                        .is_none_or(|pe| similarity(&sc, Query::new(rep, pe), q) >= floor)
                     {
                         both_ok += 1;
                     }

@@ -12,9 +12,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crowdfit_extract::Config;
 
-use crate::sim::{Prepared, SimParams, Topology, d_p_sq};
+use crate::similarity::{Query, Scoring, d_p_sq};
 
 const LEAF: usize = 16;
 
@@ -129,13 +128,10 @@ impl BoxTree {
     /// `traj` is the query trajectory's index in `q` (0 = subject). `s` is bit-identical to
     /// [`crate::s_pair`] of the same pair; the pruning bounds are summed differently, so an
     /// item within rounding (about 1e-15) of the level may be missed.
-    #[allow(clippy::too_many_arguments)]
     pub fn search(
         &self,
-        p: &SimParams,
-        topo: &Topology,
-        pq: &Prepared,
-        q: &Config,
+        sc: &Scoring<'_>,
+        query: Query<'_>,
         traj: usize,
         level: f64,
         stack: &mut Vec<u32>,
@@ -144,6 +140,8 @@ impl BoxTree {
         if self.nodes.is_empty() {
             return;
         }
+        let (p, topo) = (sc.sim, sc.topology);
+        let (q, pq) = (query.config, query.prepared);
         let qp = q.traj_pos(traj);
         let qt = q.traj_tags(traj);
         let n = qp.len();

@@ -12,7 +12,8 @@ use rand_core::{RngCore, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::query::{EdgeIndex, Kernel};
-use crate::sim::{Prepared, SimParams, Topology, sim};
+use crate::similarity::{Prepared, Query, Scoring, SimParams, Topology, similarity};
+use crate::query::QueryScratch;
 
 /// Where the stimulus weights w_i of a candidate action come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -83,35 +84,78 @@ impl ClusterParams {
         }
     }
 
-    /// The parameters as provenance pairs.
-    pub fn describe(&self) -> Vec<(&'static str, String)> {
-        let mut v = self.sim.describe();
-        v.push(("kernel_floor", self.kernel.floor.to_string()));
-        v.push(("threshold", self.threshold.to_string()));
-        v.push(("seed", self.seed.to_string()));
-        v.push(("candidates", self.candidates.to_string()));
-        v.push(("none_mode", format!("{:?}", self.none_mode)));
-        v.push(("symmetric", self.symmetric.to_string()));
-        v.push(("weighting", format!("{:?}", self.weighting)));
-        v
+    /// What Sim and the edge scores are computed with, over `topology`.
+    pub fn scoring<'a>(&'a self, topology: &'a Topology) -> Scoring<'a> {
+        Scoring {
+            sim: &self.sim,
+            topology,
+            kernel: self.kernel,
+        }
     }
 }
 
-/// One edge of the action graph with its representatives.
+/// One edge of the action graph and how it is scored.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ClusteredEdge {
     pub from: u16,
     pub to: u16,
     /// Examples on the edge before clustering.
     pub examples: u64,
+    pub score: EdgeScore,
+}
+
+/// How an edge is scored for a query.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum EdgeScore {
+    /// A `none` edge in [`NoneMode::Constant`]: one constant score, no representatives.
+    Constant(f64),
+    /// The kernel sum over the edge's clustered representatives.
+    Clustered(Clusters),
+}
+
+/// An edge's clustered examples: representatives, their weights and the fast query's index.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Clusters {
     pub reps: Vec<Config>,
     /// Cluster sizes.
     pub weights: Vec<f64>,
     pub index: EdgeIndex,
     /// Symmetric mode: each representative prepared as a query for the edge's target.
     pub prepared: Vec<Prepared>,
-    /// Set for a `none` edge in [`NoneMode::Constant`]: its constant score (no reps).
-    pub constant: Option<f64>,
+}
+
+impl Clusters {
+    /// Σ weight × κ(similarity to `q`) over the representatives, by the fast query:
+    /// equal, bit for bit, to [`Clusters::exhaustive_score`].
+    pub fn score(&self, sc: &Scoring<'_>, q: Query<'_>, scratch: &mut QueryScratch) -> f64 {
+        self.index.score(sc, q, self, scratch)
+    }
+
+    /// The same sum by the exhaustive reference: every representative, in order.
+    pub fn exhaustive_score(&self, sc: &Scoring<'_>, q: Query<'_>) -> f64 {
+        let items = self
+            .reps
+            .iter()
+            .zip(self.weights.iter().copied())
+            .enumerate()
+            .map(|(r, (c, w))| (c, w, self.prepared.get(r)));
+        crate::query::exhaustive_score(sc, q, items)
+    }
+}
+
+impl ClusteredEdge {
+    /// The edge's clusters (`None` for a constant edge).
+    pub fn clusters(&self) -> Option<&Clusters> {
+        match &self.score {
+            EdgeScore::Clustered(c) => Some(c),
+            EdgeScore::Constant(_) => None,
+        }
+    }
+
+    /// Number of representatives (0 for a constant edge).
+    pub fn reps_len(&self) -> usize {
+        self.clusters().map_or(0, |c| c.reps.len())
+    }
 }
 
 /// The `clusters` artifact.
@@ -128,7 +172,7 @@ impl Body for ClustersBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFCL",
         name: "clusters",
-        schema_version: 3,
+        schema_version: 4,
         remake: "crowdfit cluster examples.bin --maps maps.bin --out clusters.bin",
     };
 }
@@ -136,7 +180,7 @@ impl Body for ClustersBody {
 impl ClustersBody {
     /// Representatives over all edges (constant edges count 0).
     pub fn total_reps(&self) -> usize {
-        self.edges.iter().map(|e| e.reps.len()).sum()
+        self.edges.iter().map(ClusteredEdge::reps_len).sum()
     }
 }
 
@@ -186,6 +230,7 @@ pub fn cluster_edge(
     let mut tree: MutableKdTree<f64, 6> = MutableKdTree::default();
     let mut w = Vec::new();
     let mut pq = Prepared::default();
+    let sc = p.scoring(topo);
     let want =
         std::num::NonZero::new(p.candidates.max(1)).unwrap_or(std::num::NonZero::<usize>::MIN);
     for &i in &order {
@@ -201,7 +246,7 @@ pub fn cluster_edge(
                 .execute()
             {
                 let r = nn.item as usize;
-                let s = sim(&p.sim, topo, &pq, e, &reps[r]);
+                let s = similarity(&sc, Query::new(e, &pq), &reps[r]);
                 if best.is_none_or(|(b, br)| s > b || (s == b && r < br)) {
                     best = Some((s, r));
                 }
@@ -239,11 +284,7 @@ pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> Cl
                 from: *from,
                 to: *to,
                 examples: list.len() as u64,
-                reps: Vec::new(),
-                weights: Vec::new(),
-                index: EdgeIndex::default(),
-                prepared: Vec::new(),
-                constant: Some(c),
+                score: EdgeScore::Constant(c),
             };
         }
         let (reps, weights) = cluster_edge(list, *to, maps, &topology, p);
@@ -263,11 +304,12 @@ pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> Cl
             from: *from,
             to: *to,
             examples: list.len() as u64,
-            reps,
-            weights,
-            index,
-            prepared,
-            constant: None,
+            score: EdgeScore::Clustered(Clusters {
+                reps,
+                weights,
+                index,
+                prepared,
+            }),
         }
     };
     #[cfg(feature = "parallel")]

@@ -4,7 +4,8 @@ use crowdfit_extract::{Config, StimKind};
 use serde::{Deserialize, Serialize};
 
 use crate::boxtree::BoxTree;
-use crate::sim::{Prepared, SimParams, Topology, sim, sim_reaching, sim_reaching_with};
+use crate::cluster::Clusters;
+use crate::similarity::{Prepared, Query, Scoring, sim_reaching, sim_reaching_with, similarity};
 
 /// κ(s) = clamp((s − floor) / (1 − floor), 0, 1): 0 at the similarity floor, 1 at Sim = 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -27,17 +28,10 @@ impl Kernel {
 
 /// The similarity the score uses: Sim(Q, E), or, when E comes prepared (symmetric mode),
 /// min(Sim(Q, E), Sim(E, Q)), so stimuli of E that Q lacks count too.
-pub fn pair_sim(
-    p: &SimParams,
-    topo: &Topology,
-    pq: &Prepared,
-    q: &Config,
-    e: &Config,
-    pe: Option<&Prepared>,
-) -> f64 {
-    let fwd = sim(p, topo, pq, q, e);
+pub fn pair_sim(sc: &Scoring<'_>, q: Query<'_>, e: &Config, pe: Option<&Prepared>) -> f64 {
+    let fwd = similarity(sc, q, e);
     match pe {
-        Some(pe) => fwd.min(sim(p, topo, pe, e, q)),
+        Some(pe) => fwd.min(similarity(sc, Query::new(e, pe), q.config)),
         None => fwd,
     }
 }
@@ -45,16 +39,13 @@ pub fn pair_sim(
 /// The reference: Σ weight × κ(similarity) over every item, in order, with no index.
 /// Items carry their prepared form in symmetric mode.
 pub fn exhaustive_score<'a>(
-    p: &SimParams,
-    topo: &Topology,
-    kernel: &Kernel,
-    pq: &Prepared,
-    q: &Config,
+    sc: &Scoring<'_>,
+    q: Query<'_>,
     items: impl IntoIterator<Item = (&'a Config, f64, Option<&'a Prepared>)>,
 ) -> f64 {
     let mut total = 0.0;
     for (e, w, pe) in items {
-        total += w * kernel.eval(pair_sim(p, topo, pq, q, e, pe));
+        total += w * sc.kernel.eval(pair_sim(sc, q, e, pe));
     }
     total
 }
@@ -176,8 +167,9 @@ impl EdgeIndex {
         }
     }
 
-    /// Σ weight × κ(Sim(Q, rep)) over `reps`, equal (bit for bit) to
-    /// [`exhaustive_score`] over the same representatives in order.
+    /// Σ weight × κ(Sim(Q, rep)) over the clusters' representatives, equal (bit for bit)
+    /// to [`exhaustive_score`] over the same representatives in order (called through
+    /// [`Clusters::score`]).
     ///
     /// Only representatives that can reach the kernel floor are scored. With M_i the best
     /// S of query stimulus i against the representative's stimuli of its type,
@@ -196,19 +188,16 @@ impl EdgeIndex {
     /// the one whose side has more stimuli is computed first (the likelier to reject).
     /// Sim(Q, E) reuses the M_i the searches found. Both stop as soon as they cannot reach
     /// the floor ([`sim_reaching`]).
-    #[allow(clippy::too_many_arguments)]
-    pub fn score(
+    pub(crate) fn score(
         &self,
-        p: &SimParams,
-        topo: &Topology,
-        kernel: &Kernel,
-        pq: &Prepared,
-        q: &Config,
-        reps: &[Config],
-        weights: &[f64],
-        prepared: &[Prepared],
+        sc: &Scoring<'_>,
+        query: Query<'_>,
+        clusters: &Clusters,
         scratch: &mut QueryScratch,
     ) -> f64 {
+        let (q, pq) = (query.config, query.prepared);
+        let (reps, weights, prepared) = (&clusters.reps, &clusters.weights, &clusters.prepared);
+        let kernel = sc.kernel;
         let s = scratch;
         s.begin(reps.len());
         let k = q.stimuli();
@@ -221,7 +210,7 @@ impl EdgeIndex {
             // Sim = S(subject), which must reach the floor.
             let (stamp, cand) = (&mut s.stamp, &mut s.candidates);
             self.subject
-                .search(p, topo, pq, q, 0, floor, &mut s.stack, |r, _| {
+                .search(sc, query, 0, floor, &mut s.stack, |r, _| {
                     if stamp[r as usize] != generation {
                         stamp[r as usize] = generation;
                         cand.push(r);
@@ -287,7 +276,7 @@ impl EdgeIndex {
                     s.begin_pass(reps.len());
                     let pass_gen = s.pass_gen;
                     let (ps, known, touched) = (&mut s.pass_stamp, &mut s.known, &mut s.touched);
-                    tree.search(p, topo, pq, q, i + 1, level, &mut s.stack, |r, v| {
+                    tree.search(sc, query, i + 1, level, &mut s.stack, |r, v| {
                         let (r, slot) = (r as usize, r as usize * k + i);
                         if ps[r] != pass_gen {
                             ps[r] = pass_gen;
@@ -361,11 +350,11 @@ impl EdgeIndex {
             // The searches' exact best matches of the query stimuli they found it for.
             let mask = if k > 0 { s.known_mask[r] } else { 0 };
             let known = |i: usize| ((mask >> i) & 1 == 1).then(|| s.known[r * k + i]);
-            let fwd = || sim_reaching_with(p, topo, pq, q, e, floor, known);
+            let fwd = || sim_reaching_with(sc, query, e, floor, known);
             let v = match prepared.get(r) {
                 None => fwd(),
                 Some(pe) => {
-                    let back = || sim_reaching(p, topo, pe, e, q, floor);
+                    let back = || sim_reaching(sc, Query::new(e, pe), q, floor);
                     if k > e.stimuli() {
                         fwd().and_then(|f| back().map(|b| f.min(b)))
                     } else {

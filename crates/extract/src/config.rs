@@ -108,24 +108,6 @@ impl ExtractParams {
         Ok(())
     }
 
-    /// The parameters as provenance pairs.
-    pub fn describe(&self) -> Vec<(&'static str, String)> {
-        vec![
-            ("delta_frames", self.delta_frames.to_string()),
-            ("history_frames", self.history_frames.to_string()),
-            ("stride_frames", self.stride_frames.to_string()),
-            ("region_half_x_m", self.region.half_x_m.to_string()),
-            ("region_half_y_m", self.region.half_y_m.to_string()),
-            (
-                "heading_window_frames",
-                self.heading.window_frames.to_string(),
-            ),
-            (
-                "heading_min_speed_mps",
-                self.heading.min_speed_mps.to_string(),
-            ),
-        ]
-    }
 }
 
 /// A stimuli configuration in the subject's local frame. Trajectory 0 is the subject;

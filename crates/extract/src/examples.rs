@@ -143,7 +143,7 @@ fn extract_scene(scene: &Scene, si: u16, actions: &ActionSet, p: &ExtractParams)
         .map(|(fi, ids)| {
             let f = f0 + fi as i64;
             Grid::new(
-                2.0,
+                crowdfit_traj::NEIGHBOUR_CELL_M,
                 ids.iter().map(|&ti| {
                     let t = &scene.people[ti as usize];
                     t.positions[(f - t.start_frame) as usize]

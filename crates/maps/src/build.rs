@@ -252,7 +252,7 @@ mod tests {
             s = s
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
+            crowdfit_traj::unit_from_bits(s)
         };
         for i in 0..400 {
             let jitter = [(rnd() - 0.5) * 0.3, (rnd() - 0.5) * 0.4];
@@ -311,14 +311,14 @@ mod tests {
             "a POI is not a person"
         );
         assert_eq!(
-            maps.valid_target(
+            maps.validity(
                 1,
                 &cfg(&[
                     (StimKind::Person, [1.0, 1.0]),
                     (StimKind::Person, [-0.8, 0.0])
                 ])
             ),
-            Some(Some(1))
+            crate::Validity::Directed(1)
         );
         // Solo action: no region at all.
         assert!(!maps.constrained(2));

@@ -15,7 +15,7 @@ mod model;
 
 pub use build::build_maps;
 pub use grid::CellGrid;
-pub use model::{ActionMaps, Circle, MapParams, Maps, MapsBody, StimuliMap};
+pub use model::{ActionMaps, Circle, MapParams, Maps, MapsBody, StimuliMap, Validity};
 
 /// Errors of this crate.
 #[derive(Debug, thiserror::Error)]

@@ -39,21 +39,6 @@ impl Default for MapParams {
     }
 }
 
-impl MapParams {
-    /// The parameters as provenance pairs.
-    pub fn describe(&self) -> Vec<(&'static str, String)> {
-        vec![
-            ("cells_x", self.cells_x.to_string()),
-            ("cells_y", self.cells_y.to_string()),
-            ("kernel_cells", self.kernel_cells.to_string()),
-            ("sigma_cells", self.sigma_cells.to_string()),
-            ("validity_threshold", self.validity_threshold.to_string()),
-            ("validity_cell_m", self.validity_cell_m.to_string()),
-            ("validity_tolerance", self.validity_tolerance.to_string()),
-            ("max_circles", self.max_circles.to_string()),
-        ]
-    }
-}
 
 /// A Gaussian-filtered density grid of one stimulus type for one action.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -73,6 +58,27 @@ impl Circle {
     pub fn contains(&self, p: Vec2) -> bool {
         (p - Vec2::new(self.centre[0], self.centre[1])).length_squared()
             <= self.radius_m * self.radius_m
+    }
+}
+
+/// The verdict of an action's validity test on a configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Validity {
+    /// Some stimulus type with a required region has no stimulus inside it.
+    Invalid,
+    /// Valid, and the action has no required region: it is directed at nothing.
+    Undirected,
+    /// Valid, directed at this external stimulus (index into the configuration's stimuli).
+    Directed(usize),
+}
+
+impl Validity {
+    /// The stimulus a valid action is directed at.
+    pub fn target(self) -> Option<usize> {
+        match self {
+            Validity::Directed(i) => Some(i),
+            _ => None,
+        }
     }
 }
 
@@ -147,15 +153,14 @@ impl Maps {
     /// True when `cfg` passes `action`'s validity test: for each stimulus type with a
     /// required region, some stimulus of that type (at t) is inside it.
     pub fn valid(&self, action: u16, cfg: &Config) -> bool {
-        self.valid_target(action, cfg).is_some()
+        self.validity(action, cfg) != Validity::Invalid
     }
 
-    /// Like [`Maps::valid`], also naming the stimulus the action is directed at: the one
-    /// inside the smallest circle of the action's region (people before POIs), or
-    /// `Some(None)` when the action has no region (it is undirected).
-    pub fn valid_target(&self, action: u16, cfg: &Config) -> Option<Option<usize>> {
+    /// `action`'s validity test on `cfg`, naming the stimulus the action is directed at:
+    /// the one inside the smallest circle of the action's region (people before POIs).
+    pub fn validity(&self, action: u16, cfg: &Config) -> Validity {
         let Some(am) = self.per_action.get(action as usize) else {
-            return Some(None);
+            return Validity::Undirected;
         };
         let mut target = None;
         for kind in StimKind::ALL {
@@ -176,10 +181,13 @@ impl Maps {
                 Some(i) => {
                     target.get_or_insert(i);
                 }
-                None => return None,
+                None => return Validity::Invalid,
             }
         }
-        Some(target)
+        match target {
+            Some(i) => Validity::Directed(i),
+            None => Validity::Undirected,
+        }
     }
 
     /// True when `action` has a required region for some stimulus type.

@@ -1,24 +1,23 @@
-//! A minimal game loop: load a graph, move a few agents, print their tags.
+//! A minimal game loop: load a graph, move a few agents, print their tags. Its only
+//! crowdfit dependency is `crowdfit_runtime` (`tools/game-loop` builds it as a crate of its
+//! own, outside the workspace, to prove that).
 //!
-//!     cargo run --release -p crowdfit_runtime --example game_loop -- out/demo/graph.bin
+//!     cargo run --release -p crowdfit_runtime --example game_loop -- out/demo/graph/graph.bin
 
-use crowdfit_runtime::{AgentInput, Fitter, FitterParams, Graph, PoiInput, TargetId};
-use crowdfit_traj::Vec2;
+use std::sync::Arc;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+use crowdfit_runtime::{AgentInput, Fitter, FitterParams, Graph, PoiInput, TargetId, Vec2};
+
+/// Runs the loop on the graph named by the first argument.
+pub fn main() -> Result<(), Box<dyn std::error::Error>> {
     let Some(path) = std::env::args().nth(1) else {
         eprintln!("usage: game_loop GRAPH.bin   (make one with `crowdfit demo --out out/demo`)");
         std::process::exit(2);
     };
-    let graph = Graph::load(std::path::Path::new(&path))?;
-    let names = graph.actions.clone();
-    let mut fitter = Fitter::new(
-        graph,
-        FitterParams {
-            seed: 7,
-            ..FitterParams::default()
-        },
-    )?;
+    // A game would read the bytes from its packed assets.
+    // One graph serves every fitter of the game: share it.
+    let graph = Arc::new(Graph::from_bytes(&std::fs::read(&path)?)?);
+    let mut fitter = Fitter::new(graph.clone(), FitterParams::default().with_seed(7))?;
     // Two friends walking east side by side, a stranger walking west, a shop window.
     let window = [PoiInput {
         id: 100,
@@ -54,7 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 };
                 println!(
                     "frame {frame:4}: agent {id} {}{target}",
-                    names.name(tag.action)
+                    graph.action_name(tag.action)
                 );
                 last.insert(*id, shown);
             }

@@ -1,11 +1,13 @@
-//! One agent's decision (SPEC §Run time) and the per-frame validity check.
+//! One agent's decision (`docs/runtime.md`) in three steps — the candidates' scores, their
+//! probabilities and the draw — and the validity check between decisions.
 
-use crowdfit_traj::NONE;
+use crowdfit_traj::{NONE, unit_from_bits};
 use rand_chacha::ChaCha8Rng;
 use rand_core::RngCore;
 
-use crate::Method;
-use crate::fitter::{Scratch, Snapshot, TargetId};
+use crate::agent::{Scratch, Snapshot, TargetId};
+use crate::params::Policy;
+use crate::{Graph, Method};
 
 /// Counters of what the fitter did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -42,13 +44,14 @@ pub(crate) struct Outcome {
     pub stats: DecisionStats,
 }
 
-fn keep(snap: &Snapshot<'_>, i: usize) -> Outcome {
-    let a = &snap.agents[i];
-    Outcome {
-        action: a.action,
-        target: a.target,
-        rng: None,
-        stats: DecisionStats::default(),
+impl Outcome {
+    fn of(action: u16, target: Option<TargetId>, stats: DecisionStats) -> Self {
+        Self {
+            action,
+            target,
+            rng: None,
+            stats,
+        }
     }
 }
 
@@ -57,39 +60,141 @@ fn keep(snap: &Snapshot<'_>, i: usize) -> Outcome {
 pub(crate) fn validate(snap: &Snapshot<'_>, i: usize, s: &mut Scratch) -> Outcome {
     let a = &snap.agents[i];
     let maps = &snap.graph.maps;
-    if a.action == NONE || snap.params.method == Method::Random || !maps.constrained(a.action) {
-        return keep(snap, i);
+    if a.action == NONE
+        || snap.policy.params.method == Method::Random
+        || !maps.constrained(a.action)
+    {
+        return Outcome::of(a.action, a.target, DecisionStats::default());
     }
     snap.configure(i, s);
-    match maps.valid_target(a.action, &s.config) {
-        Some(t) => Outcome {
-            action: a.action,
-            target: t.and_then(|st| snap.target_of(s, st)),
-            rng: None,
-            stats: DecisionStats::default(),
-        },
-        None => Outcome {
-            action: NONE,
-            target: None,
-            rng: None,
-            stats: DecisionStats {
+    validate_configured(snap, i, s)
+}
+
+/// [`validate`] once `s.config` holds agent `i`'s configuration.
+fn validate_configured(snap: &Snapshot<'_>, i: usize, s: &Scratch) -> Outcome {
+    let a = &snap.agents[i];
+    let maps = &snap.graph.maps;
+    if a.action == NONE
+        || snap.policy.params.method == Method::Random
+        || !maps.constrained(a.action)
+    {
+        return Outcome::of(a.action, a.target, DecisionStats::default());
+    }
+    match maps.validity(a.action, &s.config) {
+        crowdfit_maps::Validity::Invalid => Outcome::of(
+            NONE,
+            None,
+            DecisionStats {
                 ended_invalid: 1,
                 ..DecisionStats::default()
             },
-        },
+        ),
+        v => Outcome::of(
+            a.action,
+            v.target().and_then(|st| snap.target_of(s, st)),
+            DecisionStats::default(),
+        ),
     }
 }
 
-fn weight(snap: &Snapshot<'_>, i: usize, action: u16) -> f64 {
-    let a = &snap.agents[i];
-    let g = snap.weights[action as usize];
-    let own = a.weights.get(action as usize).copied().unwrap_or(1.0);
-    let none = if action == NONE {
-        snap.params.none_weight
-    } else {
-        1.0
+/// Steps 2 to 4 of a decision from `current` on the configuration in `s.config`: the
+/// weighted score of every candidate action, into `s.scores`. Candidates failing their
+/// validity test are left out; the current action's continuation is refused when no
+/// representative of its self-edge is similar; `none` is always a candidate and scores
+/// above zero unless its weight is zero. `own` are the agent's own weights (empty: 1).
+pub(crate) fn candidate_scores(
+    graph: &Graph,
+    policy: &Policy,
+    own: &[f64],
+    current: u16,
+    s: &mut Scratch,
+) -> DecisionStats {
+    let mut stats = DecisionStats {
+        decisions: 1,
+        ..DecisionStats::default()
     };
-    g * own * none
+    s.scores.clear();
+    let p = &policy.params;
+    match p.method {
+        Method::Graph => {
+            graph.edge_scores(current, &s.config, p.exhaustive, &mut s.edges, &mut s.raw);
+            stats.scored = std::mem::take(&mut s.edges.scored);
+            for &(k, raw) in &s.raw {
+                if k == current && k != NONE && raw <= 0.0 {
+                    stats.continuation_refused += 1;
+                    continue;
+                }
+                s.scores.push((k, raw * policy.weight(own, k)));
+            }
+        }
+        Method::Random | Method::RandomValidity => {
+            for (k, &f) in policy.frequencies.iter().enumerate() {
+                let k = k as u16;
+                if f <= 0.0 {
+                    continue;
+                }
+                if p.method == Method::RandomValidity
+                    && k != NONE
+                    && !graph.maps.valid(k, &s.config)
+                {
+                    continue;
+                }
+                s.scores.push((k, f * policy.weight(own, k)));
+            }
+        }
+    }
+    // `none` is always possible and never scores zero unless the user zeroed its weight.
+    if !s.scores.iter().any(|(k, _)| *k == NONE) {
+        s.scores.push((NONE, 0.0));
+    }
+    let none_w = policy.weight(own, NONE);
+    for (k, v) in s.scores.iter_mut() {
+        if *k == NONE && *v <= 0.0 && none_w > 0.0 {
+            *v = 1e-6 * none_w;
+        }
+    }
+    stats
+}
+
+/// Step 5, first half: scores into probabilities, in place. With `leave_factor` ≠ 1 (a
+/// decision every d ≠ Δ frames: d/Δ) the probability of leaving `current`, when it may
+/// stay, is scaled by it. False (and `scores` untouched) when every score is zero.
+pub(crate) fn probabilities(scores: &mut [(u16, f64)], current: u16, leave_factor: f64) -> bool {
+    let total: f64 = scores.iter().map(|(_, v)| v).sum();
+    if total <= 0.0 {
+        return false;
+    }
+    let stay = scores.iter().position(|(k, _)| *k == current);
+    scores.iter_mut().for_each(|p| p.1 /= total);
+    if let (Some(si), true) = (stay, (leave_factor - 1.0).abs() > 1e-12) {
+        let leave: f64 = scores
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != si)
+            .map(|(_, p)| p.1)
+            .sum();
+        let scaled = (leave * leave_factor).min(1.0);
+        let r = if leave > 0.0 { scaled / leave } else { 0.0 };
+        for (j, p) in scores.iter_mut().enumerate() {
+            if j != si {
+                p.1 *= r;
+            }
+        }
+        scores[si].1 = 1.0 - scaled;
+    }
+    true
+}
+
+/// Step 5, second half: the action whose share of [0, 1) holds `u`.
+pub(crate) fn draw(probs: &[(u16, f64)], u: f64) -> u16 {
+    let mut acc = 0.0;
+    for &(k, p) in probs {
+        acc += p;
+        if u < acc {
+            return k;
+        }
+    }
+    probs.last().map_or(NONE, |p| p.0)
 }
 
 /// A decision of agent `i`, deciding every `every` frames.
@@ -103,103 +208,27 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
         .get(current as usize)
         .map_or(0, |n| n.min_len_frames);
     snap.configure(i, s);
-    let mut stats = DecisionStats::default();
     if current != NONE && elapsed < i64::from(min_len) {
         // Too young to end, unless it became invalid.
-        let mut o = validate(snap, i, s);
+        let mut o = validate_configured(snap, i, s);
         if o.action == current {
             o.stats.held_min_len = 1;
         }
         return o;
     }
-    stats.decisions = 1;
-    s.scores.clear();
-    let maps = &g.maps;
-    match snap.params.method {
-        Method::Graph => {
-            g.edge_scores(
-                current,
-                &s.config,
-                snap.params.exhaustive,
-                &mut s.edges,
-                &mut s.raw,
-            );
-            stats.scored = std::mem::take(&mut s.edges.scored);
-            for &(k, raw) in &s.raw {
-                if k == current && k != NONE && raw <= 0.0 {
-                    stats.continuation_refused += 1;
-                    continue;
-                }
-                s.scores.push((k, raw * weight(snap, i, k)));
-            }
-        }
-        Method::Random | Method::RandomValidity => {
-            for (k, &f) in snap.frequencies.iter().enumerate() {
-                let k = k as u16;
-                if f <= 0.0 {
-                    continue;
-                }
-                if snap.params.method == Method::RandomValidity
-                    && k != NONE
-                    && !maps.valid(k, &s.config)
-                {
-                    continue;
-                }
-                s.scores.push((k, f * weight(snap, i, k)));
-            }
-        }
-    }
-    // `none` is always possible and never scores zero unless the user zeroed its weight.
-    if !s.scores.iter().any(|(k, _)| *k == NONE) {
-        s.scores.push((NONE, 0.0));
-    }
-    let none_w = weight(snap, i, NONE);
-    for (k, v) in s.scores.iter_mut() {
-        if *k == NONE && *v <= 0.0 && none_w > 0.0 {
-            *v = 1e-6 * none_w;
-        }
-    }
-    let total: f64 = s.scores.iter().map(|(_, v)| v).sum();
+    let stats = candidate_scores(g, snap.policy, &a.weights, current, s);
     let mut rng = a.rng.clone();
-    let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-    let chosen = if total <= 0.0 {
-        NONE
+    let u = unit_from_bits(rng.next_u64());
+    let factor = f64::from(every) / f64::from(g.extract.delta_frames.max(1));
+    let chosen = if probabilities(&mut s.scores, current, factor) {
+        draw(&s.scores, u)
     } else {
-        // Probabilities, with leaving scaled by every/Δ when the current action may stay.
-        let factor = f64::from(every) / f64::from(g.extract.delta_frames.max(1));
-        let stay = s.scores.iter().position(|(k, _)| *k == current);
-        let probs = &mut s.scores;
-        probs.iter_mut().for_each(|p| p.1 /= total);
-        if let (Some(si), true) = (stay, (factor - 1.0).abs() > 1e-12) {
-            let leave: f64 = probs
-                .iter()
-                .enumerate()
-                .filter(|(j, _)| *j != si)
-                .map(|(_, p)| p.1)
-                .sum();
-            let scaled = (leave * factor).min(1.0);
-            let r = if leave > 0.0 { scaled / leave } else { 0.0 };
-            for (j, p) in probs.iter_mut().enumerate() {
-                if j != si {
-                    p.1 *= r;
-                }
-            }
-            probs[si].1 = 1.0 - scaled;
-        }
-        let mut acc = 0.0;
-        let mut pick = probs.last().map_or(NONE, |p| p.0);
-        for (k, p) in probs.iter() {
-            acc += p;
-            if u < acc {
-                pick = *k;
-                break;
-            }
-        }
-        pick
+        NONE
     };
     let target = if chosen != NONE {
-        maps.valid_target(chosen, &s.config)
-            .flatten()
+        g.maps
+            .validity(chosen, &s.config)
+            .target()
             .and_then(|st| snap.target_of(s, st))
     } else {
         None
@@ -209,5 +238,26 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
         target,
         rng: Some(rng),
         stats,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn probabilities_scale_leaving_and_draw_follows_them() {
+        let mut p = vec![(0u16, 1.0), (3, 3.0)];
+        assert!(probabilities(&mut p, 3, 1.0));
+        assert_eq!(p, vec![(0, 0.25), (3, 0.75)]);
+        // Deciding twice as often halves the chance of leaving action 3.
+        let mut p = vec![(0u16, 1.0), (3, 3.0)];
+        assert!(probabilities(&mut p, 3, 0.5));
+        assert!((p[0].1 - 0.125).abs() < 1e-15 && (p[1].1 - 0.875).abs() < 1e-15);
+        assert_eq!(draw(&p, 0.1), 0);
+        assert_eq!(draw(&p, 0.2), 3);
+        assert_eq!(draw(&p, 0.999_999), 3);
+        let mut zero = vec![(0u16, 0.0), (1, 0.0)];
+        assert!(!probabilities(&mut zero, 0, 1.0));
     }
 }

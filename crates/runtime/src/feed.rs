@@ -1,3 +1,5 @@
+//! Feeding a recorded scene to a fitter.
+
 use crowdfit_traj::Scene;
 
 use crate::{AgentInput, PoiInput, id_of};
@@ -10,10 +12,12 @@ pub struct SceneFeed<'a> {
     scene: &'a Scene,
     /// Agent id of each track, in track order.
     pub ids: Vec<u64>,
+    /// The scene's POIs as fitter input.
     pub pois: Vec<PoiInput>,
 }
 
 impl<'a> SceneFeed<'a> {
+    /// A feed of `scene`.
     pub fn new(scene: &'a Scene) -> Self {
         Self {
             scene,

@@ -1,9 +1,11 @@
+//! The action graph: the one artifact a game loads, and the score of its edges.
+
 use std::path::Path;
 
 use crowdfit_artifact::{ArtifactKind, Body};
 use crowdfit_cluster::{
-    ClusterParams, ClusteredEdge, ClustersBody, Prepared, QueryScratch, Topology, Weighting,
-    exhaustive_score,
+    ClusterParams, ClusteredEdge, ClustersBody, EdgeScore, Prepared, Query, QueryScratch,
+    Topology, Weighting,
 };
 use crowdfit_extract::Config;
 use crowdfit_extract::ExtractParams;
@@ -11,7 +13,7 @@ use crowdfit_maps::Maps;
 use crowdfit_traj::{ActionSet, NONE};
 use serde::{Deserialize, Serialize};
 
-use crate::Error;
+use crate::{ActionId, Error};
 
 /// Parameters of the graph build.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -19,6 +21,7 @@ pub struct GraphParams {
     /// Minimal length of each action in frames (its shortest animation cycle), by name;
     /// actions not listed get `default_min_len_frames`.
     pub min_len_frames: Vec<(String, u32)>,
+    /// Minimal length of every action not in `min_len_frames`, frames.
     pub default_min_len_frames: u32,
 }
 
@@ -31,48 +34,42 @@ impl Default for GraphParams {
     }
 }
 
-impl GraphParams {
-    pub fn describe(&self) -> Vec<(&'static str, String)> {
-        vec![
-            ("min_len_frames", format!("{:?}", self.min_len_frames)),
-            (
-                "default_min_len_frames",
-                self.default_min_len_frames.to_string(),
-            ),
-        ]
-    }
-}
 
 /// A node of the action graph.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Node {
+    /// The node's action id.
     pub action: u16,
     /// Examples leaving this node.
     pub examples: u64,
     /// Indices of the out-edges in [`Graph::edges`], the self-edge included.
     pub out_edges: Vec<u32>,
+    /// The action never ends earlier unless its validity test fails.
     pub min_len_frames: u32,
 }
 
-/// The action graph: everything the fitter needs, nothing else.
+/// The action graph: everything the fitter needs, nothing else. Load it with
+/// [`Graph::load`] or [`Graph::from_bytes`]; one graph serves any number of fitters
+/// (share it as an `Arc<Graph>`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Graph {
-    pub actions: ActionSet,
-    pub extract: ExtractParams,
+    pub(crate) actions: ActionSet,
+    pub(crate) extract: ExtractParams,
     /// Frames per second of the training data (and of the crowds fitted).
-    pub fps: f64,
-    pub maps: Maps,
-    pub cluster: ClusterParams,
-    pub topology: Topology,
+    pub(crate) fps: f64,
+    pub(crate) maps: Maps,
+    pub(crate) cluster: ClusterParams,
+    pub(crate) topology: Topology,
     /// One per action id.
-    pub nodes: Vec<Node>,
-    pub edges: Vec<ClusteredEdge>,
-    pub params: GraphParams,
+    pub(crate) nodes: Vec<Node>,
+    pub(crate) edges: Vec<ClusteredEdge>,
+    pub(crate) params: GraphParams,
 }
 
 /// The `graph` artifact.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GraphBody {
+    /// The graph.
     pub graph: Graph,
 }
 
@@ -80,7 +77,7 @@ impl Body for GraphBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFGR",
         name: "graph",
-        schema_version: 3,
+        schema_version: 4,
         remake: "crowdfit preprocess TRAIN.csv --out DIR",
     };
 }
@@ -137,7 +134,7 @@ pub fn build_graph(
 
 /// Reusable buffers of [`Graph::edge_scores`].
 #[derive(Debug, Default)]
-pub struct EdgeScratch {
+pub(crate) struct EdgeScratch {
     weights: Vec<f64>,
     prepared: Prepared,
     query: QueryScratch,
@@ -149,8 +146,9 @@ impl Graph {
     /// The raw score of every out-edge of `from` (the first node for an unknown action)
     /// for configuration `q`, in edge order, into `out`: the kernel sum of the fast query
     /// (or of every representative with `exhaustive`), or an edge's constant. Candidates
-    /// other than `none` that fail their validity test are left out.
-    pub fn edge_scores(
+    /// other than `none` that fail their validity test are left out. The one place an
+    /// edge's score is computed.
+    pub(crate) fn edge_scores(
         &self,
         from: u16,
         q: &Config,
@@ -163,6 +161,7 @@ impl Graph {
         let Some(node) = self.nodes.get(from as usize).or_else(|| self.nodes.first()) else {
             return;
         };
+        let sc = p.scoring(&self.topology);
         // Uniform weights do not depend on the candidate: prepare the query once.
         let uniform = p.weighting == Weighting::Uniform;
         if uniform {
@@ -175,34 +174,19 @@ impl Graph {
             if k != NONE && !self.maps.valid(k, q) {
                 continue;
             }
-            let raw = match e.constant {
-                Some(c) => c,
-                None => {
+            let raw = match &e.score {
+                EdgeScore::Constant(c) => *c,
+                EdgeScore::Clustered(c) => {
                     if !uniform {
                         p.weights(&self.maps, k, q, &mut s.weights);
                         s.prepared.reset(&p.sim, q, &s.weights);
                     }
+                    let query = Query::new(q, &s.prepared);
                     if exhaustive {
-                        s.scored += e.reps.len() as u64;
-                        let items = e
-                            .reps
-                            .iter()
-                            .zip(e.weights.iter().copied())
-                            .enumerate()
-                            .map(|(r, (c, w))| (c, w, e.prepared.get(r)));
-                        exhaustive_score(&p.sim, &self.topology, &p.kernel, &s.prepared, q, items)
+                        s.scored += c.reps.len() as u64;
+                        c.exhaustive_score(&sc, query)
                     } else {
-                        let v = e.index.score(
-                            &p.sim,
-                            &self.topology,
-                            &p.kernel,
-                            &s.prepared,
-                            q,
-                            &e.reps,
-                            &e.weights,
-                            &e.prepared,
-                            &mut s.query,
-                        );
+                        let v = c.score(&sc, query, &mut s.query);
                         s.scored += s.query.evaluated as u64;
                         v
                     }
@@ -212,10 +196,76 @@ impl Graph {
         }
     }
 
-    /// Loads a graph artifact.
+    /// Loads a graph artifact (`crowdfit preprocess` writes `DIR/graph.bin`).
     pub fn load(path: &Path) -> Result<Self, Error> {
         let a: crowdfit_artifact::Artifact<GraphBody> = crowdfit_artifact::read(path)?;
         Ok(a.body.graph)
+    }
+
+    /// Decodes a graph artifact held in memory (a game's packed asset, say): the same
+    /// checks as [`Graph::load`] (header, exact schema version, checksum).
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, Error> {
+        let a: crowdfit_artifact::Artifact<GraphBody> = crowdfit_artifact::decode(
+            Path::new("<graph bytes>"),
+            bytes,
+            crowdfit_artifact::DEFAULT_SIZE_LIMIT,
+        )?;
+        Ok(a.body.graph)
+    }
+
+    /// The action set (id 0 is `none`).
+    pub fn actions(&self) -> &ActionSet {
+        &self.actions
+    }
+
+    /// The name of an action.
+    pub fn action_name(&self, a: ActionId) -> &str {
+        self.actions.name(a.0)
+    }
+
+    /// The id of an action by name.
+    pub fn action_id(&self, name: &str) -> Option<ActionId> {
+        self.actions.id(name).map(ActionId)
+    }
+
+    /// Frames per second of the training data; the fitter steps at this rate.
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+
+    /// How examples (and so queries) are built: horizon Δ, history δ, region, heading.
+    pub fn extract_params(&self) -> &ExtractParams {
+        &self.extract
+    }
+
+    /// The stimuli and validity maps of every action.
+    pub fn maps(&self) -> &Maps {
+        &self.maps
+    }
+
+    /// The similarity, kernel and clustering parameters the edges were built with.
+    pub fn cluster_params(&self) -> &ClusterParams {
+        &self.cluster
+    }
+
+    /// The topological distances between actions.
+    pub fn topology(&self) -> &Topology {
+        &self.topology
+    }
+
+    /// The nodes, one per action id.
+    pub fn nodes(&self) -> &[Node] {
+        &self.nodes
+    }
+
+    /// The edges, self-edges included.
+    pub fn edges(&self) -> &[ClusteredEdge] {
+        &self.edges
+    }
+
+    /// The build parameters.
+    pub fn params(&self) -> &GraphParams {
+        &self.params
     }
 
     /// Number of edges with at least one example, self-edges included.

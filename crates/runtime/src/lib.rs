@@ -7,36 +7,80 @@
 //! the POIs; it keeps each agent's recent history and current action and answers with an
 //! action tag per agent, and, for directed actions, the agent or POI it is directed at.
 //!
+//! The smallest game loop:
+//!
+//! ```no_run
+//! use std::sync::Arc;
+//! use crowdfit_runtime::{AgentInput, Fitter, FitterParams, Graph, Vec2};
+//!
+//! let graph = Arc::new(Graph::from_bytes(&std::fs::read("graph.bin")?)?);
+//! let mut fitter = Fitter::new(graph.clone(), FitterParams::default().with_seed(7))?;
+//! for frame in 0..250 {
+//!     let t = frame as f64 / graph.fps();
+//!     let agents = [AgentInput { id: 1, pos: Vec2::new(1.3 * t, 0.0), heading: None }];
+//!     for (id, tag) in fitter.step(frame, &agents, &[]) {
+//!         println!("agent {id}: {}", graph.action_name(tag.action));
+//!     }
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! Determinism: every agent draws from its own generator seeded from (seed, agent id), and
 //! all decisions of a frame read the same snapshot, so results do not depend on the order
 //! agents are given in or on the thread count (`parallel` feature).
 //!
 //! This crate must stay small: it builds without clap, csv, rayon (unless `parallel`),
 //! criterion, indicatif, anyhow or any image crate, and knows nothing of files other than
-//! its own artifact.
+//! its own artifact. What only building or measuring a graph needs is in [`build`].
 
+#![warn(missing_docs)]
+
+mod agent;
+pub mod build;
 mod decide;
 mod feed;
 mod fitter;
 mod graph;
+mod params;
 
+pub use agent::{AgentInput, PoiInput, Tag, TargetId};
+pub use crowdfit_traj::{ActionSet, Vec2};
 pub use decide::DecisionStats;
 pub use feed::SceneFeed;
-pub use fitter::{AgentInput, Fitter, FitterParams, Method, PoiInput, Tag, TargetId};
-pub use graph::{EdgeScratch, Graph, GraphBody, GraphParams, Node, build_graph};
+pub use fitter::Fitter;
+pub use graph::{Graph, Node};
+pub use params::{FitterParams, Method};
+
+/// An action of a graph's action set; [`ActionId::NONE`] is no action.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ActionId(pub u16);
+
+impl ActionId {
+    /// No action.
+    pub const NONE: ActionId = ActionId(crowdfit_traj::NONE);
+
+    /// True for [`ActionId::NONE`].
+    pub fn is_none(self) -> bool {
+        self == Self::NONE
+    }
+}
 
 /// Errors of this crate.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
+    /// An action name the graph does not have.
     #[error("unknown action `{0}` (the graph's actions are {1})")]
     UnknownAction(String, String),
+    /// A parameter out of range.
     #[error("invalid parameter: {0}")]
     Params(String),
+    /// The stage artifacts a graph is built from disagree.
     #[error(
         "the clusters and maps disagree on the action set; rebuild them from the same examples"
     )]
     Mismatch,
+    /// Reading or decoding the artifact failed.
     #[error(transparent)]
     Artifact(#[from] crowdfit_artifact::Error),
 }

@@ -5,14 +5,20 @@
 //!   annotator would (`docs/storefront.md`).
 //! - [`flock`]: one large group walking together (Reynolds 1987 boids plus goal seeking).
 //! - [`rules`]: individuals crossing in both directions (Helbing & Molnár 1995 social forces).
+//! - [`example_based`] (feature `example-based`): agents steering by the most similar
+//!   stored example of annotated scenes (Lerner, Chrysanthou and Lischinski 2007), with the
+//!   fitter's own configurations and similarity.
 //!
 //! Every generator is a pure function of its parameters and seed and returns a
 //! [`crowdfit_traj::Scene`] (write it with the traj crate's CSV writer). All share one
 //! world: a sidewalk in front of a shop window with four window POIs ([`World`]).
 //!
-//! This crate knows scenes only; it must not know about examples, maps or graphs.
+//! This crate knows scenes; only the example-based crowd knows examples and similarity
+//! (and only behind its feature). It must not know about maps or graphs.
 
 mod annotate;
+#[cfg(feature = "example-based")]
+pub mod example_based;
 pub mod flock;
 mod rng;
 pub mod rules;

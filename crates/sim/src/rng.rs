@@ -13,7 +13,7 @@ impl Rng {
 
     /// Uniform in [0, 1).
     pub fn f64(&mut self) -> f64 {
-        (self.0.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+        crowdfit_traj::unit_from_bits(self.0.next_u64())
     }
 
     /// Uniform in [lo, hi).

@@ -3,6 +3,10 @@
 
 use crate::Vec2;
 
+/// The cell side (metres) of the per-frame neighbour grids of people: about the distance
+/// within which people interact, so a region-of-influence query reads a few cells.
+pub const NEIGHBOUR_CELL_M: f64 = 2.0;
+
 /// Points bucketed by square cells of side `cell_m`: (cell, item) pairs sorted by cell
 /// column, row, then item, so that one column's run of rows is one contiguous slice found
 /// by binary search (no hashing).

@@ -30,7 +30,7 @@ mod vsp;
 
 pub use actions::{ActionSet, NONE, PAPER_ACTIONS};
 pub use error::Error;
-pub use grid::Grid;
+pub use grid::{Grid, NEIGHBOUR_CELL_M};
 pub use heading::{HeadingParams, LocalFrame};
 pub use scene::{ActionStats, ImportReport, Poi, Scene, SceneBody, Track};
 
@@ -42,6 +42,12 @@ pub use eth::{EthOptions, read_eth, read_eth_str};
 pub use groups::{attach_groups, read_groups};
 #[cfg(feature = "io")]
 pub use vsp::{PxToM, VspOptions, read_vsp, read_vsp_str};
+
+/// A uniform draw in [0, 1) from 64 random bits: their top 53 bits over 2^53. The one
+/// conversion every seeded generator of crowdfit uses.
+pub fn unit_from_bits(bits: u64) -> f64 {
+    (bits >> 11) as f64 / (1u64 << 53) as f64
+}
 
 /// Positions are metres in the world frame.
 pub type Vec2 = glam::DVec2;

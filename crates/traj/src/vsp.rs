@@ -14,7 +14,7 @@ use crate::resample::{Obs, Resampling, tracks_from_obs};
 use crate::{Error, ImportReport, Scene, Vec2};
 
 /// An affine pixel-to-metre conversion: `X = ax·x + bx`, `Y = ay·y + by`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PxToM {
     pub ax: f64,
     pub bx: f64,

@@ -4,8 +4,8 @@
 //! (seed 77, every 47th example), and one decision with either query.
 
 use crowdfit_cluster::{
-    ClusterParams, ClusteredEdge, ClustersBody, Prepared, QueryScratch, cluster_examples,
-    exhaustive_score,
+    ClusterParams, ClusteredEdge, ClustersBody, Prepared, Query, QueryScratch,
+    cluster_examples, exhaustive_score,
 };
 use crowdfit_extract::{Config, ExamplesBody, ExtractParams, extract};
 use crowdfit_maps::{MapParams, Maps, build_maps};
@@ -78,17 +78,14 @@ pub fn edge_score(
     let p = &s.clusters.params;
     p.weights(&s.maps, e.to, q, w);
     pq.reset(&p.sim, q, w);
-    e.index.score(
-        &p.sim,
-        &s.clusters.topology,
-        &p.kernel,
-        pq,
-        q,
-        &e.reps,
-        &e.weights,
-        &e.prepared,
-        scratch,
-    )
+    match e.clusters() {
+        Some(c) => c.score(
+            &p.scoring(&s.clusters.topology),
+            Query::new(q, pq),
+            scratch,
+        ),
+        None => 0.0,
+    }
 }
 
 /// One decision with the fast query: every out-edge of the query's node.
@@ -129,7 +126,7 @@ pub fn decide_exhaustive(
                 .zip(&s.prepared)
                 .filter(|(x, _)| x.from == e.from && x.to == e.to)
                 .map(|(x, pe)| (&x.config, 1.0, p.symmetric.then_some(pe)));
-        total += exhaustive_score(&p.sim, &c.topology, &p.kernel, pq, q, items);
+        total += exhaustive_score(&p.scoring(&c.topology), Query::new(q, pq), items);
     }
     total
 }

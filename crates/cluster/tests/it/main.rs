@@ -2,8 +2,8 @@
 //! built-in store-front scene.
 
 use crowdfit_cluster::{
-    ClusterParams, ClustersBody, Kernel, Levels, Prepared, QueryScratch, Weighting,
-    cluster_examples, exhaustive_score,
+    ClusterParams, ClustersBody, EdgeScore, Kernel, Levels, Prepared, Query, QueryScratch,
+    Weighting, cluster_examples,
 };
 use crowdfit_extract::{ExamplesBody, ExtractParams, extract};
 use crowdfit_maps::{MapParams, Maps, build_maps};
@@ -57,33 +57,14 @@ fn fast_equals_exhaustive(
         for edge in c
             .edges
             .iter()
-            .filter(|x| x.from == from && x.constant.is_none())
+            .filter(|x| x.from == from && x.clusters().is_some())
         {
             c.params.weights(maps, edge.to, q, &mut w);
             let pq = Prepared::new(&p.sim, q, &w);
-            let fast = edge.index.score(
-                &p.sim,
-                &c.topology,
-                &p.kernel,
-                &pq,
-                q,
-                &edge.reps,
-                &edge.weights,
-                &edge.prepared,
-                &mut scratch,
-            );
-            let slow = exhaustive_score(
-                &p.sim,
-                &c.topology,
-                &p.kernel,
-                &pq,
-                q,
-                edge.reps
-                    .iter()
-                    .zip(edge.weights.iter().copied())
-                    .enumerate()
-                    .map(|(i, (r, w))| (r, w, edge.prepared.get(i))),
-            );
+            let clusters = edge.clusters().expect("a clustered edge");
+            let sc = p.scoring(&c.topology);
+            let fast = clusters.score(&sc, Query::new(q, &pq), &mut scratch);
+            let slow = clusters.exhaustive_score(&sc, Query::new(q, &pq));
             assert_eq!(
                 fast.to_bits(),
                 slow.to_bits(),
@@ -93,7 +74,7 @@ fn fast_equals_exhaustive(
             );
             nonzero += usize::from(slow > 0.0);
             evaluated += scratch.evaluated;
-            total_reps += edge.reps.len();
+            total_reps += edge.reps_len();
         }
         queries += 1;
     }
@@ -185,9 +166,10 @@ fn clustering_is_deterministic_and_compresses() {
     let examples: u64 = a.edges.iter().map(|e| e.examples).sum();
     assert_eq!(examples as usize, ex.examples.len());
     for e in &a.edges {
-        let w: f64 = e.weights.iter().sum();
+        let c = e.clusters().expect("calibrated mode clusters every edge");
+        let w: f64 = c.weights.iter().sum();
         assert_eq!(w as u64, e.examples, "weights are cluster sizes");
-        assert!(e.reps.len() as u64 <= e.examples);
+        assert!(c.reps.len() as u64 <= e.examples);
     }
     assert!(a.total_reps() < ex.examples.len() / 2);
 }
@@ -200,10 +182,9 @@ fn constant_none_mode_gives_one_constant_edge_per_source() {
     let c = cluster_examples(&ex, &maps, &p);
     for e in &c.edges {
         if e.to == 0 {
-            assert_eq!(e.constant, Some(2.5));
-            assert!(e.reps.is_empty());
+            assert_eq!(e.score, EdgeScore::Constant(2.5));
         } else {
-            assert!(e.constant.is_none());
+            assert!(matches!(e.score, EdgeScore::Clustered(_)));
         }
     }
 }

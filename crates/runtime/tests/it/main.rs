@@ -1,19 +1,18 @@
 //! Runtime behaviour on graphs trained from the built-in store-front scene.
 
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use crowdfit_cluster::{ClusterParams, cluster_examples};
 use crowdfit_extract::{ExtractParams, extract};
 use crowdfit_maps::{MapParams, build_maps};
-use crowdfit_runtime::{
-    AgentInput, Fitter, FitterParams, Graph, GraphParams, SceneFeed, build_graph,
-};
+use crowdfit_runtime::build::{GraphParams, build_graph};
+use crowdfit_runtime::{ActionId, AgentInput, Fitter, FitterParams, Graph, SceneFeed};
 use crowdfit_sim::rules::{RulesParams, generate as rules};
 use crowdfit_sim::storefront::{StorefrontParams, generate};
-use crowdfit_traj::{NONE, Scene};
+use crowdfit_traj::Scene;
 
-fn graph() -> Graph {
-    static G: OnceLock<Graph> = OnceLock::new();
+fn graph() -> Arc<Graph> {
+    static G: OnceLock<Arc<Graph>> = OnceLock::new();
     G.get_or_init(|| {
         let g = generate(
             &StorefrontParams {
@@ -25,7 +24,7 @@ fn graph() -> Graph {
         let ex = extract(&[&g.scene], &ExtractParams::default()).unwrap();
         let maps = build_maps(&ex, &MapParams::default()).unwrap();
         let c = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
-        build_graph(ex.params, ex.fps, maps, c, GraphParams::default()).unwrap()
+        Arc::new(build_graph(ex.params, ex.fps, maps, c, GraphParams::default()).unwrap())
     })
     .clone()
 }
@@ -45,12 +44,12 @@ fn fit(
     let (f0, f1) = scene.frame_range();
     let mut instances = 0;
     let mut frames = 0;
-    let mut last: std::collections::HashMap<u64, u16> = Default::default();
+    let mut last: std::collections::HashMap<u64, ActionId> = Default::default();
     for fr in f0..f1 {
         feed.agents_at(fr, &mut input);
         let tags = f.step(fr, &input, &pois).to_vec();
         for (id, t) in &tags {
-            if t.action != NONE {
+            if !t.action.is_none() {
                 frames += 1;
                 if last.get(id) != Some(&t.action) {
                     instances += 1;
@@ -66,13 +65,13 @@ fn fit(
 #[test]
 fn no_fitted_directed_tag_ever_fails_its_validity_test() {
     let g = graph();
-    let constrained: Vec<u16> = (0..g.actions.len() as u16)
-        .filter(|&a| g.maps.constrained(a))
+    let constrained: Vec<u16> = (0..g.actions().len() as u16)
+        .filter(|&a| g.maps().constrained(a))
         .collect();
     assert!(
         constrained
             .iter()
-            .any(|&a| g.actions.name(a).starts_with("talk")),
+            .any(|&a| g.actions().name(a).starts_with("talk")),
         "talk must be constrained"
     );
     let mut checked = 0;
@@ -90,18 +89,16 @@ fn no_fitted_directed_tag_ever_fails_its_validity_test() {
             .iter()
             .map(|&a| {
                 (
-                    g.actions.name(a).to_owned(),
+                    g.actions().name(a).to_owned(),
                     1.0 + 20.0 * ((seed + a as u64) % 3) as f64,
                 )
             })
             .collect();
         fit(
             &crowd,
-            FitterParams {
-                seed,
-                none_weight: 0.1 * seed as f64,
-                ..FitterParams::default()
-            },
+            FitterParams::default()
+                .with_seed(seed)
+                .with_none_weight(0.1 * seed as f64),
             |f| {
                 for (a, w) in &weights {
                     f.set_action_weight(a, *w).unwrap();
@@ -109,12 +106,12 @@ fn no_fitted_directed_tag_ever_fails_its_validity_test() {
             },
             |f, fr, tags| {
                 for (id, t) in tags {
-                    if constrained.contains(&t.action) {
+                    if constrained.contains(&t.action.0) {
                         let q = f.config_of(*id).unwrap();
                         assert!(
-                            g.maps.valid(t.action, &q),
+                            g.maps().valid(t.action.0, &q),
                             "frame {fr}: agent {id} does {} to thin air",
-                            g.actions.name(t.action)
+                            g.actions().name(t.action.0)
                         );
                         assert!(t.target.is_some(), "a directed action names its target");
                         checked += 1;
@@ -145,10 +142,7 @@ fn raising_none_weight_lowers_the_number_of_actions() {
         .map(|&w| {
             fit(
                 scene,
-                FitterParams {
-                    none_weight: w,
-                    ..FitterParams::default()
-                },
+                FitterParams::default().with_none_weight(w),
                 |_| {},
                 |_, _, _| {},
             )
@@ -191,7 +185,7 @@ fn results_do_not_depend_on_input_order() {
         let ta = a.step(fr, &input, &pois).to_vec();
         let tb = b.step(fr, &shuffled, &rev_pois).to_vec();
         assert_eq!(ta, tb, "frame {fr}");
-        acted += ta.iter().filter(|(_, t)| t.action != NONE).count();
+        acted += ta.iter().filter(|(_, t)| !t.action.is_none()).count();
     }
     assert!(acted > 100);
 }
@@ -233,13 +227,13 @@ fn weights_and_errors() {
     )
     .scene;
     let g = graph();
-    let talk = g.actions.id("talk_left").unwrap();
+    let talk = g.actions().id("talk_left").unwrap();
     fit(
         scene,
         FitterParams::default(),
         |f| f.set_action_weight("talk_left", 0.0).unwrap(),
         |_, _, tags| {
-            assert!(tags.iter().all(|(_, t)| t.action != talk));
+            assert!(tags.iter().all(|(_, t)| t.action != ActionId(talk)));
         },
     );
 }

@@ -1,4 +1,12 @@
 use super::*;
+
+fn sc<'a>(p: &'a SimParams, topo: &'a Topology) -> Scoring<'a> {
+    Scoring {
+        sim: p,
+        topology: topo,
+        kernel: Kernel::default(),
+    }
+}
 use crowdfit_extract::StimKind;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
@@ -88,7 +96,7 @@ fn reproduces_the_independent_vectors_to_1e_9() {
             w.iter_mut().for_each(|x| *x /= total);
         }
         let pq = Prepared::new(&p, &q, &w);
-        let got = sim(&p, &topo, &pq, &q, &e);
+        let got = similarity(&sc(&p, &topo), Query::new(&q, &pq), &e);
         let want = case["expected_sim"].as_f64().unwrap();
         assert!(
             (got - want).abs() < 1e-9,
@@ -100,7 +108,7 @@ fn reproduces_the_independent_vectors_to_1e_9() {
 
 /// Random configurations of people and POIs around a subject.
 pub(crate) fn random_config(rng: &mut ChaCha8Rng, n: usize, tags: u16) -> Config {
-    let u = |rng: &mut ChaCha8Rng| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    let u = |rng: &mut ChaCha8Rng| crowdfit_traj::unit_from_bits(rng.next_u64());
     let mut c = Config {
         n: n as u8,
         ..Config::default()
@@ -170,9 +178,9 @@ fn self_similarity_is_the_maximum_and_values_stay_in_unit_interval() {
         let e = random_config(&mut rng, 5, 5);
         let w = random_weights(&mut rng, &q);
         let pq = Prepared::new(&p, &q, &w);
-        let own = sim(&p, &topo, &pq, &q, &q);
+        let own = similarity(&sc(&p, &topo), Query::new(&q, &pq), &q);
         assert!((own - 1.0).abs() < 1e-12, "Sim(Q, Q) = {own}");
-        let s = sim(&p, &topo, &pq, &q, &e);
+        let s = similarity(&sc(&p, &topo), Query::new(&q, &pq), &e);
         assert!((0.0..=1.0 + 1e-12).contains(&s), "{s}");
         assert!(s <= own + 1e-12);
     }
@@ -196,8 +204,8 @@ fn a_stimulus_of_the_other_type_is_never_matched() {
                 StimKind::Person
             };
         }
-        let s = sim(&p, &topo, &pq, &q, &e);
-        let subject_only = w[0] * s_pair(&p, &topo, &pq, &q, 0, &e, 0);
+        let s = similarity(&sc(&p, &topo), Query::new(&q, &pq), &e);
+        let subject_only = w[0] * s_pair(&sc(&p, &topo), Query::new(&q, &pq), 0, &e, 0);
         let all_same_kind = q.kinds.windows(2).all(|k| k[0] == k[1]);
         if all_same_kind {
             assert!((s - subject_only).abs() < 1e-12, "{s} vs {subject_only}");
@@ -228,7 +236,7 @@ fn moving_a_stimulus_farther_never_raises_its_s() {
             for t in 0..n {
                 e.pos[n + t] = [q.pos[n + t][0] + off * 0.6, q.pos[n + t][1] + off * 0.8];
             }
-            let s = s_pair(&p, &topo, &pq, &q, 1, &e, 1);
+            let s = s_pair(&sc(&p, &topo), Query::new(&q, &pq), 1, &e, 1);
             assert!(
                 s <= prev + 1e-12,
                 "S rose from {prev} to {s} at step {step}"
@@ -271,9 +279,9 @@ fn sim_reaching_returns_sim_bit_for_bit_exactly_when_it_reaches_the_floor() {
         };
         let w = random_weights(&mut rng, &q);
         let pq = Prepared::new(&p, &q, &w);
-        let full = sim(&p, &topo, &pq, &q, &e);
+        let full = similarity(&sc(&p, &topo), Query::new(&q, &pq), &e);
         for floor in [0.2, 0.5, 0.8, 0.95] {
-            match sim_reaching(&p, &topo, &pq, &q, &e, floor) {
+            match sim_reaching(&sc(&p, &topo), Query::new(&q, &pq), &e, floor) {
                 Some(v) => {
                     assert_eq!(v.to_bits(), full.to_bits(), "floor {floor}");
                     assert!(v >= floor);
@@ -286,7 +294,7 @@ fn sim_reaching_returns_sim_bit_for_bit_exactly_when_it_reaches_the_floor() {
             }
         }
         assert_eq!(
-            sim_reaching(&p, &topo, &pq, &q, &e, f64::NEG_INFINITY).map(f64::to_bits),
+            sim_reaching(&sc(&p, &topo), Query::new(&q, &pq), &e, f64::NEG_INFINITY).map(f64::to_bits),
             Some(full.to_bits())
         );
     }

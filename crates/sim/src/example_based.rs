@@ -5,11 +5,10 @@
 
 use std::num::NonZero;
 
-use anyhow::{Result, bail};
-use crowdfit_cluster::{Prepared, SimParams, Topology, descriptor, sim};
+use crowdfit_cluster::{Kernel, Prepared, Query, Scoring, SimParams, Topology, descriptor, similarity};
 use crowdfit_extract::{Config, ExtractParams, StimKind, Trajectory, build_config, extract};
-use crowdfit_sim::{World, separate};
-use crowdfit_traj::{Grid, LocalFrame, NONE, Scene, Track, Vec2};
+use crate::{World, separate};
+use crowdfit_traj::{Grid, LocalFrame, NEIGHBOUR_CELL_M, NONE, Scene, Track, Vec2, unit_from_bits};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
@@ -42,6 +41,24 @@ impl Default for ExampleCrowdParams {
     }
 }
 
+/// Why an example-based crowd cannot be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ExampleCrowdError {
+    /// The source scenes have no track long enough to give an example.
+    #[error("the source scenes give no examples (tracks shorter than {min_frames} frames?)")]
+    NoExamples {
+        /// Frames an example needs: history δ + horizon Δ + 1.
+        min_frames: u32,
+    },
+    /// Extracting the examples failed.
+    #[error(transparent)]
+    Extract(#[from] crowdfit_extract::Error),
+    /// The example index could not be built.
+    #[error("building the example index: {0}")]
+    Index(String),
+}
+
 struct Stored {
     config: Config,
     /// Displacement to the next frame, in the subject's local frame.
@@ -65,7 +82,11 @@ struct Agent {
 }
 
 /// Simulates the crowd from the examples of `sources`.
-pub fn generate(sources: &[&Scene], p: &ExampleCrowdParams, seed: u64) -> Result<Scene> {
+pub fn generate(
+    sources: &[&Scene],
+    p: &ExampleCrowdParams,
+    seed: u64,
+) -> Result<Scene, ExampleCrowdError> {
     let xp = ExtractParams::default();
     let ex = extract(sources, &xp)?;
     let mut stored = Vec::new();
@@ -83,10 +104,9 @@ pub fn generate(sources: &[&Scene], p: &ExampleCrowdParams, seed: u64) -> Result
         });
     }
     if stored.is_empty() {
-        bail!(
-            "the source scenes give no examples (tracks shorter than {} frames?)",
-            xp.history_frames + xp.delta_frames + 1
-        );
+        return Err(ExampleCrowdError::NoExamples {
+            min_frames: xp.history_frames + xp.delta_frames + 1,
+        });
     }
     let points: Vec<[f64; 6]> = stored
         .iter()
@@ -94,11 +114,16 @@ pub fn generate(sources: &[&Scene], p: &ExampleCrowdParams, seed: u64) -> Result
         .map(|(i, s)| descriptor(&s.config, i as f64 * 1e-9))
         .collect();
     let tree: ImmutableKdTree<f64, 6> = ImmutableKdTree::new_from_slice(&points)
-        .map_err(|e| anyhow::anyhow!("building the example index: {e:?}"))?;
+        .map_err(|e| ExampleCrowdError::Index(format!("{e:?}")))?;
     let simp = SimParams::defaults(xp.samples());
     let topo = Topology::from_edges(1, []);
+    let sc = Scoring {
+        sim: &simp,
+        topology: &topo,
+        kernel: Kernel::default(),
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut u = move || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    let mut u = move || unit_from_bits(rng.next_u64());
     let w = &p.world;
     let frames = (p.seconds * p.fps).round() as i64;
     let mut tracks: Vec<Track> = Vec::new();
@@ -152,7 +177,7 @@ pub fn generate(sources: &[&Scene], p: &ExampleCrowdParams, seed: u64) -> Result
             .iter()
             .map(|a| *a.hist.last().unwrap_or(&Vec2::ZERO))
             .collect();
-        let grid = Grid::new(2.0, now.iter().copied());
+        let grid = Grid::new(NEIGHBOUR_CELL_M, now.iter().copied());
         let mut moves = Vec::with_capacity(agents.len());
         for (i, a) in agents.iter().enumerate() {
             let frame = LocalFrame::new(now[i], a.heading.unwrap_or(Vec2::new(a.dir, 0.0)));
@@ -180,7 +205,7 @@ pub fn generate(sources: &[&Scene], p: &ExampleCrowdParams, seed: u64) -> Result
                 .execute()
                 .into_iter()
                 .map(|nn| nn.item as usize)
-                .map(|k| (sim(&simp, &topo, &pq, &cfg, &stored[k].config), k))
+                .map(|k| (similarity(&sc, Query::new(&cfg, &pq), &stored[k].config), k))
                 .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
             let step = best.map_or(Vec2::new(0.0, 1.3 / p.fps), |(_, k)| stored[k].step);
             // Keep walking toward the far end: an example walking the other way is mirrored.

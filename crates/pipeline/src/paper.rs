@@ -35,3 +35,26 @@ pub fn real(action: &str) -> Option<(f64, f64)> {
         .find(|(n, _)| *n == action)
         .map(|(_, v)| (v[0], v[1]))
 }
+
+/// The paper's Table 2: W_none and the action instances it gave.
+pub const TABLE2: [(f64, f64); 5] = [
+    (0.0, 642.0),
+    (1.0, 625.0),
+    (10.0, 530.0),
+    (40.0, 245.0),
+    (100.0, 124.0),
+];
+
+/// The paper's Table 1 action graph against its real data: TV distance and mean length
+/// error (computed from Table 1's columns).
+pub const TABLE1_GRAPH_TV: f64 = 0.173;
+/// See [`TABLE1_GRAPH_TV`].
+pub const TABLE1_GRAPH_LENGTH_ERROR: f64 = 0.186;
+
+/// §6.3: talking and solo actions (phone, look down, watch) as % of fitted actions, for a
+/// flock, an example-based crowd and a rule-based crowd.
+pub const CROWDS: [(&str, f64, f64); 3] = [
+    ("flock", 52.8, 10.4),
+    ("example-based", 20.4, 12.3),
+    ("rule-based", 3.5, 23.6),
+];

@@ -1,7 +1,10 @@
-//! The similarity function of SPEC §Similarity (paper §5.2).
+//! The similarity Sim(Q, E) of `docs/method.md` (paper §5.2), the topological distance dB
+//! and the prepared form of a query.
 
 use crowdfit_extract::Config;
 use serde::{Deserialize, Serialize};
+
+use crate::query::Kernel;
 
 /// Parameters of Sim(Q, E).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -33,17 +36,6 @@ impl SimParams {
         }
     }
 
-    /// The parameters as provenance pairs.
-    pub fn describe(&self) -> Vec<(&'static str, String)> {
-        vec![
-            ("alpha", self.alpha.to_string()),
-            ("beta", self.beta.to_string()),
-            ("c_t", format!("{:?}", self.c_t)),
-            ("k_min", self.k_min.to_string()),
-            ("r_max_m", self.r_max_m.to_string()),
-            ("r_min_cap", self.r_min_cap.to_string()),
-        ]
-    }
 }
 
 /// Topological distances between actions, normalised: `db[a][b]` in [0, 1].
@@ -118,6 +110,29 @@ impl Topology {
         } else {
             1.0
         }
+    }
+}
+
+/// What similarities and scores are computed with: the parameters of Sim, the actions'
+/// topological distances and the kernel that turns a similarity into a share of a
+/// cluster's weight.
+#[derive(Debug, Clone, Copy)]
+pub struct Scoring<'a> {
+    pub sim: &'a SimParams,
+    pub topology: &'a Topology,
+    pub kernel: Kernel,
+}
+
+/// One side of Sim: a configuration with its prepared form (weights, r_min, 1/span).
+#[derive(Debug, Clone, Copy)]
+pub struct Query<'a> {
+    pub config: &'a Config,
+    pub prepared: &'a Prepared,
+}
+
+impl<'a> Query<'a> {
+    pub fn new(config: &'a Config, prepared: &'a Prepared) -> Self {
+        Self { config, prepared }
     }
 }
 
@@ -202,15 +217,9 @@ pub(crate) fn d_p_sq(d2: f64, r_min: f64, inv_span: f64) -> f64 {
 
 /// S(q_i, e_j): trajectory `qi` of `q` against trajectory `ej` of `e`.
 #[inline]
-pub fn s_pair(
-    p: &SimParams,
-    topo: &Topology,
-    pq: &Prepared,
-    q: &Config,
-    qi: usize,
-    e: &Config,
-    ej: usize,
-) -> f64 {
+pub fn s_pair(sc: &Scoring<'_>, query: Query<'_>, qi: usize, e: &Config, ej: usize) -> f64 {
+    let (p, topo) = (sc.sim, sc.topology);
+    let (q, pq) = (query.config, query.prepared);
     let n = q.n as usize;
     let qp = &q.pos[qi * n..(qi + 1) * n];
     let qt = &q.tags[qi * n..(qi + 1) * n];
@@ -234,11 +243,11 @@ pub fn s_pair(
 /// a q_i with no stimulus of its type in E adds 0. People are never matched to POIs.
 ///
 /// Written as the definition reads; [`sim_reaching`] is the fast form used by the query.
-pub fn sim(p: &SimParams, topo: &Topology, pq: &Prepared, q: &Config, e: &Config) -> f64 {
-    let mut total = pq.w[0] * s_pair(p, topo, pq, q, 0, e, 0);
-    for i in 0..q.stimuli() {
-        if let Some(b) = best_match(p, topo, pq, q, i, e) {
-            total += pq.w[i + 1] * b;
+pub fn similarity(sc: &Scoring<'_>, q: Query<'_>, e: &Config) -> f64 {
+    let mut total = q.prepared.w[0] * s_pair(sc, q, 0, e, 0);
+    for i in 0..q.config.stimuli() {
+        if let Some(b) = best_match(sc, q, i, e) {
+            total += q.prepared.w[i + 1] * b;
         }
     }
     total
@@ -246,26 +255,19 @@ pub fn sim(p: &SimParams, topo: &Topology, pq: &Prepared, q: &Config, e: &Config
 
 /// M_i: the best S of query stimulus `i` against E's stimuli of its type (`None` when E
 /// has none of that type).
-fn best_match(
-    p: &SimParams,
-    topo: &Topology,
-    pq: &Prepared,
-    q: &Config,
-    i: usize,
-    e: &Config,
-) -> Option<f64> {
-    let kind = q.kinds[i];
+fn best_match(sc: &Scoring<'_>, q: Query<'_>, i: usize, e: &Config) -> Option<f64> {
+    let kind = q.config.kinds[i];
     let mut best: Option<f64> = None;
     for j in 0..e.stimuli() {
         if e.kinds[j] == kind {
-            let s = s_pair(p, topo, pq, q, i + 1, e, j + 1);
+            let s = s_pair(sc, q, i + 1, e, j + 1);
             best = Some(best.map_or(s, |b: f64| b.max(s)));
         }
     }
     best
 }
 
-/// Sim(Q, E) if it is at least `floor`, else `None`; equal, bit for bit, to [`sim`] when
+/// Sim(Q, E) if it is at least `floor`, else `None`; equal, bit for bit, to [`similarity`] when
 /// returned (the same sums in the same order). Stops as soon as Sim cannot reach the
 /// floor: the subject term, the stimuli matched so far and perfect matches for the rest
 /// fall below it. That bound is summed in another order than Sim, so a Sim within
@@ -274,36 +276,28 @@ fn best_match(
 ///
 /// (Measured on the query bench: stopping S pairs part-way or matching the stimuli
 /// before the subject made this slower, so neither is done.)
-pub fn sim_reaching(
-    p: &SimParams,
-    topo: &Topology,
-    pq: &Prepared,
-    q: &Config,
-    e: &Config,
-    floor: f64,
-) -> Option<f64> {
-    sim_reaching_with(p, topo, pq, q, e, floor, |_| None)
+pub fn sim_reaching(sc: &Scoring<'_>, q: Query<'_>, e: &Config, floor: f64) -> Option<f64> {
+    sim_reaching_with(sc, q, e, floor, |_| None)
 }
 
 /// [`sim_reaching`] with the best matches of some query stimuli already known:
 /// `known(i)`, when `Some`, must be exactly the max over E's stimuli of q_i's type of
 /// `s_pair(q, i + 1, e, j + 1)` (the fast query's searches hand these over).
 pub(crate) fn sim_reaching_with(
-    p: &SimParams,
-    topo: &Topology,
-    pq: &Prepared,
-    q: &Config,
+    sc: &Scoring<'_>,
+    q: Query<'_>,
     e: &Config,
     floor: f64,
     known: impl Fn(usize) -> Option<f64>,
 ) -> Option<f64> {
-    let mut total = pq.w[0] * s_pair(p, topo, pq, q, 0, e, 0);
+    let pq = q.prepared;
+    let mut total = pq.w[0] * s_pair(sc, q, 0, e, 0);
     let mut rest: f64 = pq.w[1..].iter().sum();
-    for i in 0..q.stimuli() {
+    for i in 0..q.config.stimuli() {
         if total + rest < floor {
             return None;
         }
-        if let Some(b) = known(i).or_else(|| best_match(p, topo, pq, q, i, e)) {
+        if let Some(b) = known(i).or_else(|| best_match(sc, q, i, e)) {
             total += pq.w[i + 1] * b;
         }
         rest -= pq.w[i + 1];

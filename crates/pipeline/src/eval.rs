@@ -1,4 +1,7 @@
-//! Measuring fitted behaviour against the truth (paper Table 1).
+//! Measuring fitted behaviour against the truth (paper Table 1), and the report of
+//! `crowdfit eval`.
+
+use std::fmt::Write as _;
 
 use crowdfit_traj::{ActionStats, HeadingParams, LocalFrame, NONE, Scene, Vec2};
 
@@ -133,6 +136,119 @@ pub fn actions(all: &[&Measured]) -> Vec<String> {
     };
     names.sort_by_key(|n| (paper(n), n.clone()));
     names
+}
+
+/// How `eval` writes its report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReportFormat {
+    /// Markdown tables.
+    Md,
+    /// CSV.
+    Csv,
+    /// JSON.
+    Json,
+}
+
+/// The report text.
+pub fn report(truth: &Measured, fitted: &[Measured], format: ReportFormat) -> String {
+    let all: Vec<&Measured> = std::iter::once(truth).chain(fitted.iter()).collect();
+    let names = actions(&all);
+    let sums: Vec<Summary> = fitted.iter().map(|f| summary(truth, f, &names)).collect();
+    let mut s = String::new();
+    match format {
+        ReportFormat::Md => {
+            let _ = write!(s, "| action |");
+            for m in &all {
+                let _ = write!(s, " {} % | {} len |", m.label, m.label);
+            }
+            let _ = writeln!(s);
+            let _ = writeln!(s, "|---|{}", "---:|---:|".repeat(all.len()));
+            for n in &names {
+                let _ = write!(s, "| {n} |");
+                for m in &all {
+                    let _ = write!(s, " {:.1} | {:.0} |", 100.0 * m.share(n), m.mean_len(n));
+                }
+                let _ = writeln!(s);
+            }
+            let _ = write!(s, "| instances |");
+            for m in &all {
+                let _ = write!(s, " {} | |", m.stats.total_action_instances());
+            }
+            let _ = writeln!(s);
+            let _ = writeln!(s);
+            let _ = writeln!(
+                s,
+                "| against {} | TV distance | mean length error | thin-air rate | instances fitted/true |",
+                truth.label
+            );
+            let _ = writeln!(s, "|---|---:|---:|---:|---:|");
+            let _ = writeln!(
+                s,
+                "| {} (itself) | 0.000 | 0.000 | {:.3} | 1.00 |",
+                truth.label,
+                truth.thin_air_rate()
+            );
+            for (m, x) in fitted.iter().zip(&sums) {
+                let _ = writeln!(
+                    s,
+                    "| {} | {:.3} | {:.3} | {:.3} | {:.2} |",
+                    m.label, x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio
+                );
+            }
+        }
+        ReportFormat::Csv => {
+            let _ = writeln!(s, "file,action,share_pct,mean_len_frames,instances");
+            for m in &all {
+                for n in &names {
+                    let _ = writeln!(
+                        s,
+                        "{},{n},{:.3},{:.3},{}",
+                        m.label,
+                        100.0 * m.share(n),
+                        m.mean_len(n),
+                        m.instances(n)
+                    );
+                }
+            }
+            let _ = writeln!(s);
+            let _ = writeln!(
+                s,
+                "file,tv_distance,mean_length_error,thin_air_rate,instance_ratio"
+            );
+            for (m, x) in fitted.iter().zip(&sums) {
+                let _ = writeln!(
+                    s,
+                    "{},{:.6},{:.6},{:.6},{:.6}",
+                    m.label, x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio
+                );
+            }
+        }
+        ReportFormat::Json => {
+            let files: Vec<serde_json::Value> = all
+                .iter()
+                .map(|m| {
+                    serde_json::json!({
+                        "label": m.label,
+                        "instances": m.stats.total_action_instances(),
+                        "thin_air_rate": m.thin_air_rate(),
+                        "actions": names.iter().map(|n| serde_json::json!({
+                            "action": n, "share": m.share(n), "mean_len_frames": m.mean_len(n), "instances": m.instances(n)
+                        })).collect::<Vec<_>>(),
+                    })
+                })
+                .collect();
+            let summaries: Vec<serde_json::Value> = fitted
+                .iter()
+                .zip(&sums)
+                .map(|(m, x)| serde_json::json!({"label": m.label, "summary": x}))
+                .collect();
+            let v = serde_json::json!({"truth": truth.label, "files": files, "against_truth": summaries});
+            // A JSON value always serialises.
+            s = serde_json::to_string_pretty(&v).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+            s.push('\n');
+        }
+    }
+    s
 }
 
 /// Summary figures of one fitted file against the truth.

@@ -1,0 +1,181 @@
+//! `crowdfit extract`, `maps`, `cluster`, `graph` and `preprocess`: the preprocessing
+//! stages one by one, and all of them make-style into one folder.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use crowdfit_pipeline::artifact::Artifact;
+use crowdfit_pipeline::cluster::ClustersBody;
+use crowdfit_pipeline::extract::ExamplesBody;
+use crowdfit_pipeline::maps::MapsBody;
+use crowdfit_pipeline::runtime::Graph;
+use crowdfit_pipeline::{stages, summary};
+
+use crate::flags::{ClusterFlags, ExtractFlags, GraphFlags, MapFlags, PreprocessFlags};
+use crate::progress::Progress;
+
+/// Extract training examples from annotated scenes (CSV or scene artifacts).
+///
+/// Several inputs are several videos: each is its own scene (nobody in one is a stimulus
+/// in another) and their examples are pooled. Prints the examples per transition. The
+/// output is rewritten only when an input or a parameter changed.
+#[derive(Debug, clap::Args)]
+pub struct ExtractArgs {
+    /// Annotated scenes: .csv or scene .bin.
+    #[arg(required = true)]
+    pub scenes: Vec<PathBuf>,
+    #[command(flatten)]
+    pub flags: ExtractFlags,
+    /// Recompute even when the output is up to date.
+    #[arg(long)]
+    pub force: bool,
+    /// Output examples artifact.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run_extract(a: ExtractArgs) -> Result<()> {
+    let o = a.flags.options();
+    stages::extract_stage(&a.scenes, &o, &a.out, a.force, &Progress::default())?;
+    let body: Artifact<ExamplesBody> = crowdfit_pipeline::artifact::read(&a.out)?;
+    print!("{}", summary::examples(&body.body));
+    Ok(())
+}
+
+/// Build the stimuli maps and validity maps of every action from an examples artifact.
+///
+/// Prints which actions got a validity region (a place where a person or POI must be).
+#[derive(Debug, clap::Args)]
+pub struct MapsArgs {
+    /// Examples artifact made by `crowdfit extract`.
+    pub examples: PathBuf,
+    #[command(flatten)]
+    pub flags: MapFlags,
+    /// Recompute even when the output is up to date.
+    #[arg(long)]
+    pub force: bool,
+    /// Output maps artifact.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run_maps(a: MapsArgs) -> Result<()> {
+    let p = a.flags.params();
+    stages::maps_stage(&a.examples, &p, &a.out, a.force, &Progress::default())?;
+    let m: Artifact<MapsBody> = crowdfit_pipeline::artifact::read(&a.out)?;
+    print!("{}", summary::maps(&m.body.maps));
+    Ok(())
+}
+
+/// Cluster each edge's examples into weighted representatives and index them for the
+/// fast query.
+///
+/// Prints examples and clusters per edge.
+#[derive(Debug, clap::Args)]
+pub struct ClusterArgs {
+    /// Examples artifact (crowdfit extract).
+    pub examples: PathBuf,
+    /// Maps artifact made from the same examples (crowdfit maps).
+    #[arg(long)]
+    pub maps: PathBuf,
+    #[command(flatten)]
+    pub flags: ClusterFlags,
+    /// Recompute even when the output is up to date.
+    #[arg(long)]
+    pub force: bool,
+    /// Output clusters artifact.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run_cluster(a: ClusterArgs) -> Result<()> {
+    let o = a.flags.options();
+    stages::cluster_stage(
+        &a.examples,
+        &a.maps,
+        &o,
+        &a.out,
+        a.force,
+        &Progress::default(),
+    )?;
+    let c: Artifact<ClustersBody> = crowdfit_pipeline::artifact::read(&a.out)?;
+    print!("{}", summary::clusters(&c.body));
+    Ok(())
+}
+
+/// Build the action graph from examples, maps and clusters.
+#[derive(Debug, clap::Args)]
+pub struct GraphArgs {
+    /// Examples artifact (crowdfit extract).
+    pub examples: PathBuf,
+    /// Maps artifact (crowdfit maps).
+    #[arg(long)]
+    pub maps: PathBuf,
+    /// Clusters artifact (crowdfit cluster).
+    #[arg(long)]
+    pub clusters: PathBuf,
+    #[command(flatten)]
+    pub flags: GraphFlags,
+    /// Recompute even when the output is up to date.
+    #[arg(long)]
+    pub force: bool,
+    /// Output graph artifact.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run_graph(a: GraphArgs) -> Result<()> {
+    let p = a.flags.params()?;
+    stages::graph_stage(
+        &a.examples,
+        &a.maps,
+        &a.clusters,
+        &p,
+        &a.out,
+        a.force,
+        &Progress::default(),
+    )?;
+    print!("{}", summary::graph(&Graph::load(&a.out)?));
+    Ok(())
+}
+
+/// Run the whole preprocessing pipeline: import → extract → maps → cluster → graph.
+///
+/// Each input is one video: its own scene (nobody interacts across files); their
+/// examples are pooled into one graph. Every artifact is written into DIR. Run again with
+/// nothing changed and nothing is recomputed; change a parameter and only the stages
+/// after it rerun.
+#[derive(Debug, clap::Args)]
+pub struct PreprocessArgs {
+    /// Annotated inputs: CSV (or .vsp/obsmat with tags none) or scene artifacts.
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Output folder for every artifact.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub flags: PreprocessFlags,
+    /// Recompute every stage.
+    #[arg(long)]
+    pub force: bool,
+}
+
+pub fn run_preprocess(a: PreprocessArgs) -> Result<()> {
+    let start = std::time::Instant::now();
+    let o = a.flags.options()?;
+    let done = stages::preprocess(&a.inputs, &o, &a.out, a.force, &Progress::default())?;
+    print!("{}", summary::graph(&Graph::load(&done.graph)?));
+    if done.recomputed {
+        eprintln!(
+            "preprocess: done in {:.2} s; graph at {}",
+            start.elapsed().as_secs_f64(),
+            done.graph.display()
+        );
+    } else {
+        eprintln!(
+            "preprocess: everything up to date, nothing recomputed ({:.3} s)",
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,264 @@
+//! The stage flags shared by the stage commands and `preprocess`: each flag's default is
+//! read from the pipeline's parameter structs, the one place defaults are written.
+
+use crowdfit_pipeline::extract::{ExtractParams, Region};
+use crowdfit_pipeline::maps::MapParams;
+use crowdfit_pipeline::params::{
+    ClusterOptions, ExtractOptions, PreprocessOptions, Similarity, WeightSource,
+    parse_assignments,
+};
+use crowdfit_pipeline::runtime::build::GraphParams;
+use crowdfit_pipeline::traj::HeadingParams;
+
+fn ex() -> ExtractOptions {
+    ExtractOptions::default()
+}
+fn mp() -> MapParams {
+    MapParams::default()
+}
+fn cl() -> ClusterOptions {
+    ClusterOptions::default()
+}
+fn gr() -> GraphParams {
+    GraphParams::default()
+}
+
+/// Example-extraction parameters.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ExtractFlags {
+    /// Horizon Δ in frames: an example's transition is (tag at t, tag at t+Δ).
+    #[arg(long, default_value_t = ex().extract.delta_frames)]
+    pub delta_frames: u32,
+    /// History δ in frames: trajectories cover [t-δ, t].
+    #[arg(long, default_value_t = ex().extract.history_frames)]
+    pub history_frames: u32,
+    /// Sample the history every this many frames (t included).
+    #[arg(long, default_value_t = ex().extract.stride_frames)]
+    pub stride_frames: u32,
+    /// Half-width (across, x) of the elliptical region of influence, metres.
+    #[arg(long, default_value_t = ex().extract.region.half_x_m)]
+    pub region_half_x_m: f64,
+    /// Half-length (along the heading, y) of the region of influence, metres.
+    #[arg(long, default_value_t = ex().extract.region.half_y_m)]
+    pub region_half_y_m: f64,
+    /// Headings come from the displacement over this many frames.
+    #[arg(long, default_value_t = ex().extract.heading.window_frames)]
+    pub heading_window_frames: usize,
+    /// Below this speed a person is standing and keeps its heading, m/s.
+    #[arg(long, default_value_t = ex().extract.heading.min_speed_mps)]
+    pub heading_min_speed_mps: f64,
+    /// Frames per second of CSV inputs.
+    #[arg(long, default_value_t = ex().csv_fps)]
+    pub fps: f64,
+}
+
+impl ExtractFlags {
+    pub fn options(&self) -> ExtractOptions {
+        ExtractOptions {
+            extract: ExtractParams {
+                delta_frames: self.delta_frames,
+                history_frames: self.history_frames,
+                stride_frames: self.stride_frames,
+                region: Region {
+                    half_x_m: self.region_half_x_m,
+                    half_y_m: self.region_half_y_m,
+                },
+                heading: HeadingParams {
+                    window_frames: self.heading_window_frames,
+                    min_speed_mps: self.heading_min_speed_mps,
+                },
+            },
+            csv_fps: self.fps,
+        }
+    }
+}
+
+/// Map parameters.
+#[derive(Debug, Clone, clap::Args)]
+pub struct MapFlags {
+    /// Stimuli-map cells across (x) the region's bounding rectangle.
+    #[arg(long, default_value_t = mp().cells_x)]
+    pub cells_x: u32,
+    /// Stimuli-map cells along (y).
+    #[arg(long, default_value_t = mp().cells_y)]
+    pub cells_y: u32,
+    /// Size of the square Gaussian filter, cells.
+    #[arg(long, default_value_t = mp().kernel_cells)]
+    pub kernel_cells: u32,
+    /// Standard deviation of the Gaussian filter, cells.
+    #[arg(long, default_value_t = mp().sigma_cells)]
+    pub sigma_cells: f64,
+    /// Share of an action's examples a required circle must serve.
+    #[arg(long, default_value_t = mp().validity_threshold)]
+    pub validity_threshold: f64,
+    /// Every cell centre of a grid this fine (metres) grows a validity circle.
+    #[arg(long, default_value_t = mp().validity_cell_m)]
+    pub validity_cell_m: f64,
+    /// Circles within this relative tolerance of the smallest radius form the region.
+    #[arg(long, default_value_t = mp().validity_tolerance)]
+    pub validity_tolerance: f64,
+    /// At most this many circles per region.
+    #[arg(long, default_value_t = mp().max_circles)]
+    pub max_circles: u32,
+}
+
+impl MapFlags {
+    pub fn params(&self) -> MapParams {
+        MapParams {
+            cells_x: self.cells_x,
+            cells_y: self.cells_y,
+            kernel_cells: self.kernel_cells,
+            sigma_cells: self.sigma_cells,
+            validity_threshold: self.validity_threshold,
+            validity_cell_m: self.validity_cell_m,
+            validity_tolerance: self.validity_tolerance,
+            max_circles: self.max_circles,
+        }
+    }
+}
+
+/// How a query is compared with a representative.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SimilarityArg {
+    /// min(Sim(Q,E), Sim(E,Q)): stimuli of the representative that the query lacks count
+    Symmetric,
+    /// Sim(Q,E) alone, as docs/method.md writes it
+    Spec,
+}
+
+/// Where stimulus weights come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum WeightsArg {
+    /// every stimulus and the subject alike (one scale for all candidate edges)
+    Uniform,
+    /// the candidate action's stimuli map
+    Map,
+}
+
+fn similarity_default() -> SimilarityArg {
+    match cl().similarity {
+        Similarity::Symmetric => SimilarityArg::Symmetric,
+        Similarity::OneWay => SimilarityArg::Spec,
+    }
+}
+
+fn weights_default() -> WeightsArg {
+    match cl().weights {
+        WeightSource::Uniform => WeightsArg::Uniform,
+        WeightSource::Map => WeightsArg::Map,
+    }
+}
+
+/// Similarity, kernel and clustering parameters.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ClusterFlags {
+    /// Weight of the position term of S (the tag term gets 1 − alpha).
+    #[arg(long, default_value_t = cl().alpha)]
+    pub alpha: f64,
+    /// Time weights c_t, oldest sample first, comma separated (normalised to sum 1)
+    /// [default: rising linearly toward t, c_t ∝ t+1].
+    #[arg(long, value_delimiter = ',')]
+    pub c_t: Option<Vec<f64>>,
+    /// r_min = k_min × the stimulus' distance to the subject.
+    #[arg(long, default_value_t = cl().k_min)]
+    pub k_min: f64,
+    /// Beyond r_max (m) a sample's position penalty is full.
+    #[arg(long, default_value_t = cl().r_max_m)]
+    pub r_max_m: f64,
+    /// r_min is capped at this fraction of r_max.
+    #[arg(long, default_value_t = cl().r_min_cap)]
+    pub r_min_cap: f64,
+    /// Kernel floor: a representative adds weight × (Sim − floor)/(1 − floor) when Sim
+    /// exceeds it.
+    #[arg(long, default_value_t = cl().kernel_floor)]
+    pub kernel_floor: f64,
+    /// An example joins a cluster when its similarity to the representative is at least this.
+    #[arg(long, default_value_t = cl().cluster_threshold)]
+    pub cluster_threshold: f64,
+    /// Seed of the order examples are clustered in.
+    #[arg(long, default_value_t = cl().cluster_seed)]
+    pub cluster_seed: u64,
+    /// Representatives compared per example while clustering (nearest by descriptor).
+    #[arg(long, default_value_t = cl().cluster_candidates)]
+    pub cluster_candidates: usize,
+    /// Score transitions to `none` like any other edge (calibrated, the default), or give
+    /// each source node one constant `none` score as the paper did (e.g. `--none-constant 1`).
+    #[arg(long)]
+    pub none_constant: Option<f64>,
+    /// How a query is compared with a representative (docs/matching.md measures both).
+    #[arg(long, value_enum, default_value_t = similarity_default())]
+    pub similarity: SimilarityArg,
+    /// Where stimulus weights come from.
+    #[arg(long, value_enum, default_value_t = weights_default())]
+    pub weights: WeightsArg,
+}
+
+impl ClusterFlags {
+    pub fn options(&self) -> ClusterOptions {
+        ClusterOptions {
+            alpha: self.alpha,
+            c_t: self.c_t.clone(),
+            k_min: self.k_min,
+            r_max_m: self.r_max_m,
+            r_min_cap: self.r_min_cap,
+            kernel_floor: self.kernel_floor,
+            cluster_threshold: self.cluster_threshold,
+            cluster_seed: self.cluster_seed,
+            cluster_candidates: self.cluster_candidates,
+            none_constant: self.none_constant,
+            similarity: match self.similarity {
+                SimilarityArg::Symmetric => Similarity::Symmetric,
+                SimilarityArg::Spec => Similarity::OneWay,
+            },
+            weights: match self.weights {
+                WeightsArg::Uniform => WeightSource::Uniform,
+                WeightsArg::Map => WeightSource::Map,
+            },
+        }
+    }
+}
+
+/// Graph-building parameters.
+#[derive(Debug, Clone, clap::Args)]
+pub struct GraphFlags {
+    /// Minimal length (frames) of one action, `ACTION=F` (repeatable): its shortest
+    /// animation cycle. An action never ends earlier unless its validity fails.
+    #[arg(long = "min-len", value_name = "ACTION=F")]
+    pub min_len: Vec<String>,
+    /// Minimal length of every other action, frames.
+    #[arg(long, default_value_t = gr().default_min_len_frames)]
+    pub default_min_len_frames: u32,
+}
+
+impl GraphFlags {
+    pub fn params(&self) -> crowdfit_pipeline::Result<GraphParams> {
+        Ok(GraphParams {
+            min_len_frames: parse_assignments("--min-len", &self.min_len)?,
+            default_min_len_frames: self.default_min_len_frames,
+        })
+    }
+}
+
+/// Every stage's flags, as `preprocess` takes them.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PreprocessFlags {
+    #[command(flatten)]
+    pub extract: ExtractFlags,
+    #[command(flatten)]
+    pub maps: MapFlags,
+    #[command(flatten)]
+    pub cluster: ClusterFlags,
+    #[command(flatten)]
+    pub graph: GraphFlags,
+}
+
+impl PreprocessFlags {
+    pub fn options(&self) -> crowdfit_pipeline::Result<PreprocessOptions> {
+        Ok(PreprocessOptions {
+            extract: self.extract.options(),
+            maps: self.maps.params(),
+            cluster: self.cluster.options(),
+            graph: self.graph.params()?,
+        })
+    }
+}

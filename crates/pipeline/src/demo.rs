@@ -1,0 +1,488 @@
+//! The main job on the built-in default, end to end: simulate, preprocess, fit, evaluate,
+//! draw; [`run`] returns a [`DemoReport`], rendered to markdown by
+//! [`DemoReport::to_markdown`].
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use crowdfit_runtime::{FitterParams, Graph, Method};
+use crowdfit_sim::example_based::ExampleCrowdParams;
+use crowdfit_sim::flock::FlockParams;
+use crowdfit_sim::rules::RulesParams;
+use crowdfit_sim::storefront::StorefrontParams;
+use crowdfit_traj::{Scene, write_csv};
+use rayon::prelude::*;
+
+use crate::eval::{Measured, ReportFormat, Summary, actions, report, summary};
+use crate::fit::fit_scene;
+use crate::inputs::scene_at;
+use crate::params::PreprocessOptions;
+use crate::plot::grouped_bars;
+use crate::render::render_maps;
+use crate::stages::preprocess;
+use crate::{Observer, Quiet, Result, paper};
+
+/// What the demo runs on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DemoConfig {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Length of the training and held-out store-front scenes, seconds.
+    pub seconds: f64,
+    /// Length of the flock, example-based and rule-based crowds, seconds.
+    pub crowd_seconds: f64,
+    /// Seed of the training scene (the held-out one uses seed + 1, the crowds + 2, + 3, + 4).
+    pub seed: u64,
+    /// Real data folder (UCY zara01 and ETH hotel are fitted when present).
+    pub data: PathBuf,
+}
+
+impl Default for DemoConfig {
+    fn default() -> Self {
+        Self {
+            out: PathBuf::from("out/demo"),
+            seconds: 1200.0,
+            crowd_seconds: 120.0,
+            seed: 1,
+            data: PathBuf::from("../shared/data"),
+        }
+    }
+}
+
+/// One crowd of §6.3 fitted with the graph.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CrowdRow {
+    pub label: String,
+    pub people: usize,
+    pub instances: u64,
+    /// Talking as % of fitted action instances.
+    pub talk_pct: f64,
+    /// Solo actions (phone, look down, watch) as % of fitted action instances.
+    pub solo_pct: f64,
+    pub mean_talk_frames: f64,
+}
+
+/// What the demo made and measured.
+#[derive(Debug, Clone)]
+pub struct DemoReport {
+    pub config: DemoConfig,
+    /// Seconds from start to the report.
+    pub seconds_taken: f64,
+    pub train_people: usize,
+    pub test_people: usize,
+    /// Table 1 as `crowdfit eval` writes it (markdown).
+    pub table1: String,
+    /// Each method of Table 1 (graph, random, random-vm) against the held-out truth.
+    pub methods: Vec<(String, Summary)>,
+    /// Table 2: W_none and the action instances it gave.
+    pub wnone: Vec<(f64, u64)>,
+    /// §6.3: the held-out store-front scene first, then the crowds.
+    pub crowds: Vec<CrowdRow>,
+    pub graph: PathBuf,
+    /// The held-out scene fitted with the graph.
+    pub tagged: PathBuf,
+    pub maps_dir: PathBuf,
+    pub plots: Vec<PathBuf>,
+    pub report: PathBuf,
+}
+
+/// A fit the demo runs.
+enum Job {
+    /// A Table 1 method on the held-out scene.
+    Method(&'static str, Method),
+    /// The W_none sweep on the held-out scene.
+    WNone(f64),
+    /// A crowd of §6.3 (index into the crowds), with the default parameters.
+    Crowd(usize),
+}
+
+/// Runs the demo; writes artifacts, tagged CSVs, map pictures, plots and `report.md`
+/// into `c.out`.
+pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
+    let start = Instant::now();
+    let dir = &c.out;
+    crate::create_dir(dir)?;
+    let path = |n: &str| dir.join(n);
+    let phase = |msg: &str| obs.note(&format!("[{:5.1} s] {msg}", start.elapsed().as_secs_f64()));
+
+    // 1. Scenes and crowds.
+    phase("simulating the store-front scenes, a flock and a rule-based crowd");
+    let sf = |seed: u64| {
+        crowdfit_sim::storefront::generate(
+            &StorefrontParams {
+                seconds: c.seconds,
+                ..StorefrontParams::default()
+            },
+            seed,
+        )
+    };
+    let (train, test) = rayon::join(|| sf(c.seed), || sf(c.seed + 1));
+    write_csv(&path("train.csv"), &train.scene, Some(&train.targets))?;
+    write_csv(&path("test.csv"), &test.scene, Some(&test.targets))?;
+    let flock = crowdfit_sim::flock::generate(
+        &FlockParams {
+            seconds: c.crowd_seconds,
+            ..FlockParams::default()
+        },
+        c.seed + 2,
+    );
+    let rules = crowdfit_sim::rules::generate(
+        &RulesParams {
+            seconds: c.crowd_seconds,
+            ..RulesParams::default()
+        },
+        c.seed + 3,
+    );
+    let example_based = crowdfit_sim::example_based::generate(
+        &[&train.scene],
+        &ExampleCrowdParams {
+            seconds: c.crowd_seconds,
+            ..ExampleCrowdParams::default()
+        },
+        c.seed + 4,
+    )?;
+    write_csv(&path("example-based.csv"), &example_based, None)?;
+    write_csv(&path("flock.csv"), &flock, None)?;
+    write_csv(&path("rules.csv"), &rules, None)?;
+
+    // 2. Preprocess, with every default.
+    phase("preprocessing the training scene into an action graph");
+    let pre = preprocess(
+        &[path("train.csv")],
+        &PreprocessOptions::default(),
+        &path("graph"),
+        false,
+        obs,
+    )?;
+    let graph = Arc::new(Graph::load(&pre.graph)?);
+    let maps_dir = path("maps");
+    render_maps(graph.maps(), &maps_dir, 1)?;
+
+    // 3. Fits.
+    phase("fitting: Table 1 methods, the W_none sweep and the crowds");
+    let mut crowds: Vec<(String, Scene)> = vec![
+        ("store-front (held out)".into(), test.scene.clone()),
+        ("flock".into(), flock),
+        ("example-based".into(), example_based),
+        ("rule-based".into(), rules),
+    ];
+    for (label, file) in [
+        ("UCY zara01", "ucy/crowds_zara01.vsp"),
+        ("ETH hotel", "eth/seq_hotel/obsmat.txt"),
+    ] {
+        let p = c.data.join(file);
+        if p.exists() {
+            crowds.push((label.into(), scene_at(&p, graph.fps())?));
+        }
+    }
+    let mut jobs: Vec<Job> = vec![
+        Job::Method("graph", Method::Graph),
+        Job::Method("random", Method::Random),
+        Job::Method("random-vm", Method::RandomValidity),
+    ];
+    jobs.extend(paper::TABLE2.iter().map(|&(w, _)| Job::WNone(w)));
+    jobs.extend((1..crowds.len()).map(Job::Crowd));
+    let fitted: Vec<Result<Scene>> = jobs
+        .par_iter()
+        .map(|job| {
+            let base = FitterParams::default().with_seed(c.seed);
+            let (file, scene, params) = match job {
+                Job::Method(name, m) => (
+                    format!("fit-test-{name}.csv"),
+                    &test.scene,
+                    base.with_method(*m),
+                ),
+                Job::WNone(w) => (
+                    format!("fit-test-wnone-{w}.csv"),
+                    &test.scene,
+                    base.with_none_weight(*w),
+                ),
+                Job::Crowd(ci) => {
+                    let (label, scene) = &crowds[*ci];
+                    let name = label.to_lowercase().replace([' ', '(', ')'], "-");
+                    (format!("fit-{name}.csv"), scene, base)
+                }
+            };
+            let (s, targets) = fit_scene(graph.clone(), scene, params, &[], &Quiet)?;
+            write_csv(&path(&file), &s, Some(&targets))?;
+            Ok(s)
+        })
+        .collect();
+    let fitted: Vec<Scene> = fitted.into_iter().collect::<Result<_>>()?;
+    let of = |want: fn(&Job) -> bool| -> Vec<&Scene> {
+        jobs.iter()
+            .zip(&fitted)
+            .filter(|(j, _)| want(j))
+            .map(|(_, s)| s)
+            .collect()
+    };
+
+    // 4. Evaluate and draw.
+    phase("evaluating and drawing");
+    let truth = Measured::of("truth", &test.scene);
+    let method_fits: Vec<Measured> = jobs
+        .iter()
+        .zip(&fitted)
+        .filter_map(|(j, s)| match j {
+            Job::Method(name, _) => Some(Measured::of(name, s)),
+            _ => None,
+        })
+        .collect();
+    let table1 = report(&truth, &method_fits, ReportFormat::Md);
+    let all: Vec<&Measured> = std::iter::once(&truth).chain(method_fits.iter()).collect();
+    let names = actions(&all);
+    let methods: Vec<(String, Summary)> = method_fits
+        .iter()
+        .map(|m| (m.label.clone(), summary(&truth, m, &names)))
+        .collect();
+    let per_method = |f: &dyn Fn(&Measured, &str) -> f64| -> Vec<(String, Vec<f64>)> {
+        all.iter()
+            .map(|m| (m.label.clone(), names.iter().map(|n| f(m, n)).collect()))
+            .collect()
+    };
+    let plots = vec![
+        path("plot_frequency.png"),
+        path("plot_length.png"),
+        path("plot_wnone.png"),
+    ];
+    grouped_bars(
+        &plots[0],
+        "Action frequency per method",
+        "% of action instances",
+        &names,
+        &per_method(&|m, n| 100.0 * m.share(n)),
+    )?;
+    grouped_bars(
+        &plots[1],
+        "Mean action length per method",
+        "frames",
+        &names,
+        &per_method(&|m, n| m.mean_len(n)),
+    )?;
+    let wnone: Vec<(f64, u64)> = paper::TABLE2
+        .iter()
+        .zip(of(|j| matches!(j, Job::WNone(_))))
+        .map(|(&(w, _), s)| (w, s.action_stats().total_action_instances()))
+        .collect();
+    grouped_bars(
+        &plots[2],
+        "Action instances against W_none",
+        "action instances",
+        &wnone.iter().map(|(w, _)| format!("W={w}")).collect::<Vec<_>>(),
+        &[
+            (
+                "crowdfit".to_owned(),
+                wnone.iter().map(|&(_, n)| n as f64).collect(),
+            ),
+            (
+                "paper".to_owned(),
+                paper::TABLE2.iter().map(|&(_, n)| n).collect(),
+            ),
+        ],
+    )?;
+    let crowd_fits = of(|j| matches!(j, Job::Method("graph", _) | Job::Crowd(_)));
+    let crowds: Vec<CrowdRow> = crowds
+        .iter()
+        .zip(crowd_fits)
+        .map(|((label, _), s)| crowd_row(label, s))
+        .collect();
+    let mut r = DemoReport {
+        config: c.clone(),
+        seconds_taken: 0.0,
+        train_people: train.scene.people.len(),
+        test_people: test.scene.people.len(),
+        table1,
+        methods,
+        wnone,
+        crowds,
+        graph: pre.graph,
+        tagged: path("fit-test-graph.csv"),
+        maps_dir,
+        plots,
+        report: path("report.md"),
+    };
+    r.seconds_taken = start.elapsed().as_secs_f64();
+    crowdfit_artifact::write_atomic(&r.report, r.to_markdown().as_bytes())?;
+    Ok(r)
+}
+
+/// The §6.3 row of a fitted crowd.
+fn crowd_row(label: &str, s: &Scene) -> CrowdRow {
+    let st = s.action_stats();
+    let total = st.total_action_instances();
+    let ids = |names: &[&str]| -> Vec<usize> {
+        names
+            .iter()
+            .filter_map(|n| s.actions.id(n))
+            .map(|i| i as usize)
+            .collect()
+    };
+    let talk = ids(&["talk_left", "talk_right"]);
+    let solo = ids(&["phone", "look_down", "look_at_watch"]);
+    let count = |v: &[usize]| v.iter().map(|&i| st.instances[i]).sum::<u64>();
+    let frames = |v: &[usize]| v.iter().map(|&i| st.frames[i]).sum::<u64>();
+    let pct = |x: u64| {
+        if total == 0 {
+            0.0
+        } else {
+            100.0 * x as f64 / total as f64
+        }
+    };
+    let talk_n = count(&talk);
+    CrowdRow {
+        label: label.to_owned(),
+        people: s.people.len(),
+        instances: total,
+        talk_pct: pct(talk_n),
+        solo_pct: pct(count(&solo)),
+        mean_talk_frames: if talk_n == 0 {
+            0.0
+        } else {
+            frames(&talk) as f64 / talk_n as f64
+        },
+    }
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+impl DemoReport {
+    /// `report.md`.
+    pub fn to_markdown(&self) -> String {
+        let c = &self.config;
+        let dir = &c.out;
+        let mut r = String::new();
+        let _ = writeln!(r, "# crowdfit demo report\n");
+        let _ = writeln!(
+            r,
+            "Made by `crowdfit demo --out {} --seconds {} --seed {}` in {:.1} s. Training scene: {} ({} people), held-out scene: {} ({} people), both {:.0} s of the built-in store-front scene.\n",
+            dir.display(),
+            c.seconds,
+            c.seed,
+            self.seconds_taken,
+            dir.join("train.csv").display(),
+            self.train_people,
+            dir.join("test.csv").display(),
+            self.test_people,
+            c.seconds
+        );
+        let _ = writeln!(
+            r,
+            "## Table 1: fitted actions against the held-out scene's true tags\n"
+        );
+        r.push_str(&self.table1);
+        let _ = writeln!(
+            r,
+            "\nThe paper's own Table 1 (action graph against its real data): TV distance {}, mean length error {}.\n",
+            paper::TABLE1_GRAPH_TV,
+            paper::TABLE1_GRAPH_LENGTH_ERROR
+        );
+        let plot = |i: usize| file_name(&self.plots[i]);
+        let _ = writeln!(
+            r,
+            "![frequency]({})\n![length]({})\n",
+            plot(0),
+            plot(1)
+        );
+        let _ = writeln!(r, "## Table 2: action instances against W_none\n");
+        let _ = writeln!(r, "| W_none | crowdfit | paper |\n|---:|---:|---:|");
+        for (&(w, n), &(_, p)) in self.wnone.iter().zip(&paper::TABLE2) {
+            let _ = writeln!(r, "| {w} | {n} | {p} |");
+        }
+        let _ = writeln!(r, "\n![W_none]({})\n", plot(2));
+        let _ = writeln!(r, "## §6.3: one graph, different crowds\n");
+        let _ = writeln!(
+            r,
+            "| crowd | people | action instances | talk % | solo % (phone, look down, watch) | mean talk length |\n|---|---:|---:|---:|---:|---:|"
+        );
+        for row in &self.crowds {
+            let _ = writeln!(
+                r,
+                "| {} | {} | {} | {:.1} | {:.1} | {:.0} |",
+                row.label,
+                row.people,
+                row.instances,
+                row.talk_pct,
+                row.solo_pct,
+                row.mean_talk_frames
+            );
+        }
+        let paper_crowds: Vec<String> = paper::CROWDS
+            .iter()
+            .map(|(l, t, _)| format!("{t}% ({l})"))
+            .collect();
+        let paper_solo: Vec<String> = paper::CROWDS.iter().map(|(_, _, s)| format!("{s}%")).collect();
+        let _ = writeln!(
+            r,
+            "\nThe held-out store-front row is the reference (a crowd like the one the graph was trained on). The paper: talk {}; solo {}.\n",
+            paper_crowds.join(", "),
+            paper_solo.join(" / ")
+        );
+        let _ = writeln!(
+            r,
+            "## Maps\n\nOne picture per action and stimulus type in `maps/` (heat: influence; blue: validity circles; arrow: the subject).\n"
+        );
+        for img in [
+            "talk_left_person",
+            "talk_right_person",
+            "look_left_poi",
+            "look_right_poi",
+        ] {
+            let _ = writeln!(r, "![{img}](maps/map_{img}.png)");
+        }
+        r
+    }
+
+    /// The summary the command line prints.
+    pub fn summary_text(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "crowdfit demo: done in {:.1} s, everything in {}",
+            self.seconds_taken,
+            self.config.out.display()
+        );
+        let _ = writeln!(s, "  held-out store-front, against its true tags:");
+        for (label, x) in &self.methods {
+            let _ = writeln!(
+                s,
+                "    {label:<10} TV distance {:.3}  mean length error {:.3}  thin-air rate {:.3}  instances {:.2}x",
+                x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio
+            );
+        }
+        let _ = writeln!(
+            s,
+            "    (the paper's action graph: TV {}, mean length error {})",
+            paper::TABLE1_GRAPH_TV,
+            paper::TABLE1_GRAPH_LENGTH_ERROR
+        );
+        let counts: Vec<u64> = self.wnone.iter().map(|&(_, n)| n).collect();
+        let ws: Vec<String> = self.wnone.iter().map(|(w, _)| w.to_string()).collect();
+        let ps: Vec<String> = paper::TABLE2.iter().map(|(_, p)| p.to_string()).collect();
+        let _ = writeln!(
+            s,
+            "  W_none {} -> action instances {counts:?} (paper: {})",
+            ws.join("/"),
+            ps.join("/")
+        );
+        for row in &self.crowds {
+            let _ = writeln!(
+                s,
+                "  {:<24} talk {:5.1}%  solo {:5.1}%  mean talk {:3.0} frames",
+                row.label, row.talk_pct, row.solo_pct, row.mean_talk_frames
+            );
+        }
+        let _ = writeln!(s, "  report:   {}", self.report.display());
+        let _ = writeln!(s, "  graph:    {}", self.graph.display());
+        let _ = writeln!(s, "  tagged:   {}", self.tagged.display());
+        let _ = writeln!(s, "  maps:     {}/", self.maps_dir.display());
+        let plots: Vec<String> = self.plots.iter().map(|p| p.display().to_string()).collect();
+        let _ = writeln!(s, "  plots:    {}", plots.join(", "));
+        s
+    }
+}

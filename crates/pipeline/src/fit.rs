@@ -1,0 +1,180 @@
+//! Fitting recorded or simulated trajectories with a graph, and calibration: do the
+//! graph's decision probabilities match where held-out examples truly went?
+
+use std::collections::{BTreeMap, HashMap};
+use std::sync::Arc;
+
+use crowdfit_extract::extract;
+use crowdfit_runtime::build::Calibration;
+use crowdfit_runtime::{Fitter, FitterParams, Graph, SceneFeed, TargetId, id_of};
+use crowdfit_traj::Scene;
+
+use crate::{Error, Observer, Result};
+
+/// Per track and frame, the id of what the fitted action is directed at.
+pub type Targets = Vec<Vec<Option<String>>>;
+
+/// Fits `scene` with `graph`: returns it with fitted tags (only the actions used, in
+/// canonical order) and the per-track per-frame targets. `weights` scale actions for
+/// every agent (`ACTION=W`).
+pub fn fit_scene(
+    graph: Arc<Graph>,
+    scene: &Scene,
+    params: FitterParams,
+    weights: &[(String, f64)],
+    obs: &dyn Observer,
+) -> Result<(Scene, Targets)> {
+    let mut fitter = Fitter::new(graph, params)?;
+    for (a, w) in weights {
+        fitter.set_action_weight(a, *w)?;
+    }
+    let mut out = scene.clone();
+    out.actions = fitter.graph().actions().clone();
+    let names: HashMap<u64, &str> = scene
+        .people
+        .iter()
+        .map(|t| (id_of(&t.id), t.id.as_str()))
+        .chain(scene.pois.iter().map(|p| (id_of(&p.id), p.id.as_str())))
+        .collect();
+    if names.len() != scene.people.len() + scene.pois.len() {
+        return Err(Error::param(
+            "ids",
+            "ids that hash apart",
+            "two ids of the input that hash alike; rename one",
+        ));
+    }
+    let feed = SceneFeed::new(scene);
+    let index: HashMap<u64, usize> = feed
+        .ids
+        .iter()
+        .enumerate()
+        .map(|(i, &id)| (id, i))
+        .collect();
+    let mut targets: Targets = scene.people.iter().map(|t| vec![None; t.len()]).collect();
+    let (f0, f1) = scene.frame_range();
+    let mut input = Vec::new();
+    for f in f0..f1 {
+        if (f - f0) % 250 == 0 {
+            obs.message(&format!("frame {} of {}", f - f0, f1 - f0));
+        }
+        feed.agents_at(f, &mut input);
+        for (id, tag) in fitter.step(f, &input, &feed.pois) {
+            let ti = index[id];
+            let k = (f - out.people[ti].start_frame) as usize;
+            out.people[ti].tags[k] = tag.action.0;
+            targets[ti][k] = tag.target.map(|t| match t {
+                TargetId::Agent(a) | TargetId::Poi(a) => names
+                    .get(&a)
+                    .map_or_else(|| a.to_string(), |s| (*s).to_owned()),
+            });
+        }
+    }
+    // Keep only the actions used, in canonical order (tracks are already canonical).
+    out.canonicalize();
+    Ok((out, targets))
+}
+
+/// One row of a calibration table: a target action, its mean predicted probability and
+/// the share of the examples that truly went there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CalibrationRow {
+    pub action: String,
+    pub predicted: f64,
+    pub truth: f64,
+}
+
+/// The calibration of decisions leaving `from`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CalibrationReport {
+    pub from: String,
+    /// Decisions scored.
+    pub decisions: usize,
+    pub rows: Vec<CalibrationRow>,
+}
+
+/// Scores every `step`-th example of `truth` that leaves `from` as a decision every Δ
+/// frames would (the fitter's own candidate scores and probabilities, with `params`'s
+/// W_none), and compares the mean probabilities with where the examples went.
+pub fn calibration(
+    graph: &Graph,
+    truth: &Scene,
+    from: &str,
+    step: usize,
+    params: FitterParams,
+) -> Result<CalibrationReport> {
+    let ex = extract(&[truth], graph.extract_params())?;
+    let Some(from_id) = graph.actions().id(from) else {
+        return Err(Error::Unknown {
+            what: "action",
+            name: from.to_owned(),
+            known: graph.actions().names().join(", "),
+        });
+    };
+    let mut cal = Calibration::new(graph, params);
+    let mut rows: BTreeMap<u16, (f64, f64)> = BTreeMap::new();
+    let mut n = 0usize;
+    for e in ex.examples.iter().step_by(step.max(1)) {
+        if graph.actions().id(ex.actions.name(e.from)) != Some(from_id) {
+            continue;
+        }
+        let probs = cal.probabilities(from_id, &e.config);
+        if probs.is_empty() {
+            continue;
+        }
+        n += 1;
+        for &(k, p) in probs {
+            rows.entry(k).or_default().0 += p;
+        }
+        if let Some(t) = graph.actions().id(ex.actions.name(e.to)) {
+            rows.entry(t).or_default().1 += 1.0;
+        }
+    }
+    let d = n.max(1) as f64;
+    Ok(CalibrationReport {
+        from: from.to_owned(),
+        decisions: n,
+        rows: rows
+            .into_iter()
+            .map(|(k, (p, t))| CalibrationRow {
+                action: graph.actions().name(k).to_owned(),
+                predicted: p / d,
+                truth: t / d,
+            })
+            .collect(),
+    })
+}
+
+impl CalibrationReport {
+    /// The report as text, `mode` naming the graph's scoring mode.
+    pub fn text(&self, mode: &str) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "{} decisions from `{}` scored ({mode})",
+            self.decisions, self.from
+        );
+        let _ = writeln!(s, "{:<16} {:>10} {:>10}", "to", "predicted", "true");
+        for r in &self.rows {
+            let _ = writeln!(
+                s,
+                "{:<16} {:>10.4} {:>10.4}",
+                r.action, r.predicted, r.truth
+            );
+        }
+        s
+    }
+}
+
+/// The scoring mode of a graph in words (`symmetric similarity, uniform weights`).
+pub fn scoring_mode(graph: &Graph) -> String {
+    let p = graph.cluster_params();
+    format!(
+        "{} similarity, {} weights",
+        if p.symmetric { "symmetric" } else { "one-way" },
+        match p.weighting {
+            crowdfit_cluster::Weighting::Uniform => "uniform",
+            crowdfit_cluster::Weighting::TargetMap => "map",
+        }
+    )
+}

@@ -1,0 +1,182 @@
+//! The built-in scenes and crowds, from one set of options.
+
+use std::path::PathBuf;
+
+use crowdfit_sim::World;
+use crowdfit_sim::example_based::ExampleCrowdParams;
+use crowdfit_sim::flock::FlockParams;
+use crowdfit_sim::rules::RulesParams;
+use crowdfit_sim::storefront::{BehaviourParams, StorefrontParams};
+use crowdfit_traj::Scene;
+
+use crate::fit::Targets;
+use crate::inputs::scene_at;
+use crate::{Error, Result};
+
+/// What to generate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// The annotated store-front scene (the built-in training input).
+    Storefront,
+    /// One large group walking together (boids).
+    Flock,
+    /// Individuals crossing both ways (social forces).
+    Rules,
+    /// Agents steering by the most similar stored example (needs example scenes).
+    ExampleBased,
+}
+
+impl Kind {
+    /// The kind's name as the command line spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Storefront => "storefront",
+            Kind::Flock => "flock",
+            Kind::Rules => "rules",
+            Kind::ExampleBased => "example-based",
+        }
+    }
+}
+
+/// Options of every generator; each uses those that apply to it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateOptions {
+    /// The same seed gives a byte-identical scene.
+    pub seed: u64,
+    /// Duration, seconds (`None`: the generator's default).
+    pub seconds: Option<f64>,
+    /// Agents (flock, rules) or most people at once (store-front, example-based)
+    /// (`None`: the generator's default).
+    pub agents: Option<usize>,
+    pub fps: f64,
+    pub world: World,
+    /// Store-front: people arriving per second, both ends together.
+    pub arrivals_per_s: f64,
+    /// Store-front and example-based: share of arriving parties that are groups.
+    pub group_share: f64,
+    /// Store-front: behaviour rules' start rates per second, by rule name.
+    pub rates: Vec<(String, f64)>,
+    /// Store-front: behaviour rules' mean durations in frames, by rule name.
+    pub mean_frames: Vec<(String, f64)>,
+    /// Example-based: annotated scenes whose people's next steps the agents follow.
+    pub examples: Vec<PathBuf>,
+}
+
+impl Default for SimulateOptions {
+    fn default() -> Self {
+        let sf = StorefrontParams::default();
+        Self {
+            seed: 1,
+            seconds: None,
+            agents: None,
+            fps: sf.fps,
+            world: World::default(),
+            arrivals_per_s: sf.arrivals_per_s,
+            group_share: sf.group_share,
+            rates: Vec::new(),
+            mean_frames: Vec::new(),
+            examples: Vec::new(),
+        }
+    }
+}
+
+/// Generates a scene of `kind`; the store-front scene comes with its targets.
+pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Targets>)> {
+    if !(o.fps > 0.0 && o.fps.is_finite()) {
+        return Err(Error::param("fps", "a positive number", o.fps));
+    }
+    if let Some(s) = o.seconds.filter(|s| !(*s > 0.0 && s.is_finite())) {
+        return Err(Error::param("seconds", "a positive number", s));
+    }
+    let world = o.world.clone();
+    Ok(match kind {
+        Kind::Storefront => {
+            let mut behaviour = BehaviourParams::default();
+            for (list, is_rate) in [(&o.rates, true), (&o.mean_frames, false)] {
+                for (k, v) in list {
+                    if !v.is_finite() || *v < 0.0 {
+                        return Err(Error::param(
+                            k,
+                            "a finite non-negative number",
+                            v,
+                        ));
+                    }
+                    let Some(rule) = behaviour.rule_mut(k) else {
+                        return Err(Error::Unknown {
+                            what: "behaviour rule",
+                            name: k.clone(),
+                            known: BehaviourParams::RULE_NAMES.join(", "),
+                        });
+                    };
+                    if is_rate {
+                        rule.rate_per_s = *v;
+                    } else {
+                        rule.mean_frames = v.max(1.0);
+                    }
+                }
+            }
+            let d = StorefrontParams::default();
+            let p = StorefrontParams {
+                seconds: o.seconds.unwrap_or(d.seconds),
+                fps: o.fps,
+                world,
+                arrivals_per_s: o.arrivals_per_s,
+                max_people: o.agents.unwrap_or(d.max_people),
+                group_share: o.group_share.clamp(0.0, 1.0),
+                behaviour,
+                ..d
+            };
+            let g = crowdfit_sim::storefront::generate(&p, o.seed);
+            (g.scene, Some(g.targets))
+        }
+        Kind::Flock => {
+            let d = FlockParams::default();
+            let p = FlockParams {
+                seconds: o.seconds.unwrap_or(d.seconds),
+                fps: o.fps,
+                world,
+                agents: o.agents.unwrap_or(d.agents),
+                ..d
+            };
+            (crowdfit_sim::flock::generate(&p, o.seed), None)
+        }
+        Kind::Rules => {
+            let d = RulesParams::default();
+            let p = RulesParams {
+                seconds: o.seconds.unwrap_or(d.seconds),
+                fps: o.fps,
+                world,
+                agents: o.agents.unwrap_or(d.agents),
+                ..d
+            };
+            (crowdfit_sim::rules::generate(&p, o.seed), None)
+        }
+        Kind::ExampleBased => {
+            if o.examples.is_empty() {
+                return Err(Error::param(
+                    "examples",
+                    "annotated scenes to learn steering from (--examples FILE ...)",
+                    "none",
+                ));
+            }
+            let mut sources = Vec::new();
+            for f in &o.examples {
+                sources.push(scene_at(f, o.fps)?);
+            }
+            let refs: Vec<_> = sources.iter().collect();
+            let d = ExampleCrowdParams::default();
+            let p = ExampleCrowdParams {
+                seconds: o.seconds.unwrap_or(d.seconds),
+                fps: o.fps,
+                world,
+                max_people: o.agents.unwrap_or(d.max_people),
+                group_share: o.group_share.clamp(0.0, 1.0),
+                ..d
+            };
+            (
+                crowdfit_sim::example_based::generate(&refs, &p, o.seed)?,
+                None,
+            )
+        }
+    })
+}

@@ -1,0 +1,193 @@
+//! The preprocessing stages as library functions: import → extract → maps → cluster →
+//! graph, each writing a versioned artifact and skipped when it is up to date.
+
+use std::path::{Path, PathBuf};
+
+use crowdfit_artifact::Artifact;
+use crowdfit_cluster::{ClustersBody, cluster_examples};
+use crowdfit_extract::{ExamplesBody, extract};
+use crowdfit_maps::{MapParams, MapsBody, build_maps};
+use crowdfit_runtime::build::{GraphBody, GraphParams, build_graph};
+use crowdfit_traj::SceneBody;
+
+use crate::inputs::{Format, import_provenance, load_scene, resolve_format};
+use crate::params::{ClusterOptions, ExtractOptions, ImportParams, PreprocessOptions, provenance_of};
+use crate::stage::{self, Outcome};
+use crate::{Error, Observer, Result};
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// The extract stage: scenes (CSV, vsp, obsmat or scene artifacts; each its own video)
+/// into the examples artifact `out` (paper §4.1).
+pub fn extract_stage(
+    scenes: &[PathBuf],
+    o: &ExtractOptions,
+    out: &Path,
+    force: bool,
+    obs: &dyn Observer,
+) -> Result<Outcome> {
+    o.extract.validate()?;
+    let mut prov = provenance_of("extract", o)?;
+    for s in scenes {
+        prov = prov.input(&file_name(s), stage::input_digest(s)?);
+    }
+    let read = ImportParams {
+        fps: o.csv_fps,
+        ..ImportParams::default()
+    };
+    stage::run::<ExamplesBody>("extract", out, prov, force, obs, || {
+        let mut loaded = Vec::new();
+        for s in scenes {
+            obs.message(&format!("reading {}", s.display()));
+            loaded.push(load_scene(s, &read, None)?.scene);
+        }
+        obs.message("extracting examples");
+        let refs: Vec<_> = loaded.iter().collect();
+        Ok(extract(&refs, &o.extract)?)
+    })
+}
+
+/// The maps stage: examples into stimuli and validity maps (paper §4.2, §4.3).
+pub fn maps_stage(
+    examples: &Path,
+    p: &MapParams,
+    out: &Path,
+    force: bool,
+    obs: &dyn Observer,
+) -> Result<Outcome> {
+    let prov = provenance_of("maps", p)?.input("examples", stage::input_digest(examples)?);
+    stage::run::<MapsBody>("maps", out, prov, force, obs, || {
+        obs.message(&format!("reading {}", examples.display()));
+        let ex: Artifact<ExamplesBody> = crowdfit_artifact::read(examples)?;
+        obs.message("building stimuli and validity maps");
+        Ok(MapsBody {
+            maps: build_maps(&ex.body, p)?,
+        })
+    })
+}
+
+/// The cluster stage: each edge's examples into weighted representatives with the fast
+/// query's index (paper §6.2).
+pub fn cluster_stage(
+    examples: &Path,
+    maps: &Path,
+    o: &ClusterOptions,
+    out: &Path,
+    force: bool,
+    obs: &dyn Observer,
+) -> Result<Outcome> {
+    // The sample count comes from the examples' parameters, which their digest pins.
+    let ex: Artifact<ExamplesBody> = crowdfit_artifact::read(examples)?;
+    let params = o.params(ex.body.params.samples())?;
+    let prov = provenance_of("cluster", &params)?
+        .input("examples", stage::input_digest(examples)?)
+        .input("maps", stage::input_digest(maps)?);
+    stage::run::<ClustersBody>("cluster", out, prov, force, obs, || {
+        let m: Artifact<MapsBody> = crowdfit_artifact::read(maps)?;
+        if m.body.maps.actions != ex.body.actions {
+            return Err(Error::input(
+                maps,
+                format!(
+                    "disagrees with {} on the action set; rebuild the maps from these examples",
+                    examples.display()
+                ),
+            ));
+        }
+        obs.message(&format!("clustering {} examples", ex.body.examples.len()));
+        Ok(cluster_examples(&ex.body, &m.body.maps, &params))
+    })
+}
+
+/// The graph stage: examples, maps and clusters into the action graph (paper §4.4).
+pub fn graph_stage(
+    examples: &Path,
+    maps: &Path,
+    clusters: &Path,
+    p: &GraphParams,
+    out: &Path,
+    force: bool,
+    obs: &dyn Observer,
+) -> Result<Outcome> {
+    let prov = provenance_of("graph", p)?
+        .input("examples", stage::input_digest(examples)?)
+        .input("maps", stage::input_digest(maps)?)
+        .input("clusters", stage::input_digest(clusters)?);
+    stage::run::<GraphBody>("graph", out, prov, force, obs, || {
+        obs.message("reading stage artifacts");
+        let ex: Artifact<ExamplesBody> = crowdfit_artifact::read(examples)?;
+        let m: Artifact<MapsBody> = crowdfit_artifact::read(maps)?;
+        let c: Artifact<ClustersBody> = crowdfit_artifact::read(clusters)?;
+        obs.message("building the action graph");
+        Ok(GraphBody {
+            graph: build_graph(ex.body.params, ex.body.fps, m.body.maps, c.body, p.clone())?,
+        })
+    })
+}
+
+/// What `preprocess` made.
+#[derive(Debug, Clone)]
+pub struct Preprocessed {
+    /// The graph artifact.
+    pub graph: PathBuf,
+    /// True when some stage was recomputed.
+    pub recomputed: bool,
+}
+
+/// The whole preprocessing pipeline into folder `dir`: each input (one video, its own
+/// scene) imported, then extract, maps, cluster and graph, each skipped when up to date.
+pub fn preprocess(
+    inputs: &[PathBuf],
+    o: &PreprocessOptions,
+    dir: &Path,
+    force: bool,
+    obs: &dyn Observer,
+) -> Result<Preprocessed> {
+    crate::create_dir(dir)?;
+    let mut scenes = Vec::new();
+    let mut any = false;
+    let read = ImportParams {
+        fps: o.extract.csv_fps,
+        ..ImportParams::default()
+    };
+    for (i, input) in inputs.iter().enumerate() {
+        if Format::guess(input) == Some(Format::Scene) {
+            scenes.push(input.clone());
+            continue;
+        }
+        let stem = input
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let out = dir.join(format!("scene-{i:02}-{stem}.bin"));
+        // The import's provenance needs the input's digest only.
+        let format = resolve_format(input, &read)?;
+        let digest = crowdfit_artifact::digest_file(input)?;
+        let prov = import_provenance(input, &read, format, digest, None)?;
+        let done = stage::run::<SceneBody>("import", &out, prov, force, obs, || {
+            obs.message(&format!("reading {}", input.display()));
+            let loaded = load_scene(input, &read, None)?;
+            Ok(SceneBody {
+                scene: loaded.scene,
+                report: loaded.report,
+            })
+        })?;
+        any |= !done.up_to_date;
+        scenes.push(out);
+    }
+    let examples = dir.join("examples.bin");
+    let maps = dir.join("maps.bin");
+    let clusters = dir.join("clusters.bin");
+    let graph = dir.join("graph.bin");
+    any |= !extract_stage(&scenes, &o.extract, &examples, force, obs)?.up_to_date;
+    any |= !maps_stage(&examples, &o.maps, &maps, force, obs)?.up_to_date;
+    any |= !cluster_stage(&examples, &maps, &o.cluster, &clusters, force, obs)?.up_to_date;
+    any |= !graph_stage(&examples, &maps, &clusters, &o.graph, &graph, force, obs)?.up_to_date;
+    Ok(Preprocessed {
+        graph,
+        recomputed: any,
+    })
+}

@@ -1,0 +1,3 @@
+//! The pipeline library: provenance covers every parameter, and the stages run make-style.
+
+mod provenance;

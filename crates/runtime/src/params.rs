@@ -1,0 +1,97 @@
+//! The fitter's parameters: how actions are chosen and how often.
+
+/// How actions are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// The action graph (the method).
+    Graph,
+    /// Baseline: at each decision, an action drawn with the training data's frequencies.
+    Random,
+    /// Baseline: like `Random`, but only among actions that pass their validity test.
+    RandomValidity,
+}
+
+/// Parameters of a fitter. Start from [`FitterParams::default`] and change what you need
+/// (fields or the `with_*` methods); new parameters may be added in later versions.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct FitterParams {
+    /// Seed of every agent's generator (each agent's stream comes from (seed, agent id)).
+    pub seed: u64,
+    /// Decide every this many frames (0 = the graph's Δ). Between decisions an action only
+    /// ends when its validity test fails. Deciding every d ≠ Δ frames scales the
+    /// probability of leaving the current action by d/Δ, so lengths follow the data.
+    pub decide_every: u32,
+    /// W_none: multiplies the score of `none` (0 = act whenever anything is possible).
+    pub none_weight: f64,
+    /// How actions are chosen.
+    pub method: Method,
+    /// Score with the exhaustive reference instead of the fast query (same results,
+    /// slower; for benchmarks): set through [`crate::build::with_exhaustive_query`].
+    pub(crate) exhaustive: bool,
+}
+
+impl Default for FitterParams {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            decide_every: 0,
+            none_weight: 1.0,
+            method: Method::Graph,
+            exhaustive: false,
+        }
+    }
+}
+
+impl FitterParams {
+    /// With this seed.
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// With this W_none.
+    pub fn with_none_weight(mut self, w: f64) -> Self {
+        self.none_weight = w;
+        self
+    }
+
+    /// With this method.
+    pub fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// Deciding every this many frames (0: the graph's Δ).
+    pub fn with_decide_every(mut self, frames: u32) -> Self {
+        self.decide_every = frames;
+        self
+    }
+}
+
+/// What every decision of a fitter reads besides the graph and the agents: the
+/// parameters, the user's global action weights and the training frequencies (for the
+/// random baselines).
+#[derive(Debug, Clone)]
+pub(crate) struct Policy {
+    pub params: FitterParams,
+    /// Per action id, the global weight (1 unless the user scaled it).
+    pub weights: Vec<f64>,
+    /// Per action id, the share of training examples leading to it.
+    pub frequencies: Vec<f64>,
+}
+
+impl Policy {
+    /// The weight of `action` for an agent with per-agent weights `own` (empty: all 1):
+    /// global × own × (W_none for `none`).
+    pub fn weight(&self, own: &[f64], action: u16) -> f64 {
+        let g = self.weights[action as usize];
+        let own = own.get(action as usize).copied().unwrap_or(1.0);
+        let none = if action == crowdfit_traj::NONE {
+            self.params.none_weight
+        } else {
+            1.0
+        };
+        g * own * none
+    }
+}
