@@ -1,12 +1,31 @@
 #!/usr/bin/env bash
 # The runtime crate is what games embed: its normal dependency tree must hold none of the
-# CLI's or the build-time crates. Run from the workspace root.
+# CLI's or the build-time crates, and a game loop must build with crowdfit_runtime as its
+# only crowdfit dependency. Run from the workspace root.
 set -euo pipefail
-forbidden='^(clap|csv|rayon|criterion|indicatif|anyhow|png|image) '
+forbidden='^(clap|csv|rayon|criterion|indicatif|anyhow|png|image|plotters|serde_json) '
 tree=$(cargo tree -p crowdfit_runtime -e normal --prefix none --offline 2>/dev/null || cargo tree -p crowdfit_runtime -e normal --prefix none)
 if bad=$(printf '%s\n' "$tree" | grep -E "$forbidden"); then
   echo "crowdfit_runtime depends on crates it must not:" >&2
   printf '%s\n' "$bad" | sort -u >&2
   exit 1
 fi
-echo "runtime boundary ok: $(printf '%s\n' "$tree" | sort -u | wc -l) crates, none of clap/csv/rayon/criterion/indicatif/anyhow/png"
+echo "runtime boundary ok: $(printf '%s\n' "$tree" | sort -u | wc -l) crates, none of clap/csv/rayon/criterion/indicatif/anyhow/png/plotters"
+
+# The CLI is argument parsing over the pipeline: it depends on no stage crate directly,
+# and no command module uses another.
+cli=$(cargo tree -p crowdfit_cli -e normal --depth 1 --prefix none --offline 2>/dev/null || cargo tree -p crowdfit_cli -e normal --depth 1 --prefix none)
+if printf '%s\n' "$cli" | grep -E '^crowdfit_(artifact|traj|sim|extract|maps|cluster|runtime) ' >&2; then
+  echo "crowdfit_cli depends on a stage crate directly; go through crowdfit_pipeline" >&2
+  exit 1
+fi
+if grep -nE 'crate::cmd_' crates/cli/src/*.rs >&2; then
+  echo "a command module uses another; move the shared part into crowdfit_pipeline or flags.rs" >&2
+  exit 1
+fi
+echo "cli layering ok: crowdfit_cli -> crowdfit_pipeline -> stage crates"
+
+# A game outside the workspace, with the workspace's locked versions.
+cp Cargo.lock tools/game-loop/Cargo.lock
+cargo build --quiet --manifest-path tools/game-loop/Cargo.toml --target-dir target/game-loop
+echo "game loop ok: tools/game-loop builds with crowdfit_runtime as its only crowdfit dependency"

@@ -1,3 +1,6 @@
+//! The artifact crate's error: every failure names the file, what was expected and found,
+//! and the command that remakes the artifact.
+
 use std::path::PathBuf;
 
 /// Everything that can go wrong reading or writing an artifact.

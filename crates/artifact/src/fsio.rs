@@ -1,3 +1,5 @@
+//! Atomic writes: a temporary file in the same folder, then a rename.
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

@@ -18,7 +18,7 @@ use crate::query::QueryScratch;
 /// Where the stimulus weights w_i of a candidate action come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Weighting {
-    /// SPEC: the candidate action's stimuli map (w_i = map value at the stimulus' cell).
+    /// The paper's: the candidate action's stimuli map (w_i = map value at the stimulus' cell).
     TargetMap,
     /// Every stimulus and the subject weigh the same, for every candidate, so the
     /// similarities of different candidate edges are on one scale.
@@ -62,14 +62,14 @@ pub struct ClusterParams {
     pub candidates: usize,
     pub none_mode: NoneMode,
     /// Score with min(Sim(Q, E), Sim(E, Q)) instead of Sim(Q, E): a representative whose
-    /// stimuli the query lacks is then less similar (SPEC's Sim ignores them).
+    /// stimuli the query lacks is then less similar (the paper's one-way Sim ignores them).
     pub symmetric: bool,
     pub weighting: Weighting,
 }
 
 impl ClusterParams {
     /// Defaults for `n` samples per trajectory: symmetric similarity with uniform weights
-    /// (measured better calibrated than SPEC's map-weighted one-way Sim; see
+    /// (measured better calibrated than the paper's map-weighted one-way Sim; see
     /// `docs/matching.md`), kernel floor 0.8, cluster threshold 0.97.
     pub fn defaults(n: usize) -> Self {
         Self {

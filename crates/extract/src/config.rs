@@ -1,3 +1,7 @@
+//! Stimulus types, the region of influence, the extraction parameters and the stimuli
+//! configuration, with `build_config`, the one function that makes a configuration for a
+//! training example and for a live query alike.
+
 use crowdfit_traj::{HeadingParams, LocalFrame, Vec2};
 use serde::{Deserialize, Serialize};
 
@@ -24,7 +28,7 @@ impl StimKind {
 }
 
 /// The region of influence: an ellipse centred on the subject with these semi-axes, x
-/// across and y along the heading (SPEC: inscribed in 3.5 m × 7 m).
+/// across and y along the heading (`docs/method.md`: inscribed in 3.5 m × 7 m).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Region {
     pub half_x_m: f64,
@@ -54,7 +58,7 @@ impl Region {
     }
 }
 
-/// Parameters of examples and queries (SPEC defaults).
+/// Parameters of examples and queries (defaults of `docs/method.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ExtractParams {
     /// Horizon Δ: the transition is (tag at t, tag at t + Δ).

@@ -1,3 +1,5 @@
+//! Examples: one per person and frame with a full history and horizon (paper §4.1).
+
 use std::collections::BTreeMap;
 
 use crowdfit_artifact::{ArtifactKind, Body};

@@ -1,3 +1,5 @@
+//! Building the stimuli maps (paper §4.2) and the validity regions (§4.3) from examples.
+
 use crowdfit_extract::{ExamplesBody, StimKind};
 use crowdfit_traj::{NONE, Vec2};
 

@@ -1,3 +1,5 @@
+//! The cell grid of the stimuli maps over the region's bounding rectangle.
+
 use crowdfit_traj::Vec2;
 use serde::{Deserialize, Serialize};
 

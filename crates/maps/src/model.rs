@@ -1,3 +1,6 @@
+//! The maps' data: parameters, stimuli maps, validity circles, and the queries the runtime
+//! asks of them (weights, the validity test).
+
 use crowdfit_artifact::{ArtifactKind, Body};
 use crowdfit_extract::{Config, Region, StimKind};
 use crowdfit_traj::{ActionSet, Vec2};
@@ -5,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::CellGrid;
 
-/// Parameters of the maps (SPEC defaults).
+/// Parameters of the maps (defaults of `docs/method.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MapParams {
     /// Stimuli-map resolution over the region's bounding rectangle (paper: 200 × 400).

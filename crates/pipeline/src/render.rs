@@ -153,7 +153,7 @@ fn render_one(m: &Maps, id: usize, kind: StimKind, scale: usize, path: &Path) ->
             17,
         ))
         .map_err(err)?;
-        root.draw(&text("influence", (bx0 as i32 - 4, by0 as i32 - 16), 12))
+        root.draw(&text("influence", (bx0 as i32 - 4, by0 as i32 - 18), 12))
             .map_err(err)?;
         for share in [1.0, 0.5, 0.25, 0.1, 0.0f64] {
             let y = by0 as f64 + (1.0 - share) * (by1 - by0 - 1) as f64;
@@ -169,8 +169,10 @@ fn render_one(m: &Maps, id: usize, kind: StimKind, scale: usize, path: &Path) ->
             ))
             .map_err(err)?;
         }
-        root.draw(&text("x max", (bx0 as i32 - 4, by1 as i32 + 6), 12))
-            .map_err(err)?;
+        for (k, line) in ["share of", "the largest"].iter().enumerate() {
+            root.draw(&text(line, (bx0 as i32 - 4, by1 as i32 + 6 + 14 * k as i32), 12))
+                .map_err(err)?;
+        }
         let y = (TITLE_PX as usize + mh + 16) as i32;
         let one_m = px_per_m.round() as i32;
         root.draw(&PathElement::new(

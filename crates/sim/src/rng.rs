@@ -1,3 +1,5 @@
+//! The generators' seeded random source.
+
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 

@@ -1,3 +1,5 @@
+//! The shared world of the generators: a sidewalk with window POIs.
+
 use crowdfit_traj::{Poi, Vec2};
 
 /// The shared world of the generators: a straight sidewalk along +x, from x = 0 to

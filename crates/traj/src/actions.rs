@@ -1,3 +1,5 @@
+//! The action set: names by id, `none` = 0, the paper's actions in its order.
+
 use serde::{Deserialize, Serialize};
 
 /// The id of `none`, the no-action tag.

@@ -1,3 +1,5 @@
+//! The trajectory crate's error: bad input names its file and line.
+
 use std::path::PathBuf;
 
 /// Errors of the trajectory readers and writers. Every variant about file content names

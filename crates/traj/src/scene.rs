@@ -1,3 +1,5 @@
+//! The scene model: tracks, POIs, groups, the action set, and per-action statistics.
+
 use std::collections::BTreeMap;
 
 use crowdfit_artifact::{ArtifactKind, Body};

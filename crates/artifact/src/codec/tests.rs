@@ -1,3 +1,5 @@
+//! Tests of the header layout, the checks on read and the round trip.
+
 use super::*;
 use std::path::PathBuf;
 

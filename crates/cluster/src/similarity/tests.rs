@@ -1,3 +1,5 @@
+//! Tests of Sim against the committed vectors and of its fast forms against the definition.
+
 use super::*;
 
 fn sc<'a>(p: &'a SimParams, topo: &'a Topology) -> Scoring<'a> {

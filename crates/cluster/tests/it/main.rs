@@ -99,7 +99,7 @@ fn fast_query_equals_exhaustive_reference_on_thousands_of_queries() {
 
 #[test]
 fn fast_query_equals_exhaustive_reference_in_the_other_scoring_modes() {
-    // SPEC's one-way Sim with map weights (uneven weights: some stimuli unsearched, the
+    // The paper's one-way Sim with map weights (uneven weights: some stimuli unsearched, the
     // two level choices mixed), symmetric with map weights, and a low kernel floor (where
     // λ ≤ 0 for crowded queries and nothing prunes).
     let g = generate(
