@@ -4,8 +4,7 @@
 use crowdfit_pipeline::extract::{ExtractParams, Region};
 use crowdfit_pipeline::maps::MapParams;
 use crowdfit_pipeline::params::{
-    ClusterOptions, ExtractOptions, PreprocessOptions, Similarity, WeightSource,
-    parse_assignments,
+    ClusterOptions, ExtractOptions, PreprocessOptions, Similarity, WeightSource, parse_assignments,
 };
 use crowdfit_pipeline::runtime::build::GraphParams;
 use crowdfit_pipeline::traj::HeadingParams;

@@ -12,7 +12,6 @@
 
 use serde::{Deserialize, Serialize};
 
-
 use crate::similarity::{Query, Scoring, d_p_sq};
 
 const LEAF: usize = 16;

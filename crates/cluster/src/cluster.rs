@@ -11,9 +11,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 use serde::{Deserialize, Serialize};
 
+use crate::query::QueryScratch;
 use crate::query::{EdgeIndex, Kernel};
 use crate::similarity::{Prepared, Query, Scoring, SimParams, Topology, similarity};
-use crate::query::QueryScratch;
 
 /// Where the stimulus weights w_i of a candidate action come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -110,7 +110,7 @@ pub enum EdgeScore {
     /// A `none` edge in [`NoneMode::Constant`]: one constant score, no representatives.
     Constant(f64),
     /// The kernel sum over the edge's clustered representatives.
-    Clustered(Clusters),
+    Clustered(Box<Clusters>),
 }
 
 /// An edge's clustered examples: representatives, their weights and the fast query's index.
@@ -147,7 +147,7 @@ impl ClusteredEdge {
     /// The edge's clusters (`None` for a constant edge).
     pub fn clusters(&self) -> Option<&Clusters> {
         match &self.score {
-            EdgeScore::Clustered(c) => Some(c),
+            EdgeScore::Clustered(c) => Some(c.as_ref()),
             EdgeScore::Constant(_) => None,
         }
     }
@@ -304,12 +304,12 @@ pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> Cl
             from: *from,
             to: *to,
             examples: list.len() as u64,
-            score: EdgeScore::Clustered(Clusters {
+            score: EdgeScore::Clustered(Box::new(Clusters {
                 reps,
                 weights,
                 index,
                 prepared,
-            }),
+            })),
         }
     };
     #[cfg(feature = "parallel")]

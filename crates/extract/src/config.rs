@@ -111,7 +111,6 @@ impl ExtractParams {
         }
         Ok(())
     }
-
 }
 
 /// A stimuli configuration in the subject's local frame. Trajectory 0 is the subject;

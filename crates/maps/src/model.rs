@@ -42,7 +42,6 @@ impl Default for MapParams {
     }
 }
 
-
 /// A Gaussian-filtered density grid of one stimulus type for one action.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StimuliMap {

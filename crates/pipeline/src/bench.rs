@@ -204,7 +204,9 @@ pub fn scale(quick: bool, obs: &dyn Observer) -> Result<ScaleReport> {
     };
     let label = g.label;
     for agents in [6usize, 11, 20, 40] {
-        obs.note(&format!("bench scale: {agents} agents on the {label} graph"));
+        obs.note(&format!(
+            "bench scale: {agents} agents on the {label} graph"
+        ));
         let c = crowd(agents, World::default(), secs, 8);
         rows.push(measure(
             format!("graph {label}, {agents} agents"),

@@ -270,7 +270,10 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         &plots[2],
         "Action instances against W_none",
         "action instances",
-        &wnone.iter().map(|(w, _)| format!("W={w}")).collect::<Vec<_>>(),
+        &wnone
+            .iter()
+            .map(|(w, _)| format!("W={w}"))
+            .collect::<Vec<_>>(),
         &[
             (
                 "crowdfit".to_owned(),
@@ -383,12 +386,7 @@ impl DemoReport {
             paper::TABLE1_GRAPH_LENGTH_ERROR
         );
         let plot = |i: usize| file_name(&self.plots[i]);
-        let _ = writeln!(
-            r,
-            "![frequency]({})\n![length]({})\n",
-            plot(0),
-            plot(1)
-        );
+        let _ = writeln!(r, "![frequency]({})\n![length]({})\n", plot(0), plot(1));
         let _ = writeln!(r, "## Table 2: action instances against W_none\n");
         let _ = writeln!(r, "| W_none | crowdfit | paper |\n|---:|---:|---:|");
         for (&(w, n), &(_, p)) in self.wnone.iter().zip(&paper::TABLE2) {
@@ -416,7 +414,10 @@ impl DemoReport {
             .iter()
             .map(|(l, t, _)| format!("{t}% ({l})"))
             .collect();
-        let paper_solo: Vec<String> = paper::CROWDS.iter().map(|(_, _, s)| format!("{s}%")).collect();
+        let paper_solo: Vec<String> = paper::CROWDS
+            .iter()
+            .map(|(_, _, s)| format!("{s}%"))
+            .collect();
         let _ = writeln!(
             r,
             "\nThe held-out store-front row is the reference (a crowd like the one the graph was trained on). The paper: talk {}; solo {}.\n",

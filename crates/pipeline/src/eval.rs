@@ -244,7 +244,8 @@ pub fn report(truth: &Measured, fitted: &[Measured], format: ReportFormat) -> St
                 .collect();
             let v = serde_json::json!({"truth": truth.label, "files": files, "against_truth": summaries});
             // A JSON value always serialises.
-            s = serde_json::to_string_pretty(&v).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+            s = serde_json::to_string_pretty(&v)
+                .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
             s.push('\n');
         }
     }

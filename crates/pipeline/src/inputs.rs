@@ -164,7 +164,12 @@ pub struct Imported {
 
 /// Imports `input` into `out`: a scene artifact (`.bin`, with provenance and import
 /// report) or annotated CSV (`.csv`).
-pub fn import(input: &Path, p: &ImportParams, groups: Option<&Path>, out: &Path) -> Result<Imported> {
+pub fn import(
+    input: &Path,
+    p: &ImportParams,
+    groups: Option<&Path>,
+    out: &Path,
+) -> Result<Imported> {
     let loaded = load_scene(input, p, groups)?;
     let ext = out
         .extension()

@@ -37,6 +37,5 @@ pub use observe::{Observer, Quiet};
 /// The crates the pipeline runs, for callers that need their types.
 pub use {
     crowdfit_artifact as artifact, crowdfit_cluster as cluster, crowdfit_extract as extract,
-    crowdfit_maps as maps, crowdfit_runtime as runtime, crowdfit_sim as sim,
-    crowdfit_traj as traj,
+    crowdfit_maps as maps, crowdfit_runtime as runtime, crowdfit_sim as sim, crowdfit_traj as traj,
 };

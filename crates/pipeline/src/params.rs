@@ -221,7 +221,11 @@ impl ClusterOptions {
             return Err(Error::param("r_max_m", "a positive value", self.r_max_m));
         }
         if !(0.0..1.0).contains(&self.r_min_cap) {
-            return Err(Error::param("r_min_cap", "a value in [0, 1)", self.r_min_cap));
+            return Err(Error::param(
+                "r_min_cap",
+                "a value in [0, 1)",
+                self.r_min_cap,
+            ));
         }
         Ok(ClusterParams {
             sim,

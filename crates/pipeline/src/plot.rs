@@ -141,12 +141,12 @@ fn bars_on<DB: DrawingBackend>(
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 12, y + 6)], color.filled()));
     }
     // Category names under their groups, in pixels below the axis.
-    let style = TextStyle::from((FONT, 14).into_font())
-        .color(&BLACK)
-        .pos(plotters::style::text_anchor::Pos::new(
+    let style = TextStyle::from((FONT, 14).into_font()).color(&BLACK).pos(
+        plotters::style::text_anchor::Pos::new(
             plotters::style::text_anchor::HPos::Center,
             plotters::style::text_anchor::VPos::Top,
-        ));
+        ),
+    );
     for (ci, name) in categories.iter().enumerate() {
         let (px, py) = chart.backend_coord(&(ci as f64 + 0.5, 0.0));
         root.draw(&Text::new(name.as_str(), (px, py + 8), style.clone()))

@@ -170,8 +170,12 @@ fn render_one(m: &Maps, id: usize, kind: StimKind, scale: usize, path: &Path) ->
             .map_err(err)?;
         }
         for (k, line) in ["share of", "the largest"].iter().enumerate() {
-            root.draw(&text(line, (bx0 as i32 - 4, by1 as i32 + 6 + 14 * k as i32), 12))
-                .map_err(err)?;
+            root.draw(&text(
+                line,
+                (bx0 as i32 - 4, by1 as i32 + 6 + 14 * k as i32),
+                12,
+            ))
+            .map_err(err)?;
         }
         let y = (TITLE_PX as usize + mh + 16) as i32;
         let one_m = px_per_m.round() as i32;

@@ -95,11 +95,7 @@ pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Target
             for (list, is_rate) in [(&o.rates, true), (&o.mean_frames, false)] {
                 for (k, v) in list {
                     if !v.is_finite() || *v < 0.0 {
-                        return Err(Error::param(
-                            k,
-                            "a finite non-negative number",
-                            v,
-                        ));
+                        return Err(Error::param(k, "a finite non-negative number", v));
                     }
                     let Some(rule) = behaviour.rule_mut(k) else {
                         return Err(Error::Unknown {

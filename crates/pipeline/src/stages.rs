@@ -11,7 +11,9 @@ use crowdfit_runtime::build::{GraphBody, GraphParams, build_graph};
 use crowdfit_traj::SceneBody;
 
 use crate::inputs::{Format, import_provenance, load_scene, resolve_format};
-use crate::params::{ClusterOptions, ExtractOptions, ImportParams, PreprocessOptions, provenance_of};
+use crate::params::{
+    ClusterOptions, ExtractOptions, ImportParams, PreprocessOptions, provenance_of,
+};
 use crate::stage::{self, Outcome};
 use crate::{Error, Observer, Result};
 

@@ -4,8 +4,8 @@ use std::path::Path;
 
 use crowdfit_artifact::{ArtifactKind, Body};
 use crowdfit_cluster::{
-    ClusterParams, ClusteredEdge, ClustersBody, EdgeScore, Prepared, Query, QueryScratch,
-    Topology, Weighting,
+    ClusterParams, ClusteredEdge, ClustersBody, EdgeScore, Prepared, Query, QueryScratch, Topology,
+    Weighting,
 };
 use crowdfit_extract::Config;
 use crowdfit_extract::ExtractParams;
@@ -33,7 +33,6 @@ impl Default for GraphParams {
         }
     }
 }
-
 
 /// A node of the action graph.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

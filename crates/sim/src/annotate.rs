@@ -213,7 +213,10 @@ pub(crate) fn annotate(
         present.extend((0..n).filter(|&i| scene.people[i].index_of(f).is_some()));
         let pos_of =
             |i: usize| scene.people[i].positions[(f - scene.people[i].start_frame) as usize];
-        let grid = Grid::new(crowdfit_traj::NEIGHBOUR_CELL_M, present.iter().map(|&i| pos_of(i)));
+        let grid = Grid::new(
+            crowdfit_traj::NEIGHBOUR_CELL_M,
+            present.iter().map(|&i| pos_of(i)),
+        );
         for &i in &present {
             let k = (f - scene.people[i].start_frame) as usize;
             let frame = LocalFrame::new(pos_of(i), headings[i][k]);

@@ -5,9 +5,11 @@
 
 use std::num::NonZero;
 
-use crowdfit_cluster::{Kernel, Prepared, Query, Scoring, SimParams, Topology, descriptor, similarity};
-use crowdfit_extract::{Config, ExtractParams, StimKind, Trajectory, build_config, extract};
 use crate::{World, separate};
+use crowdfit_cluster::{
+    Kernel, Prepared, Query, Scoring, SimParams, Topology, descriptor, similarity,
+};
+use crowdfit_extract::{Config, ExtractParams, StimKind, Trajectory, build_config, extract};
 use crowdfit_traj::{Grid, LocalFrame, NEIGHBOUR_CELL_M, NONE, Scene, Track, Vec2, unit_from_bits};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rand_chacha::ChaCha8Rng;

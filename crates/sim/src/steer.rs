@@ -62,7 +62,10 @@ impl Default for Forces {
 /// Advances every walker by `dt`. `party_x` gives the mean x of each party (to keep
 /// groups abreast).
 pub(crate) fn step(walkers: &mut [Walker], party_x: &[f64], world: &World, f: &Forces, dt: f64) {
-    let grid = Grid::new(crowdfit_traj::NEIGHBOUR_CELL_M, walkers.iter().map(|w| w.pos));
+    let grid = Grid::new(
+        crowdfit_traj::NEIGHBOUR_CELL_M,
+        walkers.iter().map(|w| w.pos),
+    );
     let mut near = Vec::new();
     let mut acc = vec![Vec2::ZERO; walkers.len()];
     for (i, w) in walkers.iter().enumerate() {

@@ -4,8 +4,8 @@
 //! (seed 77, every 47th example), and one decision with either query.
 
 use crowdfit_cluster::{
-    ClusterParams, ClusteredEdge, ClustersBody, Prepared, Query, QueryScratch,
-    cluster_examples, exhaustive_score,
+    ClusterParams, ClusteredEdge, ClustersBody, Prepared, Query, QueryScratch, cluster_examples,
+    exhaustive_score,
 };
 use crowdfit_extract::{Config, ExamplesBody, ExtractParams, extract};
 use crowdfit_maps::{MapParams, Maps, build_maps};
@@ -79,11 +79,7 @@ pub fn edge_score(
     p.weights(&s.maps, e.to, q, w);
     pq.reset(&p.sim, q, w);
     match e.clusters() {
-        Some(c) => c.score(
-            &p.scoring(&s.clusters.topology),
-            Query::new(q, pq),
-            scratch,
-        ),
+        Some(c) => c.score(&p.scoring(&s.clusters.topology), Query::new(q, pq), scratch),
         None => 0.0,
     }
 }

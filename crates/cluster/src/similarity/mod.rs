@@ -35,7 +35,6 @@ impl SimParams {
             r_min_cap: 0.5,
         }
     }
-
 }
 
 /// Topological distances between actions, normalised: `db[a][b]` in [0, 1].

@@ -296,7 +296,8 @@ fn sim_reaching_returns_sim_bit_for_bit_exactly_when_it_reaches_the_floor() {
             }
         }
         assert_eq!(
-            sim_reaching(&sc(&p, &topo), Query::new(&q, &pq), &e, f64::NEG_INFINITY).map(f64::to_bits),
+            sim_reaching(&sc(&p, &topo), Query::new(&q, &pq), &e, f64::NEG_INFINITY)
+                .map(f64::to_bits),
             Some(full.to_bits())
         );
     }
