@@ -55,15 +55,19 @@ impl Outcome {
     }
 }
 
+/// True when agent `a`'s action is checked between decisions: a constrained action,
+/// except under the plain random baseline.
+fn checked(snap: &Snapshot<'_>, action: u16) -> bool {
+    action != NONE
+        && snap.policy.params.method != Method::Random
+        && snap.graph.maps.constrained(action)
+}
+
 /// Between decisions: a constrained action continues only while its validity test passes
 /// (its target is refreshed); otherwise it ends.
 pub(crate) fn validate(snap: &Snapshot<'_>, i: usize, s: &mut Scratch) -> Outcome {
     let a = &snap.agents[i];
-    let maps = &snap.graph.maps;
-    if a.action == NONE
-        || snap.policy.params.method == Method::Random
-        || !maps.constrained(a.action)
-    {
+    if !checked(snap, a.action) {
         return Outcome::of(a.action, a.target, DecisionStats::default());
     }
     snap.configure(i, s);
@@ -73,14 +77,10 @@ pub(crate) fn validate(snap: &Snapshot<'_>, i: usize, s: &mut Scratch) -> Outcom
 /// [`validate`] once `s.config` holds agent `i`'s configuration.
 fn validate_configured(snap: &Snapshot<'_>, i: usize, s: &Scratch) -> Outcome {
     let a = &snap.agents[i];
-    let maps = &snap.graph.maps;
-    if a.action == NONE
-        || snap.policy.params.method == Method::Random
-        || !maps.constrained(a.action)
-    {
+    if !checked(snap, a.action) {
         return Outcome::of(a.action, a.target, DecisionStats::default());
     }
-    match maps.validity(a.action, &s.config) {
+    match snap.graph.maps.validity(a.action, &s.config) {
         crowdfit_maps::Validity::Invalid => Outcome::of(
             NONE,
             None,
