@@ -237,3 +237,46 @@ fn weights_and_errors() {
         },
     );
 }
+
+#[test]
+fn calibration_probabilities_are_a_decision_s_own() {
+    use crowdfit_runtime::build::Calibration;
+    let g = graph();
+    let held_out = generate(
+        &StorefrontParams {
+            seconds: 60.0,
+            ..StorefrontParams::default()
+        },
+        5,
+    );
+    let ex = extract(&[&held_out.scene], g.extract_params()).unwrap();
+    let mut cal = Calibration::new(&g, FitterParams::default());
+    let mut zero_none = Calibration::new(&g, FitterParams::default().with_none_weight(0.0));
+    let (mut scored, mut invalid_seen) = (0, 0);
+    for e in ex.examples.iter().step_by(7) {
+        let Some(from) = g.actions().id(ex.actions.name(e.from)) else {
+            continue;
+        };
+        let probs = cal.probabilities(from, &e.config).to_vec();
+        // `none` never scores zero, so a decision always has probabilities.
+        assert!(!probs.is_empty());
+        let sum: f64 = probs.iter().map(|p| p.1).sum();
+        assert!((sum - 1.0).abs() < 1e-9, "probabilities sum to {sum}");
+        for &(k, p) in &probs {
+            assert!(p >= 0.0);
+            if k != 0 && !g.maps().valid(k, &e.config) {
+                panic!("{} is invalid here but has p = {p}", g.actions().name(k));
+            }
+        }
+        invalid_seen += (0..g.actions().len() as u16)
+            .filter(|&k| k != 0 && !g.maps().valid(k, &e.config))
+            .count();
+        // W_none = 0 takes `none` out unless nothing else is possible.
+        let z = zero_none.probabilities(from, &e.config);
+        if z.iter().any(|&(k, p)| k != 0 && p > 0.0) {
+            assert!(z.iter().all(|&(k, p)| k != 0 || p == 0.0));
+        }
+        scored += 1;
+    }
+    assert!(scored > 100 && invalid_seen > 0, "{scored} {invalid_seen}");
+}
