@@ -66,19 +66,19 @@ pub fn run(a: Args) -> Result<()> {
         px_to_m: a.px_to_m,
         max_gap_frames: a.max_gap_frames,
     };
-    let done = inputs::import(&a.input, &p, a.groups.as_deref(), &a.out)?;
-    let s = &done.loaded.scene;
+    let loaded = inputs::import(&a.input, &p, a.groups.as_deref(), &a.out)?;
+    let s = &loaded.scene;
     let (f0, f1) = s.frame_range();
     eprintln!(
         "imported {} ({}): {} people, {} POIs, {} groups, frames {f0}..{f1} at {} fps",
         a.input.display(),
-        done.loaded.format.name(),
+        loaded.format.name(),
         s.people.len(),
         s.pois.len(),
         s.groups.len(),
         s.fps
     );
-    eprintln!("import report: {}", done.loaded.report);
-    eprintln!("wrote {}", done.out.display());
+    eprintln!("import report: {}", loaded.report);
+    eprintln!("wrote {}", a.out.display());
     Ok(())
 }

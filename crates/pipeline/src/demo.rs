@@ -3,7 +3,7 @@
 //! [`DemoReport::to_markdown`].
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -17,7 +17,7 @@ use rayon::prelude::*;
 
 use crate::eval::{Measured, ReportFormat, Summary, actions, report, summary};
 use crate::fit::fit_scene;
-use crate::inputs::scene_at;
+use crate::inputs::{file_name, scene_at};
 use crate::params::PreprocessOptions;
 use crate::plot::grouped_bars;
 use crate::render::render_maps;
@@ -346,12 +346,6 @@ fn crowd_row(label: &str, s: &Scene) -> CrowdRow {
             frames(&talk) as f64 / talk_n as f64
         },
     }
-}
-
-fn file_name(p: &Path) -> String {
-    p.file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default()
 }
 
 impl DemoReport {

@@ -1,6 +1,6 @@
 //! Loading scenes from any supported input.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crowdfit_artifact::{Artifact, Digest, Provenance};
 use crowdfit_traj::{
@@ -131,6 +131,13 @@ pub fn scene_at(path: &Path, fps: f64) -> Result<Scene> {
     Ok(load_scene(path, &p, None)?.scene)
 }
 
+/// The last component of `path` as text (empty when it has none).
+pub(crate) fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
 /// The provenance of a scene artifact made from `path` (of digest `digest`) with `p`, the
 /// format resolved, and `groups` when given.
 pub fn import_provenance(
@@ -140,10 +147,7 @@ pub fn import_provenance(
     digest: Digest,
     groups: Option<&Path>,
 ) -> Result<Provenance> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = file_name(path);
     let resolved = ImportParams {
         format: Some(format),
         ..p.clone()
@@ -155,13 +159,6 @@ pub fn import_provenance(
     Ok(prov)
 }
 
-/// What `import` wrote.
-#[derive(Debug)]
-pub struct Imported {
-    pub loaded: LoadedScene,
-    pub out: PathBuf,
-}
-
 /// Imports `input` into `out`: a scene artifact (`.bin`, with provenance and import
 /// report) or annotated CSV (`.csv`).
 pub fn import(
@@ -169,7 +166,7 @@ pub fn import(
     p: &ImportParams,
     groups: Option<&Path>,
     out: &Path,
-) -> Result<Imported> {
+) -> Result<LoadedScene> {
     let loaded = load_scene(input, p, groups)?;
     let ext = out
         .extension()
@@ -194,8 +191,5 @@ pub fn import(
             ));
         }
     }
-    Ok(Imported {
-        loaded,
-        out: out.to_path_buf(),
-    })
+    Ok(loaded)
 }

@@ -10,18 +10,12 @@ use crowdfit_maps::{MapParams, MapsBody, build_maps};
 use crowdfit_runtime::build::{GraphBody, GraphParams, build_graph};
 use crowdfit_traj::SceneBody;
 
-use crate::inputs::{Format, import_provenance, load_scene, resolve_format};
+use crate::inputs::{Format, file_name, import_provenance, load_scene, resolve_format};
 use crate::params::{
     ClusterOptions, ExtractOptions, ImportParams, PreprocessOptions, provenance_of,
 };
 use crate::stage::{self, Outcome};
 use crate::{Error, Observer, Result};
-
-fn file_name(p: &Path) -> String {
-    p.file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default()
-}
 
 /// The extract stage: scenes (CSV, vsp, obsmat or scene artifacts; each its own video)
 /// into the examples artifact `out` (paper §4.1).
