@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use crowdfit_pipeline::eval::{Measured, ReportFormat, report};
-use crowdfit_pipeline::inputs::load_scene;
+use crowdfit_pipeline::inputs::{load_scene, load_targets};
 use crowdfit_pipeline::params::ImportParams;
 
 /// Report formats.
@@ -23,8 +23,13 @@ pub enum FormatArg {
 /// Per action: share of action instances (%) and mean length (frames) in the truth and in
 /// each fitted file; then the total-variation distance between the frequency
 /// distributions, the mean relative error of mean lengths (actions with at least 5 true
-/// instances), the thin-air rate (directed frames — talk, point, look left/right — with
-/// nobody or no POI on that side) and the ratio of fitted to true action instances.
+/// instances; each action's own error follows), the thin-air rate and the ratio of fitted
+/// to true action instances.
+///
+/// Thin air: the share of directed frames (talk, point, look left/right) whose target is
+/// not on the named side within reach — the person or POI the `target` column names, or
+/// anyone when it names none — judged with the centred heading of the recorded path, so
+/// independently of the fitter's heading rule and validity maps.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The annotated truth.
@@ -55,11 +60,11 @@ pub fn run(a: Args) -> Result<()> {
             .unwrap_or_default()
     };
     let p = ImportParams::default();
-    let truth = Measured::of("truth", &load_scene(&a.truth, &p, None)?.scene);
+    let truth = measure("truth", &a.truth, &p)?;
     let mut fitted = Vec::new();
     for (i, f) in a.fitted.iter().enumerate() {
         let name = a.labels.get(i).cloned().unwrap_or_else(|| label(f));
-        fitted.push(Measured::of(&name, &load_scene(f, &p, None)?.scene));
+        fitted.push(measure(&name, f, &p)?);
     }
     let format = match a.format {
         FormatArg::Md => ReportFormat::Md,
@@ -68,4 +73,11 @@ pub fn run(a: Args) -> Result<()> {
     };
     print!("{}", report(&truth, &fitted, format));
     Ok(())
+}
+
+/// Measures one file, with its `target` column when it has one.
+fn measure(label: &str, path: &std::path::Path, p: &ImportParams) -> Result<Measured> {
+    let scene = load_scene(path, p, None)?.scene;
+    let targets = load_targets(path, &scene)?;
+    Ok(Measured::of(label, &scene, targets.as_ref()))
 }

@@ -159,7 +159,9 @@ impl Maps {
     }
 
     /// `action`'s validity test on `cfg`, naming the stimulus the action is directed at:
-    /// the one inside the smallest circle of the action's region (people before POIs).
+    /// the one inside the smallest circle of the action's region. An action that needs
+    /// both a person and a POI (pointing at a window with a companion beside) is directed
+    /// at the POI: the person is company, the POI what is acted toward.
     pub fn validity(&self, action: u16, cfg: &Config) -> Validity {
         let Some(am) = self.per_action.get(action as usize) else {
             return Validity::Undirected;
@@ -180,6 +182,7 @@ impl Maps {
                     })
             });
             match hit {
+                Some(i) if kind == StimKind::Poi => target = Some(i),
                 Some(i) => {
                     target.get_or_insert(i);
                 }

@@ -16,7 +16,7 @@ use crowdfit_traj::{Scene, write_csv};
 use rayon::prelude::*;
 
 use crate::eval::{Measured, ReportFormat, Summary, actions, report, summary};
-use crate::fit::fit_scene;
+use crate::fit::{Targets, fit_scene};
 use crate::inputs::{file_name, scene_at};
 use crate::params::PreprocessOptions;
 use crate::plot::grouped_bars;
@@ -184,7 +184,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
     ];
     jobs.extend(paper::TABLE2.iter().map(|&(w, _)| Job::WNone(w)));
     jobs.extend((1..crowds.len()).map(Job::Crowd));
-    let fitted: Vec<Result<Scene>> = jobs
+    let fitted: Vec<Result<(Scene, Targets)>> = jobs
         .par_iter()
         .map(|job| {
             let base = FitterParams::default().with_seed(c.seed);
@@ -207,26 +207,26 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
             };
             let (s, targets) = fit_scene(graph.clone(), scene, params, &[], &Quiet)?;
             write_csv(&path(&file), &s, Some(&targets))?;
-            Ok(s)
+            Ok((s, targets))
         })
         .collect();
-    let fitted: Vec<Scene> = fitted.into_iter().collect::<Result<_>>()?;
+    let fitted: Vec<(Scene, Targets)> = fitted.into_iter().collect::<Result<_>>()?;
     let of = |want: fn(&Job) -> bool| -> Vec<&Scene> {
         jobs.iter()
             .zip(&fitted)
             .filter(|(j, _)| want(j))
-            .map(|(_, s)| s)
+            .map(|(_, (s, _))| s)
             .collect()
     };
 
     // 4. Evaluate and draw.
     phase("evaluating and drawing");
-    let truth = Measured::of("truth", &test.scene);
+    let truth = Measured::of("truth", &test.scene, Some(&test.targets));
     let method_fits: Vec<Measured> = jobs
         .iter()
         .zip(&fitted)
-        .filter_map(|(j, s)| match j {
-            Job::Method(name, _) => Some(Measured::of(name, s)),
+        .filter_map(|(j, (s, t))| match j {
+            Job::Method(name, _) => Some(Measured::of(name, s, Some(t))),
             _ => None,
         })
         .collect();

@@ -5,6 +5,8 @@ use std::fmt::Write as _;
 
 use crowdfit_traj::{ActionStats, HeadingParams, LocalFrame, NONE, Scene, Vec2};
 
+use crate::fit::Targets;
+
 /// Per-file measurements.
 #[derive(Debug, Clone)]
 pub struct Measured {
@@ -16,8 +18,10 @@ pub struct Measured {
 }
 
 impl Measured {
-    pub fn of(label: &str, s: &Scene) -> Self {
-        let (directed_frames, thin_air_frames) = thin_air(s);
+    /// Measures `s`; `targets` (per track and frame, what each action is directed at, as
+    /// the `target` column holds it) make the thin-air test check the named target.
+    pub fn of(label: &str, s: &Scene, targets: Option<&Targets>) -> Self {
+        let (directed_frames, thin_air_frames) = thin_air(s, targets);
         Self {
             label: label.to_owned(),
             stats: s.action_stats(),
@@ -79,15 +83,33 @@ fn on_side(l: Vec2, side: f64, person: bool) -> bool {
     }
 }
 
-/// (directed frames, frames with nobody / no POI on the needed side).
-pub fn thin_air(s: &Scene) -> (u64, u64) {
+/// (directed frames, thin-air frames). A directed frame (talk, point, look left/right) is
+/// thin air when what it needs is not on its side within reach: the named target when
+/// `targets` names one at that frame, else anyone (a person) or any POI. Sides are judged
+/// with the centred heading of the recorded path ([`HeadingParams::centred_track`]), not
+/// the fitter's causal heading nor its validity maps, so the test is independent of both.
+pub fn thin_air(s: &Scene, targets: Option<&Targets>) -> (u64, u64) {
     let hp = HeadingParams::default();
     let need: Vec<Option<(bool, f64)>> = (0..s.actions.len() as u16)
         .map(|a| needs(s.actions.name(a)))
         .collect();
+    // Tracks by id; the pieces `ID~k` of a split track under `ID` too.
+    let mut by_id: std::collections::HashMap<&str, Vec<usize>> = Default::default();
+    for (i, o) in s.people.iter().enumerate() {
+        by_id.entry(o.id.as_str()).or_default().push(i);
+        if let Some((b, _)) = o.id.split_once('~') {
+            by_id.entry(b).or_default().push(i);
+        }
+    }
+    let person_at = |id: &str, f: i64| -> Option<Vec2> {
+        by_id.get(id)?.iter().find_map(|&i| {
+            let o = &s.people[i];
+            o.index_of(f).map(|j| o.positions[j])
+        })
+    };
     let (mut directed, mut thin) = (0, 0);
-    for t in &s.people {
-        let heads = hp.track(&t.positions, s.fps);
+    for (ti, t) in s.people.iter().enumerate() {
+        let heads = hp.centred_track(&t.positions, s.fps);
         for (k, &tag) in t.tags.iter().enumerate() {
             if tag == NONE {
                 continue;
@@ -98,17 +120,29 @@ pub fn thin_air(s: &Scene) -> (u64, u64) {
             directed += 1;
             let f = t.start_frame + k as i64;
             let frame = LocalFrame::new(t.positions[k], heads[k]);
-            let found = if person {
-                s.people.iter().any(|o| {
+            let named = targets
+                .and_then(|tg| tg.get(ti))
+                .and_then(|row| row.get(k))
+                .and_then(|x| x.as_deref());
+            let found = match named {
+                Some(id) => {
+                    let at = if person {
+                        person_at(id, f)
+                    } else {
+                        s.pois.iter().find(|p| p.id == id).map(|p| p.pos)
+                    };
+                    at.is_some_and(|p| on_side(frame.local_from_world(p), side, person))
+                }
+                None if person => s.people.iter().any(|o| {
                     o.id != t.id
                         && o.index_of(f).is_some_and(|j| {
                             on_side(frame.local_from_world(o.positions[j]), side, true)
                         })
-                })
-            } else {
-                s.pois
+                }),
+                None => s
+                    .pois
                     .iter()
-                    .any(|p| on_side(frame.local_from_world(p.pos), side, false))
+                    .any(|p| on_side(frame.local_from_world(p.pos), side, false)),
             };
             if !found {
                 thin += 1;
@@ -195,6 +229,26 @@ pub fn report(truth: &Measured, fitted: &[Measured], format: ReportFormat) -> St
                     m.label, x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio
                 );
             }
+            let measured: Vec<&String> = names
+                .iter()
+                .filter(|n| truth.instances(n) >= MIN_INSTANCES_FOR_LENGTH)
+                .collect();
+            if !measured.is_empty() {
+                let _ = writeln!(s);
+                let _ = write!(s, "| length error |");
+                for m in fitted {
+                    let _ = write!(s, " {} |", m.label);
+                }
+                let _ = writeln!(s);
+                let _ = writeln!(s, "|---|{}", "---:|".repeat(fitted.len()));
+                for n in measured {
+                    let _ = write!(s, "| {n} |");
+                    for x in &sums {
+                        let _ = write!(s, " {:.3} |", x.length_error(n).unwrap_or(0.0));
+                    }
+                    let _ = writeln!(s);
+                }
+            }
         }
         ReportFormat::Csv => {
             let _ = writeln!(s, "file,action,share_pct,mean_len_frames,instances");
@@ -253,12 +307,29 @@ pub fn report(truth: &Measured, fitted: &[Measured], format: ReportFormat) -> St
 }
 
 /// Summary figures of one fitted file against the truth.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Summary {
     pub tv_distance: f64,
+    /// Mean of `length_errors`.
     pub mean_length_error: f64,
     pub thin_air_rate: f64,
     pub instance_ratio: f64,
+    /// Per action with at least [`MIN_INSTANCES_FOR_LENGTH`] true instances: |fitted mean
+    /// length − true| / true (1 when the fitted file never does the action).
+    pub length_errors: Vec<(String, f64)>,
+}
+
+/// Actions with fewer true instances have no length error (their mean is noise).
+pub const MIN_INSTANCES_FOR_LENGTH: u64 = 5;
+
+impl Summary {
+    /// The length error of `action`, if it has one.
+    pub fn length_error(&self, action: &str) -> Option<f64> {
+        self.length_errors
+            .iter()
+            .find(|(n, _)| n == action)
+            .map(|x| x.1)
+    }
 }
 
 pub fn summary(truth: &Measured, fitted: &Measured, names: &[String]) -> Summary {
@@ -267,15 +338,22 @@ pub fn summary(truth: &Measured, fitted: &Measured, names: &[String]) -> Summary
             .iter()
             .map(|n| (truth.share(n) - fitted.share(n)).abs())
             .sum::<f64>();
-    let errs: Vec<f64> = names
+    let length_errors: Vec<(String, f64)> = names
         .iter()
-        .filter(|n| truth.instances(n) >= 5)
-        .map(|n| (fitted.mean_len(n) - truth.mean_len(n)).abs() / truth.mean_len(n))
+        .filter(|n| truth.instances(n) >= MIN_INSTANCES_FOR_LENGTH)
+        .map(|n| {
+            let e = if fitted.instances(n) == 0 {
+                1.0
+            } else {
+                (fitted.mean_len(n) - truth.mean_len(n)).abs() / truth.mean_len(n)
+            };
+            (n.clone(), e)
+        })
         .collect();
-    let mle = if errs.is_empty() {
+    let mle = if length_errors.is_empty() {
         0.0
     } else {
-        errs.iter().sum::<f64>() / errs.len() as f64
+        length_errors.iter().map(|x| x.1).sum::<f64>() / length_errors.len() as f64
     };
     let ti = truth.stats.total_action_instances();
     Summary {
@@ -287,6 +365,7 @@ pub fn summary(truth: &Measured, fitted: &Measured, names: &[String]) -> Summary
         } else {
             fitted.stats.total_action_instances() as f64 / ti as f64
         },
+        length_errors,
     }
 }
 
@@ -308,6 +387,12 @@ mod tests {
         };
         s.people.push(walk("a", 0.0, 1)); // talks left; b is on its left (+y when walking +x)
         s.people.push(walk("b", 0.8, 1)); // talks left; nobody on its left
-        assert_eq!(thin_air(&s), (20, 10));
+        assert_eq!(thin_air(&s, None), (20, 10));
+        // Named targets: a talks to b (beside it, fine), b to a (on its right, not left).
+        let named: Targets = vec![vec![Some("b".into()); 10], vec![Some("a".into()); 10]];
+        assert_eq!(thin_air(&s, Some(&named)), (20, 10));
+        // a talking to someone absent is thin air even though b stands on its left.
+        let absent: Targets = vec![vec![Some("zz".into()); 10], vec![None; 10]];
+        assert_eq!(thin_air(&s, Some(&absent)), (20, 20));
     }
 }

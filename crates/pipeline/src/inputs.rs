@@ -72,6 +72,16 @@ pub fn resolve_format(path: &Path, p: &ImportParams) -> Result<Format> {
     })
 }
 
+/// The `target` column of a CSV file, aligned with `scene` (read from that file); `None`
+/// for other formats or a CSV without the column.
+pub fn load_targets(path: &Path, scene: &Scene) -> Result<Option<crate::fit::Targets>> {
+    if resolve_format(path, &ImportParams::default())? != Format::Csv {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io("reading", path, e))?;
+    Ok(crowdfit_traj::read_targets_str(path, &text, scene)?)
+}
+
 /// Reads a scene from CSV, vsp, obsmat or a scene artifact, and attaches `groups` (a
 /// group file) when given.
 pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Result<LoadedScene> {

@@ -334,3 +334,52 @@ fn csv_err(path: &Path, line: u64, e: &csv::Error) -> Error {
         message: e.to_string(),
     }
 }
+
+/// The optional `target` column of annotated CSV text: per track of `scene` (read from the
+/// same text) and frame, the id its action is directed at. `None` when the file has no
+/// `target` column. A piece `ID~k` of a split track takes the rows of `ID`; frames the
+/// reader interpolated have no target.
+pub fn read_targets_str(
+    path: &Path,
+    text: &str,
+    scene: &Scene,
+) -> Result<Option<Vec<Vec<Option<String>>>>, Error> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let headers = rdr.headers().map_err(|e| csv_err(path, 1, &e))?.clone();
+    let find = |n: &str| headers.iter().position(|h| h == n);
+    let (Some(ct), Some(cf), Some(ci)) = (find("target"), find("frame"), find("id")) else {
+        return Ok(None);
+    };
+    let mut named: BTreeMap<(String, i64), String> = BTreeMap::new();
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| {
+            let line = e.position().map_or(0, |pos| pos.line());
+            csv_err(path, line, &e)
+        })?;
+        let (Some(t), Some(f), Some(i)) = (rec.get(ct), rec.get(cf), rec.get(ci)) else {
+            continue;
+        };
+        if t.is_empty() {
+            continue;
+        }
+        if let Ok(f) = f.parse::<i64>() {
+            named.insert((i.to_owned(), f), t.to_owned());
+        }
+    }
+    Ok(Some(
+        scene
+            .people
+            .iter()
+            .map(|tr| {
+                let base = tr.id.split_once('~').map_or(tr.id.as_str(), |(b, _)| b);
+                (0..tr.len() as i64)
+                    .map(|k| named.get(&(base.to_owned(), tr.start_frame + k)).cloned())
+                    .collect()
+            })
+            .collect(),
+    ))
+}

@@ -60,6 +60,30 @@ impl HeadingParams {
         let first = out.iter().flatten().next().copied().unwrap_or(Vec2::Y);
         out.into_iter().map(|h| h.unwrap_or(first)).collect()
     }
+
+    /// Centred headings of a whole recorded track: the direction of the displacement from
+    /// `window_frames / 2` frames before to as many after (fewer at the ends), held while
+    /// standing like [`HeadingParams::track`]. For judging a recorded path, whose future
+    /// is known: it does not lag behind a turn as the causal rule does.
+    pub fn centred_track(&self, positions: &[Vec2], fps: f64) -> Vec<Vec2> {
+        let half = (self.window_frames / 2).max(1);
+        let n = positions.len();
+        let mut out: Vec<Option<Vec2>> = Vec::with_capacity(n);
+        let mut prev = None;
+        for t in 0..n {
+            let lo = t.saturating_sub(half);
+            let hi = (t + half).min(n.saturating_sub(1));
+            let disp = positions[hi] - positions[lo];
+            let span = (hi - lo) as f64;
+            let min_disp = self.min_speed_mps * span / fps;
+            if span > 0.0 && disp.length() >= min_disp && disp.length() > 0.0 {
+                prev = Some(disp.normalize());
+            }
+            out.push(prev);
+        }
+        let first = out.iter().flatten().next().copied().unwrap_or(Vec2::Y);
+        out.into_iter().map(|h| h.unwrap_or(first)).collect()
+    }
 }
 
 /// The local frame of a subject at one frame: origin at its position, +y along its
@@ -109,6 +133,26 @@ mod tests {
         assert!((ahead.y - 2.0).abs() < 1e-12 && ahead.x.abs() < 1e-12);
         let back = f.world_from_local(l);
         assert!((back - Vec2::new(1.0, 1.8)).length() < 1e-12);
+    }
+
+    #[test]
+    fn centred_heading_turns_with_the_path_not_after_it() {
+        let p = HeadingParams::default();
+        // East for 20 frames, then north for 20, at 1.25 m/s.
+        let mut pos: Vec<Vec2> = (0..20).map(|i| Vec2::new(0.05 * i as f64, 0.0)).collect();
+        let corner = pos[19];
+        pos.extend((1..=20).map(|i| corner + Vec2::new(0.0, 0.05 * i as f64)));
+        let causal = p.track(&pos, 25.0);
+        let centred = p.centred_track(&pos, 25.0);
+        // Four frames after the corner the causal heading still points mostly east; the
+        // centred one points north.
+        assert!(causal[23].x > 0.3, "{}", causal[23]);
+        assert!((centred[23] - Vec2::Y).length() < 1e-9, "{}", centred[23]);
+        assert!((centred[5] - Vec2::X).length() < 1e-9);
+        assert!(
+            (centred[39] - Vec2::Y).length() < 1e-9,
+            "the end uses what is left"
+        );
     }
 
     #[test]

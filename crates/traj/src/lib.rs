@@ -35,7 +35,9 @@ pub use heading::{HeadingParams, LocalFrame};
 pub use scene::{ActionStats, ImportReport, Poi, Scene, SceneBody, Track};
 
 #[cfg(feature = "io")]
-pub use csv_io::{CsvOptions, read_csv, read_csv_str, write_csv, write_csv_string};
+pub use csv_io::{
+    CsvOptions, read_csv, read_csv_str, read_targets_str, write_csv, write_csv_string,
+};
 #[cfg(feature = "io")]
 pub use eth::{EthOptions, read_eth, read_eth_str};
 #[cfg(feature = "io")]
