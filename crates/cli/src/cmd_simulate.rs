@@ -17,6 +17,9 @@ fn d() -> SimulateOptions {
 pub enum KindArg {
     /// the annotated store-front scene (the built-in training input)
     Storefront,
+    /// the second annotated family: a plaza with windows and stalls, its own behaviour
+    /// model, world and densities (only --seed, --seconds, --agents and --fps apply)
+    Plaza,
     /// one large group walking together (boids)
     Flock,
     /// individuals crossing both ways (social forces)
@@ -27,8 +30,9 @@ pub enum KindArg {
 
 /// Generate a scene or crowd, deterministically from a seed, as annotated CSV.
 ///
-/// `storefront` is tagged by the behaviour model of docs/storefront.md and gets a
-/// `target` column naming whom or what each action is directed at. `flock` and `rules`
+/// `storefront` is tagged by the behaviour model of docs/storefront.md, `plaza` by the
+/// plaza convention of docs/annotators.md; both get a `target` column naming whom or what
+/// each action is directed at. `flock` and `rules`
 /// are untagged crowds to fit behaviours to. All share one world: a sidewalk along +x
 /// with window POIs along its far edge.
 #[derive(Debug, clap::Args)]
@@ -82,6 +86,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let kind = match a.kind {
         KindArg::Storefront => Kind::Storefront,
+        KindArg::Plaza => Kind::Plaza,
         KindArg::Flock => Kind::Flock,
         KindArg::Rules => Kind::Rules,
         KindArg::ExampleBased => Kind::ExampleBased,

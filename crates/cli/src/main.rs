@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod cmd_annotate;
 mod cmd_bench;
 mod cmd_calibration;
 mod cmd_demo;
@@ -37,6 +38,7 @@ struct Cli {
 enum Command {
     Demo(cmd_demo::Args),
     Import(cmd_import::Args),
+    Annotate(cmd_annotate::Args),
     Inspect(cmd_inspect::Args),
     Simulate(cmd_simulate::Args),
     Extract(cmd_stages::ExtractArgs),
@@ -56,6 +58,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo(a) => cmd_demo::run(a),
         Command::Import(a) => cmd_import::run(a),
+        Command::Annotate(a) => cmd_annotate::run(a),
         Command::Inspect(a) => cmd_inspect::run(a),
         Command::Simulate(a) => cmd_simulate::run(a),
         Command::Extract(a) => cmd_stages::run_extract(a),

@@ -17,6 +17,7 @@
 mod error;
 mod observe;
 
+pub mod annotate;
 pub mod bench;
 pub mod demo;
 pub mod eval;

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use crowdfit_sim::World;
 use crowdfit_sim::example_based::ExampleCrowdParams;
 use crowdfit_sim::flock::FlockParams;
+use crowdfit_sim::plaza::PlazaParams;
 use crowdfit_sim::rules::RulesParams;
 use crowdfit_sim::storefront::{BehaviourParams, StorefrontParams};
 use crowdfit_traj::Scene;
@@ -18,6 +19,9 @@ use crate::{Error, Result};
 pub enum Kind {
     /// The annotated store-front scene (the built-in training input).
     Storefront,
+    /// The second annotated scene family: a plaza with windows and stalls, its own
+    /// behaviour model and world (`crowdfit_sim::plaza`).
+    Plaza,
     /// One large group walking together (boids).
     Flock,
     /// Individuals crossing both ways (social forces).
@@ -31,6 +35,7 @@ impl Kind {
     pub fn name(self) -> &'static str {
         match self {
             Kind::Storefront => "storefront",
+            Kind::Plaza => "plaza",
             Kind::Flock => "flock",
             Kind::Rules => "rules",
             Kind::ExampleBased => "example-based",
@@ -80,7 +85,7 @@ impl Default for SimulateOptions {
     }
 }
 
-/// Generates a scene of `kind`; the store-front scene comes with its targets.
+/// Generates a scene of `kind`; the store-front and plaza scenes come with their targets.
 pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Targets>)> {
     if !(o.fps > 0.0 && o.fps.is_finite()) {
         return Err(Error::param("fps", "a positive number", o.fps));
@@ -123,6 +128,20 @@ pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Target
                 ..d
             };
             let g = crowdfit_sim::storefront::generate(&p, o.seed);
+            (g.scene, Some(g.targets))
+        }
+        Kind::Plaza => {
+            let d = PlazaParams::default();
+            let p = PlazaParams {
+                seconds: o.seconds.unwrap_or(d.seconds),
+                walk: StorefrontParams {
+                    fps: o.fps,
+                    max_people: o.agents.unwrap_or(d.walk.max_people),
+                    ..d.walk
+                },
+                ..d
+            };
+            let g = crowdfit_sim::plaza::generate(&p, o.seed);
             (g.scene, Some(g.targets))
         }
         Kind::Flock => {

@@ -17,9 +17,11 @@
 //! (and only behind its feature). It must not know about maps or graphs.
 
 mod annotate;
+pub mod conventions;
 #[cfg(feature = "example-based")]
 pub mod example_based;
 pub mod flock;
+pub mod plaza;
 mod rng;
 pub mod rules;
 mod steer;

@@ -59,6 +59,21 @@ const GROUP_SIZES: [(usize, f64); 3] = [(2, 0.6), (3, 0.3), (4, 0.1)];
 /// Generates the store-front scene.
 pub fn generate(p: &StorefrontParams, seed: u64) -> Generated {
     let mut rng = Rng::new(seed);
+    let (tracks, parties, frames) = walk(p, &mut rng);
+    finish(
+        tracks,
+        parties,
+        p.fps,
+        &p.world,
+        frames,
+        &mut rng,
+        |scene, rng| crate::annotate::annotate(scene, &p.behaviour, rng),
+    )
+}
+
+/// The walking part of the scene: tracks (from before frame 0, for a warm start), the
+/// parties as track indices, and the number of frames.
+pub(crate) fn walk(p: &StorefrontParams, rng: &mut Rng) -> (Vec<Track>, Vec<Vec<usize>>, i64) {
     let w = &p.world;
     let frames = (p.seconds * p.fps).round() as i64;
     let dt = 1.0 / p.fps;
@@ -153,8 +168,11 @@ pub fn generate(p: &StorefrontParams, seed: u64) -> Generated {
             k += 1;
         }
     }
-    finish(tracks, parties, p.fps, w, frames, &p.behaviour, &mut rng)
+    (tracks, parties, frames)
 }
+
+/// The target of every tag, per track and frame.
+type Targets = Vec<Vec<Option<String>>>;
 
 /// Clips tracks to frames `[0, frames)`, builds the scene and annotates it.
 pub(crate) fn finish(
@@ -163,8 +181,8 @@ pub(crate) fn finish(
     fps: f64,
     world: &World,
     frames: i64,
-    behaviour: &BehaviourParams,
     rng: &mut Rng,
+    annotate: impl FnOnce(&mut Scene, &mut Rng) -> Targets,
 ) -> Generated {
     let mut scene = Scene::new("storefront", fps);
     let mut keep = vec![None; tracks.len()];
@@ -191,7 +209,7 @@ pub(crate) fn finish(
         .collect();
     scene.pois = world.pois();
     scene.canonicalize();
-    let targets = crate::annotate::annotate(&mut scene, behaviour, rng);
+    let targets = annotate(&mut scene, rng);
     // Only renumbers actions: the tracks are already in canonical order.
     scene.canonicalize();
     Generated { scene, targets }

@@ -12,6 +12,8 @@ pub struct World {
     pub window_offset_m: f64,
     /// x positions of the window POIs.
     pub window_x_m: Vec<f64>,
+    /// x positions of stall POIs on the kerb side, at y = −`window_offset_m`.
+    pub stall_x_m: Vec<f64>,
 }
 
 impl Default for World {
@@ -21,21 +23,23 @@ impl Default for World {
             width_m: 4.0,
             window_offset_m: 0.0,
             window_x_m: vec![7.0, 10.0, 14.0, 17.0],
+            stall_x_m: Vec::new(),
         }
     }
 }
 
 impl World {
-    /// The window POIs, ids `window1`..`windowN`.
+    /// The window POIs, ids `window1`..`windowN`, then the stalls, `stall1`..`stallM`.
     pub fn pois(&self) -> Vec<Poi> {
-        self.window_x_m
-            .iter()
-            .enumerate()
-            .map(|(i, &x)| Poi {
-                id: format!("window{}", i + 1),
-                pos: Vec2::new(x, self.width_m + self.window_offset_m),
-            })
-            .collect()
+        let windows = self.window_x_m.iter().enumerate().map(|(i, &x)| Poi {
+            id: format!("window{}", i + 1),
+            pos: Vec2::new(x, self.width_m + self.window_offset_m),
+        });
+        let stalls = self.stall_x_m.iter().enumerate().map(|(i, &x)| Poi {
+            id: format!("stall{}", i + 1),
+            pos: Vec2::new(x, -self.window_offset_m),
+        });
+        windows.chain(stalls).collect()
     }
 }
 
