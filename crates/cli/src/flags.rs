@@ -227,6 +227,10 @@ pub struct GraphFlags {
     /// Minimal length of every other action, frames.
     #[arg(long, default_value_t = gr().default_min_len_frames)]
     pub default_min_len_frames: u32,
+    /// The graph's own W_none: multiplies the score of `none` for every fitter of the
+    /// graph (`fit --none-weight` multiplies it again). `--tune` chooses it.
+    #[arg(long = "graph-none-weight", default_value_t = gr().none_weight)]
+    pub none_weight: f64,
 }
 
 impl GraphFlags {
@@ -234,6 +238,7 @@ impl GraphFlags {
         Ok(GraphParams {
             min_len_frames: parse_assignments("--min-len", &self.min_len)?,
             default_min_len_frames: self.default_min_len_frames,
+            none_weight: self.none_weight,
         })
     }
 }

@@ -36,6 +36,7 @@ impl<'g> Calibration<'g> {
                 params,
                 weights: vec![1.0; graph.actions.len()],
                 frequencies: graph.target_frequencies(),
+                graph_none_weight: graph.params.none_weight,
             },
             graph,
             scratch: Scratch::default(),

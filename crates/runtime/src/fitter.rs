@@ -56,6 +56,7 @@ impl Fitter {
                 params,
                 weights: vec![1.0; n],
                 frequencies,
+                graph_none_weight: graph.params.none_weight,
             },
             graph,
             agents: Vec::new(),

@@ -23,6 +23,9 @@ pub struct GraphParams {
     pub min_len_frames: Vec<(String, u32)>,
     /// Minimal length of every action not in `min_len_frames`, frames.
     pub default_min_len_frames: u32,
+    /// W_none of the graph (chosen by tuning; 1 otherwise): multiplies the score of
+    /// `none` for every fitter, whose own W_none multiplies it again.
+    pub none_weight: f64,
 }
 
 impl Default for GraphParams {
@@ -30,6 +33,7 @@ impl Default for GraphParams {
         Self {
             min_len_frames: Vec::new(),
             default_min_len_frames: 12,
+            none_weight: 1.0,
         }
     }
 }
@@ -76,7 +80,7 @@ impl Body for GraphBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFGR",
         name: "graph",
-        schema_version: 4,
+        schema_version: 5,
         remake: "crowdfit preprocess TRAIN.csv --out DIR",
     };
 }
@@ -93,6 +97,12 @@ pub fn build_graph(
         return Err(Error::Mismatch);
     }
     let actions = clusters.actions.clone();
+    if !(params.none_weight >= 0.0 && params.none_weight.is_finite()) {
+        return Err(Error::Params(format!(
+            "the graph's none weight must be finite and >= 0, found {}",
+            params.none_weight
+        )));
+    }
     for (name, _) in &params.min_len_frames {
         if actions.id(name).is_none() {
             return Err(Error::UnknownAction(

@@ -22,7 +22,8 @@ pub struct FitterParams {
     /// ends when its validity test fails. Deciding every d ≠ Δ frames scales the
     /// probability of leaving the current action by d/Δ, so lengths follow the data.
     pub decide_every: u32,
-    /// W_none: multiplies the score of `none` (0 = act whenever anything is possible).
+    /// W_none: multiplies the score of `none` (0 = act whenever anything is possible), on
+    /// top of the graph's own W_none (`GraphParams::none_weight`, 1 unless tuned).
     pub none_weight: f64,
     /// How actions are chosen.
     pub method: Method,
@@ -79,16 +80,18 @@ pub(crate) struct Policy {
     pub weights: Vec<f64>,
     /// Per action id, the share of training examples leading to it.
     pub frequencies: Vec<f64>,
+    /// The graph's own W_none (tuned at preprocessing), which the fitter's multiplies.
+    pub graph_none_weight: f64,
 }
 
 impl Policy {
     /// The weight of `action` for an agent with per-agent weights `own` (empty: all 1):
-    /// global × own × (W_none for `none`).
+    /// global × own × (the graph's W_none × the fitter's W_none, for `none`).
     pub fn weight(&self, own: &[f64], action: u16) -> f64 {
         let g = self.weights[action as usize];
         let own = own.get(action as usize).copied().unwrap_or(1.0);
         let none = if action == crowdfit_traj::NONE {
-            self.params.none_weight
+            self.params.none_weight * self.graph_none_weight
         } else {
             1.0
         };

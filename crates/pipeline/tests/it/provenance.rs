@@ -160,7 +160,7 @@ fn every_parameter_of_every_stage_is_in_its_provenance() {
             ..g.clone()
         }],
     );
-    assert_eq!(n, 2);
+    assert_eq!(n, 3);
 
     // And the whole of preprocess, whose stages are the structs above.
     let p = PreprocessOptions::default();
