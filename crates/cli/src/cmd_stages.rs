@@ -9,9 +9,9 @@ use crowdfit_pipeline::cluster::ClustersBody;
 use crowdfit_pipeline::extract::ExamplesBody;
 use crowdfit_pipeline::maps::MapsBody;
 use crowdfit_pipeline::runtime::Graph;
-use crowdfit_pipeline::{stages, summary};
+use crowdfit_pipeline::{stages, summary, tune};
 
-use crate::flags::{ClusterFlags, ExtractFlags, GraphFlags, MapFlags, PreprocessFlags};
+use crate::flags::{ClusterFlags, ExtractFlags, GraphFlags, MapFlags, PreprocessFlags, TuneFlags};
 use crate::progress::Progress;
 
 /// Extract training examples from annotated scenes (CSV or scene artifacts).
@@ -158,12 +158,33 @@ pub struct PreprocessArgs {
     /// Recompute every stage.
     #[arg(long)]
     pub force: bool,
+    /// Choose the scoring parameters by cross-validation on the inputs first (as
+    /// `crowdfit tune` does, writing DIR/tune.md), then build the graph with them; the
+    /// flags above give everything not tuned.
+    #[arg(long)]
+    pub tune: bool,
+    #[command(flatten)]
+    pub tuning: TuneFlags,
 }
 
 pub fn run_preprocess(a: PreprocessArgs) -> Result<()> {
     let start = std::time::Instant::now();
-    let o = a.flags.options()?;
-    let done = stages::preprocess(&a.inputs, &o, &a.out, a.force, &Progress::default())?;
+    let mut o = a.flags.options()?;
+    let obs = Progress::default();
+    if a.tune {
+        let r = tune::tune(&a.inputs, &a.tuning.options(o)?, &a.out, a.force, &obs)?;
+        let files = tune::write_report(&r, &a.out)?;
+        eprintln!(
+            "tune: {} candidates on {} folds in {:.1} s; chose {}; wrote {}",
+            r.scored.len(),
+            r.folds.len(),
+            r.seconds,
+            r.chosen().candidate.label(),
+            files[0].display()
+        );
+        o = r.options;
+    }
+    let done = stages::preprocess(&a.inputs, &o, &a.out, a.force, &obs)?;
     print!("{}", summary::graph(&Graph::load(&done.graph)?));
     if done.recomputed {
         eprintln!(

@@ -8,6 +8,7 @@ use crowdfit_pipeline::params::{
 };
 use crowdfit_pipeline::runtime::build::GraphParams;
 use crowdfit_pipeline::traj::HeadingParams;
+use crowdfit_pipeline::tune::{TuneGrid, TuneOptions};
 
 fn ex() -> ExtractOptions {
     ExtractOptions::default()
@@ -171,6 +172,10 @@ pub struct ClusterFlags {
     /// exceeds it.
     #[arg(long, default_value_t = cl().kernel_floor)]
     pub kernel_floor: f64,
+    /// The kernel's shape: κ = clamp((Sim − floor) / (1 − floor), 0, 1) ^ power; above 1
+    /// the closest representatives count more.
+    #[arg(long, default_value_t = cl().kernel_power)]
+    pub kernel_power: f64,
     /// An example joins a cluster when its similarity to the representative is at least this.
     #[arg(long, default_value_t = cl().cluster_threshold)]
     pub cluster_threshold: f64,
@@ -201,6 +206,7 @@ impl ClusterFlags {
             r_max_m: self.r_max_m,
             r_min_cap: self.r_min_cap,
             kernel_floor: self.kernel_floor,
+            kernel_power: self.kernel_power,
             cluster_threshold: self.cluster_threshold,
             cluster_seed: self.cluster_seed,
             cluster_candidates: self.cluster_candidates,
@@ -263,6 +269,58 @@ impl PreprocessFlags {
             maps: self.maps.params(),
             cluster: self.cluster.options(),
             graph: self.graph.params()?,
+        })
+    }
+}
+
+/// Grids of `tune`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum GridArg {
+    /// the documented grid (docs/tuning.md): 24 scoring settings, then 9 of W_none ×
+    /// minimal length around the best
+    Default,
+    /// similarity mode, then W_none 1 or 1.4: for smoke tests
+    Tiny,
+}
+
+/// Tuning flags (`tune`, `preprocess --tune`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct TuneFlags {
+    /// Folds of a single training input (blocks of whole tracks by start time); with two
+    /// or more inputs each input is held out in turn instead.
+    #[arg(long, default_value_t = TuneOptions::default().folds)]
+    pub folds: usize,
+    /// Stop starting candidates after this many seconds (the choice is then among those
+    /// that finished, and may depend on the machine's speed).
+    #[arg(long, value_name = "SECONDS")]
+    pub budget: Option<f64>,
+    /// The grid searched.
+    #[arg(long, value_enum, default_value_t = GridArg::Default)]
+    pub grid: GridArg,
+    /// Seed of the cross-validation fits.
+    #[arg(long = "tune-seed", default_value_t = TuneOptions::default().seed)]
+    pub seed: u64,
+}
+
+impl TuneFlags {
+    /// Tuning options over the base `base`.
+    pub fn options(&self, base: PreprocessOptions) -> crowdfit_pipeline::Result<TuneOptions> {
+        if let Some(b) = self.budget.filter(|b| !(*b > 0.0 && b.is_finite())) {
+            return Err(crowdfit_pipeline::Error::param(
+                "--budget",
+                "a positive number of seconds",
+                b,
+            ));
+        }
+        Ok(TuneOptions {
+            base,
+            grid: match self.grid {
+                GridArg::Default => TuneGrid::default(),
+                GridArg::Tiny => TuneGrid::tiny(),
+            },
+            folds: self.folds,
+            seed: self.seed,
+            budget_s: self.budget,
         })
     }
 }

@@ -19,6 +19,7 @@ mod cmd_inspect;
 mod cmd_render;
 mod cmd_simulate;
 mod cmd_stages;
+mod cmd_tune;
 mod flags;
 mod progress;
 
@@ -46,6 +47,7 @@ enum Command {
     Cluster(cmd_stages::ClusterArgs),
     Graph(cmd_stages::GraphArgs),
     Preprocess(cmd_stages::PreprocessArgs),
+    Tune(cmd_tune::Args),
     Fit(cmd_fit::Args),
     Eval(cmd_eval::Args),
     Calibration(cmd_calibration::Args),
@@ -66,6 +68,7 @@ fn main() -> ExitCode {
         Command::Cluster(a) => cmd_stages::run_cluster(a),
         Command::Graph(a) => cmd_stages::run_graph(a),
         Command::Preprocess(a) => cmd_stages::run_preprocess(a),
+        Command::Tune(a) => cmd_tune::run(a),
         Command::Fit(a) => cmd_fit::run(a),
         Command::Eval(a) => cmd_eval::run(a),
         Command::Calibration(a) => cmd_calibration::run(a),

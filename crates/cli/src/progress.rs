@@ -46,6 +46,24 @@ impl Observer for Progress {
         });
     }
 
+    fn progress(&self, done: u64, total: u64) {
+        self.with_bar(|b| {
+            if let Some(bar) = b {
+                if bar.length() != Some(total) {
+                    bar.set_style(
+                        ProgressStyle::with_template(
+                            "{prefix}: [{bar:30}] {pos}/{len} {msg} [{elapsed}, {eta} left]",
+                        )
+                        .unwrap_or_else(|_| ProgressStyle::default_bar())
+                        .progress_chars("=> "),
+                    );
+                    bar.set_length(total);
+                }
+                bar.set_position(done);
+            }
+        });
+    }
+
     fn end(&self) {
         self.with_bar(|b| {
             if let Some(bar) = b.take() {

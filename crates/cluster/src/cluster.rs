@@ -172,7 +172,7 @@ impl Body for ClustersBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFCL",
         name: "clusters",
-        schema_version: 4,
+        schema_version: 5,
         remake: "crowdfit cluster examples.bin --maps maps.bin --out clusters.bin",
     };
 }

@@ -31,6 +31,7 @@ pub mod simulate;
 pub mod stage;
 pub mod stages;
 pub mod summary;
+pub mod tune;
 
 pub use error::{Error, Result, create_dir};
 pub use observe::{Observer, Quiet};

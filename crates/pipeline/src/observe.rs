@@ -7,6 +7,8 @@ pub trait Observer: Sync {
     fn begin(&self, _name: &str) {}
     /// What the current stage is doing now.
     fn message(&self, _message: &str) {}
+    /// The current stage has done `done` of `total` units of work (shown as a bar).
+    fn progress(&self, _done: u64, _total: u64) {}
     /// The current stage ended.
     fn end(&self) {}
     /// A line for the user (for example that an artifact is up to date).

@@ -141,6 +141,8 @@ pub struct ClusterOptions {
     pub r_min_cap: f64,
     /// The kernel's similarity floor.
     pub kernel_floor: f64,
+    /// The kernel's shape: κ = clamp((s − floor) / (1 − floor), 0, 1) ^ power.
+    pub kernel_power: f64,
     /// An example joins a cluster when its similarity to the representative is at least
     /// this.
     pub cluster_threshold: f64,
@@ -166,6 +168,7 @@ impl Default for ClusterOptions {
             r_max_m: sim.r_max_m,
             r_min_cap: sim.r_min_cap,
             kernel_floor: c.kernel.floor,
+            kernel_power: c.kernel.power,
             cluster_threshold: c.threshold,
             cluster_seed: c.seed,
             cluster_candidates: c.candidates,
@@ -217,6 +220,13 @@ impl ClusterOptions {
                 self.kernel_floor,
             ));
         }
+        if !(self.kernel_power > 0.0 && self.kernel_power.is_finite()) {
+            return Err(Error::param(
+                "kernel_power",
+                "a positive number",
+                self.kernel_power,
+            ));
+        }
         if !(self.r_max_m > 0.0) {
             return Err(Error::param("r_max_m", "a positive value", self.r_max_m));
         }
@@ -231,6 +241,7 @@ impl ClusterOptions {
             sim,
             kernel: Kernel {
                 floor: self.kernel_floor,
+                power: self.kernel_power,
             },
             threshold: self.cluster_threshold,
             seed: self.cluster_seed,

@@ -115,7 +115,10 @@ fn fast_query_equals_exhaustive_reference_in_the_other_scoring_modes() {
     let spec = ClusterParams {
         symmetric: false,
         weighting: Weighting::TargetMap,
-        kernel: Kernel { floor: 0.85 },
+        kernel: Kernel {
+            floor: 0.85,
+            power: 1.0,
+        },
         ..ClusterParams::defaults(n)
     };
     let sym_map = ClusterParams {
@@ -123,13 +126,24 @@ fn fast_query_equals_exhaustive_reference_in_the_other_scoring_modes() {
         ..ClusterParams::defaults(n)
     };
     let low = ClusterParams {
-        kernel: Kernel { floor: 0.55 },
+        kernel: Kernel {
+            floor: 0.55,
+            power: 1.0,
+        },
+        ..ClusterParams::defaults(n)
+    };
+    let squared = ClusterParams {
+        kernel: Kernel {
+            floor: 0.7,
+            power: 2.0,
+        },
         ..ClusterParams::defaults(n)
     };
     for (label, params) in [
         ("spec", spec),
         ("symmetric map", sym_map),
         ("floor 0.55", low),
+        ("floor 0.7 squared", squared),
     ] {
         let c = cluster_examples(&ex, &maps, &params);
         // Every choice of levels gives the same bits (the default one is checked above),

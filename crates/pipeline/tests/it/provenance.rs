@@ -131,7 +131,7 @@ fn every_parameter_of_every_stage_is_in_its_provenance() {
             },
         ],
     );
-    assert_eq!(n, 12);
+    assert_eq!(n, 13);
 
     // The cluster stage records the resolved parameters; they too change with every field.
     let resolved = c.params(5).unwrap();
