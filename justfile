@@ -102,3 +102,14 @@ crowds: demo
 bless:
     CROWDFIT_BLESS=1 cargo test -p crowdfit_cli --test it golden
     git diff --stat fixtures/expected
+
+# docs/results.md: the fidelity matrix (train → test rows from independent sources; default,
+# tuned, random, random-vm). Real-data rows need ../shared/data.
+fidelity-matrix dir=(out / "matrix"):
+    {{crowdfit}} eval --matrix {{dir}}
+
+# docs/results.md: tuning time on the demo's 20-minute training scene.
+tune-time:
+    mkdir -p {{out}}/tune-time
+    {{crowdfit}} simulate storefront --seed 1 --seconds 1200 --out {{out}}/tune-time/train.csv
+    {{crowdfit}} tune {{out}}/tune-time/train.csv --out {{out}}/tune-time --force

@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use crowdfit_pipeline::demo::{self, DemoConfig};
+use crowdfit_pipeline::tune::TuneGrid;
 
+use crate::flags::GridArg;
 use crate::progress::Progress;
 
 fn d() -> DemoConfig {
@@ -15,8 +17,9 @@ fn d() -> DemoConfig {
 ///
 /// Generates a training store-front scene and a held-out one (another seed), a flock, an
 /// example-based and a rule-based crowd; preprocesses the training scene into an action
-/// graph; fits the held-out scene with the graph and with the two random baselines (Table
-/// 1), sweeps W_none (Table 2), fits the crowds and, when the data folder is there, real
+/// graph, and again with the scoring parameters tuned by cross-validation on the training
+/// scene alone (tuned/tune.md); fits the held-out scene with both graphs and with the two
+/// random baselines (Table 1), sweeps W_none (Table 2), fits the crowds and, when the data folder is there, real
 /// UCY and ETH trajectories (§6.3); writes artifacts, tagged CSVs, map pictures, plots and
 /// report.md into DIR.
 #[derive(Debug, clap::Args)]
@@ -36,6 +39,9 @@ pub struct Args {
     /// Real data folder for §6.3 (UCY zara01 and ETH hotel are fitted when present).
     #[arg(long, default_value_os_t = d().data)]
     pub data: PathBuf,
+    /// The grid the training scene is tuned over (docs/tuning.md).
+    #[arg(long, value_enum, default_value_t = GridArg::Default)]
+    pub grid: GridArg,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -45,6 +51,10 @@ pub fn run(a: Args) -> Result<()> {
         crowd_seconds: a.crowd_seconds,
         seed: a.seed,
         data: a.data,
+        tune_grid: match a.grid {
+            GridArg::Default => TuneGrid::default(),
+            GridArg::Tiny => TuneGrid::tiny(),
+        },
     };
     let report = demo::run(&config, &Progress::default())?;
     print!("{}", report.summary_text());

@@ -5,7 +5,11 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use crowdfit_pipeline::eval::{Measured, ReportFormat, report};
 use crowdfit_pipeline::inputs::{load_scene, load_targets};
-use crowdfit_pipeline::params::ImportParams;
+use crowdfit_pipeline::matrix::{self, MatrixOptions};
+use crowdfit_pipeline::params::{ImportParams, PreprocessOptions};
+
+use crate::flags::TuneFlags;
+use crate::progress::Progress;
 
 /// Report formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -33,10 +37,10 @@ pub enum FormatArg {
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The annotated truth.
-    #[arg(long)]
-    pub truth: PathBuf,
+    #[arg(long, required_unless_present = "matrix")]
+    pub truth: Option<PathBuf>,
     /// Fitted files (one column group each), e.g. one per method.
-    #[arg(long, required = true, num_args = 1..)]
+    #[arg(long, required_unless_present = "matrix", num_args = 1..)]
     pub fitted: Vec<PathBuf>,
     /// Column labels for the fitted files [default: their file stems].
     #[arg(long, value_delimiter = ',')]
@@ -44,9 +48,50 @@ pub struct Args {
     /// Report format.
     #[arg(long, value_enum, default_value_t = FormatArg::Md)]
     pub format: FormatArg,
+    /// Instead of comparing files, run the fidelity matrix into this folder: train → test
+    /// pairs from independent sources (store-front and plaza scenes, real UCY and ETH
+    /// videos tagged by two rule annotators), each fitted with the default graph, the
+    /// tuned graph and the random baselines; writes matrix.md and matrix.csv
+    /// (docs/results.md).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["truth", "fitted"])]
+    pub matrix: Option<PathBuf>,
+    /// Matrix: the real data folder (rows without their data are skipped with a note).
+    #[arg(long, default_value = "../shared/data")]
+    pub data: PathBuf,
+    /// Matrix: length of the generated scenes, seconds.
+    #[arg(long, default_value_t = MatrixOptions::default().seconds)]
+    pub seconds: f64,
+    /// Matrix: only the rows whose name contains one of these words (comma separated).
+    #[arg(long, value_delimiter = ',')]
+    pub rows: Vec<String>,
+    #[command(flatten)]
+    pub tuning: TuneFlags,
 }
 
 pub fn run(a: Args) -> Result<()> {
+    if let Some(dir) = &a.matrix {
+        let o = MatrixOptions {
+            data: a.data.clone(),
+            seconds: a.seconds,
+            only: a.rows.clone(),
+            tune: a.tuning.options(PreprocessOptions::default())?,
+            ..MatrixOptions::default()
+        };
+        let r = matrix::run(&o, dir, &Progress::default())?;
+        let files = matrix::write_matrix(&r, dir)?;
+        print!("{}", r.to_markdown());
+        eprintln!(
+            "matrix: {} rows in {:.1} s; wrote {} and {}",
+            r.rows.len(),
+            r.seconds,
+            files[0].display(),
+            files[1].display()
+        );
+        return Ok(());
+    }
+    let Some(truth) = &a.truth else {
+        bail!("--truth is required (or --matrix DIR)");
+    };
     if !a.labels.is_empty() && a.labels.len() != a.fitted.len() {
         bail!(
             "--labels has {} names for {} fitted files",
@@ -60,7 +105,7 @@ pub fn run(a: Args) -> Result<()> {
             .unwrap_or_default()
     };
     let p = ImportParams::default();
-    let truth = measure("truth", &a.truth, &p)?;
+    let truth = measure("truth", truth, &p)?;
     let mut fitted = Vec::new();
     for (i, f) in a.fitted.iter().enumerate() {
         let name = a.labels.get(i).cloned().unwrap_or_else(|| label(f));

@@ -17,7 +17,10 @@ pub struct MapParams {
     /// Square Gaussian kernel, in cells (paper: 9), and its standard deviation.
     pub kernel_cells: u32,
     pub sigma_cells: f64,
-    /// Share of an action's examples a required circle must serve (paper: 95%).
+    /// Share of an action's examples a required circle must serve (paper: 95%; crowdfit:
+    /// 90%, chosen on the fidelity matrix's worst rows, where an action that starts as its
+    /// stimulus arrives has it in under 95% of its examples a horizon earlier and so got
+    /// no region at all: `docs/results.md`).
     pub validity_threshold: f64,
     /// Cell size of the validity grid, metres (every cell centre grows a circle).
     pub validity_cell_m: f64,
@@ -34,7 +37,7 @@ impl Default for MapParams {
             cells_y: 400,
             kernel_cells: 9,
             sigma_cells: 2.0,
-            validity_threshold: 0.95,
+            validity_threshold: 0.9,
             validity_cell_m: 0.1,
             validity_tolerance: 0.1,
             max_circles: 32,

@@ -22,6 +22,7 @@ use crate::params::PreprocessOptions;
 use crate::plot::grouped_bars;
 use crate::render::render_maps;
 use crate::stages::preprocess;
+use crate::tune::{TuneGrid, TuneOptions, TuneReport, tune, write_report};
 use crate::{Observer, Quiet, Result, paper};
 
 /// What the demo runs on.
@@ -37,6 +38,8 @@ pub struct DemoConfig {
     pub seed: u64,
     /// Real data folder (UCY zara01 and ETH hotel are fitted when present).
     pub data: PathBuf,
+    /// The grid the training scene is tuned over.
+    pub tune_grid: TuneGrid,
 }
 
 impl Default for DemoConfig {
@@ -47,6 +50,7 @@ impl Default for DemoConfig {
             crowd_seconds: 120.0,
             seed: 1,
             data: PathBuf::from("../shared/data"),
+            tune_grid: TuneGrid::default(),
         }
     }
 }
@@ -81,6 +85,10 @@ pub struct DemoReport {
     /// §6.3: the held-out store-front scene first, then the crowds.
     pub crowds: Vec<CrowdRow>,
     pub graph: PathBuf,
+    /// Tuning by cross-validation on the training scene.
+    pub tune: TuneReport,
+    /// The tuned graph.
+    pub tuned_graph: PathBuf,
     /// The held-out scene fitted with the graph.
     pub tagged: PathBuf,
     pub maps_dir: PathBuf,
@@ -92,6 +100,8 @@ pub struct DemoReport {
 enum Job {
     /// A Table 1 method on the held-out scene.
     Method(&'static str, Method),
+    /// The tuned graph on the held-out scene (a Table 1 column).
+    Tuned,
     /// The W_none sweep on the held-out scene.
     WNone(f64),
     /// A crowd of §6.3 (index into the crowds), with the default parameters.
@@ -159,6 +169,22 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
     let graph = Arc::new(Graph::load(&pre.graph)?);
     let maps_dir = path("maps");
     render_maps(graph.maps(), &maps_dir, 1)?;
+    phase("tuning the scoring choices by cross-validation on the training scene");
+    let tune_dir = path("tuned");
+    let tuned = tune(
+        &[path("train.csv")],
+        &TuneOptions {
+            seed: c.seed,
+            grid: c.tune_grid.clone(),
+            ..TuneOptions::default()
+        },
+        &tune_dir,
+        false,
+        obs,
+    )?;
+    write_report(&tuned, &tune_dir)?;
+    let tuned_pre = preprocess(&[path("train.csv")], &tuned.options, &tune_dir, false, obs)?;
+    let tuned_graph = Arc::new(Graph::load(&tuned_pre.graph)?);
 
     // 3. Fits.
     phase("fitting: Table 1 methods, the W_none sweep and the crowds");
@@ -179,6 +205,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
     }
     let mut jobs: Vec<Job> = vec![
         Job::Method("graph", Method::Graph),
+        Job::Tuned,
         Job::Method("random", Method::Random),
         Job::Method("random-vm", Method::RandomValidity),
     ];
@@ -194,6 +221,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
                     &test.scene,
                     base.with_method(*m),
                 ),
+                Job::Tuned => ("fit-test-tuned.csv".to_owned(), &test.scene, base.clone()),
                 Job::WNone(w) => (
                     format!("fit-test-wnone-{w}.csv"),
                     &test.scene,
@@ -205,7 +233,11 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
                     (format!("fit-{name}.csv"), scene, base)
                 }
             };
-            let (s, targets) = fit_scene(graph.clone(), scene, params, &[], &Quiet)?;
+            let g = match job {
+                Job::Tuned => tuned_graph.clone(),
+                _ => graph.clone(),
+            };
+            let (s, targets) = fit_scene(g, scene, params, &[], &Quiet)?;
             write_csv(&path(&file), &s, Some(&targets))?;
             Ok((s, targets))
         })
@@ -227,6 +259,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         .zip(&fitted)
         .filter_map(|(j, (s, t))| match j {
             Job::Method(name, _) => Some(Measured::of(name, s, Some(t))),
+            Job::Tuned => Some(Measured::of("tuned", s, Some(t))),
             _ => None,
         })
         .collect();
@@ -301,6 +334,8 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         wnone,
         crowds,
         graph: pre.graph,
+        tune: tuned,
+        tuned_graph: tuned_pre.graph,
         tagged: path("fit-test-graph.csv"),
         maps_dir,
         plots,
@@ -379,6 +414,22 @@ impl DemoReport {
             paper::TABLE1_GRAPH_TV,
             paper::TABLE1_GRAPH_LENGTH_ERROR
         );
+        let _ = writeln!(
+            r,
+            "`tuned` is the graph whose scoring parameters were chosen by cross-validation on the training scene alone (below).\n"
+        );
+        let _ = writeln!(r, "## Tuning by cross-validation\n");
+        let _ = writeln!(
+            r,
+            "{} candidates on {} folds of the training scene ({}) in {:.1} s. Chosen:\n\n{}\n![cross-validation](tuned/tune.png)\n",
+            self.tune.scored.len(),
+            self.tune.folds.len(),
+            self.tune.folds.join("; "),
+            self.tune.seconds,
+            self.tune.chosen_text()
+        );
+        r.push_str(&self.tune.table());
+        let _ = writeln!(r);
         let plot = |i: usize| file_name(&self.plots[i]);
         let _ = writeln!(r, "![frequency]({})\n![length]({})\n", plot(0), plot(1));
         let _ = writeln!(r, "## Table 2: action instances against W_none\n");
@@ -452,6 +503,12 @@ impl DemoReport {
         }
         let _ = writeln!(
             s,
+            "  tuned by cross-validation in {:.1} s: {}",
+            self.tune.seconds,
+            self.tune.chosen().candidate.label()
+        );
+        let _ = writeln!(
+            s,
             "    (the paper's action graph: TV {}, mean length error {})",
             paper::TABLE1_GRAPH_TV,
             paper::TABLE1_GRAPH_LENGTH_ERROR
@@ -474,6 +531,7 @@ impl DemoReport {
         }
         let _ = writeln!(s, "  report:   {}", self.report.display());
         let _ = writeln!(s, "  graph:    {}", self.graph.display());
+        let _ = writeln!(s, "  tuned:    {}", self.tuned_graph.display());
         let _ = writeln!(s, "  tagged:   {}", self.tagged.display());
         let _ = writeln!(s, "  maps:     {}/", self.maps_dir.display());
         let plots: Vec<String> = self.plots.iter().map(|p| p.display().to_string()).collect();

@@ -51,6 +51,39 @@ impl Measured {
             .map_or(0, |a| self.stats.instances[a as usize])
     }
 
+    /// The measurements of several files together, as if they were one (actions matched
+    /// by name): cross-validation pools its folds' held-out fits this way.
+    pub fn pooled(label: &str, parts: &[&Measured]) -> Self {
+        let mut actions = crowdfit_traj::ActionSet::new();
+        for m in parts {
+            for n in m.stats.actions.names() {
+                actions.intern(n);
+            }
+        }
+        let mut instances = vec![0u64; actions.len()];
+        let mut frames = vec![0u64; actions.len()];
+        let (mut directed_frames, mut thin_air_frames) = (0, 0);
+        for m in parts {
+            for (i, n) in m.stats.actions.names().iter().enumerate() {
+                let j = actions.intern(n) as usize;
+                instances[j] += m.stats.instances[i];
+                frames[j] += m.stats.frames[i];
+            }
+            directed_frames += m.directed_frames;
+            thin_air_frames += m.thin_air_frames;
+        }
+        Self {
+            label: label.to_owned(),
+            stats: ActionStats {
+                actions,
+                instances,
+                frames,
+            },
+            directed_frames,
+            thin_air_frames,
+        }
+    }
+
     pub fn thin_air_rate(&self) -> f64 {
         if self.directed_frames == 0 {
             0.0

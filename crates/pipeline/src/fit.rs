@@ -43,7 +43,7 @@ pub fn fit_scene(
             "two ids of the input that hash alike; rename one",
         ));
     }
-    let feed = SceneFeed::new(scene);
+    let feed = SceneFeed::centred(scene, &fitter.graph().extract_params().heading);
     let index: HashMap<u64, usize> = feed
         .ids
         .iter()

@@ -12,7 +12,9 @@
 //! that shape the scores (similarity, stimulus weights, kernel floor and shape, how
 //! `none` is scored), at the base W_none and minimal length; then, at the best of those,
 //! every W_none × minimal length. Candidates run in parallel; the result does not depend on
-//! the thread count. Each candidate's score is the mean over folds of [`objective`].
+//! the thread count. Each candidate's score is [`objective`] of its held-out fits pooled
+//! over the folds; the base setting is left only for a candidate better by more than the
+//! noise ([`significantly_better`]).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -237,7 +239,7 @@ impl Default for TuneOptions {
         Self {
             base: PreprocessOptions::default(),
             grid: TuneGrid::default(),
-            folds: 2,
+            folds: 4,
             seed: 1,
             budget_s: None,
         }
@@ -262,31 +264,56 @@ pub fn objective(s: &Summary) -> f64 {
 }
 
 /// One candidate's result on one fold.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct FoldScore {
     pub summary: Summary,
     pub objective: f64,
+    /// The held-out truth and fit, measured (pooled over folds into the score).
+    #[serde(skip)]
+    measured: Option<(Measured, Measured)>,
 }
 
 /// One candidate's results.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct Scored {
     pub candidate: Candidate,
     /// 1 or 2.
     pub stage: u8,
     /// Per fold; `None` where the budget ran out first.
     pub folds: Vec<Option<FoldScore>>,
+    /// Every fold's held-out fit pooled and measured against every fold's truth pooled
+    /// (`None` unless every fold ran): the candidate's score.
+    pub pooled: Option<FoldScore>,
 }
 
 impl Scored {
-    /// Mean objective over folds (`None` unless every fold ran).
-    pub fn mean(&self) -> Option<f64> {
-        let v: Option<Vec<f64>> = self
-            .folds
+    fn new(candidate: Candidate, stage: u8, folds: Vec<Option<FoldScore>>) -> Self {
+        let parts: Option<Vec<&(Measured, Measured)>> = folds
             .iter()
-            .map(|f| f.as_ref().map(|x| x.objective))
+            .map(|f| f.as_ref().and_then(|x| x.measured.as_ref()))
             .collect();
-        v.map(|v| v.iter().sum::<f64>() / v.len().max(1) as f64)
+        let pooled = parts.filter(|p| !p.is_empty()).map(|p| {
+            let truth = Measured::pooled("truth", &p.iter().map(|x| &x.0).collect::<Vec<_>>());
+            let fit = Measured::pooled("fit", &p.iter().map(|x| &x.1).collect::<Vec<_>>());
+            let names = actions(&[&truth, &fit]);
+            let s = summary(&truth, &fit, &names);
+            FoldScore {
+                objective: objective(&s),
+                summary: s,
+                measured: None,
+            }
+        });
+        Self {
+            candidate,
+            stage,
+            folds,
+            pooled,
+        }
+    }
+
+    /// The score: the pooled objective (`None` unless every fold ran).
+    pub fn score(&self) -> Option<f64> {
+        self.pooled.as_ref().map(|p| p.objective)
     }
 
     /// Half the range of the fold objectives (how much the folds disagree).
@@ -300,10 +327,9 @@ impl Scored {
         Some(0.5 * (hi - lo))
     }
 
-    /// The mean over folds of one summary figure.
-    pub fn mean_of(&self, f: impl Fn(&Summary) -> f64) -> f64 {
-        let v: Vec<f64> = self.folds.iter().flatten().map(|x| f(&x.summary)).collect();
-        v.iter().sum::<f64>() / v.len().max(1) as f64
+    /// One figure of the pooled summary (NaN when not every fold ran).
+    pub fn pooled_of(&self, f: impl Fn(&Summary) -> f64) -> f64 {
+        self.pooled.as_ref().map_or(f64::NAN, |p| f(&p.summary))
     }
 }
 
@@ -324,6 +350,9 @@ pub struct TuneReport {
     pub scored: Vec<Scored>,
     /// Index into `scored` of the chosen candidate.
     pub chosen: usize,
+    /// Index into `scored` of the lowest score (the chosen one unless it was
+    /// not better than the base setting by more than the noise).
+    pub best: usize,
     /// The base options with the chosen candidate.
     pub options: PreprocessOptions,
     pub seconds: f64,
@@ -527,26 +556,23 @@ pub fn tune(
                 r
             })
             .collect();
-        let mut out: Vec<Scored> = cands
-            .iter()
-            .map(|c| Scored {
-                candidate: c.clone(),
-                stage,
-                folds: vec![None; folds.len()],
-            })
-            .collect();
+        let mut per: Vec<Vec<Option<FoldScore>>> = vec![vec![None; folds.len()]; cands.len()];
         for (&(ci, fi), r) in jobs.iter().zip(results) {
-            out[ci].folds[fi] = r?;
+            per[ci][fi] = r?;
         }
-        Ok(out)
+        Ok(cands
+            .iter()
+            .zip(per)
+            .map(|(c, f)| Scored::new(c.clone(), stage, f))
+            .collect())
     };
     let mut scored = run(&first, 1)?;
     let best_of = |s: &[Scored]| -> Option<usize> {
-        // Lowest mean; among equals the one that changes fewest base values, then the
+        // Lowest score; among equals the one that changes fewest base values, then the
         // earlier in grid order (an insensitive choice keeps its base value).
         s.iter()
             .enumerate()
-            .filter_map(|(i, x)| x.mean().map(|m| (i, m, x.candidate.changes(&base))))
+            .filter_map(|(i, x)| x.score().map(|m| (i, m, x.candidate.changes(&base))))
             .min_by(|a, b| a.1.total_cmp(&b.1).then(a.2.cmp(&b.2)).then(a.0.cmp(&b.0)))
             .map(|(i, _, _)| i)
     };
@@ -562,17 +588,49 @@ pub fn tune(
     // The second stage needs no clustering the first did not make.
     scored.extend(run(&second, 2)?);
     obs.end();
-    let chosen = best_of(&scored).unwrap_or(b1);
-    let skipped = scored.iter().filter(|s| s.mean().is_none()).count();
+    let best = best_of(&scored).unwrap_or(b1);
+    // The paired one-standard-error rule: leave the base setting only for a candidate
+    // better by more than the noise of the difference over the folds.
+    let base_i = scored.iter().position(|x| x.candidate == base);
+    let chosen = match base_i {
+        Some(bi) if significantly_better(&scored[best], &scored[bi]) => best,
+        Some(bi) if scored[bi].score().is_some() => bi,
+        _ => best,
+    };
+    let skipped = scored.iter().filter(|s| s.score().is_none()).count();
     Ok(TuneReport {
         folds: folds.iter().map(|f| f.label.clone()).collect(),
         options: scored[chosen].candidate.apply(&o.base),
         chosen,
+        best,
         scored,
         seconds: start.elapsed().as_secs_f64(),
         skipped,
         threads: rayon::current_num_threads(),
     })
+}
+
+/// Is `a` better than `b` by more than the noise: is the difference of their pooled
+/// scores, plus one standard error of their paired per-fold differences, below zero?
+pub fn significantly_better(a: &Scored, b: &Scored) -> bool {
+    let (Some(sa), Some(sb)) = (a.score(), b.score()) else {
+        return false;
+    };
+    let d: Option<Vec<f64>> = a
+        .folds
+        .iter()
+        .zip(&b.folds)
+        .map(|(x, y)| Some(x.as_ref()?.objective - y.as_ref()?.objective))
+        .collect();
+    let d = d.unwrap_or_default();
+    let n = d.len() as f64;
+    let se = if d.len() > 1 {
+        let mean = d.iter().sum::<f64>() / n;
+        (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() / n.sqrt()
+    } else {
+        0.0
+    };
+    sa - sb + se < 0.0
 }
 
 /// One candidate on one fold: build the graph in memory, fit the held-out tracks, score.
@@ -616,6 +674,7 @@ fn score(
     Ok(FoldScore {
         objective: objective(&s),
         summary: s,
+        measured: Some((truth, fit)),
     })
 }
 
@@ -664,21 +723,27 @@ impl TuneReport {
         );
         let mut order: Vec<usize> = (0..self.scored.len()).collect();
         order.sort_by(|&a, &b| {
-            let ma = self.scored[a].mean().unwrap_or(f64::INFINITY);
-            let mb = self.scored[b].mean().unwrap_or(f64::INFINITY);
+            let ma = self.scored[a].score().unwrap_or(f64::INFINITY);
+            let mb = self.scored[b].score().unwrap_or(f64::INFINITY);
             ma.total_cmp(&mb).then(a.cmp(&b))
         });
         let num = |x: Option<f64>| x.map_or_else(|| "—".to_owned(), |v| format!("{v:.2}"));
         for i in order {
             let x = &self.scored[i];
-            let mark = if i == self.chosen { " **chosen**" } else { "" };
+            let mark = if i == self.chosen {
+                " **chosen**"
+            } else if i == self.best {
+                " (lowest score)"
+            } else {
+                ""
+            };
             let _ = write!(
                 s,
                 "| {} | {} | {}{mark} | {} | {} |",
                 i + 1,
                 x.stage,
                 x.candidate.label(),
-                num(x.mean()),
+                num(x.score()),
                 num(x.spread())
             );
             for f in &x.folds {
@@ -687,10 +752,10 @@ impl TuneReport {
             let _ = writeln!(
                 s,
                 " {:.3} | {:.3} | {:.3} | {:.2} |",
-                x.mean_of(|m| m.tv_distance),
-                x.mean_of(|m| m.mean_length_error),
-                x.mean_of(|m| m.thin_air_rate),
-                x.mean_of(|m| m.instance_ratio)
+                x.pooled_of(|m| m.tv_distance),
+                x.pooled_of(|m| m.mean_length_error),
+                x.pooled_of(|m| m.thin_air_rate),
+                x.pooled_of(|m| m.instance_ratio)
             );
         }
         s
@@ -720,18 +785,34 @@ impl TuneReport {
         let _ = writeln!(
             s,
             "\nObjective per fold (lower is better): TV / {TV_SCALE} + mean length error / \
-             {LENGTH_SCALE} + thin-air / {THIN_AIR_SCALE} + |ln instance ratio| / ln 1.25; a \
-             candidate scores the mean over folds, ± half the range. Stage 1 crosses \
+             {LENGTH_SCALE} + thin-air / {THIN_AIR_SCALE} + |ln instance ratio| / ln 1.25. A \
+             candidate's score is that objective of its held-out fits pooled over all folds \
+             against the pooled truth (the TV, length error, thin-air and instance columns \
+             are the pooled figures); ± is half the range of the per-fold objectives. The \
+             lowest score is chosen when it beats the base setting by more than one standard \
+             error of their paired per-fold difference; otherwise the base setting stays. \
+             Stage 1 crosses \
              similarity, weights, kernel floor and power and the scoring of `none`; stage 2 \
              crosses W_none and the minimal length at stage 1's best.\n"
         );
+        if self.best != self.chosen {
+            let _ = writeln!(
+                s,
+                "The lowest score was #{} ({}), but it was not better than the base setting \
+                 by more than one standard error of their paired per-fold difference, so the \
+                 base setting stays.\n",
+                self.best + 1,
+                self.scored[self.best].candidate.label()
+            );
+        }
         let _ = writeln!(s, "Chosen:\n\n{}", self.chosen_text());
         let _ = writeln!(s, "![objective per candidate](tune.png)\n");
         s.push_str(&self.table());
         s
     }
 
-    /// `tune.csv`: one row per candidate and fold.
+    /// `tune.csv`: one row per candidate and fold, and one per candidate with fold
+    /// `pooled` (its score).
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
             "candidate,stage,similarity,weights,kernel_floor,kernel_power,none_constant,\
@@ -740,7 +821,13 @@ impl TuneReport {
         );
         for (i, x) in self.scored.iter().enumerate() {
             let c = &x.candidate;
-            for (k, f) in x.folds.iter().enumerate() {
+            let rows = x
+                .folds
+                .iter()
+                .enumerate()
+                .map(|(k, f)| ((k + 1).to_string(), f.as_ref()))
+                .chain(std::iter::once(("pooled".to_owned(), x.pooled.as_ref())));
+            for (k, f) in rows {
                 let Some(f) = f else { continue };
                 let _ = writeln!(
                     s,
@@ -754,7 +841,7 @@ impl TuneReport {
                     c.none_constant.map_or_else(String::new, |v| v.to_string()),
                     c.none_weight,
                     c.min_len_frames,
-                    k + 1,
+                    k,
                     f.objective,
                     f.summary.tv_distance,
                     f.summary.mean_length_error,

@@ -5,6 +5,7 @@ mod import_inspect;
 mod pipeline;
 mod simulate;
 mod stages;
+mod tune;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};

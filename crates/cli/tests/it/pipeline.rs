@@ -45,7 +45,7 @@ fn preprocess_is_make_style_and_fit_is_deterministic() {
         "--out",
         &p("g"),
         "--validity-threshold",
-        "0.9",
+        "0.85",
     ]);
     let e = stderr(&o);
     assert!(
@@ -159,6 +159,8 @@ fn demo_writes_report_plots_and_artifacts() {
         "20",
         "--data",
         "/nonexistent",
+        "--grid",
+        "tiny",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
@@ -173,6 +175,10 @@ fn demo_writes_report_plots_and_artifacts() {
         "plot_wnone.png",
         "graph/graph.bin",
         "fit-test-graph.csv",
+        "fit-test-tuned.csv",
+        "tuned/graph.bin",
+        "tuned/tune.md",
+        "tuned/tune.png",
         "maps/map_talk_left_person.png",
     ] {
         assert!(dir.join(f).exists(), "{f} missing");
@@ -180,6 +186,12 @@ fn demo_writes_report_plots_and_artifacts() {
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(
         report.contains("## Table 1") && report.contains("## Table 2") && report.contains("flock"),
+        "{report}"
+    );
+    assert!(
+        report.contains("## Tuning by cross-validation")
+            && report.contains("**chosen**")
+            && report.contains("| tuned |"),
         "{report}"
     );
 }

@@ -1,3 +1,4 @@
 //! The pipeline library: provenance covers every parameter, and the stages run make-style.
 
+mod fidelity;
 mod provenance;
