@@ -81,11 +81,14 @@ pub fn run(a: Args) -> Result<()> {
         let files = matrix::write_matrix(&r, dir)?;
         print!("{}", r.to_markdown());
         eprintln!(
-            "matrix: {} rows in {:.1} s; wrote {} and {}",
+            "matrix: {} rows in {:.1} s; wrote {}",
             r.rows.len(),
             r.seconds,
-            files[0].display(),
-            files[1].display()
+            files
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         );
         return Ok(());
     }

@@ -12,12 +12,14 @@ use crate::progress::Progress;
 ///
 /// Folds: with two or more inputs each input (one video) is held out in turn; with one,
 /// its tracks are cut into --folds blocks of whole tracks by start time. Each fold's
-/// examples, maps and clusterings are cached stage artifacts under DIR/folds (rerunning
-/// with the same inputs recomputes only the fits). Stage 1 tries every combination of
-/// similarity mode, stimulus weights, kernel floor and power and the scoring of `none`;
-/// stage 2 tries W_none × minimal length at stage 1's best (docs/tuning.md). Each
-/// candidate's objective, lower is better, is the mean over folds of TV / 0.08 + mean
-/// length error / 0.15 + thin-air / 0.01 + |ln instance ratio| / ln 1.25.
+/// examples, maps and clusterings are cached stage artifacts under DIR/folds, and the
+/// finished result is kept in DIR/tune.json: a rerun with unchanged inputs and options
+/// fits nothing. Stage 1 tries every combination of similarity mode, stimulus weights,
+/// kernel floor and power; stage 2 tries W_none × minimal length at stage 1's best
+/// (docs/tuning.md). A candidate's score, lower is better, is TV / 0.08 + mean length
+/// error / 0.15 + thin-air / 0.01 + |ln instance ratio| / ln 1.25 of its held-out fits
+/// pooled over the folds. The base setting (the flags below) is left only for a
+/// candidate better by more than one standard error of their paired per-fold difference.
 ///
 /// Writes DIR/tune.md (every candidate's fold scores, their spread and the choice),
 /// DIR/tune.csv and DIR/tune.png (and .svg). `crowdfit preprocess --tune` does the same
@@ -37,7 +39,7 @@ pub struct Args {
     /// W_none and minimal length).
     #[command(flatten)]
     pub flags: PreprocessFlags,
-    /// Recompute the fold artifacts.
+    /// Recompute the fold artifacts and every fit.
     #[arg(long)]
     pub force: bool,
 }

@@ -276,8 +276,8 @@ impl PreprocessFlags {
 /// Grids of `tune`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum GridArg {
-    /// the documented grid (docs/tuning.md): 24 scoring settings, then 9 of W_none ×
-    /// minimal length around the best
+    /// the documented grid (docs/tuning.md): 24 scoring settings, then W_none × minimal
+    /// length (3 × 3) around the best
     Default,
     /// similarity mode, then W_none 1 or 1.4: for smoke tests
     Tiny,

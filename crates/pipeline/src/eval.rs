@@ -340,7 +340,7 @@ pub fn report(truth: &Measured, fitted: &[Measured], format: ReportFormat) -> St
 }
 
 /// Summary figures of one fitted file against the truth.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
     pub tv_distance: f64,
     /// Mean of `length_errors`.

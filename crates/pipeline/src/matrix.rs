@@ -46,6 +46,8 @@ pub enum Source {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RowSpec {
     pub name: &'static str,
+    /// A label short enough for a plot.
+    pub short: &'static str,
     pub train: Source,
     pub test: Source,
 }
@@ -67,16 +69,19 @@ pub fn rows() -> Vec<RowSpec> {
     vec![
         RowSpec {
             name: "store-front s1 → s2",
+            short: "store-front",
             train: Source::Storefront(1),
             test: Source::Storefront(2),
         },
         RowSpec {
             name: "plaza s1 → s2",
+            short: "plaza",
             train: Source::Plaza(1),
             test: Source::Plaza(2),
         },
         RowSpec {
             name: "zara01 → zara02, groups",
+            short: "zara groups",
             train: real(
                 "ucy/crowds_zara01.vsp",
                 Some("ucy/yamaguchi/data_zara01/groups.txt"),
@@ -90,16 +95,19 @@ pub fn rows() -> Vec<RowSpec> {
         },
         RowSpec {
             name: "zara01 → zara02, abreast",
+            short: "zara abreast",
             train: real("ucy/crowds_zara01.vsp", None, "abreast"),
             test: real("ucy/crowds_zara02.vsp", None, "abreast"),
         },
         RowSpec {
             name: "students001 → students003, abreast",
+            short: "students abreast",
             train: real("ucy/students001.vsp", None, "abreast"),
             test: real("ucy/students003.vsp", None, "abreast"),
         },
         RowSpec {
             name: "eth → hotel, groups",
+            short: "ETH groups",
             train: real(
                 "eth/seq_eth/obsmat.txt",
                 Some("eth/seq_eth/groups.txt"),
@@ -113,6 +121,7 @@ pub fn rows() -> Vec<RowSpec> {
         },
         RowSpec {
             name: "eth → hotel, abreast",
+            short: "ETH abreast",
             train: real("eth/seq_eth/obsmat.txt", None, "abreast"),
             test: real("eth/seq_hotel/obsmat.txt", None, "abreast"),
         },
@@ -153,6 +162,7 @@ pub const COLUMNS: [&str; 4] = ["default", "tuned", "random", "random-vm"];
 #[derive(Debug, Clone)]
 pub struct Row {
     pub name: String,
+    pub short: String,
     pub train_people: usize,
     pub test_people: usize,
     pub true_instances: u64,
@@ -297,6 +307,7 @@ pub fn run(o: &MatrixOptions, dir: &Path, obs: &dyn Observer) -> Result<MatrixRe
         let names = actions(&all);
         out.rows.push(Row {
             name: spec.name.to_owned(),
+            short: spec.short.to_owned(),
             train_people: train.0.people.len(),
             test_people: test.0.people.len(),
             true_instances: truth.stats.total_action_instances(),
@@ -483,11 +494,45 @@ impl MatrixReport {
     }
 }
 
-/// Writes `matrix.md` and `matrix.csv` into `dir`.
-pub fn write_matrix(r: &MatrixReport, dir: &Path) -> Result<[PathBuf; 2]> {
+/// Writes `matrix.md`, `matrix.csv` and two plots (`matrix_tv.png`, `matrix_length.png`,
+/// each also as SVG) into `dir`.
+pub fn write_matrix(r: &MatrixReport, dir: &Path) -> Result<Vec<PathBuf>> {
     let md = dir.join("matrix.md");
     let csv = dir.join("matrix.csv");
     crowdfit_artifact::write_atomic(&md, r.to_markdown().as_bytes())?;
     crowdfit_artifact::write_atomic(&csv, r.to_csv().as_bytes())?;
-    Ok([md, csv])
+    let mut out = vec![md, csv];
+    if r.rows.is_empty() {
+        return Ok(out);
+    }
+    let names: Vec<String> = r.rows.iter().map(|x| x.short.clone()).collect();
+    for (file, title, axis, f) in [
+        (
+            "matrix_tv.png",
+            "TV distance to the held-out truth, per row (lower is better)",
+            "TV distance",
+            (|x: &Summary| x.tv_distance) as fn(&Summary) -> f64,
+        ),
+        (
+            "matrix_length.png",
+            "Mean length error against the held-out truth, per row (lower is better)",
+            "mean length error",
+            |x: &Summary| x.mean_length_error,
+        ),
+    ] {
+        let series: Vec<(String, Vec<f64>)> = COLUMNS
+            .iter()
+            .enumerate()
+            .map(|(c, label)| {
+                (
+                    (*label).to_owned(),
+                    r.rows.iter().map(|row| f(&row.results[c])).collect(),
+                )
+            })
+            .collect();
+        let p = dir.join(file);
+        crate::plot::grouped_bars(&p, title, axis, &names, &series)?;
+        out.push(p);
+    }
+    Ok(out)
 }

@@ -30,7 +30,7 @@ use crowdfit_runtime::FitterParams;
 use crowdfit_runtime::build::build_graph;
 use crowdfit_traj::{Scene, write_csv};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::eval::{Measured, Summary, actions, summary};
 use crate::fit::{Targets, fit_scene};
@@ -40,7 +40,7 @@ use crate::stages::{cluster_stage, extract_stage, maps_stage};
 use crate::{Error, Observer, Quiet, Result};
 
 /// One setting of the tuned choices.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Candidate {
     pub similarity: Similarity,
     pub weights: WeightSource,
@@ -264,7 +264,7 @@ pub fn objective(s: &Summary) -> f64 {
 }
 
 /// One candidate's result on one fold.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FoldScore {
     pub summary: Summary,
     pub objective: f64,
@@ -274,7 +274,7 @@ pub struct FoldScore {
 }
 
 /// One candidate's results.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Scored {
     pub candidate: Candidate,
     /// 1 or 2.
@@ -344,7 +344,7 @@ pub struct Fold {
 }
 
 /// What `tune` found.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TuneReport {
     pub folds: Vec<String>,
     pub scored: Vec<Scored>,
@@ -359,6 +359,37 @@ pub struct TuneReport {
     /// Candidates the budget left out.
     pub skipped: usize,
     pub threads: usize,
+    /// True when this report was read from `tune.json` (inputs and options unchanged).
+    #[serde(default)]
+    pub cached: bool,
+}
+
+/// `DIR/tune.json`: a finished tune, keyed by its inputs' digests and its options.
+#[derive(Debug, Serialize, Deserialize)]
+struct Cached {
+    key: String,
+    report: TuneReport,
+}
+
+/// What a tune's result depends on: every input's digest and every option.
+fn cache_key(inputs: &[PathBuf], o: &TuneOptions) -> Result<String> {
+    let mut parts = Vec::new();
+    for i in inputs {
+        parts.push(format!(
+            "{}={:016x}",
+            crate::inputs::file_name(i),
+            crate::stage::input_digest(i)?
+        ));
+    }
+    let opts = serde_json::json!({
+        "base": o.base,
+        "grid": o.grid,
+        "folds": o.folds,
+        "seed": o.seed,
+        "version": env!("CARGO_PKG_VERSION"),
+    });
+    parts.push(opts.to_string());
+    Ok(parts.join(";"))
 }
 
 /// Makes the folds of `inputs` under `dir/folds` (one input: blocks of whole tracks by
@@ -485,6 +516,19 @@ pub fn tune(
 ) -> Result<TuneReport> {
     let start = Instant::now();
     crate::create_dir(dir)?;
+    let key = cache_key(inputs, o)?;
+    let cache = dir.join("tune.json");
+    if !force
+        && let Ok(text) = std::fs::read_to_string(&cache)
+        && let Ok(c) = serde_json::from_str::<Cached>(&text)
+        && c.key == key
+    {
+        obs.note(&format!("tune: {} is up to date", cache.display()));
+        return Ok(TuneReport {
+            cached: true,
+            ..c.report
+        });
+    }
     let folds = folds(inputs, o, dir, obs)?;
     let base = Candidate::of(&o.base);
     let first = o.grid.first_stage(&base);
@@ -598,7 +642,7 @@ pub fn tune(
         _ => best,
     };
     let skipped = scored.iter().filter(|s| s.score().is_none()).count();
-    Ok(TuneReport {
+    let report = TuneReport {
         folds: folds.iter().map(|f| f.label.clone()).collect(),
         options: scored[chosen].candidate.apply(&o.base),
         chosen,
@@ -607,7 +651,18 @@ pub fn tune(
         seconds: start.elapsed().as_secs_f64(),
         skipped,
         threads: rayon::current_num_threads(),
-    })
+        cached: false,
+    };
+    // A budgeted run that left candidates out is not a result to reuse.
+    if skipped == 0 {
+        let c = Cached {
+            key,
+            report: report.clone(),
+        };
+        let text = serde_json::to_string(&c).map_err(|e| Error::param("tune", "a report", e))?;
+        crowdfit_artifact::write_atomic(&cache, text.as_bytes())?;
+    }
+    Ok(report)
 }
 
 /// Is `a` better than `b` by more than the noise: is the difference of their pooled

@@ -50,6 +50,15 @@ struct PersonRow {
     line: u64,
 }
 
+/// The reader both passes over a file use: a header, ragged rows allowed, fields trimmed.
+fn reader(text: &str) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes())
+}
+
 /// Reads annotated CSV text; `path` names the source in errors and the scene.
 pub fn read_csv_str(
     path: &Path,
@@ -63,11 +72,7 @@ pub fn read_csv_str(
             expected: format!("a header `{EXPECTED_HEADER}` and rows"),
         });
     }
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
+    let mut rdr = reader(text);
     let headers = rdr.headers().map_err(|e| csv_err(path, 1, &e))?.clone();
     let mut col = [0usize; 6];
     for (k, name) in COLUMNS.iter().enumerate() {
@@ -344,11 +349,7 @@ pub fn read_targets_str(
     text: &str,
     scene: &Scene,
 ) -> Result<Option<Vec<Vec<Option<String>>>>, Error> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
+    let mut rdr = reader(text);
     let headers = rdr.headers().map_err(|e| csv_err(path, 1, &e))?.clone();
     let find = |n: &str| headers.iter().position(|h| h == n);
     let (Some(ct), Some(cf), Some(ci)) = (find("target"), find("frame"), find("id")) else {

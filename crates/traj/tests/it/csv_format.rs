@@ -159,3 +159,30 @@ fn empty_file_and_missing_column_are_refused() {
         "bad.csv:1: header has no `kind` column (expected frame,id,kind,x,y,action, found `frame,id,x,y,action`)"
     );
 }
+
+#[test]
+fn targets_follow_their_tracks_across_a_split_and_interpolated_frames_have_none() {
+    // b has a 40-frame gap (longer than 25): its later piece is `b~2`.
+    let text = "frame,id,kind,x,y,action,target\n\
+                0,a,person,0,0,talk_left,b\n1,a,person,0.05,0,talk_left,b\n\
+                0,b,person,0,1,,\n1,b,person,0.05,1,look_left,w1\n\
+                41,b,person,2,1,look_left,w1\n42,b,person,2.05,1,,\n\
+                0,w1,poi,3,3,,\n";
+    let path = std::path::Path::new("t.csv");
+    let (scene, _) = crowdfit_traj::read_csv_str(path, text, Default::default()).unwrap();
+    let t = crowdfit_traj::read_targets_str(path, text, &scene)
+        .unwrap()
+        .unwrap();
+    let of = |id: &str| &t[scene.people.iter().position(|p| p.id == id).unwrap()];
+    assert_eq!(of("a"), &vec![Some("b".to_owned()); 2]);
+    assert_eq!(of("b"), &vec![None, Some("w1".to_owned())]);
+    assert_eq!(of("b~2"), &vec![Some("w1".to_owned()), None]);
+    // No target column: no targets.
+    let plain = "frame,id,kind,x,y,action\n0,a,person,0,0,\n1,a,person,0.1,0,\n";
+    let (s2, _) = crowdfit_traj::read_csv_str(path, plain, Default::default()).unwrap();
+    assert!(
+        crowdfit_traj::read_targets_str(path, plain, &s2)
+            .unwrap()
+            .is_none()
+    );
+}
