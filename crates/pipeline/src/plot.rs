@@ -72,7 +72,9 @@ pub fn grouped_bars(
     series: &[(String, Vec<f64>)],
 ) -> Result<()> {
     register_font();
-    let w = (160 + categories.len() * 110).max(640) as u32;
+    // Room per category grows with its bars (110 px for four).
+    let per = (30 + 20 * series.len()).max(48);
+    let w = (160 + categories.len() * per).max(640) as u32;
     let h = 560u32;
     let mut rgb = vec![255u8; (w * h * 3) as usize];
     {
@@ -89,6 +91,18 @@ pub fn grouped_bars(
     }
     crowdfit_artifact::write_atomic(&path.with_extension("svg"), svg.as_bytes())?;
     Ok(())
+}
+
+/// A tick label: at most 4 significant decimals, trailing zeros dropped (`0.3`, not
+/// `0.30000000000000004`).
+fn tick(v: &f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s.is_empty() || s == "-" {
+        "0".to_owned()
+    } else {
+        s.to_owned()
+    }
 }
 
 fn bars_on<DB: DrawingBackend>(
@@ -121,7 +135,7 @@ fn bars_on<DB: DrawingBackend>(
         .y_desc(y_label)
         .y_labels(8)
         .max_light_lines(1)
-        .y_label_formatter(&|v| format!("{v}"))
+        .y_label_formatter(&tick)
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 15))
         .draw()
@@ -161,4 +175,15 @@ fn bars_on<DB: DrawingBackend>(
         .draw()
         .map_err(e)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn ticks_are_short() {
+        assert_eq!(super::tick(&0.300_000_000_000_000_04), "0.3");
+        assert_eq!(super::tick(&120.0), "120");
+        assert_eq!(super::tick(&0.0), "0");
+        assert_eq!(super::tick(&0.125), "0.125");
+    }
 }

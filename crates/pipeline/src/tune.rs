@@ -861,7 +861,7 @@ impl TuneReport {
             );
         }
         let _ = writeln!(s, "Chosen:\n\n{}", self.chosen_text());
-        let _ = writeln!(s, "![objective per candidate](tune.png)\n");
+        let _ = writeln!(s, "![score per candidate](tune.png)\n");
         s.push_str(&self.table());
         s
     }
@@ -918,21 +918,17 @@ pub fn write_report(r: &TuneReport, dir: &Path) -> Result<Vec<PathBuf>> {
     crowdfit_artifact::write_atomic(&md, r.to_markdown().as_bytes())?;
     crowdfit_artifact::write_atomic(&csv, r.to_csv().as_bytes())?;
     let names: Vec<String> = (1..=r.scored.len()).map(|i| format!("{i}")).collect();
-    let series: Vec<(String, Vec<f64>)> = (0..r.folds.len())
-        .map(|k| {
-            (
-                format!("fold {}", k + 1),
-                r.scored
-                    .iter()
-                    .map(|x| x.folds[k].as_ref().map_or(0.0, |f| f.objective))
-                    .collect(),
-            )
-        })
-        .collect();
+    let series = vec![(
+        "score (pooled over folds)".to_owned(),
+        r.scored
+            .iter()
+            .map(|x| x.score().unwrap_or(0.0))
+            .collect::<Vec<_>>(),
+    )];
     crate::plot::grouped_bars(
         &png,
         &format!(
-            "Cross-validation objective per candidate (lower is better; #{} chosen)",
+            "Cross-validation score per candidate (lower is better; #{} chosen)",
             r.chosen + 1
         ),
         "objective",
