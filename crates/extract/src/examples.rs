@@ -131,19 +131,25 @@ fn extract_scene(scene: &Scene, si: u16, actions: &ActionSet, p: &ExtractParams)
         .iter()
         .map(|t| p.heading.track(&t.positions, scene.fps))
         .collect();
-    let (f0, f1) = scene.frame_range();
-    // Who is present at each frame, and a grid over them.
-    let mut present: Vec<Vec<u32>> = vec![Vec::new(); (f1 - f0).max(0) as usize];
+    // Who is present at each frame someone is (sparse frames cost nothing), and a grid
+    // over them. A track's frames are consecutive entries of `frames`.
+    let frames = scene.frames();
+    let first_index: Vec<usize> = scene
+        .people
+        .iter()
+        .map(|t| frames.partition_point(|&f| f < t.start_frame))
+        .collect();
+    let mut present: Vec<Vec<u32>> = vec![Vec::new(); frames.len()];
     for (ti, t) in scene.people.iter().enumerate() {
         for k in 0..t.len() {
-            present[(t.start_frame + k as i64 - f0) as usize].push(ti as u32);
+            present[first_index[ti] + k].push(ti as u32);
         }
     }
     let grids: Vec<Grid> = present
         .iter()
         .enumerate()
         .map(|(fi, ids)| {
-            let f = f0 + fi as i64;
+            let f = frames[fi];
             Grid::new(
                 crowdfit_traj::NEIGHBOUR_CELL_M,
                 ids.iter().map(|&ti| {
@@ -164,7 +170,7 @@ fn extract_scene(scene: &Scene, si: u16, actions: &ActionSet, p: &ExtractParams)
         }
         for k in hist..t.len() - hor {
             let f = t.start_frame + k as i64;
-            let fi = (f - f0) as usize;
+            let fi = first_index[ti] + k;
             let frame = LocalFrame::new(t.positions[k], headings[ti][k]);
             grids[fi].near(frame.origin, p.region.bound_m(), &mut near);
             let people = near

@@ -51,11 +51,13 @@ pub fn fit_scene(
         .map(|(i, &id)| (id, i))
         .collect();
     let mut targets: Targets = scene.people.iter().map(|t| vec![None; t.len()]).collect();
-    let (f0, f1) = scene.frame_range();
+    // Only the frames someone is present: a frame with nobody would only drop every agent,
+    // which the next frame with people does too (an agent missing from a step is dropped).
+    let frames = scene.frames();
     let mut input = Vec::new();
-    for f in f0..f1 {
-        if (f - f0) % 250 == 0 {
-            obs.message(&format!("frame {} of {}", f - f0, f1 - f0));
+    for (i, &f) in frames.iter().enumerate() {
+        if i % 250 == 0 {
+            obs.message(&format!("frame {i} of {}", frames.len()));
         }
         feed.agents_at(f, &mut input);
         for (id, tag) in fitter.step(f, &input, &feed.pois) {

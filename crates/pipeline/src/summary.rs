@@ -261,21 +261,25 @@ pub fn scene_summary(out: &mut String, s: &Scene, paper: bool) -> std::fmt::Resu
         s.people.len(),
         s.pois.len(),
         s.groups.len(),
-        (f1 - f0) as f64 / s.fps,
+        f1.saturating_sub(f0) as f64 / s.fps,
         s.fps
     )?;
-    let mut present = vec![0usize; (f1 - f0).max(0) as usize];
+    // Over the frames someone is present (sparse frames cost nothing).
+    let frames = s.frames();
+    let mut present = vec![0usize; frames.len()];
     for t in &s.people {
-        for k in 0..t.len() {
-            present[(t.start_frame + k as i64 - f0) as usize] += 1;
+        let i0 = frames.partition_point(|&f| f < t.start_frame);
+        for c in &mut present[i0..i0 + t.len()] {
+            *c += 1;
         }
     }
     if !present.is_empty() {
         writeln!(
             out,
-            "people at once: mean {:.1}, most {}",
+            "people at once: mean {:.1}, most {} (over the {} frames anyone is present)",
             present.iter().sum::<usize>() as f64 / present.len() as f64,
-            present.iter().max().unwrap_or(&0)
+            present.iter().max().unwrap_or(&0),
+            frames.len()
         )?;
     }
     let st = s.action_stats();

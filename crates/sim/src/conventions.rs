@@ -297,7 +297,6 @@ pub(crate) fn annotate_with(
         .iter()
         .map(|t| party.get(t.id.as_str()).copied())
         .collect();
-    let (f0, f1) = scene.frame_range();
     let n = scene.people.len();
     let mut state = vec![
         State {
@@ -332,7 +331,8 @@ pub(crate) fn annotate_with(
         }
         (t.positions[k] - t.positions[k0]) * (fps / (k - k0) as f64)
     };
-    for f in f0..f1 {
+    // Only the frames someone is present (sparse frames cost nothing).
+    for f in scene.frames() {
         present.clear();
         present.extend((0..n).filter(|&i| scene.people[i].index_of(f).is_some()));
         let grid = Grid::new(

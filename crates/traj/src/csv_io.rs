@@ -131,7 +131,17 @@ pub fn read_csv_str(
                 }
                 let frame: i64 = field(0)
                     .parse()
-                    .map_err(|_| bad(path, line, "frame", "an integer frame number", field(0)))?;
+                    .ok()
+                    .filter(|f: &i64| f.unsigned_abs() <= crate::resample::MAX_FRAME as u64)
+                    .ok_or_else(|| {
+                        bad(
+                            path,
+                            line,
+                            "frame",
+                            "an integer frame number within ±2^53",
+                            field(0),
+                        )
+                    })?;
                 let tag = actions.intern(field(5));
                 people.entry(id.to_owned()).or_default().push(PersonRow {
                     frame,
@@ -207,9 +217,9 @@ pub fn read_csv_str(
                 gaze_deg: None,
             })
             .collect();
-        scene
-            .people
-            .extend(tracks_from_obs(&id, &obs, how, &mut report));
+        let tracks = tracks_from_obs(&id, &obs, how, &mut report)
+            .map_err(|message| Error::Invalid { path: p(), message })?;
+        scene.people.extend(tracks);
     }
     scene.pois = pois
         .into_iter()

@@ -78,6 +78,15 @@ pub fn read_eth_str(
         if num[1].fract() != 0.0 {
             return Err(bad(path, line, "id", "an integer id", v[1]));
         }
+        if num[0].fract() != 0.0 || num[0].abs() > crate::resample::MAX_FRAME as f64 {
+            return Err(bad(
+                path,
+                line,
+                "frame",
+                "a whole frame number within ±2^53",
+                v[0],
+            ));
+        }
         report.rows += 1;
         rows.entry(num[1] as i64)
             .or_default()
@@ -90,14 +99,14 @@ pub fn read_eth_str(
         });
     }
     let mut steps: Vec<f64> = Vec::new();
-    for obs in rows.values_mut() {
+    for (id, obs) in rows.iter_mut() {
         obs.sort_by(|a, b| a.0.total_cmp(&b.0));
         for w in obs.windows(2) {
             if w[0].0 == w[1].0 {
                 return Err(Error::DuplicateRow {
                     path: path.to_path_buf(),
                     line: w[1].2.max(w[0].2),
-                    id: String::new(),
+                    id: id.to_string(),
                     frame: w[1].0 as i64,
                     first_line: w[1].2.min(w[0].2),
                 });
@@ -105,12 +114,20 @@ pub fn read_eth_str(
             steps.push(w[1].0 - w[0].0);
         }
     }
-    steps.sort_by(f64::total_cmp);
-    let median_step = steps.get(steps.len() / 2).copied().unwrap_or(10.0);
-    let source_fps = opts.source_fps.unwrap_or(2.5 * median_step);
+    // The annotation step is the most frequent one (ties: the smallest). A median would
+    // let a few far-apart rows stand for it and squash every track.
+    let mut counts: std::collections::BTreeMap<i64, usize> = std::collections::BTreeMap::new();
+    for st in &steps {
+        *counts.entry(*st as i64).or_default() += 1;
+    }
+    let step = counts
+        .iter()
+        .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+        .map_or(10.0, |(s, _)| *s as f64);
+    let source_fps = opts.source_fps.unwrap_or(2.5 * step);
     let scale = opts.fps / source_fps;
     let how = Resampling {
-        nominal_step: median_step * scale,
+        nominal_step: step * scale,
         max_gap: opts.max_gap_s * opts.fps,
         smooth: true,
     };
@@ -130,9 +147,14 @@ pub fn read_eth_str(
                 gaze_deg: None,
             })
             .collect();
-        scene
-            .people
-            .extend(tracks_from_obs(&id.to_string(), &obs, how, &mut report));
+        let tracks =
+            tracks_from_obs(&id.to_string(), &obs, how, &mut report).map_err(|message| {
+                Error::Invalid {
+                    path: path.to_path_buf(),
+                    message,
+                }
+            })?;
+        scene.people.extend(tracks);
     }
     scene.canonicalize();
     Ok((scene, report))

@@ -25,13 +25,22 @@ pub(crate) struct Resampling {
     pub smooth: bool,
 }
 
-/// Tracks (one, or several when split) from one person's observations, sorted by `t`.
+/// A frame number's largest magnitude: frames pass through f64 time, which is exact up
+/// to 2^53. Readers refuse frames beyond it.
+pub const MAX_FRAME: i64 = 1 << 53;
+
+/// A resampled track's most frames (2^22: 46 hours at 25 fps). A longer one, which a
+/// sparse format can ask for with two control points, is an error, not an allocation.
+pub const MAX_TRACK_FRAMES: i64 = 1 << 22;
+
+/// Tracks (one, or several when split) from one person's observations, sorted by `t`;
+/// an error message when a track would exceed [`MAX_TRACK_FRAMES`].
 pub(crate) fn tracks_from_obs(
     id: &str,
     obs: &[Obs],
     how: Resampling,
     report: &mut ImportReport,
-) -> Vec<Track> {
+) -> Result<Vec<Track>, String> {
     let mut out = Vec::new();
     let mut start = 0;
     for i in 1..=obs.len() {
@@ -45,22 +54,41 @@ pub(crate) fn tracks_from_obs(
             } else {
                 format!("{id}~{}", out.len() + 1)
             };
-            if let Some(t) = one_track(&piece_id, &obs[start..i], how, report) {
+            if let Some(t) = one_track(&piece_id, &obs[start..i], how, report)? {
                 out.push(t);
             }
             start = i;
         }
     }
-    out
+    Ok(out)
 }
 
-fn one_track(id: &str, obs: &[Obs], how: Resampling, report: &mut ImportReport) -> Option<Track> {
-    let first = obs.first()?;
-    let last = obs.last()?;
+fn one_track(
+    id: &str,
+    obs: &[Obs],
+    how: Resampling,
+    report: &mut ImportReport,
+) -> Result<Option<Track>, String> {
+    let (Some(first), Some(last)) = (obs.first(), obs.last()) else {
+        return Ok(None);
+    };
+    if !(first.t.is_finite() && last.t.is_finite()) {
+        return Err(format!(
+            "track `{id}` has a time that is not a finite number"
+        ));
+    }
+    if last.t - first.t > MAX_TRACK_FRAMES as f64 {
+        return Err(format!(
+            "track `{id}` spans {} frames from frame {} (at most {MAX_TRACK_FRAMES} frames per \
+             track, 46 hours at 25 fps)",
+            last.t - first.t,
+            first.t
+        ));
+    }
     let f0 = first.t.ceil() as i64;
     let f1 = last.t.floor() as i64;
     if f1 < f0 {
-        return None;
+        return Ok(None);
     }
     for w in obs.windows(2) {
         let gap = w[1].t - w[0].t;
@@ -106,13 +134,13 @@ fn one_track(id: &str, obs: &[Obs], how: Resampling, report: &mut ImportReport) 
             gaze.push(wrap_deg(g.unwrap_or(0.0)) as f32);
         }
     }
-    Some(Track {
+    Ok(Some(Track {
         id: id.to_owned(),
         start_frame: f0,
         positions,
         tags,
         gaze_deg: has_gaze.then_some(gaze),
-    })
+    }))
 }
 
 /// Finite-difference tangent (per output frame) at observation `i`.
@@ -173,7 +201,7 @@ mod tests {
             max_gap: 10.0,
             smooth: false,
         };
-        let t = tracks_from_obs("p", &o, how, &mut rep);
+        let t = tracks_from_obs("p", &o, how, &mut rep).unwrap();
         assert_eq!(t.len(), 2);
         assert_eq!(t[0].len(), 5);
         assert!((t[0].positions[2].x - 2.0).abs() < 1e-12);
@@ -198,7 +226,7 @@ mod tests {
             max_gap: f64::INFINITY,
             smooth: true,
         };
-        let t = &tracks_from_obs("p", &o, how, &mut rep)[0];
+        let t = &tracks_from_obs("p", &o, how, &mut rep).unwrap()[0];
         assert_eq!(t.len(), 26);
         assert!((t.positions[10].x - 3.0).abs() < 1e-12);
         assert!((t.positions[25].x - 4.0).abs() < 1e-12);

@@ -97,6 +97,26 @@ impl Scene {
         (lo.unwrap_or(0), hi.unwrap_or(0))
     }
 
+    /// Every frame at which some track is present, ascending: as long as the union of the
+    /// tracks, not the span between the first and last frame (so sparse frames cost
+    /// nothing). Within a track, its frames are consecutive entries.
+    pub fn frames(&self) -> Vec<i64> {
+        let mut spans: Vec<(i64, i64)> = self
+            .people
+            .iter()
+            .filter(|t| !t.is_empty())
+            .map(|t| (t.start_frame, t.start_frame + t.len() as i64))
+            .collect();
+        spans.sort_unstable();
+        let mut out = Vec::new();
+        let mut upto = i64::MIN;
+        for (a, b) in spans {
+            out.extend(a.max(upto)..b);
+            upto = upto.max(b);
+        }
+        out
+    }
+
     /// Puts the scene in canonical order: tracks by (start frame, id), POIs and groups by
     /// id, and the action set reduced to the used names in sorted order after `none`
     /// (tags renumbered). Readers return canonical scenes, so equal content compares equal.

@@ -158,7 +158,8 @@ pub fn read_vsp_str(
             .next()
             .and_then(|t| t.parse().ok())
             .ok_or_else(|| bad(path, line, "control point count", "an integer", count_line))?;
-        let mut obs: Vec<Obs> = Vec::with_capacity(k);
+        // The count is the file's word: reserve no more than a real spline has.
+        let mut obs: Vec<Obs> = Vec::with_capacity(k.min(1024));
         for _ in 0..k {
             let (line, l) = next_nonempty().ok_or_else(|| Error::Malformed {
                 path: path.to_path_buf(),
@@ -185,6 +186,15 @@ pub fn read_vsp_str(
                 num(2, "frame")?,
                 num(3, "gaze")?,
             );
+            if frame.fract() != 0.0 || frame.abs() > crate::resample::MAX_FRAME as f64 {
+                return Err(bad(
+                    path,
+                    line,
+                    "frame",
+                    "a whole frame number within ±2^53",
+                    v[2],
+                ));
+            }
             if let Some(prev) = obs.last()
                 && frame * opts.fps / VSP_FPS <= prev.t
             {
@@ -204,12 +214,14 @@ pub fn read_vsp_str(
                 gaze_deg: Some(gaze),
             });
         }
-        scene.people.extend(tracks_from_obs(
-            &(s + 1).to_string(),
-            &obs,
-            how,
-            &mut report,
-        ));
+        let tracks =
+            tracks_from_obs(&(s + 1).to_string(), &obs, how, &mut report).map_err(|message| {
+                Error::Invalid {
+                    path: path.to_path_buf(),
+                    message,
+                }
+            })?;
+        scene.people.extend(tracks);
     }
     report.lines_skipped = lines.filter(|(_, l)| !l.is_empty()).count() as u64;
     scene.canonicalize();

@@ -110,8 +110,37 @@ fn nan_and_infinite_numbers_are_refused() {
     );
     assert_eq!(
         err(&format!("{H}0.5,a,person,1,2,\n")),
-        "bad.csv:2: column `frame`: expected an integer frame number, found `0.5`"
+        "bad.csv:2: column `frame`: expected an integer frame number within ±2^53, found `0.5`"
     );
+}
+
+/// Frames pass through f64 time: beyond 2^53 they would merge silently, so they are
+/// refused; i64::MIN and i64::MAX for one id are refused too, not a panic.
+#[test]
+fn frames_beyond_two_to_the_53_are_refused() {
+    assert_eq!(
+        err(&format!(
+            "{H}100000000000000001,a,person,0,0,\n100000000000000002,a,person,1,0,\n"
+        )),
+        "bad.csv:2: column `frame`: expected an integer frame number within ±2^53, found `100000000000000001`"
+    );
+    let e = err(&format!(
+        "{H}{},a,person,0,0,\n{},a,person,1,0,\n",
+        i64::MIN,
+        i64::MAX
+    ));
+    assert!(e.contains("within ±2^53"), "{e}");
+}
+
+/// Two rows a billion frames apart are two one-frame tracks: the reader's memory follows
+/// the rows, not the span.
+#[test]
+fn a_sparse_span_costs_nothing() {
+    let text = format!("{H}0,p1,person,0,0,\n1000000000,p1,person,1,0,\n");
+    let (s, rep) = read_csv_str(Path::new("g.csv"), &text, CsvOptions::default()).unwrap();
+    assert_eq!(s.people.len(), 2);
+    assert_eq!(s.people.iter().map(|t| t.len()).sum::<usize>(), 2);
+    assert_eq!(rep.tracks_split, 1);
 }
 
 #[test]

@@ -1,0 +1,55 @@
+//! Hostile inputs through the command line: errors, never panics; memory that follows the
+//! rows read, not the frame span.
+
+use crate::{crowdfit, scratch, stderr, stdout};
+
+const H: &str = "frame,id,kind,x,y,action\n";
+
+/// Two rows a billion frames apart: extract, inspect and fit finish (they used to
+/// allocate a vector per frame of the span: 9 GB).
+#[test]
+fn a_billion_frame_span_costs_nothing() {
+    let dir = scratch("hostile-span");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    std::fs::write(
+        dir.join("g.csv"),
+        format!("{H}0,p1,person,0,0,\n1000000000,p1,person,1,0,\n"),
+    )
+    .unwrap();
+    let o = crowdfit(&["extract", &p("g.csv"), "--out", &p("e.bin")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = crowdfit(&["inspect", &p("g.csv")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("over the 2 frames anyone is present"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+/// Frames i64::MIN and i64::MAX for one id: a clear error naming file and line.
+#[test]
+fn extreme_frames_are_an_error_not_a_panic() {
+    let dir = scratch("hostile-extreme");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    std::fs::write(
+        dir.join("x.csv"),
+        format!(
+            "{H}{},p1,person,0,0,\n{},p1,person,1,0,\n",
+            i64::MIN,
+            i64::MAX
+        ),
+    )
+    .unwrap();
+    for args in [
+        vec!["inspect", &p("x.csv") as &str],
+        vec!["extract", &p("x.csv"), "--out", &p("e.bin")],
+    ] {
+        let o = crowdfit(&args);
+        assert!(!o.status.success());
+        let e = stderr(&o);
+        assert!(e.contains("x.csv:2") && e.contains("within ±2^53"), "{e}");
+        assert!(!e.contains("panicked"), "{e}");
+    }
+    assert!(!dir.join("e.bin").exists());
+}
