@@ -119,7 +119,7 @@ pub fn run(a: Args) -> Result<()> {
         FormatArg::Csv => ReportFormat::Csv,
         FormatArg::Json => ReportFormat::Json,
     };
-    print!("{}", report(&truth, &fitted, format));
+    print!("{}", report(&truth, &fitted, format)?);
     Ok(())
 }
 

@@ -263,7 +263,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
             _ => None,
         })
         .collect();
-    let table1 = report(&truth, &method_fits, ReportFormat::Md);
+    let table1 = report(&truth, &method_fits, ReportFormat::Md)?;
     let all: Vec<&Measured> = std::iter::once(&truth).chain(method_fits.iter()).collect();
     let names = actions(&all);
     let methods: Vec<(String, Summary)> = method_fits

@@ -29,7 +29,7 @@ pub enum Error {
     #[error(transparent)]
     ExampleCrowd(#[from] crowdfit_sim::example_based::ExampleCrowdError),
     /// A file system operation failed.
-    #[error("{what} {}: {source}", path.display())]
+    #[error("{what} {}", path.display())]
     Io {
         /// What was being done (`creating`, `writing`, ...).
         what: &'static str,

@@ -217,7 +217,11 @@ pub enum ReportFormat {
 }
 
 /// The report text.
-pub fn report(truth: &Measured, fitted: &[Measured], format: ReportFormat) -> String {
+pub fn report(
+    truth: &Measured,
+    fitted: &[Measured],
+    format: ReportFormat,
+) -> crate::Result<String> {
     let all: Vec<&Measured> = std::iter::once(truth).chain(fitted.iter()).collect();
     let names = actions(&all);
     let sums: Vec<Summary> = fitted.iter().map(|f| summary(truth, f, &names)).collect();
@@ -330,13 +334,12 @@ pub fn report(truth: &Measured, fitted: &[Measured], format: ReportFormat) -> St
                 .map(|(m, x)| serde_json::json!({"label": m.label, "summary": x}))
                 .collect();
             let v = serde_json::json!({"truth": truth.label, "files": files, "against_truth": summaries});
-            // A JSON value always serialises.
             s = serde_json::to_string_pretty(&v)
-                .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+                .map_err(|e| crate::Error::param("--format json", "a serialisable report", e))?;
             s.push('\n');
         }
     }
-    s
+    Ok(s)
 }
 
 /// Summary figures of one fitted file against the truth.

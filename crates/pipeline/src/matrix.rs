@@ -331,7 +331,7 @@ pub fn run(o: &MatrixOptions, dir: &Path, obs: &dyn Observer) -> Result<MatrixRe
 }
 
 fn write_if_changed(path: &Path, s: &Scene, t: &Targets) -> Result<()> {
-    let text = crowdfit_traj::write_csv_string(s, Some(t));
+    let text = crowdfit_traj::write_csv_string(s, Some(t))?;
     if std::fs::read(path).ok().as_deref() != Some(text.as_bytes()) {
         crowdfit_artifact::write_atomic(path, text.as_bytes())?;
     }

@@ -93,6 +93,9 @@ pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Target
     if let Some(s) = o.seconds.filter(|s| !(*s > 0.0 && s.is_finite())) {
         return Err(Error::param("seconds", "a positive number", s));
     }
+    if o.agents == Some(0) {
+        return Err(Error::param("--agents", "at least 1", 0));
+    }
     let world = o.world.clone();
     Ok(match kind {
         Kind::Storefront => {

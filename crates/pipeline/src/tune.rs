@@ -478,7 +478,7 @@ pub fn folds(
             let (test, test_targets) = part(b, true);
             let train_csv = fd.join("train.csv");
             // Rewrite only when the content changed, so the stages downstream stay fresh.
-            let text = crowdfit_traj::write_csv_string(&train, train_t.as_deref());
+            let text = crowdfit_traj::write_csv_string(&train, train_t.as_deref())?;
             if std::fs::read(&train_csv).ok().as_deref() != Some(text.as_bytes()) {
                 crowdfit_artifact::write_atomic(&train_csv, text.as_bytes())?;
             } else {

@@ -231,7 +231,13 @@ pub fn read_csv_str(
 
 /// Writes a scene as annotated CSV; with `targets` (per track, per frame) a `target`
 /// column is added. Rows come in canonical order: POIs, then by frame and track order.
-pub fn write_csv_string(scene: &Scene, targets: Option<&[Vec<Option<String>>]>) -> String {
+pub fn write_csv_string(
+    scene: &Scene,
+    targets: Option<&[Vec<Option<String>>]>,
+) -> Result<String, Error> {
+    let enc = |e: &dyn std::fmt::Display| Error::Encode {
+        message: e.to_string(),
+    };
     let mut w = csv::WriterBuilder::new()
         .terminator(csv::Terminator::Any(b'\n'))
         .from_writer(Vec::new());
@@ -239,8 +245,7 @@ pub fn write_csv_string(scene: &Scene, targets: Option<&[Vec<Option<String>>]>) 
     if targets.is_some() {
         header.push("target");
     }
-    // Writing to a Vec cannot fail; errors are mapped to an empty result below.
-    let _ = w.write_record(&header);
+    w.write_record(&header).map_err(|e| enc(&e))?;
     let first = scene.frame_range().0.to_string();
     for poi in &scene.pois {
         let mut row = vec![
@@ -254,7 +259,7 @@ pub fn write_csv_string(scene: &Scene, targets: Option<&[Vec<Option<String>>]>) 
         if targets.is_some() {
             row.push(String::new());
         }
-        let _ = w.write_record(&row);
+        w.write_record(&row).map_err(|e| enc(&e))?;
     }
     let mut order: Vec<(i64, usize, usize)> = Vec::new();
     for (ti, t) in scene.people.iter().enumerate() {
@@ -283,10 +288,10 @@ pub fn write_csv_string(scene: &Scene, targets: Option<&[Vec<Option<String>>]>) 
                     .unwrap_or(""),
             );
         }
-        let _ = w.write_record(&row);
+        w.write_record(&row).map_err(|e| enc(&e))?;
     }
-    let bytes = w.into_inner().unwrap_or_default();
-    String::from_utf8(bytes).unwrap_or_default()
+    let bytes = w.into_inner().map_err(|e| enc(&e))?;
+    String::from_utf8(bytes).map_err(|e| enc(&e))
 }
 
 /// Writes a scene as annotated CSV to `path`, atomically.
@@ -295,7 +300,13 @@ pub fn write_csv(
     scene: &Scene,
     targets: Option<&[Vec<Option<String>>]>,
 ) -> Result<(), Error> {
-    let text = write_csv_string(scene, targets);
+    let text = write_csv_string(scene, targets).map_err(|e| match e {
+        Error::Encode { message } => Error::Invalid {
+            path: path.to_path_buf(),
+            message: format!("could not write CSV: {message}"),
+        },
+        other => other,
+    })?;
     crowdfit_artifact::write_atomic(path, text.as_bytes())?;
     Ok(())
 }

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io {
         path: PathBuf,
         #[source]
@@ -69,6 +69,9 @@ pub enum Error {
     },
     #[error("{}: {message}", path.display())]
     Invalid { path: PathBuf, message: String },
+    /// Writing CSV text failed (no file involved yet).
+    #[error("could not write CSV: {message}")]
+    Encode { message: String },
     #[error(transparent)]
     Artifact(#[from] crowdfit_artifact::Error),
 }

@@ -148,9 +148,10 @@ pub fn read_vsp_str(
         smooth: true,
     };
     for s in 0..n {
+        // At an early end, name the last line of the file.
         let (line, count_line) = next_nonempty().ok_or_else(|| Error::Malformed {
             path: path.to_path_buf(),
-            line: 0,
+            line: text.trim_end().split('\n').count() as u64,
             message: format!("file ends after {s} of {n} splines"),
         })?;
         let k: usize = count_line

@@ -53,3 +53,29 @@ fn extreme_frames_are_an_error_not_a_panic() {
     }
     assert!(!dir.join("e.bin").exists());
 }
+
+/// An OS error is printed once, and zero agents is an error, not one agent.
+#[test]
+fn messages_say_things_once_and_zero_means_zero() {
+    let dir = scratch("hostile-messages");
+    let o = crowdfit(&[
+        "extract",
+        "/nonexistent/in.csv",
+        "--out",
+        dir.join("e.bin").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert_eq!(e.matches("No such file or directory").count(), 1, "{e}");
+    let o = crowdfit(&[
+        "simulate",
+        "flock",
+        "--agents",
+        "0",
+        "--out",
+        dir.join("f.csv").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--agents"), "{}", stderr(&o));
+    assert!(!dir.join("f.csv").exists());
+}

@@ -79,23 +79,23 @@ fn crowds_are_deterministic() {
         ..RulesParams::default()
     };
     assert_eq!(
-        write_csv_string(&rules(&p, 1), None),
-        write_csv_string(&rules(&p, 1), None)
+        write_csv_string(&rules(&p, 1), None).unwrap(),
+        write_csv_string(&rules(&p, 1), None).unwrap()
     );
     assert_ne!(
-        write_csv_string(&rules(&p, 1), None),
-        write_csv_string(&rules(&p, 2), None)
+        write_csv_string(&rules(&p, 1), None).unwrap(),
+        write_csv_string(&rules(&p, 2), None).unwrap()
     );
     let q = FlockParams {
         seconds: 20.0,
         ..FlockParams::default()
     };
     assert_eq!(
-        write_csv_string(&flock(&q, 1), None),
-        write_csv_string(&flock(&q, 1), None)
+        write_csv_string(&flock(&q, 1), None).unwrap(),
+        write_csv_string(&flock(&q, 1), None).unwrap()
     );
     assert_ne!(
-        write_csv_string(&flock(&q, 1), None),
-        write_csv_string(&flock(&q, 2), None)
+        write_csv_string(&flock(&q, 1), None).unwrap(),
+        write_csv_string(&flock(&q, 2), None).unwrap()
     );
 }

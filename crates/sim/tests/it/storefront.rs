@@ -25,9 +25,9 @@ fn same_seed_same_bytes_other_seed_other_crowd() {
     let a = generate(&p, 1);
     let b = generate(&p, 1);
     let c = generate(&p, 2);
-    let ta = write_csv_string(&a.scene, Some(&a.targets));
-    assert_eq!(ta, write_csv_string(&b.scene, Some(&b.targets)));
-    assert_ne!(ta, write_csv_string(&c.scene, Some(&c.targets)));
+    let ta = write_csv_string(&a.scene, Some(&a.targets)).unwrap();
+    assert_eq!(ta, write_csv_string(&b.scene, Some(&b.targets)).unwrap());
+    assert_ne!(ta, write_csv_string(&c.scene, Some(&c.targets)).unwrap());
 }
 
 /// Every tag obeys the behaviour model's own rules on the generated tracks.

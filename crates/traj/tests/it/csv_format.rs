@@ -32,7 +32,7 @@ fn sample_scene() -> Scene {
 #[test]
 fn csv_round_trips_exactly() {
     let s = sample_scene();
-    let text = write_csv_string(&s, None);
+    let text = write_csv_string(&s, None).unwrap();
     assert!(
         text.starts_with("frame,id,kind,x,y,action\n3,window1,poi,1.5,-2,\n3,a,person,0,1.25,\n"),
         "{text}"
@@ -42,7 +42,7 @@ fn csv_round_trips_exactly() {
     assert_eq!(back.pois, s.pois);
     assert_eq!(back.actions, s.actions);
     assert_eq!(report.gaps_interpolated, 0);
-    assert_eq!(write_csv_string(&back, None), text);
+    assert_eq!(write_csv_string(&back, None).unwrap(), text);
 }
 
 #[test]

@@ -77,3 +77,9 @@ fn an_obsmat_duplicate_row_names_its_id() {
     let e = eth("5 7 0 0 0 0 0 0\n5 7 1 0 1 0 0 0\n");
     assert!(e.contains("id `7`"), "{e}");
 }
+
+#[test]
+fn an_early_end_names_the_last_line() {
+    let e = vsp("2\n1\n0 0 0 0\n");
+    assert_eq!(e, "h.vsp:3: file ends after 1 of 2 splines");
+}
