@@ -208,7 +208,7 @@ impl Graph {
     /// Loads a graph artifact (`crowdfit preprocess` writes `DIR/graph.bin`).
     pub fn load(path: &Path) -> Result<Self, Error> {
         let a: crowdfit_artifact::Artifact<GraphBody> = crowdfit_artifact::read(path)?;
-        Ok(a.body.graph)
+        a.body.graph.checked(&path.display().to_string())
     }
 
     /// Decodes a graph artifact held in memory (a game's packed asset, say): the same
@@ -219,7 +219,92 @@ impl Graph {
             bytes,
             crowdfit_artifact::DEFAULT_SIZE_LIMIT,
         )?;
-        Ok(a.body.graph)
+        a.body.graph.checked("<graph bytes>")
+    }
+
+    /// The graph if its parts agree (every length and index the fitter relies on), else
+    /// [`Error::Corrupt`]: a checksum only says the bytes are the ones written, not that
+    /// whoever wrote them made a consistent graph. The query index is compared with one
+    /// rebuilt from the representatives.
+    fn checked(self, path: &str) -> Result<Self, Error> {
+        let bad = |message: String| {
+            Err(Error::Corrupt {
+                path: path.to_owned(),
+                message,
+            })
+        };
+        let na = self.actions.len();
+        if na == 0 || na > usize::from(u16::MAX) {
+            return bad(format!("{na} actions"));
+        }
+        if self.extract.validate().is_err() {
+            return bad("invalid example parameters".to_owned());
+        }
+        let n = self.extract.samples();
+        if self.cluster.sim.c_t.len() != n {
+            return bad(format!(
+                "{} time weights for {n} samples",
+                self.cluster.sim.c_t.len()
+            ));
+        }
+        if self.maps.actions != self.actions || self.maps.per_action.len() != na {
+            return bad("the maps are of another action set".to_owned());
+        }
+        let t = &self.topology;
+        if t.n != na || t.hops.len() != na * na || t.db.len() != na * na {
+            return bad(format!("a topology of {} actions for {na}", t.n));
+        }
+        if self.nodes.len() != na {
+            return bad(format!("{} nodes for {na} actions", self.nodes.len()));
+        }
+        for (i, node) in self.nodes.iter().enumerate() {
+            if usize::from(node.action) != i
+                || node
+                    .out_edges
+                    .iter()
+                    .any(|&e| e as usize >= self.edges.len())
+            {
+                return bad(format!(
+                    "node {i} names an action or edge that is not there"
+                ));
+            }
+        }
+        for (ei, e) in self.edges.iter().enumerate() {
+            if usize::from(e.from) >= na || usize::from(e.to) >= na {
+                return bad(format!("edge {ei} joins actions that are not there"));
+            }
+            let Some(c) = e.clusters() else { continue };
+            let m = c.reps.len();
+            if c.weights.len() != m
+                || !(c.prepared.is_empty() || c.prepared.len() == m)
+                || (self.cluster.symmetric && c.prepared.len() != m)
+            {
+                return bad(format!(
+                    "edge {ei}: representatives, weights and prepared forms disagree"
+                ));
+            }
+            for (r, cfg) in c.reps.iter().enumerate() {
+                let rows = (1 + cfg.kinds.len()) * n;
+                let shape = usize::from(cfg.n) == n
+                    && cfg.pos.len() == rows
+                    && cfg.tags.len() == rows
+                    && cfg.tags.iter().all(|&g| usize::from(g) < na)
+                    && c.prepared.get(r).is_none_or(|p| {
+                        p.w.len() == 1 + cfg.kinds.len()
+                            && p.r_min.len() == rows
+                            && p.inv_span.len() == rows
+                    });
+                if !shape {
+                    return bad(format!("edge {ei}: representative {r} has the wrong shape"));
+                }
+            }
+            if c.index != crowdfit_cluster::EdgeIndex::build(&c.reps) {
+                return bad(format!(
+                    "edge {ei}: the query index is not that of its representatives"
+                ));
+            }
+        }
+        Ok(self)
     }
 
     /// The action set (id 0 is `none`).
@@ -302,5 +387,70 @@ impl Graph {
             f.iter_mut().for_each(|x| *x /= sum);
         }
         f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crowdfit_artifact::{Artifact, Provenance};
+    use crowdfit_cluster::{ClusterParams, EdgeScore, cluster_examples};
+    use crowdfit_extract::extract;
+    use crowdfit_maps::{MapParams, build_maps};
+    use crowdfit_sim::storefront::{StorefrontParams, generate};
+
+    fn bytes(graph: Graph) -> Vec<u8> {
+        crowdfit_artifact::encode(&Artifact {
+            provenance: Provenance::new("graph"),
+            body: GraphBody { graph },
+        })
+        .unwrap()
+    }
+
+    /// Bytes with a valid checksum whose lengths disagree: an error, never a panic later.
+    #[test]
+    fn a_decodable_graph_whose_parts_disagree_is_refused() {
+        let g = generate(
+            &StorefrontParams {
+                seconds: 40.0,
+                ..StorefrontParams::default()
+            },
+            3,
+        );
+        let ex = extract(&[&g.scene], &ExtractParams::default()).unwrap();
+        let maps = build_maps(&ex, &MapParams::default()).unwrap();
+        let c = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
+        let good = build_graph(ex.params, ex.fps, maps, c, GraphParams::default()).unwrap();
+        assert!(Graph::from_bytes(&bytes(good.clone())).is_ok());
+        let clustered = good.edges.iter().position(|e| e.reps_len() > 1).unwrap();
+        let corruptions: Vec<Box<dyn Fn(&mut Graph)>> = vec![
+            Box::new(move |g| {
+                if let EdgeScore::Clustered(c) = &mut g.edges[clustered].score {
+                    c.weights.pop();
+                }
+            }),
+            Box::new(move |g| {
+                if let EdgeScore::Clustered(c) = &mut g.edges[clustered].score {
+                    c.reps[0].pos.pop();
+                }
+            }),
+            Box::new(move |g| {
+                if let EdgeScore::Clustered(c) = &mut g.edges[clustered].score {
+                    c.reps.swap(0, 1);
+                }
+            }),
+            Box::new(|g| g.nodes[0].out_edges.push(9999)),
+            Box::new(|g| g.topology.hops.pop().map_or((), |_| ())),
+            Box::new(|g| g.cluster.sim.c_t.push(0.0)),
+            Box::new(|g| {
+                g.edges[0].to = 500;
+            }),
+        ];
+        for (i, corrupt) in corruptions.iter().enumerate() {
+            let mut bad = good.clone();
+            corrupt(&mut bad);
+            let e = Graph::from_bytes(&bytes(bad)).unwrap_err().to_string();
+            assert!(e.contains("inconsistent graph"), "corruption {i}: {e}");
+        }
     }
 }

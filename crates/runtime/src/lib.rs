@@ -80,6 +80,15 @@ pub enum Error {
         "the clusters and maps disagree on the action set; rebuild them from the same examples"
     )]
     Mismatch,
+    /// A graph that decodes (its checksum holds) but whose parts disagree: a corrupt or
+    /// hand-made artifact.
+    #[error("{path}: inconsistent graph: {message}; remake it with `crowdfit preprocess`")]
+    Corrupt {
+        /// Where the graph came from.
+        path: String,
+        /// What disagrees.
+        message: String,
+    },
     /// Reading or decoding the artifact failed.
     #[error(transparent)]
     Artifact(#[from] crowdfit_artifact::Error),
