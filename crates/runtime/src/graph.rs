@@ -423,32 +423,35 @@ mod tests {
         let good = build_graph(ex.params, ex.fps, maps, c, GraphParams::default()).unwrap();
         assert!(Graph::from_bytes(&bytes(good.clone())).is_ok());
         let clustered = good.edges.iter().position(|e| e.reps_len() > 1).unwrap();
-        let corruptions: Vec<Box<dyn Fn(&mut Graph)>> = vec![
-            Box::new(move |g| {
-                if let EdgeScore::Clustered(c) = &mut g.edges[clustered].score {
-                    c.weights.pop();
-                }
-            }),
-            Box::new(move |g| {
-                if let EdgeScore::Clustered(c) = &mut g.edges[clustered].score {
-                    c.reps[0].pos.pop();
-                }
-            }),
-            Box::new(move |g| {
-                if let EdgeScore::Clustered(c) = &mut g.edges[clustered].score {
-                    c.reps.swap(0, 1);
-                }
-            }),
-            Box::new(|g| g.nodes[0].out_edges.push(9999)),
-            Box::new(|g| g.topology.hops.pop().map_or((), |_| ())),
-            Box::new(|g| g.cluster.sim.c_t.push(0.0)),
-            Box::new(|g| {
-                g.edges[0].to = 500;
-            }),
+        fn weights(g: &mut Graph, k: usize) {
+            if let EdgeScore::Clustered(c) = &mut g.edges[k].score {
+                c.weights.pop();
+            }
+        }
+        fn shape(g: &mut Graph, k: usize) {
+            if let EdgeScore::Clustered(c) = &mut g.edges[k].score {
+                c.reps[0].pos.pop();
+            }
+        }
+        fn order(g: &mut Graph, k: usize) {
+            if let EdgeScore::Clustered(c) = &mut g.edges[k].score {
+                c.reps.swap(0, 1);
+            }
+        }
+        let corruptions: [fn(&mut Graph, usize); 7] = [
+            weights,
+            shape,
+            order,
+            |g, _| g.nodes[0].out_edges.push(9999),
+            |g, _| {
+                g.topology.hops.pop();
+            },
+            |g, _| g.cluster.sim.c_t.push(0.0),
+            |g, _| g.edges[0].to = 500,
         ];
         for (i, corrupt) in corruptions.iter().enumerate() {
             let mut bad = good.clone();
-            corrupt(&mut bad);
+            corrupt(&mut bad, clustered);
             let e = Graph::from_bytes(&bytes(bad)).unwrap_err().to_string();
             assert!(e.contains("inconsistent graph"), "corruption {i}: {e}");
         }
