@@ -24,7 +24,49 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
-    result.map_err(io)
+    result.map_err(io)?;
+    remove_stale_temps(path);
+    Ok(())
+}
+
+/// Removes the temporary files of earlier writes of `path` whose process is gone (a run
+/// killed mid-write leaves `.NAME.tmp-PID` behind). Best effort: a file that cannot be
+/// read or removed is left.
+fn remove_stale_temps(path: &Path) {
+    let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return;
+    };
+    let prefix = format!(".{name}.tmp-");
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let file = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = file
+            .strip_prefix(&prefix)
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if pid != std::process::id() && !process_alive(pid) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
+/// Is process `pid` running? Read from `/proc` where there is one; elsewhere every
+/// process counts as running (nothing is removed that might be in use).
+pub fn process_alive(pid: u32) -> bool {
+    let proc = Path::new("/proc");
+    if proc.join("self").exists() {
+        proc.join(pid.to_string()).exists()
+    } else {
+        true
+    }
 }
 
 fn temp_path(path: &Path) -> PathBuf {
@@ -57,6 +99,32 @@ mod tests {
             .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
             .collect();
         assert!(leftovers.is_empty());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn temps_of_dead_runs_are_removed_and_live_ones_kept() {
+        let dir = std::env::temp_dir().join(format!("crowdfit-fsio3-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("graph.bin");
+        // 4194999 is above any kernel's largest PID (at most 2^22); our parent is alive.
+        let dead = dir.join(".graph.bin.tmp-4194999");
+        let live = dir.join(format!(
+            ".graph.bin.tmp-{}",
+            std::os::unix::process::parent_id()
+        ));
+        let other = dir.join(".maps.bin.tmp-4194999");
+        for f in [&dead, &live, &other] {
+            std::fs::write(f, b"partial").unwrap();
+        }
+        write_atomic(&path, b"done").unwrap();
+        assert!(!dead.exists(), "a dead run's temp file is removed");
+        assert!(live.exists(), "a running process's temp file is kept");
+        assert!(
+            other.exists(),
+            "another artifact's temp file is left to its own write"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -114,6 +114,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
     let start = Instant::now();
     let dir = &c.out;
     crate::create_dir(dir)?;
+    let _lock = crate::lock::DirLock::acquire(dir)?;
     let path = |n: &str| dir.join(n);
     let phase = |msg: &str| obs.note(&format!("[{:5.1} s] {msg}", start.elapsed().as_secs_f64()));
 

@@ -23,6 +23,7 @@ pub mod demo;
 pub mod eval;
 pub mod fit;
 pub mod inputs;
+pub mod lock;
 pub mod matrix;
 pub mod paper;
 pub mod params;

@@ -244,6 +244,7 @@ fn slug(name: &str) -> String {
 pub fn run(o: &MatrixOptions, dir: &Path, obs: &dyn Observer) -> Result<MatrixReport> {
     let start = std::time::Instant::now();
     crate::create_dir(dir)?;
+    let _lock = crate::lock::DirLock::acquire(dir)?;
     let mut out = MatrixReport {
         rows: Vec::new(),
         skipped: Vec::new(),

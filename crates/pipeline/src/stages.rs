@@ -66,6 +66,27 @@ pub fn maps_stage(
     })
 }
 
+/// Checks that the artifact `made` was made from `input`: its provenance records input
+/// `name` with `input`'s digest (mixing the stages of two runs is an error, not a graph).
+fn check_made_from<T: crowdfit_artifact::Body>(
+    made: &Path,
+    name: &str,
+    input: &Path,
+) -> Result<()> {
+    let (_, prov) = crowdfit_artifact::read_provenance::<T>(made)?;
+    let want = stage::input_digest(input)?;
+    match prov.inputs.iter().find(|(n, _)| n == name) {
+        Some((_, d)) if *d != want => Err(Error::input(
+            made,
+            format!(
+                "was made from another {name} than {}; remake it from that one (or give the {name} it was made from)",
+                input.display()
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// The cluster stage: each edge's examples into weighted representatives with the fast
 /// query's index (paper §6.2).
 pub fn cluster_stage(
@@ -76,6 +97,7 @@ pub fn cluster_stage(
     force: bool,
     obs: &dyn Observer,
 ) -> Result<Outcome> {
+    check_made_from::<MapsBody>(maps, "examples", examples)?;
     // The sample count comes from the examples' parameters, which their digest pins.
     let ex: Artifact<ExamplesBody> = crowdfit_artifact::read(examples)?;
     let params = o.params(ex.body.params.samples())?;
@@ -108,6 +130,9 @@ pub fn graph_stage(
     force: bool,
     obs: &dyn Observer,
 ) -> Result<Outcome> {
+    check_made_from::<MapsBody>(maps, "examples", examples)?;
+    check_made_from::<ClustersBody>(clusters, "examples", examples)?;
+    check_made_from::<ClustersBody>(clusters, "maps", maps)?;
     let prov = provenance_of("graph", p)?
         .input("examples", stage::input_digest(examples)?)
         .input("maps", stage::input_digest(maps)?)
@@ -143,6 +168,7 @@ pub fn preprocess(
     obs: &dyn Observer,
 ) -> Result<Preprocessed> {
     crate::create_dir(dir)?;
+    let _lock = crate::lock::DirLock::acquire(dir)?;
     let mut scenes = Vec::new();
     let mut any = false;
     let read = ImportParams {

@@ -516,6 +516,7 @@ pub fn tune(
 ) -> Result<TuneReport> {
     let start = Instant::now();
     crate::create_dir(dir)?;
+    let _lock = crate::lock::DirLock::acquire(dir)?;
     let key = cache_key(inputs, o)?;
     let cache = dir.join("tune.json");
     if !force

@@ -79,3 +79,99 @@ fn messages_say_things_once_and_zero_means_zero() {
     assert!(stderr(&o).contains("--agents"), "{}", stderr(&o));
     assert!(!dir.join("f.csv").exists());
 }
+
+/// A folder another live run is writing is refused; a killed run's lock is taken over and
+/// released at the end.
+#[test]
+fn an_output_folder_has_one_writer() {
+    let dir = scratch("hostile-lock");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let o = crowdfit(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "30",
+        "--out",
+        &p("train.csv"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::create_dir_all(dir.join("g")).unwrap();
+    let mut other = std::process::Command::new("sleep")
+        .arg("30")
+        .spawn()
+        .unwrap();
+    std::fs::write(dir.join("g/.crowdfit.lock"), other.id().to_string()).unwrap();
+    let o = crowdfit(&["preprocess", &p("train.csv"), "--out", &p("g")]);
+    let _ = other.kill();
+    let _ = other.wait();
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("another crowdfit run") && e.contains(".crowdfit.lock"),
+        "{e}"
+    );
+    assert!(!dir.join("g/graph.bin").exists());
+    // The holder is gone now: its lock is stale.
+    let o = crowdfit(&["preprocess", &p("train.csv"), "--out", &p("g")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("g/graph.bin").exists());
+    assert!(
+        !dir.join("g/.crowdfit.lock").exists(),
+        "released at the end"
+    );
+}
+
+/// Stages of two runs cannot be mixed: maps of other examples are refused by `cluster`
+/// and `graph`.
+#[test]
+fn stage_inputs_are_checked_against_their_provenance() {
+    let dir = scratch("hostile-mixed");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    for (seed, name) in [("1", "a"), ("2", "b")] {
+        let csv = p(&format!("{name}.csv"));
+        let o = crowdfit(&[
+            "simulate",
+            "storefront",
+            "--seconds",
+            "30",
+            "--seed",
+            seed,
+            "--out",
+            &csv,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = crowdfit(&["preprocess", &csv, "--out", &p(name)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = crowdfit(&[
+        "cluster",
+        &p("b/examples.bin"),
+        "--maps",
+        &p("a/maps.bin"),
+        "--out",
+        &p("mixed.bin"),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("was made from another examples"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("mixed.bin").exists());
+    let o = crowdfit(&[
+        "graph",
+        &p("b/examples.bin"),
+        "--maps",
+        &p("b/maps.bin"),
+        "--clusters",
+        &p("a/clusters.bin"),
+        "--out",
+        &p("mixed-graph.bin"),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("was made from another"),
+        "{}",
+        stderr(&o)
+    );
+}
