@@ -85,6 +85,9 @@ impl Trajectory for Recorded<'_> {
 /// Extracts the examples of every person and frame of every scene. Scenes are separate
 /// videos: nobody in one is a stimulus in another. The output order (scene, track, frame)
 /// and bytes do not depend on the `parallel` feature.
+/// The most distinct actions (with `none`) the scenes of one graph may use.
+pub const MAX_ACTIONS: usize = 64;
+
 pub fn extract(scenes: &[&Scene], p: &ExtractParams) -> Result<ExamplesBody, crate::Error> {
     p.validate()?;
     let fps = scenes.first().map_or(25.0, |s| s.fps);
@@ -95,6 +98,14 @@ pub fn extract(scenes: &[&Scene], p: &ExtractParams) -> Result<ExamplesBody, cra
         )));
     }
     let actions = pool_actions(scenes);
+    if actions.len() > MAX_ACTIONS {
+        return Err(crate::Error::Params(format!(
+            "the scenes use {} distinct actions, `none` included; at most {MAX_ACTIONS} are \
+             allowed (the paper has 12; each action costs a pair of maps and a node of every \
+             source's edges)",
+            actions.len()
+        )));
+    }
     let mut examples = Vec::new();
     for (si, scene) in scenes.iter().enumerate() {
         examples.extend(extract_scene(scene, si as u16, &actions, p));

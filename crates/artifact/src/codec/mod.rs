@@ -169,6 +169,16 @@ pub fn encode<T: Body>(artifact: &Artifact<T>) -> Result<Vec<u8>, Error> {
                 message: e.to_string(),
             }
         })?;
+    // What a reader refuses is not written either.
+    if payload.len() as u64 > DEFAULT_SIZE_LIMIT {
+        return Err(Error::Encode {
+            kind: T::KIND.name,
+            message: format!(
+                "the payload is {} bytes; readers accept at most {DEFAULT_SIZE_LIMIT}",
+                payload.len()
+            ),
+        });
+    }
     let header = Header {
         magic: T::KIND.magic,
         header_version: HEADER_LAYOUT_VERSION,

@@ -175,3 +175,24 @@ fn stage_inputs_are_checked_against_their_provenance() {
         stderr(&o)
     );
 }
+
+/// One person tagged with 5,000 distinct actions: a clear error at extraction (maps of
+/// that many actions took 9.3 GB and wrote an artifact no reader accepts).
+#[test]
+fn too_many_actions_are_refused_before_any_map() {
+    let dir = scratch("hostile-actions");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let mut text = String::from(H);
+    for f in 0..5000 {
+        text.push_str(&format!("{f},p1,person,{},0,a{f}\n", f as f64 * 0.05));
+    }
+    std::fs::write(dir.join("many.csv"), text).unwrap();
+    let o = crowdfit(&["preprocess", &p("many.csv"), "--out", &p("g")]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("5001 distinct actions") && e.contains("at most 64"),
+        "{e}"
+    );
+    assert!(!dir.join("g/maps.bin").exists());
+}
