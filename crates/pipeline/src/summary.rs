@@ -12,7 +12,7 @@ use crowdfit_runtime::Graph;
 use crowdfit_runtime::build::GraphBody;
 use crowdfit_traj::{Scene, SceneBody};
 
-use crate::inputs::load_scene;
+use crate::inputs::{Format, load_scene};
 use crate::params::ImportParams;
 use crate::{Error, Result};
 
@@ -163,12 +163,16 @@ pub fn graph(g: &Graph) -> String {
 /// The text `inspect` prints.
 pub fn inspect(path: &Path, paper: bool) -> Result<String> {
     let mut out = String::new();
-    if path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
-    {
+    // Trajectory files (annotated CSV, UCY .vsp, ETH obsmat) are read as scenes.
+    let format = crate::inputs::Format::guess(path);
+    if let Some(f @ (Format::Csv | Format::Vsp | Format::Eth)) = format {
         let loaded = load_scene(path, &ImportParams::default(), None)?;
-        let _ = writeln!(out, "{}: annotated CSV", path.display());
+        let what = match f {
+            Format::Csv => "annotated CSV",
+            Format::Vsp => "UCY vsp spline file",
+            _ => "ETH obsmat file",
+        };
+        let _ = writeln!(out, "{}: {what}", path.display());
         let _ = writeln!(out, "import report: {}", loaded.report);
         let _ = scene_summary(&mut out, &loaded.scene, paper);
         return Ok(out);

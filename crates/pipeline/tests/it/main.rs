@@ -1,4 +1,5 @@
 //! The pipeline library: provenance covers every parameter, and the stages run make-style.
 
 mod fidelity;
+mod property;
 mod provenance;

@@ -1,0 +1,250 @@
+//! A bounded, seeded property run of every reader: mutated valid inputs (CSV, vsp,
+//! obsmat, group files, and each artifact kind's decoder, with the checksum fixed so the
+//! payload decoder is reached) give an error or a value, never a panic. A decoded graph
+//! is then also fitted for a few frames. An allocation sized by a number in the input
+//! would abort the test process, so it fails too. `docs/reliability.md` records the runs.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+
+use crowdfit_pipeline::artifact::{self, Artifact, Body, HEADER_LEN};
+use crowdfit_pipeline::cluster::{ClusterParams, ClustersBody, cluster_examples};
+use crowdfit_pipeline::extract::{ExamplesBody, ExtractParams, extract};
+use crowdfit_pipeline::maps::{MapParams, MapsBody, build_maps};
+use crowdfit_pipeline::runtime::build::{GraphBody, GraphParams, build_graph};
+use crowdfit_pipeline::runtime::{AgentInput, Fitter, FitterParams, Graph, Vec2};
+use crowdfit_pipeline::sim::Rng;
+use crowdfit_pipeline::sim::storefront::{StorefrontParams, generate};
+use crowdfit_pipeline::traj::{
+    CsvOptions, EthOptions, SceneBody, VspOptions, read_csv_str, read_eth_str, read_vsp_str,
+    write_csv_string,
+};
+
+/// Iterations per target: 300 (with 9 targets, a few seconds in the test profile), or
+/// `CROWDFIT_FUZZ_ITERATIONS` for a long run.
+fn iterations() -> usize {
+    std::env::var("CROWDFIT_FUZZ_ITERATIONS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(300)
+}
+
+/// Numbers that have broken readers before.
+const NASTY: [&str; 10] = [
+    "99999999999999999999",
+    "1e300",
+    "-9223372036854775808",
+    "9223372036854775807",
+    "NaN",
+    "inf",
+    "-0",
+    "1000000000",
+    "0.5",
+    "",
+];
+
+/// One mutation of `seed`: byte flips, random bytes, cuts, repeats, a nasty number in
+/// place of a token, or a truncation.
+fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
+    let mut b = seed.to_vec();
+    for _ in 0..1 + rng.below(4) {
+        if b.is_empty() {
+            b.push(b'0');
+        }
+        let i = rng.below(b.len());
+        match rng.below(7) {
+            0 => b[i] ^= 1 << rng.below(8),
+            1 => b[i] = rng.below(256) as u8,
+            2 => {
+                let j = (i + 1 + rng.below(64)).min(b.len());
+                b.drain(i..j);
+            }
+            3 => {
+                let j = (i + 1 + rng.below(64)).min(b.len());
+                let piece = b[i..j].to_vec();
+                b.splice(i..i, piece);
+            }
+            4 => {
+                // Replace the token around i by a nasty number.
+                let is_sep = |c: u8| matches!(c, b',' | b' ' | b'\n' | b'\r');
+                let mut lo = i;
+                while lo > 0 && !is_sep(b[lo - 1]) {
+                    lo -= 1;
+                }
+                let mut hi = i;
+                while hi < b.len() && !is_sep(b[hi]) {
+                    hi += 1;
+                }
+                let n = NASTY[rng.below(NASTY.len())].as_bytes().to_vec();
+                b.splice(lo..hi, n);
+            }
+            5 => b.truncate(i),
+            _ => {
+                let v = rng.below(256) as u8;
+                b.insert(i, v);
+            }
+        }
+    }
+    b
+}
+
+/// Runs `read` on [`iterations`] mutations of `seed`; panics name the target and input.
+fn run(name: &str, seed: &[u8], salt: u64, read: impl Fn(&[u8])) {
+    let mut rng = Rng::new(0xC0FFEE ^ salt);
+    for it in 0..iterations() {
+        let input = mutate(&mut rng, seed);
+        let r = catch_unwind(AssertUnwindSafe(|| read(&input)));
+        assert!(
+            r.is_ok(),
+            "{name}: iteration {it} panicked on {:?}",
+            String::from_utf8_lossy(&input[..input.len().min(400)])
+        );
+    }
+}
+
+/// An artifact's bytes with a mutated payload and its checksum made valid again.
+fn with_valid_checksum(mut bytes: Vec<u8>) -> Vec<u8> {
+    if bytes.len() >= HEADER_LEN {
+        let payload_len = (bytes.len() - HEADER_LEN) as u64;
+        bytes[12..20].copy_from_slice(&payload_len.to_le_bytes());
+        let sum = artifact::digest_bytes(&bytes[HEADER_LEN..]);
+        bytes[20..28].copy_from_slice(&sum.to_le_bytes());
+    }
+    bytes
+}
+
+fn decode_run<T: Body>(name: &str, seed: &[u8], salt: u64, then: impl Fn(Artifact<T>)) {
+    // Mutations of the payload only, so the header (and so the decoder) is reached.
+    let mut rng = Rng::new(0xFEED ^ salt);
+    for it in 0..iterations() {
+        let mut payload = mutate(&mut rng, &seed[HEADER_LEN..]);
+        let mut bytes = seed[..HEADER_LEN].to_vec();
+        bytes.append(&mut payload);
+        let bytes = with_valid_checksum(bytes);
+        let r = catch_unwind(AssertUnwindSafe(|| {
+            if let Ok(a) = artifact::decode::<T>(Path::new("fuzz.bin"), &bytes, 1 << 26) {
+                then(a);
+            }
+        }));
+        assert!(r.is_ok(), "{name}: iteration {it} panicked");
+    }
+}
+
+#[test]
+fn readers_give_errors_not_panics_on_mutated_inputs() {
+    let g = generate(
+        &StorefrontParams {
+            seconds: 20.0,
+            ..StorefrontParams::default()
+        },
+        4,
+    );
+    // A short CSV: the first rows of the scene.
+    let csv = write_csv_string(&g.scene, Some(&g.targets)).unwrap();
+    let csv: String = csv.lines().take(120).map(|l| format!("{l}\n")).collect();
+    run("csv", csv.as_bytes(), 1, |b| {
+        let text = String::from_utf8_lossy(b);
+        if let Ok((s, _)) = read_csv_str(Path::new("f.csv"), &text, CsvOptions::default()) {
+            let _ = crowdfit_pipeline::traj::read_targets_str(Path::new("f.csv"), &text, &s);
+        }
+    });
+    let vsp = "2 - the number of splines\r\n3 - Num of control points\r\n\
+               10.0 -20.0 0 87.4 - (2D point, m_id)\r\n5.0 -21.0 25 90.0 - (2D point, m_id)\r\n\
+               0.0 -22.0 55 84.4 - (2D point, m_id)\r\n2 - Num of control points\r\n\
+               -3.0 4.0 10 0.0 - (2D point, m_id)\r\n-1.0 4.5 40 -10.0 - (2D point, m_id)\r\n";
+    run("vsp", vsp.as_bytes(), 2, |b| {
+        let _ = read_vsp_str(
+            Path::new("f.vsp"),
+            &String::from_utf8_lossy(b),
+            VspOptions::default(),
+        );
+    });
+    let obsmat = "780 1 8.46 0 3.59 1.57 0 -0.37\n786 1 9.09 0 3.44 1.57 0 -0.37\n\
+                  792 1 9.72 0 3.29 1.57 0 -0.37\n786 2 1.0 0 1.0 1.0 0 0\n792 2 1.4 0 1.0 1.0 0 0\n";
+    run("obsmat", obsmat.as_bytes(), 3, |b| {
+        let _ = read_eth_str(
+            Path::new("obsmat.txt"),
+            &String::from_utf8_lossy(b),
+            EthOptions::default(),
+        );
+    });
+    run("groups", b"1 2\n3 4 5\n", 4, |b| {
+        let dir = std::env::temp_dir().join(format!("crowdfit-groups-{}", std::process::id()));
+        let _ = std::fs::create_dir_all(&dir);
+        let f = dir.join("groups.txt");
+        if std::fs::write(&f, b).is_ok() {
+            let _ = crowdfit_pipeline::traj::read_groups(&f);
+        }
+    });
+
+    // Every artifact kind, from the same short scene.
+    let ex = extract(&[&g.scene], &ExtractParams::default()).unwrap();
+    let maps = build_maps(&ex, &MapParams::default()).unwrap();
+    let clusters = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
+    let graph = build_graph(
+        ex.params,
+        ex.fps,
+        maps.clone(),
+        clusters.clone(),
+        GraphParams::default(),
+    )
+    .unwrap();
+    let enc = |b: &dyn Fn() -> Vec<u8>| b();
+    let p = || artifact::Provenance::new("fuzz");
+    let scene_bytes = enc(&|| {
+        artifact::encode(&Artifact {
+            provenance: p(),
+            body: SceneBody {
+                scene: g.scene.clone(),
+                report: Default::default(),
+            },
+        })
+        .unwrap()
+    });
+    decode_run::<SceneBody>("scene artifact", &scene_bytes, 5, |_| {});
+    let ex_bytes = artifact::encode(&Artifact {
+        provenance: p(),
+        body: ex.clone(),
+    })
+    .unwrap();
+    decode_run::<ExamplesBody>("examples artifact", &ex_bytes, 6, |_| {});
+    let maps_bytes = artifact::encode(&Artifact {
+        provenance: p(),
+        body: MapsBody { maps: maps.clone() },
+    })
+    .unwrap();
+    decode_run::<MapsBody>("maps artifact", &maps_bytes, 7, |_| {});
+    let cl_bytes = artifact::encode(&Artifact {
+        provenance: p(),
+        body: clusters,
+    })
+    .unwrap();
+    decode_run::<ClustersBody>("clusters artifact", &cl_bytes, 8, |_| {});
+    let graph_bytes = artifact::encode(&Artifact {
+        provenance: p(),
+        body: GraphBody { graph },
+    })
+    .unwrap();
+    // A graph that decodes is also loaded (with its consistency check) and fitted.
+    decode_run::<GraphBody>("graph artifact", &graph_bytes, 9, |a| {
+        let Ok(bytes) = artifact::encode(&a) else {
+            return;
+        };
+        let Ok(graph) = Graph::from_bytes(&bytes) else {
+            return;
+        };
+        let Ok(mut fitter) = Fitter::new(graph, FitterParams::default()) else {
+            return;
+        };
+        for f in 0..60 {
+            let agents: Vec<AgentInput> = (0..3)
+                .map(|i| AgentInput {
+                    id: i,
+                    pos: Vec2::new(0.05 * f as f64, 0.8 * i as f64),
+                    heading: None,
+                })
+                .collect();
+            let _ = fitter.step(f, &agents, &[]);
+        }
+    });
+}
