@@ -36,11 +36,26 @@ impl Default for CsvOptions {
 
 /// Reads an annotated CSV file.
 pub fn read_csv(path: &Path, opts: CsvOptions) -> Result<(Scene, ImportReport), Error> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
+    let text = utf8(path, bytes)?;
     read_csv_str(path, &text, opts)
+}
+
+/// The bytes as text, or an error naming the line of the first byte that is not UTF-8.
+pub(crate) fn utf8(path: &Path, bytes: Vec<u8>) -> Result<String, Error> {
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let bytes = e.as_bytes();
+        let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() as u64 + 1;
+        Error::Malformed {
+            path: path.to_path_buf(),
+            line,
+            message: format!("byte {} is not UTF-8 text", at + 1),
+        }
+    })
 }
 
 struct PersonRow {

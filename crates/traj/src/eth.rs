@@ -35,10 +35,11 @@ impl Default for EthOptions {
 
 /// Reads an obsmat file.
 pub fn read_eth(path: &Path, opts: EthOptions) -> Result<(Scene, ImportReport), Error> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
+    let text = crate::csv_io::utf8(path, bytes)?;
     read_eth_str(path, &text, opts)
 }
 

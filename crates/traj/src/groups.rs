@@ -6,10 +6,11 @@ use crate::{Error, ImportReport, Scene};
 
 /// Reads a group file.
 pub fn read_groups(path: &Path) -> Result<Vec<Vec<String>>, Error> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
+    let text = crate::csv_io::utf8(path, bytes)?;
     Ok(text
         .lines()
         .map(|l| l.split_whitespace().map(str::to_owned).collect::<Vec<_>>())

@@ -220,6 +220,17 @@ fn checked_payload<'a, T: Body>(
         });
     };
     let header = Header::from_bytes(head);
+    if head[28..32] != [0; 4] {
+        return Err(Error::Decode {
+            path: path.to_path_buf(),
+            kind: kind.name,
+            message: format!(
+                "header bytes 28..32 are reserved and must be zero, found {:?}",
+                &head[28..32]
+            ),
+            remake: kind.remake,
+        });
+    }
     if header.header_version != HEADER_LAYOUT_VERSION {
         return Err(Error::HeaderVersion {
             path: path.to_path_buf(),

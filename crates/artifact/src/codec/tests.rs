@@ -185,3 +185,11 @@ fn provenance_reads_without_body_and_file_round_trips() {
     assert_eq!(back.body, sample().body);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_nonzero_reserved_header_field_is_an_error() {
+    let mut bytes = encode(&sample()).unwrap();
+    bytes[30] = 7;
+    let e = err_of(&bytes);
+    assert!(e.contains("reserved and must be zero"), "{e}");
+}

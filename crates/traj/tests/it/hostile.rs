@@ -83,3 +83,20 @@ fn an_early_end_names_the_last_line() {
     let e = vsp("2\n1\n0 0 0 0\n");
     assert_eq!(e, "h.vsp:3: file ends after 1 of 2 splines");
 }
+
+#[test]
+fn text_that_is_not_utf8_names_its_line() {
+    let dir = std::env::temp_dir().join(format!("crowdfit-utf8-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("bad.csv");
+    std::fs::write(
+        &f,
+        b"frame,id,kind,x,y,action\n0,a,person,0,0,\n1,\xff,person,0,0,\n",
+    )
+    .unwrap();
+    let e = crowdfit_traj::read_csv(&f, Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.ends_with("bad.csv:3: byte 44 is not UTF-8 text"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
