@@ -1,5 +1,6 @@
 //! End-to-end tests of the `crowdfit` binary.
 
+mod faults;
 mod golden;
 mod hostile;
 mod import_inspect;
