@@ -34,14 +34,14 @@ impl Default for CsvOptions {
     }
 }
 
-/// Reads an annotated CSV file.
+/// Reads an annotated CSV file, streaming: the text is never held whole, only the rows
+/// (memory follows the rows read).
 pub fn read_csv(path: &Path, opts: CsvOptions) -> Result<(Scene, ImportReport), Error> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+    let file = std::fs::File::open(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    let text = utf8(path, bytes)?;
-    read_csv_str(path, &text, opts)
+    read_csv_from(path, std::io::BufReader::with_capacity(1 << 16, file), opts)
 }
 
 /// The bytes as text, or an error naming the line of the first byte that is not UTF-8.
@@ -66,12 +66,12 @@ struct PersonRow {
 }
 
 /// The reader both passes over a file use: a header, ragged rows allowed, fields trimmed.
-fn reader(text: &str) -> csv::Reader<&[u8]> {
+fn reader<R: std::io::Read>(input: R) -> csv::Reader<R> {
     csv::ReaderBuilder::new()
         .has_headers(true)
         .flexible(true)
         .trim(csv::Trim::All)
-        .from_reader(text.as_bytes())
+        .from_reader(input)
 }
 
 /// Reads annotated CSV text; `path` names the source in errors and the scene.
@@ -80,15 +80,24 @@ pub fn read_csv_str(
     text: &str,
     opts: CsvOptions,
 ) -> Result<(Scene, ImportReport), Error> {
+    read_csv_from(path, text.as_bytes(), opts)
+}
+
+fn read_csv_from<R: std::io::Read>(
+    path: &Path,
+    input: R,
+    opts: CsvOptions,
+) -> Result<(Scene, ImportReport), Error> {
     let p = || path.to_path_buf();
-    if text.trim().is_empty() {
-        return Err(Error::Empty {
-            path: p(),
-            expected: format!("a header `{EXPECTED_HEADER}` and rows"),
-        });
-    }
-    let mut rdr = reader(text);
+    let empty = || Error::Empty {
+        path: p(),
+        expected: format!("a header `{EXPECTED_HEADER}` and rows"),
+    };
+    let mut rdr = reader(input);
     let headers = rdr.headers().map_err(|e| csv_err(path, 1, &e))?.clone();
+    if headers.iter().all(str::is_empty) {
+        return Err(empty());
+    }
     let mut col = [0usize; 6];
     for (k, name) in COLUMNS.iter().enumerate() {
         col[k] = headers
@@ -385,7 +394,7 @@ pub fn read_targets_str(
     text: &str,
     scene: &Scene,
 ) -> Result<Option<Vec<Vec<Option<String>>>>, Error> {
-    let mut rdr = reader(text);
+    let mut rdr = reader(text.as_bytes());
     let headers = rdr.headers().map_err(|e| csv_err(path, 1, &e))?.clone();
     let find = |n: &str| headers.iter().position(|h| h == n);
     let (Some(ct), Some(cf), Some(ci)) = (find("target"), find("frame"), find("id")) else {
