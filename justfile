@@ -113,3 +113,7 @@ tune-time:
     mkdir -p {{out}}/tune-time
     {{crowdfit}} simulate storefront --seed 1 --seconds 1200 --out {{out}}/tune-time/train.csv
     {{crowdfit}} tune {{out}}/tune-time/train.csv --out {{out}}/tune-time --force
+
+# docs/reliability.md: a coverage-guided fuzz run (needs `cargo install cargo-fuzz` and nightly).
+fuzz target="csv" seconds="60":
+    cd fuzz && mkdir -p corpus/{{target}} && cargo +nightly fuzz run {{target}} corpus/{{target}} -- -max_total_time={{seconds}} -rss_limit_mb=4096

@@ -1,0 +1,13 @@
+//! The ETH obsmat reader: any bytes give an error or a scene.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let text = String::from_utf8_lossy(data);
+    let _ = crowdfit_traj::read_eth_str(
+        std::path::Path::new("obsmat.txt"),
+        &text,
+        Default::default(),
+    );
+});
