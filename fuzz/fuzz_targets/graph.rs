@@ -3,22 +3,12 @@
 //! decoder is reached. A graph that loads is stepped for a few frames.
 #![no_main]
 
-use crowdfit_artifact::{Body, CODEC_BINCODE2_STANDARD, HEADER_LAYOUT_VERSION, Header};
 use crowdfit_runtime::build::GraphBody;
 use crowdfit_runtime::{AgentInput, Fitter, FitterParams, Graph, Vec2};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let header = Header {
-        magic: GraphBody::KIND.magic,
-        header_version: HEADER_LAYOUT_VERSION,
-        codec_id: CODEC_BINCODE2_STANDARD,
-        schema_version: GraphBody::KIND.schema_version,
-        payload_len: data.len() as u64,
-        checksum: crowdfit_artifact::digest_bytes(data),
-    };
-    let mut bytes = header.to_bytes().to_vec();
-    bytes.extend_from_slice(data);
+    let bytes = crowdfit_artifact::with_header::<GraphBody>(data);
     let Ok(graph) = Graph::from_bytes(&bytes) else {
         return;
     };

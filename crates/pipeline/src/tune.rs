@@ -165,7 +165,7 @@ impl Default for TuneGrid {
 }
 
 impl TuneGrid {
-    /// A grid of one candidate per list entry's first value: for tests and smoke runs.
+    /// A tiny grid for tests and smoke runs: the two similarity modes, then W_none 1 or 1.4.
     pub fn tiny() -> Self {
         Self {
             similarity: vec![Similarity::Symmetric, Similarity::OneWay],

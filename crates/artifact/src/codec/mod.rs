@@ -179,18 +179,24 @@ pub fn encode<T: Body>(artifact: &Artifact<T>) -> Result<Vec<u8>, Error> {
             ),
         });
     }
+    Ok(with_header::<T>(&payload))
+}
+
+/// File bytes for an already encoded payload of kind `T`: the header (with its length and
+/// checksum) in front. Fuzzers use it to reach the payload decoder with any bytes.
+pub fn with_header<T: Body>(payload: &[u8]) -> Vec<u8> {
     let header = Header {
         magic: T::KIND.magic,
         header_version: HEADER_LAYOUT_VERSION,
         codec_id: CODEC_BINCODE2_STANDARD,
         schema_version: T::KIND.schema_version,
         payload_len: payload.len() as u64,
-        checksum: digest_bytes(&payload),
+        checksum: digest_bytes(payload),
     };
     let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
     out.extend_from_slice(&header.to_bytes());
-    out.extend_from_slice(&payload);
-    Ok(out)
+    out.extend_from_slice(payload);
+    out
 }
 
 /// Checks the header and returns the verified payload slice.

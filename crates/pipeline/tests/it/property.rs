@@ -102,25 +102,11 @@ fn run(name: &str, seed: &[u8], salt: u64, read: impl Fn(&[u8])) {
     }
 }
 
-/// An artifact's bytes with a mutated payload and its checksum made valid again.
-fn with_valid_checksum(mut bytes: Vec<u8>) -> Vec<u8> {
-    if bytes.len() >= HEADER_LEN {
-        let payload_len = (bytes.len() - HEADER_LEN) as u64;
-        bytes[12..20].copy_from_slice(&payload_len.to_le_bytes());
-        let sum = artifact::digest_bytes(&bytes[HEADER_LEN..]);
-        bytes[20..28].copy_from_slice(&sum.to_le_bytes());
-    }
-    bytes
-}
-
 fn decode_run<T: Body>(name: &str, seed: &[u8], salt: u64, then: impl Fn(Artifact<T>)) {
     // Mutations of the payload only, so the header (and so the decoder) is reached.
     let mut rng = Rng::new(0xFEED ^ salt);
     for it in 0..iterations() {
-        let mut payload = mutate(&mut rng, &seed[HEADER_LEN..]);
-        let mut bytes = seed[..HEADER_LEN].to_vec();
-        bytes.append(&mut payload);
-        let bytes = with_valid_checksum(bytes);
+        let bytes = artifact::with_header::<T>(&mutate(&mut rng, &seed[HEADER_LEN..]));
         let r = catch_unwind(AssertUnwindSafe(|| {
             if let Ok(a) = artifact::decode::<T>(Path::new("fuzz.bin"), &bytes, 1 << 26) {
                 then(a);
