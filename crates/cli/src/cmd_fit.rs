@@ -62,11 +62,21 @@ pub struct Args {
     /// How actions are chosen.
     #[arg(long, value_enum, default_value_t = MethodArg::Graph)]
     pub method: MethodArg,
+    /// Frames per second the input was recorded at (CSV rows carry no rate; .vsp and
+    /// obsmat are resampled to it). Default: the graph's. At another rate than the
+    /// graph's the fitter follows the frames' times, so actions keep their lengths in
+    /// seconds.
+    #[arg(long, value_name = "FPS")]
+    pub fps: Option<f64>,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let graph = Arc::new(Graph::load(&a.graph)?);
-    let scene = scene_at(&a.input, graph.fps())?;
+    let fps = a.fps.unwrap_or(graph.fps());
+    if !(fps > 0.0 && fps.is_finite()) {
+        anyhow::bail!("--fps must be a positive number of frames per second, found {fps}");
+    }
+    let scene = scene_at(&a.input, fps)?;
     let params = FitterParams::default()
         .with_seed(a.seed)
         .with_decide_every(a.decide_every)

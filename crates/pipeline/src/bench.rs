@@ -94,7 +94,7 @@ fn run_fit(
     for fr in f0..f0 + frames as i64 {
         feed.agents_at(fr, &mut input);
         let t = Instant::now();
-        f.step(fr, &input, &feed.pois);
+        f.step(fr, &input, &feed.pois)?;
         max_ms = max_ms.max(t.elapsed().as_secs_f64() * 1e3);
     }
     let wall = start.elapsed().as_secs_f64();

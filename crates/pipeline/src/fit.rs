@@ -16,7 +16,8 @@ pub type Targets = Vec<Vec<Option<String>>>;
 
 /// Fits `scene` with `graph`: returns it with fitted tags (only the actions used, in
 /// canonical order) and the per-track per-frame targets. `weights` scale actions for
-/// every agent (`ACTION=W`).
+/// every agent (`ACTION=W`). A scene at another frame rate than the graph's is fitted in
+/// time (`Fitter::step_at`): each frame gets the tag current at its time.
 pub fn fit_scene(
     graph: Arc<Graph>,
     scene: &Scene,
@@ -55,12 +56,19 @@ pub fn fit_scene(
     // which the next frame with people does too (an agent missing from a step is dropped).
     let frames = scene.frames();
     let mut input = Vec::new();
+    let same_rate = (scene.fps - fitter.graph().fps()).abs() < 1e-9;
     for (i, &f) in frames.iter().enumerate() {
         if i % 250 == 0 {
             obs.message(&format!("frame {i} of {}", frames.len()));
         }
         feed.agents_at(f, &mut input);
-        for (id, tag) in fitter.step(f, &input, &feed.pois) {
+        // At the graph's rate a frame is a graph frame; at another, the frame's time.
+        let step = if same_rate {
+            fitter.step(f, &input, &feed.pois)?
+        } else {
+            fitter.step_at(f as f64 / scene.fps, &input, &feed.pois)?
+        };
+        for (id, tag) in step.tags {
             let ti = index[id];
             let k = (f - out.people[ti].start_frame) as usize;
             out.people[ti].tags[k] = tag.action.0;

@@ -43,7 +43,7 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
                 heading: None,
             },
         ];
-        for (id, tag) in fitter.step(frame, &agents, &window) {
+        for (id, tag) in fitter.step(frame, &agents, &window)?.tags {
             let shown = (tag.action, tag.target);
             if last.get(id) != Some(&shown) {
                 let target = match tag.target {

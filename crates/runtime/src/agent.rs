@@ -51,6 +51,30 @@ pub struct Tag {
     pub target: Option<TargetId>,
 }
 
+/// What happened to an agent's action at a graph frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EventKind {
+    /// The action began (or its target changed: the old one ends, the new one starts).
+    Started,
+    /// The action ended: a decision left it, its validity test failed, or the agent left.
+    Ended,
+}
+
+/// An action starting or ending, so a host can trigger animations without diffing tags.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Event {
+    /// The graph frame it happened at ([`crate::Fitter::frame`]).
+    pub frame: i64,
+    /// The agent.
+    pub agent: u64,
+    /// Started or ended.
+    pub kind: EventKind,
+    /// The action (never [`ActionId::NONE`]).
+    pub action: ActionId,
+    /// Whom or what the action is directed at.
+    pub target: Option<TargetId>,
+}
+
 /// One agent as the fitter keeps it.
 #[derive(Debug, Clone)]
 pub(crate) struct Agent {
@@ -66,6 +90,26 @@ pub(crate) struct Agent {
     pub weights: Vec<f64>,
     pub frames_present: u64,
     pub phase: u32,
+    /// The host's latest sample (position, heading) and the one before it, which the
+    /// graph frames between the two calls interpolate.
+    pub host: (Vec2, Option<Vec2>),
+    pub host_prev: Option<(Vec2, Option<Vec2>)>,
+}
+
+impl Agent {
+    /// The host's sample interpolated at `alpha` in [0, 1] between the previous call
+    /// (0) and the latest (1): position linearly, heading by normalised linear blend.
+    pub fn sample_at(&self, alpha: f64) -> (Vec2, Option<Vec2>) {
+        let (p1, h1) = self.host;
+        let Some((p0, h0)) = self.host_prev else {
+            return self.host;
+        };
+        let heading = match (h0, h1) {
+            (Some(a), Some(b)) => Some(a.lerp(b, alpha).try_normalize().unwrap_or(b)),
+            (_, b) => b,
+        };
+        (p0.lerp(p1, alpha), heading)
+    }
 }
 
 /// An agent's recent history as a trajectory.

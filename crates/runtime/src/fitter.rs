@@ -1,17 +1,17 @@
 //! The fitter: the per-frame API a game calls.
 
-use std::collections::VecDeque;
+use std::collections::{BTreeMap, VecDeque};
 use std::sync::Arc;
 
 use crowdfit_extract::Config;
-use crowdfit_traj::NONE;
+use crowdfit_traj::{NONE, Vec2};
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
 
-use crate::agent::{Agent, AgentInput, PoiInput, Scratch, Snapshot, Tag};
+use crate::agent::{Agent, AgentInput, Event, EventKind, PoiInput, Scratch, Snapshot, Tag};
 use crate::decide::{DecisionStats, Outcome, decide, validate};
 use crate::params::Policy;
-use crate::{ActionId, Error, FitterParams, Graph};
+use crate::{ActionId, Error, FitterParams, Graph, InputError};
 
 /// The fitter: tags every agent of a running crowd, frame by frame.
 #[derive(Debug)]
@@ -21,8 +21,97 @@ pub struct Fitter {
     agents: Vec<Agent>,
     pois: Vec<PoiInput>,
     tags: Vec<(u64, Tag)>,
+    events: Vec<Event>,
     stats: DecisionStats,
     history_len: usize,
+    /// Weights set for agents not seen yet, applied at their first step.
+    pending: BTreeMap<u64, Vec<f64>>,
+    clock: Clock,
+    /// The last call's agents, sorted (kept for its buffer).
+    input: Vec<AgentInput>,
+    /// Agents that joined in this call: they take part from its last graph frame, never
+    /// at frames before they came.
+    joining: Vec<Agent>,
+    /// Agents that joined in an earlier call that ran no graph frame: they take part from
+    /// this call's first.
+    ready: Vec<Agent>,
+}
+
+/// Two id-sorted lists of agents as one.
+fn merge(a: Vec<Agent>, b: Vec<Agent>) -> Vec<Agent> {
+    if b.is_empty() {
+        return a;
+    }
+    if a.is_empty() {
+        return b;
+    }
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let mut a = a.into_iter().peekable();
+    let mut b = b.into_iter().peekable();
+    loop {
+        let next = match (a.peek(), b.peek()) {
+            (Some(x), Some(y)) if y.id < x.id => b.next(),
+            (Some(_), _) => a.next(),
+            (None, _) => b.next(),
+        };
+        match next {
+            Some(x) => out.push(x),
+            None => return out,
+        }
+    }
+}
+
+/// Where a fitter's clock stands.
+#[derive(Debug, Clone, Copy, Default)]
+struct Clock {
+    /// The last graph frame run.
+    tick: Option<i64>,
+    /// The host time of the last call, in seconds.
+    time: Option<f64>,
+}
+
+/// The longest stretch of host time one call catches up on, in seconds: a call later than
+/// this after the last one runs only the graph frames of its last 2 s.
+pub const MAX_CATCH_UP_S: f64 = 2.0;
+
+/// The largest graph frame number (2^53, where f64 still counts every frame).
+const MAX_TICK: i64 = 1 << 53;
+
+/// What a call of [`Fitter::step`], [`Fitter::step_at`] or [`Fitter::advance`] returns.
+#[derive(Debug, Clone, Copy)]
+pub struct Step<'a> {
+    /// Every present agent's tag, sorted by id.
+    pub tags: &'a [(u64, Tag)],
+    /// The actions that started and ended during the call, in order (by graph frame,
+    /// then agent id; an agent that left ends its action at the call's first frame).
+    pub events: &'a [Event],
+    /// Graph frames the call ran (0 when the host ticks faster than the graph).
+    pub frames: u32,
+}
+
+/// Sorts a call's agents by id and checks them and the POIs.
+fn check_input(agents: &mut [AgentInput], pois: &[PoiInput]) -> Result<(), InputError> {
+    for a in agents.iter() {
+        if !a.pos.is_finite() || a.heading.is_some_and(|h| !h.is_finite()) {
+            return Err(InputError::NonFiniteAgent(a.id));
+        }
+    }
+    agents.sort_by_key(|a| a.id);
+    if let Some(w) = agents.windows(2).find(|w| w[0].id == w[1].id) {
+        return Err(InputError::DuplicateAgent(w[0].id));
+    }
+    let mut ids: Vec<u64> = Vec::with_capacity(pois.len());
+    for p in pois {
+        if !p.pos.is_finite() {
+            return Err(InputError::NonFinitePoi(p.id));
+        }
+        ids.push(p.id);
+    }
+    ids.sort_unstable();
+    if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+        return Err(InputError::DuplicatePoi(w[0]));
+    }
+    Ok(())
 }
 
 fn mix(seed: u64, id: u64) -> u64 {
@@ -62,8 +151,14 @@ impl Fitter {
             agents: Vec::new(),
             pois: Vec::new(),
             tags: Vec::new(),
+            events: Vec::new(),
             stats: DecisionStats::default(),
             history_len,
+            pending: BTreeMap::new(),
+            clock: Clock::default(),
+            input: Vec::new(),
+            joining: Vec::new(),
+            ready: Vec::new(),
         })
     }
 
@@ -112,58 +207,213 @@ impl Fitter {
         Ok(())
     }
 
-    /// Scales the weight of `action` for one agent (it must have joined).
+    /// Scales the weight of `action` for one agent. For an agent not seen yet the weight
+    /// is kept and applies from its first step; an agent that leaves takes its weights
+    /// with it (an id that comes back is a new agent).
     pub fn set_agent_weight(&mut self, agent: u64, action: &str, w: f64) -> Result<(), Error> {
         check_weight("weight", w)?;
         let a = self.action_id(action)? as usize;
         let n = self.graph.actions.len();
-        if let Ok(i) = self.agents.binary_search_by_key(&agent, |x| x.id) {
-            let ag = &mut self.agents[i];
-            if ag.weights.is_empty() {
-                ag.weights = vec![1.0; n];
+        let weights = match self.agents.binary_search_by_key(&agent, |x| x.id) {
+            Ok(i) => &mut self.agents[i].weights,
+            Err(_) => self.pending.entry(agent).or_default(),
+        };
+        if weights.is_empty() {
+            *weights = vec![1.0; n];
+        }
+        weights[a] = w;
+        Ok(())
+    }
+
+    /// Advances one graph frame: `frame` counts frames of the graph's rate
+    /// ([`Graph::fps`], 25 for the built-in scenes) and must increase from call to call.
+    /// Use [`Fitter::advance`] or [`Fitter::step_at`] when the host ticks at another rate.
+    ///
+    /// `agents` are the agents present (in any order, ids unique); an agent missing from
+    /// the list has left. Bad input (a frame not after the last, a non-finite position or
+    /// heading, an id twice) is an [`Error::Input`] and leaves the fitter as it was.
+    pub fn step(
+        &mut self,
+        frame: i64,
+        agents: &[AgentInput],
+        pois: &[PoiInput],
+    ) -> Result<Step<'_>, Error> {
+        if let Some(last) = self.clock.tick
+            && frame <= last
+        {
+            return Err(InputError::FrameNotAfter { last, frame }.into());
+        }
+        if frame.unsigned_abs() > MAX_TICK as u64 {
+            return Err(InputError::BadFrame(frame).into());
+        }
+        self.begin(agents, pois, frame)?;
+        self.tick(frame, 1.0, true);
+        self.clock.tick = Some(frame);
+        self.clock.time = Some(frame as f64 / self.graph.fps);
+        Ok(self.finish(1))
+    }
+
+    /// Advances the host's clock to `time` seconds (never backwards): runs every graph
+    /// frame k with k / fps in (last time, `time`], on positions interpolated between the
+    /// last call's and these, so decisions, minimal lengths and histories follow real
+    /// time at any tick rate, fixed or variable. A call before the next graph frame only
+    /// records the positions (no frame runs; the tags stay). The first call runs the
+    /// frame at `time`. A call more than [`MAX_CATCH_UP_S`] after the last runs only the
+    /// frames of its last [`MAX_CATCH_UP_S`] seconds (a paused game does not replay the
+    /// pause). Errors as [`Fitter::step`], and a time that is not finite.
+    pub fn step_at(
+        &mut self,
+        time: f64,
+        agents: &[AgentInput],
+        pois: &[PoiInput],
+    ) -> Result<Step<'_>, Error> {
+        let fps = self.graph.fps;
+        if !time.is_finite() || (time * fps).abs() > MAX_TICK as f64 {
+            return Err(InputError::BadTime(time).into());
+        }
+        if let Some(last) = self.clock.time
+            && time < last
+        {
+            return Err(InputError::TimeBackwards { last, time }.into());
+        }
+        // The graph frame at `time`; the epsilon keeps k / fps * fps from rounding below k.
+        let end = (time * fps + 1e-7).floor() as i64;
+        let first = self.clock.tick.map_or(end, |t| t + 1);
+        let catch_up = (MAX_CATCH_UP_S * fps).ceil().max(1.0) as i64;
+        let first = first.max(end - catch_up + 1);
+        self.begin(agents, pois, first.min(end))?;
+        let prev = self.clock.time;
+        let mut frames = 0;
+        for k in first..=end {
+            let alpha = match prev {
+                Some(tp) if time > tp => ((k as f64 / fps - tp) / (time - tp)).clamp(0.0, 1.0),
+                _ => 1.0,
+            };
+            self.tick(k, alpha, k == end);
+            frames += 1;
+        }
+        if frames > 0 {
+            self.clock.tick = Some(end);
+        }
+        self.clock.time = Some(time);
+        Ok(self.finish(frames))
+    }
+
+    /// Advances the host's clock by `dt` seconds (≥ 0) from the last call (from 0 at the
+    /// first): [`Fitter::step_at`] the new time.
+    pub fn advance(
+        &mut self,
+        dt: f64,
+        agents: &[AgentInput],
+        pois: &[PoiInput],
+    ) -> Result<Step<'_>, Error> {
+        if !(dt >= 0.0 && dt.is_finite()) {
+            return Err(InputError::BadStep(dt).into());
+        }
+        self.step_at(self.clock.time.unwrap_or(0.0) + dt, agents, pois)
+    }
+
+    /// The last graph frame run (`None` before the first).
+    pub fn frame(&self) -> Option<i64> {
+        self.clock.tick
+    }
+
+    /// The host time of the last call, in seconds (`None` before the first).
+    pub fn time(&self) -> Option<f64> {
+        self.clock.time
+    }
+
+    /// Checks a call's input, then applies who joined and left (left agents end their
+    /// actions at `frame`) and records the new host samples. On an error nothing changes.
+    fn begin(&mut self, agents: &[AgentInput], pois: &[PoiInput], frame: i64) -> Result<(), Error> {
+        let mut input = std::mem::take(&mut self.input);
+        input.clear();
+        input.extend_from_slice(agents);
+        let checked = check_input(&mut input, pois);
+        if let Err(e) = checked {
+            self.input = input;
+            return Err(e.into());
+        }
+        let mut sorted_pois = pois.to_vec();
+        sorted_pois.sort_by_key(|p| p.id);
+        self.pois = sorted_pois;
+        self.events.clear();
+        let de = self.decide_every();
+        let old = merge(
+            merge(
+                std::mem::take(&mut self.agents),
+                std::mem::take(&mut self.ready),
+            ),
+            std::mem::take(&mut self.joining),
+        );
+        let mut old = old.into_iter().peekable();
+        for inp in &input {
+            while let Some(gone) = old.next_if(|a| a.id < inp.id) {
+                self.left(&gone, frame);
             }
-            ag.weights[a] = w;
-            Ok(())
-        } else {
-            Err(Error::Params(format!("no agent with id {agent}")))
+            let sample = (inp.pos, inp.heading.and_then(|h| h.try_normalize()));
+            let a = match old.next_if(|a| a.id == inp.id) {
+                Some(mut a) => {
+                    a.host_prev = Some(a.host);
+                    a.host = sample;
+                    if a.pos.is_empty() {
+                        self.ready.push(a);
+                        continue;
+                    }
+                    a
+                }
+                None => {
+                    let mut a = self.fresh(inp.id, de);
+                    a.host = sample;
+                    self.joining.push(a);
+                    continue;
+                }
+            };
+            self.agents.push(a);
+        }
+        for gone in old {
+            self.left(&gone, frame);
+        }
+        self.input = input;
+        Ok(())
+    }
+
+    fn left(&mut self, a: &Agent, frame: i64) {
+        if a.action != NONE {
+            self.events.push(Event {
+                frame,
+                agent: a.id,
+                kind: EventKind::Ended,
+                action: ActionId(a.action),
+                target: a.target,
+            });
         }
     }
 
-    /// Advances one frame. `agents` are the agents present (in any order; ids unique:
-    /// a repeated id keeps its first entry); an agent missing from the list has left.
-    /// Returns every present agent's tag, sorted by id.
-    pub fn step(&mut self, frame: i64, agents: &[AgentInput], pois: &[PoiInput]) -> &[(u64, Tag)] {
-        let mut input: Vec<AgentInput> = agents
-            .iter()
-            .filter(|a| a.pos.is_finite())
-            .copied()
-            .collect();
-        input.sort_by_key(|a| a.id);
-        input.dedup_by_key(|a| a.id);
-        let mut pois: Vec<PoiInput> = pois.iter().filter(|p| p.pos.is_finite()).copied().collect();
-        pois.sort_by_key(|p| p.id);
-        pois.dedup_by_key(|p| p.id);
-        self.pois = pois;
-        // Join, leave, record.
-        let old = std::mem::take(&mut self.agents);
-        let mut old = old.into_iter().peekable();
+    /// Runs graph frame `k`: every agent records its host sample interpolated at `alpha`,
+    /// then decides or checks its action. With `admit`, the agents that joined take part.
+    fn tick(&mut self, k: i64, alpha: f64, admit: bool) {
+        self.agents = merge(
+            std::mem::take(&mut self.agents),
+            std::mem::take(&mut self.ready),
+        );
+        if admit {
+            self.agents = merge(
+                std::mem::take(&mut self.agents),
+                std::mem::take(&mut self.joining),
+            );
+        }
         let de = self.decide_every();
-        for inp in &input {
-            while old.peek().is_some_and(|a| a.id < inp.id) {
-                old.next();
-            }
-            let mut a = match old.peek() {
-                Some(a) if a.id == inp.id => old.next().unwrap_or_else(|| self.fresh(inp.id, de)),
-                _ => self.fresh(inp.id, de),
-            };
-            a.pos.push_back(inp.pos);
+        for a in &mut self.agents {
+            let (pos, heading) = a.sample_at(alpha);
+            a.pos.push_back(pos);
             a.tags.push_back(a.action);
             if a.pos.len() > self.history_len {
                 a.pos.pop_front();
                 a.tags.pop_front();
             }
             a.frames_present += 1;
-            a.heading = match inp.heading.and_then(|h| h.try_normalize()) {
+            a.heading = match heading {
                 Some(h) => Some(h),
                 None => self.graph.extract.heading.step(
                     a.pos.make_contiguous(),
@@ -171,14 +421,13 @@ impl Fitter {
                     a.heading,
                 ),
             };
-            self.agents.push(a);
         }
         let outcomes = {
-            let snap = self.snapshot(frame);
+            let snap = self.snapshot(k);
             let one = |i: usize, s: &mut Scratch| -> Outcome {
                 let a = &snap.agents[i];
                 let warm = a.frames_present > u64::from(snap.graph.extract.history_frames);
-                let due = warm && (frame + i64::from(a.phase)).rem_euclid(i64::from(de)) == 0;
+                let due = warm && (k + i64::from(a.phase)).rem_euclid(i64::from(de)) == 0;
                 if due {
                     decide(&snap, i, s, de)
                 } else {
@@ -187,32 +436,67 @@ impl Fitter {
             };
             run_all(self.agents.len(), one)
         };
-        self.tags.clear();
         for (a, o) in self.agents.iter_mut().zip(outcomes) {
             self.stats.add(&o.stats);
             if let Some(rng) = o.rng {
                 a.rng = rng;
             }
+            if o.action != a.action || o.target != a.target {
+                if a.action != NONE {
+                    self.events.push(Event {
+                        frame: k,
+                        agent: a.id,
+                        kind: EventKind::Ended,
+                        action: ActionId(a.action),
+                        target: a.target,
+                    });
+                }
+                if o.action != NONE {
+                    self.events.push(Event {
+                        frame: k,
+                        agent: a.id,
+                        kind: EventKind::Started,
+                        action: ActionId(o.action),
+                        target: o.target,
+                    });
+                }
+            }
             if o.action != a.action {
-                a.since = frame;
+                a.since = k;
             }
             a.action = o.action;
             a.target = o.target;
             if let Some(t) = a.tags.back_mut() {
                 *t = a.action;
             }
-            self.tags.push((
+        }
+    }
+
+    /// The tags of every present agent after a call that ran `frames` graph frames.
+    fn finish(&mut self, frames: u32) -> Step<'_> {
+        let mut tags = std::mem::take(&mut self.tags);
+        tags.clear();
+        tags.extend(self.all().map(|a| {
+            (
                 a.id,
                 Tag {
                     action: ActionId(a.action),
                     target: a.target,
                 },
-            ));
+            )
+        }));
+        if !self.joining.is_empty() || !self.ready.is_empty() {
+            tags.sort_by_key(|t| t.0);
         }
-        &self.tags
+        self.tags = tags;
+        Step {
+            tags: &self.tags,
+            events: &self.events,
+            frames,
+        }
     }
 
-    fn fresh(&self, id: u64, decide_every: u32) -> Agent {
+    fn fresh(&mut self, id: u64, decide_every: u32) -> Agent {
         let seed = mix(self.policy.params.seed, id);
         Agent {
             id,
@@ -223,21 +507,26 @@ impl Fitter {
             since: i64::MIN / 2,
             target: None,
             rng: ChaCha8Rng::seed_from_u64(seed),
-            weights: Vec::new(),
+            weights: self.pending.remove(&id).unwrap_or_default(),
             frames_present: 0,
             phase: (mix(seed, 7) % u64::from(decide_every.max(1))) as u32,
+            host: (Vec2::ZERO, None),
+            host_prev: None,
         }
     }
 
     /// The current tag of an agent.
     pub fn tag(&self, id: u64) -> Option<Tag> {
-        self.agents
-            .binary_search_by_key(&id, |a| a.id)
-            .ok()
-            .map(|i| Tag {
-                action: ActionId(self.agents[i].action),
-                target: self.agents[i].target,
-            })
+        self.all().find(|a| a.id == id).map(|a| Tag {
+            action: ActionId(a.action),
+            target: a.target,
+        })
+    }
+
+    /// Every agent present: those that took part in a graph frame, then those waiting
+    /// for their first.
+    fn all(&self) -> impl Iterator<Item = &Agent> {
+        self.agents.iter().chain(&self.ready).chain(&self.joining)
     }
 
     /// What every decision of a frame reads.
@@ -245,7 +534,8 @@ impl Fitter {
         Snapshot::new(&self.graph, &self.policy, &self.agents, &self.pois, frame)
     }
 
-    /// The stimuli configuration agent `id` sees now (as its next query would be built).
+    /// The stimuli configuration agent `id` sees now (as its next query would be built);
+    /// `None` for an agent that has not taken part in a graph frame yet.
     pub fn config_of(&self, id: u64) -> Option<Config> {
         let i = self.agents.binary_search_by_key(&id, |a| a.id).ok()?;
         let snap = self.snapshot(0);
@@ -256,7 +546,7 @@ impl Fitter {
 
     /// Number of agents present.
     pub fn agents(&self) -> usize {
-        self.agents.len()
+        self.agents.len() + self.ready.len() + self.joining.len()
     }
 }
 

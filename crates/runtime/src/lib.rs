@@ -18,7 +18,7 @@
 //! for frame in 0..250 {
 //!     let t = frame as f64 / graph.fps();
 //!     let agents = [AgentInput { id: 1, pos: Vec2::new(1.3 * t, 0.0), heading: None }];
-//!     for (id, tag) in fitter.step(frame, &agents, &[]) {
+//!     for (id, tag) in fitter.step(frame, &agents, &[])?.tags {
 //!         println!("agent {id}: {}", graph.action_name(tag.action));
 //!     }
 //! }
@@ -43,11 +43,11 @@ mod fitter;
 mod graph;
 mod params;
 
-pub use agent::{AgentInput, PoiInput, Tag, TargetId};
+pub use agent::{AgentInput, Event, EventKind, PoiInput, Tag, TargetId};
 pub use crowdfit_traj::{ActionSet, Vec2};
 pub use decide::DecisionStats;
 pub use feed::SceneFeed;
-pub use fitter::Fitter;
+pub use fitter::{Fitter, MAX_CATCH_UP_S, Step};
 pub use graph::{Graph, Node};
 pub use params::{FitterParams, Method};
 
@@ -89,9 +89,55 @@ pub enum Error {
         /// What disagrees.
         message: String,
     },
+    /// A step's input the fitter refuses; the fitter is left as it was before the call.
+    #[error("bad step input: {0}")]
+    Input(#[from] InputError),
     /// Reading or decoding the artifact failed.
     #[error(transparent)]
     Artifact(#[from] crowdfit_artifact::Error),
+}
+
+/// What is wrong with a step's input ([`Error::Input`]).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum InputError {
+    /// [`Fitter::step`] with a frame not after the last one stepped.
+    #[error("frame {frame} does not come after the last frame stepped, {last}")]
+    FrameNotAfter {
+        /// The last frame stepped.
+        last: i64,
+        /// The frame given.
+        frame: i64,
+    },
+    /// A frame number beyond ±2^53.
+    #[error("frame {0} is beyond ±2^53")]
+    BadFrame(i64),
+    /// [`Fitter::step_at`] with a time before the last call's.
+    #[error("time {time} s is before the last call's, {last} s")]
+    TimeBackwards {
+        /// The last call's time.
+        last: f64,
+        /// The time given.
+        time: f64,
+    },
+    /// A time that is not finite (or beyond 2^53 graph frames).
+    #[error("time {0} s is not a usable clock value")]
+    BadTime(f64),
+    /// [`Fitter::advance`] with a step that is negative or not finite.
+    #[error("time step {0} s is not finite and >= 0")]
+    BadStep(f64),
+    /// An agent's position or heading is NaN or infinite.
+    #[error("agent {0} has a position or heading that is not finite")]
+    NonFiniteAgent(u64),
+    /// A POI's position is NaN or infinite.
+    #[error("POI {0} has a position that is not finite")]
+    NonFinitePoi(u64),
+    /// The same agent id twice in one call.
+    #[error("agent id {0} appears twice in one call")]
+    DuplicateAgent(u64),
+    /// The same POI id twice in one call.
+    #[error("POI id {0} appears twice in one call")]
+    DuplicatePoi(u64),
 }
 
 /// A stable 64-bit id for a string id (FNV-1a), for callers whose agents have names.

@@ -218,3 +218,146 @@ fn bench_scale_quick_runs() {
         "{rows}"
     );
 }
+
+/// (instances per minute, mean length in seconds) of a fitted CSV at `fps`.
+fn per_second_stats(csv: &str, fps: f64) -> (f64, f64) {
+    let mut rows: std::collections::BTreeMap<String, Vec<(i64, String)>> = Default::default();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (cf, ci, ck, ca) = (col("frame"), col("id"), col("kind"), col("action"));
+    let (mut f0, mut f1) = (i64::MAX, i64::MIN);
+    for l in lines {
+        let v: Vec<&str> = l.split(',').collect();
+        if v[ck] != "person" {
+            continue;
+        }
+        let f: i64 = v[cf].parse().unwrap();
+        (f0, f1) = (f0.min(f), f1.max(f));
+        rows.entry(v[ci].to_owned())
+            .or_default()
+            .push((f, v[ca].to_owned()));
+    }
+    let (mut instances, mut frames) = (0u64, 0u64);
+    for list in rows.values_mut() {
+        list.sort();
+        let mut last = "";
+        for (_, a) in list.iter() {
+            if !a.is_empty() {
+                frames += 1;
+                if a != last {
+                    instances += 1;
+                }
+            }
+            last = a;
+        }
+    }
+    let minutes = (f1 - f0 + 1) as f64 / fps / 60.0;
+    (
+        instances as f64 / minutes,
+        frames as f64 / fps / instances as f64,
+    )
+}
+
+/// `fit --fps`: the same paths recorded at 50 fps fit like the 25 fps original, in
+/// seconds; read at the wrong rate they do not.
+#[test]
+fn fit_at_another_frame_rate_keeps_the_statistics_in_seconds() {
+    let dir = scratch("fit-fps");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let sim = |kind: &str, secs: &str, seed: &str, out: &str| {
+        let o = crowdfit(&[
+            "simulate",
+            kind,
+            "--seconds",
+            secs,
+            "--seed",
+            seed,
+            "--out",
+            &p(out),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    sim("storefront", "150", "3", "train.csv");
+    sim("storefront", "600", "5", "crowd.csv");
+    let o = crowdfit(&["preprocess", &p("train.csv"), "--out", &p("g")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The crowd at 50 fps: every row, and one halfway to the next frame of its person.
+    let text = std::fs::read_to_string(p("crowd.csv")).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap();
+    let mut by_id: std::collections::BTreeMap<String, Vec<Vec<String>>> = Default::default();
+    for l in lines {
+        let v: Vec<String> = l.split(',').map(str::to_owned).collect();
+        by_id.entry(v[1].clone()).or_default().push(v);
+    }
+    let mut out = format!("{head}\n");
+    for rows in by_id.values_mut() {
+        rows.sort_by_key(|v| v[0].parse::<i64>().unwrap());
+        for (i, v) in rows.iter().enumerate() {
+            let f: i64 = v[0].parse().unwrap();
+            let mut w = v.clone();
+            w[0] = (2 * f).to_string();
+            out.push_str(&w.join(","));
+            out.push('\n');
+            if v[2] == "person"
+                && let Some(n) = rows.get(i + 1)
+                && n[0].parse::<i64>().unwrap() == f + 1
+            {
+                let mid =
+                    |k: usize| (v[k].parse::<f64>().unwrap() + n[k].parse::<f64>().unwrap()) / 2.0;
+                w[0] = (2 * f + 1).to_string();
+                w[3] = mid(3).to_string();
+                w[4] = mid(4).to_string();
+                out.push_str(&w.join(","));
+                out.push('\n');
+            }
+        }
+    }
+    std::fs::write(p("crowd50.csv"), out).unwrap();
+    let fit = |input: &str, out: &str, fps: Option<&str>| {
+        let mut args = vec![
+            "fit",
+            "--graph",
+            "g/graph.bin",
+            "--input",
+            input,
+            "--out",
+            out,
+        ];
+        if let Some(f) = fps {
+            args.extend(["--fps", f]);
+        }
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_crowdfit"))
+            .args(&args)
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read_to_string(dir.join(out)).unwrap()
+    };
+    let at25 = per_second_stats(&fit("crowd.csv", "f25.csv", None), 25.0);
+    let at50 = per_second_stats(&fit("crowd50.csv", "f50.csv", Some("50")), 50.0);
+    let wrong = per_second_stats(&fit("crowd50.csv", "fwrong.csv", None), 50.0);
+    println!("25 fps {at25:?}; 50 fps with --fps 50 {at50:?}; read as 25 fps {wrong:?}");
+    assert!((at50.0 / at25.0 - 1.0).abs() < 0.05, "{at25:?} {at50:?}");
+    assert!((at50.1 / at25.1 - 1.0).abs() < 0.05, "{at25:?} {at50:?}");
+    assert!((wrong.1 / at25.1 - 1.0).abs() > 0.2, "{at25:?} {wrong:?}");
+    // A rate that is not one.
+    let o = crowdfit(&[
+        "fit",
+        "--graph",
+        &p("g/graph.bin"),
+        "--input",
+        &p("crowd.csv"),
+        "--out",
+        &p("x.csv"),
+        "--fps",
+        "0",
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("--fps"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -11,7 +11,9 @@ use crowdfit_sim::rules::{RulesParams, generate as rules};
 use crowdfit_sim::storefront::{StorefrontParams, generate};
 use crowdfit_traj::Scene;
 
-fn graph() -> Arc<Graph> {
+mod host;
+
+pub(crate) fn graph() -> Arc<Graph> {
     static G: OnceLock<Arc<Graph>> = OnceLock::new();
     G.get_or_init(|| {
         let g = generate(
@@ -47,7 +49,7 @@ fn fit(
     let mut last: std::collections::HashMap<u64, ActionId> = Default::default();
     for fr in f0..f1 {
         feed.agents_at(fr, &mut input);
-        let tags = f.step(fr, &input, &pois).to_vec();
+        let tags = f.step(fr, &input, &pois).unwrap().tags.to_vec();
         for (id, t) in &tags {
             if !t.action.is_none() {
                 frames += 1;
@@ -182,8 +184,8 @@ fn results_do_not_depend_on_input_order() {
         let mut shuffled = input.clone();
         shuffled.reverse();
         shuffled.rotate_left(input.len() / 3);
-        let ta = a.step(fr, &input, &pois).to_vec();
-        let tb = b.step(fr, &shuffled, &rev_pois).to_vec();
+        let ta = a.step(fr, &input, &pois).unwrap().tags.to_vec();
+        let tb = b.step(fr, &shuffled, &rev_pois).unwrap().tags.to_vec();
         assert_eq!(ta, tb, "frame {fr}");
         acted += ta.iter().filter(|(_, t)| !t.action.is_none()).count();
     }
@@ -200,10 +202,6 @@ fn weights_and_errors() {
             .contains("unknown action `dance`")
     );
     assert!(f.set_none_weight(f64::NAN).is_err());
-    assert!(
-        f.set_agent_weight(42, "phone", 2.0).is_err(),
-        "agent not joined yet"
-    );
     f.step(
         0,
         &[AgentInput {
@@ -212,10 +210,11 @@ fn weights_and_errors() {
             heading: None,
         }],
         &[],
-    );
+    )
+    .unwrap();
     assert!(f.set_agent_weight(42, "phone", 2.0).is_ok());
     assert_eq!(f.agents(), 1);
-    f.step(1, &[], &[]);
+    f.step(1, &[], &[]).unwrap();
     assert_eq!(f.agents(), 0, "an agent missing from the input has left");
     // Zero weight for an action: it never appears.
     let scene = &generate(
