@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::{Context, Result};
-use crowdfit_pipeline::fit::fit_scene;
+use crowdfit_pipeline::fit::fit_scene_explained;
 use crowdfit_pipeline::inputs::scene_at;
 use crowdfit_pipeline::params::parse_assignments;
 use crowdfit_pipeline::runtime::{FitterParams, Graph, Method};
@@ -68,6 +68,11 @@ pub struct Args {
     /// seconds.
     #[arg(long, value_name = "FPS")]
     pub fps: Option<f64>,
+    /// Also write every decision explained, one JSON object per line: each candidate
+    /// action's score, weight, probability and validity verdict, and the training
+    /// examples behind its score (source video, person, frame). See docs/formats.md.
+    #[arg(long, value_name = "FILE")]
+    pub explain: Option<PathBuf>,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -90,11 +95,27 @@ pub fn run(a: Args) -> Result<()> {
     let start = std::time::Instant::now();
     let progress = Progress::default();
     crowdfit_pipeline::Observer::begin(&progress, "fit");
-    let fitted = fit_scene(graph, &scene, params, &weights, &progress);
+    let mut explained = a.explain.as_ref().map(|_| String::new());
+    let fitted = fit_scene_explained(
+        graph,
+        &scene,
+        params,
+        &weights,
+        &progress,
+        explained.as_mut(),
+    );
     crowdfit_pipeline::Observer::end(&progress);
     let (scene, targets) = fitted?;
     write_csv(&a.out, &scene, Some(&targets))
         .with_context(|| format!("writing {}", a.out.display()))?;
+    if let (Some(path), Some(text)) = (&a.explain, &explained) {
+        crowdfit_pipeline::artifact::write_atomic(path, text.as_bytes())?;
+        eprintln!(
+            "explained {} decisions in {}",
+            text.lines().count(),
+            path.display()
+        );
+    }
     let st = scene.action_stats();
     eprintln!(
         "fitted {} people over {} frames in {:.2} s: {} action instances; wrote {}",

@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 
 use crowdfit_artifact::{ArtifactKind, Body};
-use crowdfit_extract::{Config, ExamplesBody};
+use crowdfit_extract::{Config, Example, ExamplesBody};
 use crowdfit_maps::Maps;
 use crowdfit_traj::{ActionSet, NONE};
 use kiddo::{MutableKdTree, SquaredEuclidean};
@@ -119,12 +119,46 @@ pub struct Clusters {
     pub reps: Vec<Config>,
     /// Cluster sizes.
     pub weights: Vec<f64>,
+    /// Where each representative came from: the example that founded its cluster.
+    pub origins: Vec<Origin>,
     pub index: EdgeIndex,
     /// Symmetric mode: each representative prepared as a query for the edge's target.
     pub prepared: Vec<Prepared>,
 }
 
+/// Where a representative came from: scene index (into [`ClustersBody::sources`]), track
+/// index in that scene and the frame t of the example that founded its cluster.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Origin {
+    pub scene: u16,
+    pub track: u32,
+    pub frame: i64,
+}
+
+/// A training video by name, with its people's ids by track index.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Source {
+    pub name: String,
+    pub people: Vec<String>,
+}
+
 impl Clusters {
+    /// Each representative's term of the kernel sum for `q` — weight × κ(similarity) —
+    /// into `out` as (representative, term), in order; the terms add up to
+    /// [`Clusters::exhaustive_score`]. For explaining a decision, not for making one.
+    pub fn contributions(&self, sc: &Scoring<'_>, q: Query<'_>, out: &mut Vec<(u32, f64)>) {
+        out.clear();
+        for (r, (c, w)) in self
+            .reps
+            .iter()
+            .zip(self.weights.iter().copied())
+            .enumerate()
+        {
+            let items = std::iter::once((c, w, self.prepared.get(r)));
+            out.push((r as u32, crate::query::exhaustive_score(sc, q, items)));
+        }
+    }
+
     /// Σ weight × κ(similarity to `q`) over the representatives, by the fast query:
     /// equal, bit for bit, to [`Clusters::exhaustive_score`].
     pub fn score(&self, sc: &Scoring<'_>, q: Query<'_>, scratch: &mut QueryScratch) -> f64 {
@@ -166,13 +200,15 @@ pub struct ClustersBody {
     pub topology: Topology,
     /// Sorted by (from, to).
     pub edges: Vec<ClusteredEdge>,
+    /// The training videos, by scene index (what [`Origin`]s refer to).
+    pub sources: Vec<Source>,
 }
 
 impl Body for ClustersBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFCL",
         name: "clusters",
-        schema_version: 5,
+        schema_version: 6,
         remake: "crowdfit cluster examples.bin --maps maps.bin --out clusters.bin",
     };
 }
@@ -211,13 +247,15 @@ pub fn descriptor(c: &Config, jitter: f64) -> [f64; 6] {
 
 /// Clusters one edge's examples (leader clustering in seeded order): each example joins
 /// the most similar of its nearest representatives if Sim ≥ threshold, else founds one.
+/// Returns the representatives, their weights and the index in `examples` of each one's
+/// founder.
 pub fn cluster_edge(
     examples: &[&Config],
     target: u16,
     maps: &Maps,
     topo: &Topology,
     p: &ClusterParams,
-) -> (Vec<Config>, Vec<f64>) {
+) -> (Vec<Config>, Vec<f64>, Vec<usize>) {
     let mut order: Vec<usize> = (0..examples.len()).collect();
     let mut rng =
         ChaCha8Rng::seed_from_u64(p.seed ^ (u64::from(target) << 32) ^ examples.len() as u64);
@@ -227,6 +265,7 @@ pub fn cluster_edge(
     }
     let mut reps: Vec<Config> = Vec::new();
     let mut weights: Vec<f64> = Vec::new();
+    let mut founders: Vec<usize> = Vec::new();
     let mut tree: MutableKdTree<f64, 6> = MutableKdTree::default();
     let mut w = Vec::new();
     let mut pq = Prepared::default();
@@ -261,22 +300,24 @@ pub fn cluster_edge(
                 let _ = tree.add(&descriptor(e, id as f64 * 1e-9), id as u32);
                 reps.push(e.clone());
                 weights.push(1.0);
+                founders.push(i);
             }
         }
     }
-    (reps, weights)
+    (reps, weights, founders)
 }
 
 /// Clusters every edge of the examples. Edges are independent, so they are clustered in
 /// parallel with the `parallel` feature; the output does not depend on it.
 pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> ClustersBody {
-    let mut by_edge: BTreeMap<(u16, u16), Vec<&Config>> = BTreeMap::new();
+    let mut by_edge: BTreeMap<(u16, u16), Vec<&Example>> = BTreeMap::new();
     for e in &ex.examples {
-        by_edge.entry((e.from, e.to)).or_default().push(&e.config);
+        by_edge.entry((e.from, e.to)).or_default().push(e);
     }
     let topology = Topology::from_edges(ex.actions.len(), by_edge.keys().copied());
-    let jobs: Vec<((u16, u16), Vec<&Config>)> = by_edge.into_iter().collect();
-    let one = |((from, to), list): &((u16, u16), Vec<&Config>)| -> ClusteredEdge {
+    let jobs: Vec<((u16, u16), Vec<&Example>)> = by_edge.into_iter().collect();
+    let one = |((from, to), examples): &((u16, u16), Vec<&Example>)| -> ClusteredEdge {
+        let list: Vec<&Config> = examples.iter().map(|e| &e.config).collect();
         if *to == NONE
             && let NoneMode::Constant(c) = p.none_mode
         {
@@ -287,7 +328,15 @@ pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> Cl
                 score: EdgeScore::Constant(c),
             };
         }
-        let (reps, weights) = cluster_edge(list, *to, maps, &topology, p);
+        let (reps, weights, founders) = cluster_edge(&list, *to, maps, &topology, p);
+        let origins = founders
+            .iter()
+            .map(|&i| Origin {
+                scene: examples[i].scene,
+                track: examples[i].track,
+                frame: examples[i].frame,
+            })
+            .collect();
         let index = EdgeIndex::build(&reps);
         let mut w = Vec::new();
         let prepared = if p.symmetric {
@@ -307,6 +356,7 @@ pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> Cl
             score: EdgeScore::Clustered(Box::new(Clusters {
                 reps,
                 weights,
+                origins,
                 index,
                 prepared,
             })),
@@ -324,5 +374,14 @@ pub fn cluster_examples(ex: &ExamplesBody, maps: &Maps, p: &ClusterParams) -> Cl
         actions: ex.actions.clone(),
         topology,
         edges,
+        sources: ex
+            .scenes
+            .iter()
+            .enumerate()
+            .map(|(i, name)| Source {
+                name: name.clone(),
+                people: ex.people.get(i).cloned().unwrap_or_default(),
+            })
+            .collect(),
     }
 }

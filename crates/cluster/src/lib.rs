@@ -21,8 +21,8 @@ mod similarity;
 
 pub use boxtree::BoxTree;
 pub use cluster::{
-    ClusterParams, ClusteredEdge, Clusters, ClustersBody, EdgeScore, NoneMode, Weighting,
-    cluster_edge, cluster_examples, descriptor,
+    ClusterParams, ClusteredEdge, Clusters, ClustersBody, EdgeScore, NoneMode, Origin, Source,
+    Weighting, cluster_edge, cluster_examples, descriptor,
 };
 pub use query::{EdgeIndex, Kernel, Levels, QueryScratch, exhaustive_score, pair_sim};
 pub use similarity::{

@@ -31,6 +31,8 @@ pub struct ExamplesBody {
     pub actions: ActionSet,
     /// Names of the scenes, by index.
     pub scenes: Vec<String>,
+    /// Per scene, the ids of its tracks, by track index (where an example came from).
+    pub people: Vec<Vec<String>>,
     pub examples: Vec<Example>,
 }
 
@@ -38,7 +40,7 @@ impl Body for ExamplesBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFEX",
         name: "examples",
-        schema_version: 1,
+        schema_version: 2,
         remake: "crowdfit extract SCENE --out examples.bin",
     };
 }
@@ -115,6 +117,10 @@ pub fn extract(scenes: &[&Scene], p: &ExtractParams) -> Result<ExamplesBody, cra
         fps,
         actions,
         scenes: scenes.iter().map(|s| s.name.clone()).collect(),
+        people: scenes
+            .iter()
+            .map(|s| s.people.iter().map(|t| t.id.clone()).collect())
+            .collect(),
         examples,
     })
 }

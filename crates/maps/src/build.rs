@@ -278,6 +278,7 @@ mod tests {
             fps: 25.0,
             actions: ActionSet::from_names(&["talk_left", "phone"]),
             scenes: vec!["t".into()],
+            people: vec![vec![]],
             examples,
         }
     }

@@ -6,7 +6,9 @@ use std::sync::Arc;
 
 use crowdfit_extract::extract;
 use crowdfit_runtime::build::Calibration;
-use crowdfit_runtime::{Fitter, FitterParams, Graph, SceneFeed, TargetId, id_of};
+use crowdfit_runtime::{
+    Explanation, Fitter, FitterParams, Graph, SceneFeed, TargetId, Verdict, id_of,
+};
 use crowdfit_traj::Scene;
 
 use crate::{Error, Observer, Result};
@@ -25,6 +27,20 @@ pub fn fit_scene(
     weights: &[(String, f64)],
     obs: &dyn Observer,
 ) -> Result<(Scene, Targets)> {
+    fit_scene_explained(graph, scene, params, weights, obs, None)
+}
+
+/// [`fit_scene`], and with `explain` every decision explained as one JSON line
+/// ([`explanation_json`]), in the order they were made.
+pub fn fit_scene_explained(
+    graph: Arc<Graph>,
+    scene: &Scene,
+    params: FitterParams,
+    weights: &[(String, f64)],
+    obs: &dyn Observer,
+    mut explain: Option<&mut String>,
+) -> Result<(Scene, Targets)> {
+    let params = params.with_explain(explain.is_some());
     let mut fitter = Fitter::new(graph, params)?;
     for (a, w) in weights {
         fitter.set_action_weight(a, *w)?;
@@ -57,6 +73,7 @@ pub fn fit_scene(
     let frames = scene.frames();
     let mut input = Vec::new();
     let same_rate = (scene.fps - fitter.graph().fps()).abs() < 1e-9;
+    let graph = fitter.shared_graph().clone();
     for (i, &f) in frames.iter().enumerate() {
         if i % 250 == 0 {
             obs.message(&format!("frame {i} of {}", frames.len()));
@@ -68,6 +85,12 @@ pub fn fit_scene(
         } else {
             fitter.step_at(f as f64 / scene.fps, &input, &feed.pois)?
         };
+        if let Some(out) = explain.as_deref_mut() {
+            for e in step.explanations {
+                out.push_str(&explanation_json(&graph, e, &names)?);
+                out.push('\n');
+            }
+        }
         for (id, tag) in step.tags {
             let ti = index[id];
             let k = (f - out.people[ti].start_frame) as usize;
@@ -82,6 +105,65 @@ pub fn fit_scene(
     // Keep only the actions used, in canonical order (tracks are already canonical).
     out.canonicalize();
     Ok((out, targets))
+}
+
+/// One decision as a JSON object on one line: the agent and targets by their names in
+/// the input, actions by name, the time in seconds (frame / the graph's fps), each
+/// candidate's validity verdict, score, weight, probability and evidence
+/// (`docs/formats.md`, "Explanations").
+pub fn explanation_json(
+    graph: &Graph,
+    e: &Explanation,
+    names: &HashMap<u64, &str>,
+) -> Result<String> {
+    use serde_json::json;
+    let name = |id: u64| {
+        names
+            .get(&id)
+            .map_or_else(|| id.to_string(), |s| (*s).to_owned())
+    };
+    let target = |t: Option<TargetId>| match t {
+        Some(TargetId::Agent(a) | TargetId::Poi(a)) => json!(name(a)),
+        None => serde_json::Value::Null,
+    };
+    let candidates: Vec<serde_json::Value> = e
+        .candidates
+        .iter()
+        .map(|c| {
+            let (validity, tgt) = match c.validity {
+                Verdict::Invalid => ("invalid", None),
+                Verdict::Unconstrained => ("unconstrained", None),
+                Verdict::Directed(t) => ("directed", t),
+            };
+            json!({
+                "action": graph.action_name(c.action),
+                "validity": validity,
+                "target": target(tgt),
+                "score": c.score,
+                "weight": c.weight,
+                "probability": c.probability,
+                "continuation_refused": c.continuation_refused,
+                "evidence": c.evidence.iter().map(|v| json!({
+                    "source": v.source,
+                    "person": v.person,
+                    "frame": v.frame,
+                    "examples": v.examples,
+                    "contribution": v.contribution,
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let v = json!({
+        "agent": name(e.agent),
+        "frame": e.frame,
+        "time_s": e.frame as f64 / graph.fps(),
+        "from": graph.action_name(e.from),
+        "chosen": graph.action_name(e.chosen),
+        "target": target(e.target),
+        "draw": e.draw,
+        "candidates": candidates,
+    });
+    serde_json::to_string(&v).map_err(|e| Error::param("explain", "JSON", e))
 }
 
 /// One row of a calibration table: a target action, its mean predicted probability and

@@ -7,6 +7,7 @@ use crowdfit_extract::{Candidate, Config, Fixed, StimKind, Trajectory, build_con
 use crowdfit_traj::{Grid, LocalFrame, NEIGHBOUR_CELL_M, Vec2};
 use rand_chacha::ChaCha8Rng;
 
+use crate::explain::Explanation;
 use crate::graph::EdgeScratch;
 use crate::params::Policy;
 use crate::{ActionId, Graph};
@@ -33,7 +34,7 @@ pub struct PoiInput {
 }
 
 /// What an action is directed at.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum TargetId {
     /// Another agent, by its id.
     Agent(u64),
@@ -94,6 +95,8 @@ pub(crate) struct Agent {
     /// graph frames between the two calls interpolate.
     pub host: (Vec2, Option<Vec2>),
     pub host_prev: Option<(Vec2, Option<Vec2>)>,
+    /// The last decision explained (when the fitter records explanations).
+    pub last: Option<Box<Explanation>>,
 }
 
 impl Agent {

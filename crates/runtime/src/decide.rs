@@ -6,6 +6,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_core::RngCore;
 
 use crate::agent::{Scratch, Snapshot, TargetId};
+use crate::explain::{Explanation, explain};
 use crate::params::Policy;
 use crate::{Graph, Method};
 
@@ -42,6 +43,8 @@ pub(crate) struct Outcome {
     /// The agent's generator after a draw (None: untouched).
     pub rng: Option<ChaCha8Rng>,
     pub stats: DecisionStats,
+    /// The decision explained, when the fitter records explanations.
+    pub explain: Option<Box<Explanation>>,
 }
 
 impl Outcome {
@@ -51,6 +54,7 @@ impl Outcome {
             target,
             rng: None,
             stats,
+            explain: None,
         }
     }
 }
@@ -233,11 +237,17 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
     } else {
         None
     };
+    let explain = snap
+        .policy
+        .params
+        .explain
+        .then(|| Box::new(explain(snap, i, s, chosen, target, u)));
     Outcome {
         action: chosen,
         target,
         rng: Some(rng),
         stats,
+        explain,
     }
 }
 

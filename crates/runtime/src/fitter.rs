@@ -10,6 +10,7 @@ use rand_core::SeedableRng;
 
 use crate::agent::{Agent, AgentInput, Event, EventKind, PoiInput, Scratch, Snapshot, Tag};
 use crate::decide::{DecisionStats, Outcome, decide, validate};
+use crate::explain::Explanation;
 use crate::params::Policy;
 use crate::{ActionId, Error, FitterParams, Graph, InputError};
 
@@ -22,6 +23,8 @@ pub struct Fitter {
     pois: Vec<PoiInput>,
     tags: Vec<(u64, Tag)>,
     events: Vec<Event>,
+    /// The decisions of the last call, explained (when explanations are on).
+    explained: Vec<Explanation>,
     stats: DecisionStats,
     history_len: usize,
     /// Weights set for agents not seen yet, applied at their first step.
@@ -87,6 +90,9 @@ pub struct Step<'a> {
     pub events: &'a [Event],
     /// Graph frames the call ran (0 when the host ticks faster than the graph).
     pub frames: u32,
+    /// The decisions of the call, explained, in order (empty unless
+    /// [`FitterParams::with_explain`]).
+    pub explanations: &'a [Explanation],
 }
 
 /// Sorts a call's agents by id and checks them and the POIs.
@@ -152,6 +158,7 @@ impl Fitter {
             pois: Vec::new(),
             tags: Vec::new(),
             events: Vec::new(),
+            explained: Vec::new(),
             stats: DecisionStats::default(),
             history_len,
             pending: BTreeMap::new(),
@@ -338,6 +345,7 @@ impl Fitter {
         sorted_pois.sort_by_key(|p| p.id);
         self.pois = sorted_pois;
         self.events.clear();
+        self.explained.clear();
         let de = self.decide_every();
         let old = merge(
             merge(
@@ -441,6 +449,10 @@ impl Fitter {
             if let Some(rng) = o.rng {
                 a.rng = rng;
             }
+            if let Some(e) = o.explain {
+                self.explained.push((*e).clone());
+                a.last = Some(e);
+            }
             if o.action != a.action || o.target != a.target {
                 if a.action != NONE {
                     self.events.push(Event {
@@ -493,6 +505,7 @@ impl Fitter {
             tags: &self.tags,
             events: &self.events,
             frames,
+            explanations: &self.explained,
         }
     }
 
@@ -512,7 +525,16 @@ impl Fitter {
             phase: (mix(seed, 7) % u64::from(decide_every.max(1))) as u32,
             host: (Vec2::ZERO, None),
             host_prev: None,
+            last: None,
         }
+    }
+
+    /// Agent `id`'s last decision explained: each candidate's score, weight, probability
+    /// and validity verdict, and the training examples behind its score. `None` unless
+    /// the fitter records explanations ([`FitterParams::with_explain`]) and the agent
+    /// has decided since it joined.
+    pub fn explain(&self, id: u64) -> Option<&Explanation> {
+        self.all().find(|a| a.id == id)?.last.as_deref()
     }
 
     /// The current tag of an agent.

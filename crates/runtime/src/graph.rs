@@ -4,8 +4,8 @@ use std::path::Path;
 
 use crowdfit_artifact::{ArtifactKind, Body};
 use crowdfit_cluster::{
-    ClusterParams, ClusteredEdge, ClustersBody, EdgeScore, Prepared, Query, QueryScratch, Topology,
-    Weighting,
+    ClusterParams, ClusteredEdge, ClustersBody, EdgeScore, Prepared, Query, QueryScratch, Source,
+    Topology, Weighting,
 };
 use crowdfit_extract::Config;
 use crowdfit_extract::ExtractParams;
@@ -67,6 +67,8 @@ pub struct Graph {
     pub(crate) nodes: Vec<Node>,
     pub(crate) edges: Vec<ClusteredEdge>,
     pub(crate) params: GraphParams,
+    /// The training videos the representatives came from.
+    pub(crate) sources: Vec<Source>,
 }
 
 /// The `graph` artifact.
@@ -80,7 +82,7 @@ impl Body for GraphBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFGR",
         name: "graph",
-        schema_version: 5,
+        schema_version: 6,
         remake: "crowdfit preprocess TRAIN.csv --out DIR",
     };
 }
@@ -138,6 +140,7 @@ pub fn build_graph(
         nodes,
         edges: clusters.edges,
         params,
+        sources: clusters.sources,
     })
 }
 
@@ -283,6 +286,18 @@ impl Graph {
                     "edge {ei}: representatives, weights and prepared forms disagree"
                 ));
             }
+            if c.origins.len() != m
+                || c.origins.iter().any(|o| {
+                    self.sources
+                        .get(usize::from(o.scene))
+                        .is_none_or(|s| o.track as usize >= s.people.len())
+                })
+            {
+                return bad(format!(
+                    "edge {ei}: a representative's origin names a video or person that is \
+                     not there"
+                ));
+            }
             for (r, cfg) in c.reps.iter().enumerate() {
                 let rows = (1 + cfg.kinds.len()) * n;
                 let shape = usize::from(cfg.n) == n
@@ -305,6 +320,11 @@ impl Graph {
             }
         }
         Ok(self)
+    }
+
+    /// The training videos (name, people's ids) the representatives came from.
+    pub fn sources(&self) -> &[Source] {
+        &self.sources
     }
 
     /// The action set (id 0 is `none`).

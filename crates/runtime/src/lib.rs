@@ -38,21 +38,24 @@
 mod agent;
 pub mod build;
 mod decide;
+mod explain;
 mod feed;
 mod fitter;
 mod graph;
 mod params;
 
 pub use agent::{AgentInput, Event, EventKind, PoiInput, Tag, TargetId};
+pub use crowdfit_cluster::Source;
 pub use crowdfit_traj::{ActionSet, Vec2};
 pub use decide::DecisionStats;
+pub use explain::{Candidate, EVIDENCE, Evidence, Explanation, Verdict};
 pub use feed::SceneFeed;
 pub use fitter::{Fitter, MAX_CATCH_UP_S, Step};
 pub use graph::{Graph, Node};
 pub use params::{FitterParams, Method};
 
 /// An action of a graph's action set; [`ActionId::NONE`] is no action.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 pub struct ActionId(pub u16);
 
 impl ActionId {

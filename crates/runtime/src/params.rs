@@ -27,6 +27,9 @@ pub struct FitterParams {
     pub none_weight: f64,
     /// How actions are chosen.
     pub method: Method,
+    /// Record an explanation of every decision ([`crate::Fitter::explain`],
+    /// [`crate::Step::explanations`]). Costs an exhaustive scoring per decision.
+    pub explain: bool,
     /// Score with the exhaustive reference instead of the fast query (same results,
     /// slower; for benchmarks): set through [`crate::build::with_exhaustive_query`].
     pub(crate) exhaustive: bool,
@@ -39,6 +42,7 @@ impl Default for FitterParams {
             decide_every: 0,
             none_weight: 1.0,
             method: Method::Graph,
+            explain: false,
             exhaustive: false,
         }
     }
@@ -60,6 +64,12 @@ impl FitterParams {
     /// With this method.
     pub fn with_method(mut self, method: Method) -> Self {
         self.method = method;
+        self
+    }
+
+    /// Recording an explanation of every decision, or not.
+    pub fn with_explain(mut self, on: bool) -> Self {
+        self.explain = on;
         self
     }
 

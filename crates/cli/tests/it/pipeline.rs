@@ -361,3 +361,86 @@ fn fit_at_another_frame_rate_keeps_the_statistics_in_seconds() {
         stderr(&o)
     );
 }
+
+/// `fit --explain`: one JSON line per decision, naming the input's people and the
+/// training videos' examples; the tags are those of a fit without it.
+#[test]
+fn fit_explain_writes_one_json_line_per_decision() {
+    let dir = scratch("fit-explain");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    for (kind, secs, seed, out) in [
+        ("storefront", "150", "3", "train.csv"),
+        ("storefront", "60", "6", "crowd.csv"),
+    ] {
+        let o = crowdfit(&[
+            "simulate",
+            kind,
+            "--seconds",
+            secs,
+            "--seed",
+            seed,
+            "--out",
+            &p(out),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = crowdfit(&["preprocess", &p("train.csv"), "--out", &p("g")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fit = |out: &str, explain: Option<&str>| {
+        let mut args = vec![
+            "fit".to_owned(),
+            "--graph".into(),
+            p("g/graph.bin"),
+            "--input".into(),
+            p("crowd.csv"),
+            "--out".into(),
+            p(out),
+        ];
+        if let Some(e) = explain {
+            args.extend(["--explain".into(), p(e)]);
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = crowdfit(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (std::fs::read(p(out)).unwrap(), stderr(&o))
+    };
+    let (plain, _) = fit("plain.csv", None);
+    let (told, msg) = fit("told.csv", Some("why.jsonl"));
+    assert_eq!(plain, told, "explaining changes no tag");
+    assert!(msg.contains("explained"), "{msg}");
+    let crowd = std::fs::read_to_string(p("crowd.csv")).unwrap();
+    let people: std::collections::BTreeSet<&str> = crowd
+        .lines()
+        .skip(1)
+        .filter(|l| l.contains(",person,"))
+        .map(|l| l.split(',').nth(1).unwrap())
+        .collect();
+    let text = std::fs::read_to_string(p("why.jsonl")).unwrap();
+    let mut decisions = 0;
+    let mut cited = 0;
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        decisions += 1;
+        assert!(people.contains(v["agent"].as_str().unwrap()), "{line}");
+        let cands = v["candidates"].as_array().unwrap();
+        let total: f64 = cands
+            .iter()
+            .map(|c| c["probability"].as_f64().unwrap())
+            .sum();
+        assert!((total - 1.0).abs() < 1e-9, "{line}");
+        let chosen = v["chosen"].as_str().unwrap();
+        assert!(
+            cands
+                .iter()
+                .any(|c| c["action"] == chosen && c["probability"].as_f64() > Some(0.0)),
+            "{line}"
+        );
+        for c in cands {
+            for e in c["evidence"].as_array().unwrap() {
+                assert_eq!(e["source"], "train");
+                cited += 1;
+            }
+        }
+    }
+    assert!(decisions > 100 && cited > decisions, "{decisions} {cited}");
+}

@@ -470,3 +470,78 @@ fn an_agent_that_joins_between_graph_frames_waits_for_the_next() {
     assert_ne!(c1, c3);
     assert_eq!(f.agents(), 3);
 }
+
+#[test]
+fn explanations_account_for_every_decision() {
+    use crowdfit_runtime::Verdict;
+    let s = scene(120.0, 16);
+    let g = graph();
+    let feed = SceneFeed::new(&s);
+    let mut plain = Fitter::new(g.clone(), FitterParams::default()).unwrap();
+    let mut told = Fitter::new(g.clone(), FitterParams::default().with_explain(true)).unwrap();
+    let mut input = Vec::new();
+    let (f0, f1) = s.frame_range();
+    let (mut decisions, mut with_evidence) = (0, 0);
+    let src = &g.sources()[0];
+    for fr in f0..f1 {
+        feed.agents_at(fr, &mut input);
+        let want = plain.step(fr, &input, &feed.pois).unwrap().tags.to_vec();
+        let step = told.step(fr, &input, &feed.pois).unwrap();
+        assert_eq!(want, step.tags, "explaining changes nothing");
+        let explained = step.explanations.to_vec();
+        for e in &explained {
+            decisions += 1;
+            assert_eq!(e.frame, fr);
+            let total: f64 = e.candidates.iter().map(|c| c.probability).sum();
+            assert!((total - 1.0).abs() < 1e-9, "{e:?}");
+            // The draw lands in the chosen action's share.
+            let mut acc = 0.0;
+            let mut drawn = None;
+            for c in e.candidates.iter().filter(|c| c.probability > 0.0) {
+                acc += c.probability;
+                if e.draw < acc {
+                    drawn = Some(c.action);
+                    break;
+                }
+            }
+            assert_eq!(drawn.unwrap_or(e.chosen), e.chosen, "{e:?}");
+            let weighted: f64 = e
+                .candidates
+                .iter()
+                .filter(|c| !c.continuation_refused && c.validity != Verdict::Invalid)
+                .map(|c| {
+                    // `none` scores at least a tiny floor (docs/runtime.md, step 5).
+                    if c.action.is_none() && c.score <= 0.0 {
+                        1e-6 * c.weight
+                    } else {
+                        c.score * c.weight
+                    }
+                })
+                .sum();
+            for c in &e.candidates {
+                if c.validity == Verdict::Invalid || c.continuation_refused {
+                    assert_eq!(c.probability, 0.0, "{c:?}");
+                    continue;
+                }
+                if weighted > 0.0 && !c.action.is_none() {
+                    let p = c.score * c.weight / weighted;
+                    assert!((p - c.probability).abs() < 1e-9, "{p} {c:?}");
+                }
+                let sum: f64 = c.evidence.iter().map(|v| v.contribution).sum();
+                assert!(sum <= c.score * (1.0 + 1e-12), "{c:?}");
+                if !c.evidence.is_empty() {
+                    with_evidence += 1;
+                }
+                for v in &c.evidence {
+                    assert_eq!(v.source, src.name);
+                    assert!(src.people.contains(&v.person), "{v:?}");
+                    assert!(v.contribution > 0.0 && v.examples >= 1.0);
+                }
+            }
+            assert_eq!(told.explain(e.agent).map(|x| x.frame), Some(fr));
+        }
+    }
+    assert_eq!(plain.stats(), told.stats());
+    assert_eq!(decisions, told.stats().decisions);
+    assert!(with_evidence > decisions, "{with_evidence} {decisions}");
+}
