@@ -94,13 +94,16 @@ pub fn build_maps(ex: &ExamplesBody, p: &MapParams) -> Result<Maps, Error> {
             }
         })
         .collect();
-    Ok(Maps {
+    let mut maps = Maps {
         params: *p,
         region,
         grid,
         actions: ex.actions.clone(),
         per_action,
-    })
+        locomotion: Vec::new(),
+    };
+    maps.locomotion = crate::locomotion(&maps, ex);
+    Ok(maps)
 }
 
 fn region_grid(g: &CellGrid, cell_m: f64) -> CellGrid {
@@ -350,5 +353,48 @@ mod tests {
             "w_p is the mean of the raw weights"
         );
         assert!(w[1] > w[2]);
+    }
+
+    #[test]
+    fn locomotion_measures_speed_standing_and_facing() {
+        let mut b = body();
+        // Subjects do their target action through their history; phoners take half
+        // steps (0.05 m per 3 frames at 25 fps: 0.417 m/s against 0.833 m/s).
+        for e in &mut b.examples {
+            let n = e.config.n as usize;
+            for k in 0..n {
+                e.config.tags[k] = e.to;
+                if e.to == 2 {
+                    e.config.pos[k] = [0.0, -0.05 * (n - 1 - k) as f64];
+                }
+            }
+        }
+        // People doing nothing: half walk, half stand; a person dead ahead of each.
+        for i in 0..100 {
+            let mut c = cfg(&[(StimKind::Person, [0.0, 1.0])]);
+            if i % 2 == 0 {
+                for k in 0..c.n as usize {
+                    c.pos[k] = [0.0, 0.0];
+                }
+            }
+            b.examples.push(example(0, c));
+        }
+        let maps = build_maps(&b, &MapParams::default()).unwrap();
+        let l = &maps.locomotion;
+        assert_eq!(l.len(), 3);
+        assert_eq!(l[0].frames, 100);
+        assert!((l[0].stop_share - 0.5).abs() < 1e-12);
+        assert!(
+            (l[0].mean_speed_mps - 0.1 / 0.12 / 2.0).abs() < 1e-9,
+            "{:?}",
+            l[0]
+        );
+        assert!((l[1].speed_factor - 2.0).abs() < 1e-9, "{:?}", l[1]);
+        assert!((l[2].speed_factor - 1.0).abs() < 1e-9, "{:?}", l[2]);
+        assert_eq!(l[2].stop_share, 0.0);
+        // talk_left is directed at the person on the left: side on, cosine near 0.
+        let facing = l[1].facing.unwrap();
+        assert!(facing.abs() < 0.3, "{facing}");
+        assert_eq!(l[2].facing, None, "phone has no validity region");
     }
 }

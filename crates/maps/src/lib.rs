@@ -11,10 +11,12 @@
 
 mod build;
 mod grid;
+mod locomotion;
 mod model;
 
 pub use build::build_maps;
 pub use grid::CellGrid;
+pub use locomotion::{Locomotion, STANDING_MPS, locomotion};
 pub use model::{ActionMaps, Circle, MapParams, Maps, MapsBody, StimuliMap, Validity};
 
 /// Errors of this crate.

@@ -109,6 +109,8 @@ pub struct Maps {
     pub grid: CellGrid,
     pub actions: ActionSet,
     pub per_action: Vec<ActionMaps>,
+    /// Per action id, its effect on walking in the training data.
+    pub locomotion: Vec<crate::Locomotion>,
 }
 
 /// The `maps` artifact.
@@ -121,7 +123,7 @@ impl Body for MapsBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFMP",
         name: "maps",
-        schema_version: 1,
+        schema_version: 2,
         remake: "crowdfit maps examples.bin --out maps.bin",
     };
 }

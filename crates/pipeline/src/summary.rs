@@ -101,6 +101,37 @@ pub fn maps(m: &Maps) -> String {
     }
     s
 }
+/// Per action, what it does to walking in the training frames (`docs/runtime.md`,
+/// "Feedback to locomotion").
+pub fn locomotion(m: &Maps) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "feedback to locomotion (training frames doing each action; standing under {} m/s; facing: mean cosine to the target):",
+        crowdfit_maps::STANDING_MPS
+    );
+    let _ = writeln!(
+        s,
+        "{:<16} {:>8} {:>10} {:>7} {:>9} {:>7} {:>10}",
+        "action", "frames", "speed m/s", "factor", "standing", "facing", "by chance"
+    );
+    let opt = |v: Option<f64>| v.map_or_else(|| "".to_owned(), |v| format!("{v:.2}"));
+    for (id, l) in m.locomotion.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "{:<16} {:>8} {:>10.2} {:>7.2} {:>8.1}% {:>7} {:>10}",
+            m.actions.name(id as u16),
+            l.frames,
+            l.mean_speed_mps,
+            l.speed_factor,
+            100.0 * l.stop_share,
+            opt(l.facing),
+            opt(l.facing_by_chance)
+        );
+    }
+    s
+}
+
 /// Examples and clusters per edge.
 pub fn clusters(c: &ClustersBody) -> String {
     let mut s = String::new();
@@ -204,6 +235,7 @@ pub fn inspect(path: &Path, paper: bool) -> Result<String> {
             let a: Artifact<crowdfit_maps::MapsBody> = crowdfit_artifact::read(path)?;
             let _ = provenance_summary(&mut out, &a.provenance);
             out.push_str(&maps(&a.body.maps));
+            out.push_str(&locomotion(&a.body.maps));
         }
         "clusters" => {
             let a: Artifact<crowdfit_cluster::ClustersBody> = crowdfit_artifact::read(path)?;
@@ -214,6 +246,7 @@ pub fn inspect(path: &Path, paper: bool) -> Result<String> {
             let a: Artifact<GraphBody> = crowdfit_artifact::read(path)?;
             let _ = provenance_summary(&mut out, &a.provenance);
             out.push_str(&graph(&a.body.graph));
+            out.push_str(&locomotion(a.body.graph.maps()));
         }
         other => {
             return Err(Error::input(

@@ -12,7 +12,7 @@ use crate::agent::{Agent, AgentInput, Event, EventKind, PoiInput, Scratch, Snaps
 use crate::decide::{DecisionStats, Outcome, decide, validate};
 use crate::explain::Explanation;
 use crate::params::Policy;
-use crate::{ActionId, Error, FitterParams, Graph, InputError};
+use crate::{ActionId, Error, FitterParams, Graph, InputError, Locomotion};
 
 /// The fitter: tags every agent of a running crowd, frame by frame.
 #[derive(Debug)]
@@ -535,6 +535,14 @@ impl Fitter {
     /// has decided since it joined.
     pub fn explain(&self, id: u64) -> Option<&Explanation> {
         self.all().find(|a| a.id == id)?.last.as_deref()
+    }
+
+    /// What agent `id`'s current action does to walking, learned from the training
+    /// tracks ([`Graph::locomotion`]): a host scales its speed by `speed_factor`, stops
+    /// it with probability `stop_share`, turns it toward the tag's target by `facing`.
+    pub fn locomotion(&self, id: u64) -> Option<Locomotion> {
+        let a = self.all().find(|a| a.id == id)?;
+        Some(self.graph.locomotion(ActionId(a.action)))
     }
 
     /// The current tag of an agent.

@@ -9,7 +9,7 @@ use crowdfit_cluster::{
 };
 use crowdfit_extract::Config;
 use crowdfit_extract::ExtractParams;
-use crowdfit_maps::Maps;
+use crowdfit_maps::{Locomotion, Maps};
 use crowdfit_traj::{ActionSet, NONE};
 use serde::{Deserialize, Serialize};
 
@@ -250,7 +250,10 @@ impl Graph {
                 self.cluster.sim.c_t.len()
             ));
         }
-        if self.maps.actions != self.actions || self.maps.per_action.len() != na {
+        if self.maps.actions != self.actions
+            || self.maps.per_action.len() != na
+            || self.maps.locomotion.len() != na
+        {
             return bad("the maps are of another action set".to_owned());
         }
         let t = &self.topology;
@@ -320,6 +323,20 @@ impl Graph {
             }
         }
         Ok(self)
+    }
+
+    /// What `action` does to walking in the training data: speed factor, share standing,
+    /// how squarely its doers face its target (`docs/runtime.md`, "Feedback to
+    /// locomotion"). The default (factor 1, nothing measured) for an unknown action.
+    pub fn locomotion(&self, action: ActionId) -> Locomotion {
+        self.maps
+            .locomotion
+            .get(usize::from(action.0))
+            .copied()
+            .unwrap_or(Locomotion {
+                speed_factor: 1.0,
+                ..Locomotion::default()
+            })
     }
 
     /// The training videos (name, people's ids) the representatives came from.

@@ -46,6 +46,7 @@ mod params;
 
 pub use agent::{AgentInput, Event, EventKind, PoiInput, Tag, TargetId};
 pub use crowdfit_cluster::Source;
+pub use crowdfit_maps::{Locomotion, STANDING_MPS};
 pub use crowdfit_traj::{ActionSet, Vec2};
 pub use decide::DecisionStats;
 pub use explain::{Candidate, EVIDENCE, Evidence, Explanation, Verdict};

@@ -545,3 +545,34 @@ fn explanations_account_for_every_decision() {
     assert_eq!(decisions, told.stats().decisions);
     assert!(with_evidence > decisions, "{with_evidence} {decisions}");
 }
+
+#[test]
+fn locomotion_is_measured_for_every_action_with_frames() {
+    let g = graph();
+    let none = g.locomotion(ActionId::NONE);
+    assert!(none.frames > 1000 && (none.speed_factor - 1.0).abs() < 1e-12);
+    println!(
+        "| action | frames | mean speed (m/s) | speed factor | standing | facing | by chance |"
+    );
+    for (i, name) in g.actions().names().iter().enumerate() {
+        let l = g.locomotion(ActionId(i as u16));
+        println!(
+            "| {name} | {} | {:.2} | {:.2} | {:.2} | {:?} | {:?} |",
+            l.frames, l.mean_speed_mps, l.speed_factor, l.stop_share, l.facing, l.facing_by_chance
+        );
+        assert!((0.0..=1.0).contains(&l.stop_share));
+        assert!(l.speed_factor.is_finite() && l.speed_factor >= 0.0);
+        for c in [l.facing, l.facing_by_chance].into_iter().flatten() {
+            assert!((-1.0..=1.0).contains(&c), "{name}: {c}");
+        }
+        assert_eq!(
+            l.facing.is_some(),
+            g.maps().constrained(i as u16) && l.frames > 0
+        );
+    }
+    // Per agent: the current action's.
+    let mut f = Fitter::new(g.clone(), FitterParams::default()).unwrap();
+    f.step(0, &[walker(1, 0.0)], &[]).unwrap();
+    assert_eq!(f.locomotion(1), Some(none));
+    assert_eq!(f.locomotion(2), None);
+}
