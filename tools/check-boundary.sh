@@ -12,6 +12,23 @@ if bad=$(printf '%s\n' "$tree" | grep -E "$forbidden"); then
 fi
 echo "runtime boundary ok: $(printf '%s\n' "$tree" | sort -u | wc -l) crates, none of clap/csv/rayon/criterion/indicatif/anyhow/png/plotters"
 
+# The C ABI wraps the runtime alone, and is the one crate allowed `unsafe`: every other
+# crate takes the workspace lints, which forbid it.
+ffi=$(cargo tree -p crowdfit_ffi -e normal --prefix none --offline 2>/dev/null || cargo tree -p crowdfit_ffi -e normal --prefix none)
+if bad=$(printf '%s\n' "$ffi" | grep -E "$forbidden"); then
+  echo "crowdfit_ffi depends on crates it must not:" >&2
+  printf '%s\n' "$bad" | sort -u >&2
+  exit 1
+fi
+for toml in crates/*/Cargo.toml; do
+  case "$toml" in crates/ffi/*) continue ;; esac
+  if ! grep -q '^workspace = true' <(sed -n '/^\[lints\]/,/^\[/p' "$toml"); then
+    echo "$toml does not take the workspace lints (which forbid unsafe code)" >&2
+    exit 1
+  fi
+done
+echo "ffi boundary ok: crowdfit_ffi wraps the runtime; unsafe code only in crates/ffi"
+
 # The CLI is argument parsing over the pipeline: it depends on no stage crate directly,
 # and no command module uses another.
 cli=$(cargo tree -p crowdfit_cli -e normal --depth 1 --prefix none --offline 2>/dev/null || cargo tree -p crowdfit_cli -e normal --depth 1 --prefix none)

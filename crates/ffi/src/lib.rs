@@ -1,0 +1,787 @@
+//! A C ABI over `crowdfit_runtime`, for engines that cannot call Rust: Unity (P/Invoke),
+//! Unreal (a C++ module linking the static library) and Godot (GDExtension).
+//!
+//! Conventions (`docs/runtime.md`, "From C, Unity, Unreal and Godot"):
+//! - Handles are opaque: `CfGraph` from `cf_graph_load` or `cf_graph_from_bytes`,
+//!   `CfFitter` from `cf_fitter_new`; each is freed by its `_free` function (null is a
+//!   no-op). A fitter keeps its own share of the graph, so the graph handle may be freed
+//!   first.
+//! - Every fallible call returns a `CfStatus`; on anything but `CfStatus::Ok` the
+//!   message is `cf_last_error` (per thread, until the thread's next failing call).
+//! - No panic crosses the boundary: one is caught and returned as `CfStatus::Panic`.
+//! - Arrays the caller passes are (pointer, count); a null pointer is allowed with count
+//!   0. Arrays the library returns (tags, events) stay valid until the next call on the
+//!   same fitter or its free.
+//! - A fitter is not thread-safe: call it from one thread at a time. Different fitters
+//!   (over one graph or several) may run on different threads.
+//!
+//! The header `include/crowdfit.h` is generated from this file by cbindgen; a test checks
+//! it is current (`CROWDFIT_BLESS=1 cargo test -p crowdfit_ffi` rewrites it).
+
+use std::cell::RefCell;
+use std::ffi::{CStr, CString, c_char};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+
+use crowdfit_runtime::{
+    AgentInput, Error, EventKind, Fitter, FitterParams, Graph, PoiInput, Step, Tag, TargetId, Vec2,
+};
+
+/// The version of this ABI: it changes whenever a signature or a struct layout does.
+pub const CF_ABI_VERSION: u32 = 1;
+
+/// What a call returns.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CfStatus {
+    /// Success.
+    Ok = 0,
+    /// A required pointer was null.
+    NullArgument = 1,
+    /// A file could not be read.
+    Io = 2,
+    /// The bytes are not a usable graph (wrong kind, version, checksum, or inconsistent).
+    BadGraph = 3,
+    /// A step's input was refused (a frame or time going backwards, a NaN or infinite
+    /// position, an id twice); the fitter is as it was before the call.
+    BadInput = 4,
+    /// An action name the graph does not have.
+    UnknownAction = 5,
+    /// A parameter out of range (a negative or NaN weight, say).
+    BadParameter = 6,
+    /// A string was not UTF-8.
+    BadString = 7,
+    /// No agent with that id is present.
+    UnknownAgent = 8,
+    /// An internal error was caught before it crossed the boundary; please report it.
+    Panic = 9,
+}
+
+/// A loaded action graph.
+#[derive(Debug)]
+pub struct CfGraph {
+    graph: Arc<Graph>,
+    /// Action names as C strings, by action id.
+    names: Vec<CString>,
+}
+
+/// A fitter over a graph, with the last call's tags and events.
+#[derive(Debug)]
+pub struct CfFitter {
+    fitter: Fitter,
+    tags: Vec<CfTag>,
+    events: Vec<CfEvent>,
+    agents: Vec<AgentInput>,
+    pois: Vec<PoiInput>,
+    frames: u32,
+}
+
+/// What an action is directed at: nothing, an agent or a POI.
+pub const CF_TARGET_NONE: u32 = 0;
+/// `CfTag::target_kind`: the target is an agent id.
+pub const CF_TARGET_AGENT: u32 = 1;
+/// `CfTag::target_kind`: the target is a POI id.
+pub const CF_TARGET_POI: u32 = 2;
+
+/// `CfEvent::kind`: the action started.
+pub const CF_EVENT_STARTED: u32 = 1;
+/// `CfEvent::kind`: the action ended.
+pub const CF_EVENT_ENDED: u32 = 2;
+
+/// One agent's input for a call: position in metres (the graph's x, y plane), heading
+/// optional (`has_heading` 0: derived from motion).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CfAgent {
+    /// The host's id of the agent, stable across calls.
+    pub id: u64,
+    /// Position, metres.
+    pub x: f64,
+    /// Position, metres.
+    pub y: f64,
+    /// Heading (any length but 0), used when `has_heading` is 1.
+    pub heading_x: f64,
+    /// Heading.
+    pub heading_y: f64,
+    /// 1: the heading is given; 0: derive it from motion.
+    pub has_heading: u32,
+}
+
+/// A point of interest for a call.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CfPoi {
+    /// The host's id of the POI.
+    pub id: u64,
+    /// Position, metres.
+    pub x: f64,
+    /// Position, metres.
+    pub y: f64,
+}
+
+/// An agent's current action.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CfTag {
+    /// The agent.
+    pub agent: u64,
+    /// The action id (0: none); its name is `cf_graph_action_name`.
+    pub action: u32,
+    /// `CF_TARGET_NONE`, `CF_TARGET_AGENT` or `CF_TARGET_POI`.
+    pub target_kind: u32,
+    /// The target's id (0 when there is none).
+    pub target: u64,
+}
+
+/// An action that started or ended.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CfEvent {
+    /// The graph frame it happened at.
+    pub frame: i64,
+    /// The agent.
+    pub agent: u64,
+    /// `CF_EVENT_STARTED` or `CF_EVENT_ENDED`.
+    pub kind: u32,
+    /// The action id (never 0).
+    pub action: u32,
+    /// `CF_TARGET_NONE`, `CF_TARGET_AGENT` or `CF_TARGET_POI`.
+    pub target_kind: u32,
+    /// The target's id (0 when there is none).
+    pub target: u64,
+}
+
+/// What an action does to walking, learned from the training tracks.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CfLocomotion {
+    /// Mean speed while doing it over mean speed doing nothing: scale the agent's speed.
+    pub speed_factor: f64,
+    /// Share of its training frames standing: stop the agent with this probability.
+    pub stop_share: f64,
+    /// Mean cosine between heading and the direction to its target (1 faces it); valid
+    /// when `has_facing` is 1.
+    pub facing: f64,
+    /// 1 when `facing` is measured (a directed action).
+    pub has_facing: u32,
+    /// Mean speed while doing it, m/s.
+    pub mean_speed_mps: f64,
+    /// Training frames it was measured on.
+    pub frames: u64,
+}
+
+/// A fitter's parameters; start from `cf_params_default`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CfParams {
+    /// Seed of every agent's generator.
+    pub seed: u64,
+    /// W_none: scales the score of `none` (higher: fewer actions).
+    pub none_weight: f64,
+    /// Decide every this many graph frames (0: the graph's horizon).
+    pub decide_every: u32,
+}
+
+thread_local! {
+    static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());
+}
+
+fn set_error(message: &str) {
+    let c = CString::new(message.replace('\0', " ")).unwrap_or_default();
+    LAST_ERROR.with(|e| *e.borrow_mut() = c);
+}
+
+fn fail(status: CfStatus, message: &str) -> CfStatus {
+    set_error(message);
+    status
+}
+
+fn status_of(e: &Error) -> CfStatus {
+    match e {
+        Error::UnknownAction(..) => CfStatus::UnknownAction,
+        Error::Params(_) => CfStatus::BadParameter,
+        Error::Input(_) => CfStatus::BadInput,
+        Error::Artifact(crowdfit_artifact::Error::Io { .. }) => CfStatus::Io,
+        _ => CfStatus::BadGraph,
+    }
+}
+
+/// Runs `f`, turning an error into its status and message and a panic into
+/// `CfStatus::Panic`.
+fn guard(f: impl FnOnce() -> Result<(), CfStatus>) -> CfStatus {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(Ok(())) => CfStatus::Ok,
+        Ok(Err(s)) => s,
+        Err(p) => {
+            let what = p
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_owned())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".to_owned());
+            fail(
+                CfStatus::Panic,
+                &format!("internal error (please report it): {what}"),
+            )
+        }
+    }
+}
+
+fn check(r: Result<(), Error>) -> Result<(), CfStatus> {
+    r.map_err(|e| fail(status_of(&e), &e.to_string()))
+}
+
+/// `ptr` as a shared reference, or `CfStatus::NullArgument` naming `what`.
+///
+/// # Safety
+/// `ptr` is null or points to a live `T` not mutated during the borrow.
+unsafe fn get<'a, T>(ptr: *const T, what: &str) -> Result<&'a T, CfStatus> {
+    // SAFETY: the caller guarantees `ptr` is null or valid for the borrow.
+    unsafe { ptr.as_ref() }.ok_or_else(|| fail(CfStatus::NullArgument, &format!("{what} is null")))
+}
+
+/// `ptr` as an exclusive reference, or `CfStatus::NullArgument`.
+///
+/// # Safety
+/// `ptr` is null or points to a live `T` used by no one else during the borrow.
+unsafe fn get_mut<'a, T>(ptr: *mut T, what: &str) -> Result<&'a mut T, CfStatus> {
+    // SAFETY: the caller guarantees `ptr` is null or valid and unaliased for the borrow.
+    unsafe { ptr.as_mut() }.ok_or_else(|| fail(CfStatus::NullArgument, &format!("{what} is null")))
+}
+
+/// `n` elements at `ptr` (null allowed when `n` is 0).
+///
+/// # Safety
+/// When `n` > 0, `ptr` points to `n` live, initialised, aligned elements.
+unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], CfStatus> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if ptr.is_null() {
+        return Err(fail(
+            CfStatus::NullArgument,
+            &format!("{what} is null with a count of {n}"),
+        ));
+    }
+    // SAFETY: non-null, and the caller guarantees `n` valid elements.
+    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+}
+
+/// A C string as UTF-8.
+///
+/// # Safety
+/// `s` is null or a NUL-terminated string live during the borrow.
+unsafe fn text<'a>(s: *const c_char, what: &str) -> Result<&'a str, CfStatus> {
+    if s.is_null() {
+        return Err(fail(CfStatus::NullArgument, &format!("{what} is null")));
+    }
+    // SAFETY: non-null and NUL-terminated by the caller's guarantee.
+    let c = unsafe { CStr::from_ptr(s) };
+    c.to_str()
+        .map_err(|_| fail(CfStatus::BadString, &format!("{what} is not UTF-8")))
+}
+
+/// Writes `value` to `out`.
+///
+/// # Safety
+/// `out` is null or valid for a write of `T`.
+unsafe fn put<T>(out: *mut T, value: T, what: &str) -> Result<(), CfStatus> {
+    if out.is_null() {
+        return Err(fail(CfStatus::NullArgument, &format!("{what} is null")));
+    }
+    // SAFETY: non-null and valid for a write by the caller's guarantee.
+    unsafe { out.write(value) };
+    Ok(())
+}
+
+fn target_parts(t: Option<TargetId>) -> (u32, u64) {
+    match t {
+        None => (CF_TARGET_NONE, 0),
+        Some(TargetId::Agent(a)) => (CF_TARGET_AGENT, a),
+        Some(TargetId::Poi(p)) => (CF_TARGET_POI, p),
+    }
+}
+
+fn c_tag(agent: u64, t: &Tag) -> CfTag {
+    let (target_kind, target) = target_parts(t.target);
+    CfTag {
+        agent,
+        action: u32::from(t.action.0),
+        target_kind,
+        target,
+    }
+}
+
+fn graph_handle(graph: Graph) -> *mut CfGraph {
+    let names = graph
+        .actions()
+        .names()
+        .iter()
+        .map(|n| CString::new(n.replace('\0', " ")).unwrap_or_default())
+        .collect();
+    Box::into_raw(Box::new(CfGraph {
+        graph: Arc::new(graph),
+        names,
+    }))
+}
+
+/// The ABI version this library implements (`CF_ABI_VERSION`).
+#[unsafe(no_mangle)]
+pub extern "C" fn cf_abi_version() -> u32 {
+    CF_ABI_VERSION
+}
+
+/// The message of the calling thread's last failed call (empty if none). The pointer is
+/// valid until the thread's next failing call; copy the text to keep it.
+#[unsafe(no_mangle)]
+pub extern "C" fn cf_last_error() -> *const c_char {
+    LAST_ERROR.with(|e| e.borrow().as_ptr())
+}
+
+/// Loads a graph artifact (`crowdfit preprocess` writes `DIR/graph.bin`) into `*out`.
+///
+/// # Safety
+/// `path` is a NUL-terminated UTF-8 path; `out` is valid for a write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_graph_load(path: *const c_char, out: *mut *mut CfGraph) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let path = unsafe { text(path, "path") }?;
+        let g = Graph::load(std::path::Path::new(path))
+            .map_err(|e| fail(status_of(&e), &e.to_string()))?;
+        // SAFETY: forwarded from this function's contract.
+        unsafe { put(out, graph_handle(g), "out") }
+    })
+}
+
+/// Decodes a graph artifact held in memory (a packed asset) into `*out`.
+///
+/// # Safety
+/// `bytes` points to `len` readable bytes (null allowed with `len` 0); `out` is valid for
+/// a write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_graph_from_bytes(
+    bytes: *const u8,
+    len: usize,
+    out: *mut *mut CfGraph,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let b = unsafe { slice(bytes, len, "bytes") }?;
+        let g = Graph::from_bytes(b).map_err(|e| fail(status_of(&e), &e.to_string()))?;
+        // SAFETY: forwarded from this function's contract.
+        unsafe { put(out, graph_handle(g), "out") }
+    })
+}
+
+/// Frees a graph (null: nothing). Fitters made from it keep working.
+///
+/// # Safety
+/// `graph` is null or a handle from `cf_graph_load`/`cf_graph_from_bytes` not yet freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_graph_free(graph: *mut CfGraph) {
+    if !graph.is_null() {
+        // SAFETY: a live handle made by Box::into_raw, freed once by the caller's contract.
+        drop(unsafe { Box::from_raw(graph) });
+    }
+}
+
+/// Frames per second of the graph's clock (0 for a null handle).
+///
+/// # Safety
+/// `graph` is null or a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_graph_fps(graph: *const CfGraph) -> f64 {
+    // SAFETY: forwarded from this function's contract.
+    unsafe { graph.as_ref() }.map_or(0.0, |g| g.graph.fps())
+}
+
+/// Number of actions, `none` (id 0) included (0 for a null handle).
+///
+/// # Safety
+/// `graph` is null or a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_graph_action_count(graph: *const CfGraph) -> u32 {
+    // SAFETY: forwarded from this function's contract.
+    unsafe { graph.as_ref() }.map_or(0, |g| g.names.len() as u32)
+}
+
+/// The name of action `action` as a NUL-terminated string owned by the graph (valid
+/// until it is freed); null for an unknown id or a null handle.
+///
+/// # Safety
+/// `graph` is null or a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_graph_action_name(graph: *const CfGraph, action: u32) -> *const c_char {
+    // SAFETY: forwarded from this function's contract.
+    let Some(g) = (unsafe { graph.as_ref() }) else {
+        return std::ptr::null();
+    };
+    g.names
+        .get(action as usize)
+        .map_or(std::ptr::null(), |n| n.as_ptr())
+}
+
+/// The id of the action named `name` into `*out`.
+///
+/// # Safety
+/// `graph` is a live handle, `name` a NUL-terminated string, `out` valid for a write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_graph_action_id(
+    graph: *const CfGraph,
+    name: *const c_char,
+    out: *mut u32,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let g = unsafe { get(graph, "graph") }?;
+        // SAFETY: forwarded from this function's contract.
+        let name = unsafe { text(name, "name") }?;
+        let id = g.graph.action_id(name).ok_or_else(|| {
+            fail(
+                CfStatus::UnknownAction,
+                &format!(
+                    "unknown action `{name}` (the graph's actions are {})",
+                    g.graph.actions().names().join(", ")
+                ),
+            )
+        })?;
+        // SAFETY: forwarded from this function's contract.
+        unsafe { put(out, u32::from(id.0), "out") }
+    })
+}
+
+/// The default parameters (seed 1, W_none 1, deciding every horizon).
+#[unsafe(no_mangle)]
+pub extern "C" fn cf_params_default() -> CfParams {
+    let d = FitterParams::default();
+    CfParams {
+        seed: d.seed,
+        none_weight: d.none_weight,
+        decide_every: d.decide_every,
+    }
+}
+
+/// A fitter over `graph` with `params` (null: the defaults) into `*out`.
+///
+/// # Safety
+/// `graph` is a live handle; `params` is null or readable; `out` is valid for a write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_new(
+    graph: *const CfGraph,
+    params: *const CfParams,
+    out: *mut *mut CfFitter,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let g = unsafe { get(graph, "graph") }?;
+        // SAFETY: forwarded from this function's contract.
+        let p = unsafe { params.as_ref() }
+            .copied()
+            .unwrap_or_else(|| cf_params_default());
+        let params = FitterParams::default()
+            .with_seed(p.seed)
+            .with_none_weight(p.none_weight)
+            .with_decide_every(p.decide_every);
+        let fitter = Fitter::new(g.graph.clone(), params)
+            .map_err(|e| fail(status_of(&e), &e.to_string()))?;
+        let h = Box::into_raw(Box::new(CfFitter {
+            fitter,
+            tags: Vec::new(),
+            events: Vec::new(),
+            agents: Vec::new(),
+            pois: Vec::new(),
+            frames: 0,
+        }));
+        // SAFETY: forwarded from this function's contract.
+        unsafe { put(out, h, "out") }
+    })
+}
+
+/// Frees a fitter (null: nothing).
+///
+/// # Safety
+/// `fitter` is null or a handle from `cf_fitter_new` not yet freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_free(fitter: *mut CfFitter) {
+    if !fitter.is_null() {
+        // SAFETY: a live handle made by Box::into_raw, freed once by the caller's contract.
+        drop(unsafe { Box::from_raw(fitter) });
+    }
+}
+
+enum Clock {
+    Frame(i64),
+    At(f64),
+    Advance(f64),
+}
+
+/// The common body of the three step calls.
+///
+/// # Safety
+/// As the step calls.
+unsafe fn run_step(
+    fitter: *mut CfFitter,
+    clock: Clock,
+    agents: *const CfAgent,
+    n_agents: usize,
+    pois: *const CfPoi,
+    n_pois: usize,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from the step call's contract.
+        let h = unsafe { get_mut(fitter, "fitter") }?;
+        // SAFETY: forwarded from the step call's contract.
+        let agents = unsafe { slice(agents, n_agents, "agents") }?;
+        // SAFETY: forwarded from the step call's contract.
+        let pois = unsafe { slice(pois, n_pois, "pois") }?;
+        h.agents.clear();
+        h.agents.extend(agents.iter().map(|a| AgentInput {
+            id: a.id,
+            pos: Vec2::new(a.x, a.y),
+            heading: (a.has_heading != 0).then(|| Vec2::new(a.heading_x, a.heading_y)),
+        }));
+        h.pois.clear();
+        h.pois.extend(pois.iter().map(|p| PoiInput {
+            id: p.id,
+            pos: Vec2::new(p.x, p.y),
+        }));
+        let step: Result<Step<'_>, Error> = match clock {
+            Clock::Frame(f) => h.fitter.step(f, &h.agents, &h.pois),
+            Clock::At(t) => h.fitter.step_at(t, &h.agents, &h.pois),
+            Clock::Advance(dt) => h.fitter.advance(dt, &h.agents, &h.pois),
+        };
+        let step = step.map_err(|e| fail(status_of(&e), &e.to_string()))?;
+        h.frames = step.frames;
+        h.tags.clear();
+        h.tags.extend(step.tags.iter().map(|(id, t)| c_tag(*id, t)));
+        h.events.clear();
+        h.events.extend(step.events.iter().map(|e| {
+            let (target_kind, target) = target_parts(e.target);
+            CfEvent {
+                frame: e.frame,
+                agent: e.agent,
+                kind: match e.kind {
+                    EventKind::Started => CF_EVENT_STARTED,
+                    EventKind::Ended => CF_EVENT_ENDED,
+                },
+                action: u32::from(e.action.0),
+                target_kind,
+                target,
+            }
+        }));
+        Ok(())
+    })
+}
+
+/// Advances the host clock by `dt` seconds (≥ 0): runs the graph frames that fall in
+/// it, on positions interpolated from the last call's (`Fitter::advance`). `agents` are
+/// every agent present; one missing has left. Then read `cf_fitter_tags` and
+/// `cf_fitter_events`.
+///
+/// # Safety
+/// `fitter` is a live handle; `agents` and `pois` point to `n_agents` and `n_pois`
+/// elements (null allowed with a count of 0).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_advance(
+    fitter: *mut CfFitter,
+    dt: f64,
+    agents: *const CfAgent,
+    n_agents: usize,
+    pois: *const CfPoi,
+    n_pois: usize,
+) -> CfStatus {
+    // SAFETY: forwarded from this function's contract.
+    unsafe { run_step(fitter, Clock::Advance(dt), agents, n_agents, pois, n_pois) }
+}
+
+/// Advances the host clock to `time` seconds (never backwards), as `cf_fitter_advance`.
+///
+/// # Safety
+/// As `cf_fitter_advance`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_step_at(
+    fitter: *mut CfFitter,
+    time: f64,
+    agents: *const CfAgent,
+    n_agents: usize,
+    pois: *const CfPoi,
+    n_pois: usize,
+) -> CfStatus {
+    // SAFETY: forwarded from this function's contract.
+    unsafe { run_step(fitter, Clock::At(time), agents, n_agents, pois, n_pois) }
+}
+
+/// Runs one graph frame `frame` (frames of `cf_graph_fps`, increasing from call to call).
+///
+/// # Safety
+/// As `cf_fitter_advance`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_step(
+    fitter: *mut CfFitter,
+    frame: i64,
+    agents: *const CfAgent,
+    n_agents: usize,
+    pois: *const CfPoi,
+    n_pois: usize,
+) -> CfStatus {
+    // SAFETY: forwarded from this function's contract.
+    unsafe { run_step(fitter, Clock::Frame(frame), agents, n_agents, pois, n_pois) }
+}
+
+/// The last call's tags, one per present agent, sorted by agent id; their count into
+/// `*len`. Valid until the next call on this fitter. Null (and 0) for a null handle.
+///
+/// # Safety
+/// `fitter` is null or a live handle; `len` is null or valid for a write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_tags(fitter: *const CfFitter, len: *mut usize) -> *const CfTag {
+    // SAFETY: forwarded from this function's contract.
+    let h = unsafe { fitter.as_ref() };
+    let (ptr, n) = h.map_or((std::ptr::null(), 0), |h| (h.tags.as_ptr(), h.tags.len()));
+    // SAFETY: forwarded from this function's contract.
+    if let Some(l) = unsafe { len.as_mut() } {
+        *l = n;
+    }
+    ptr
+}
+
+/// The last call's events (actions started and ended, in order); their count into
+/// `*len`. Valid until the next call on this fitter.
+///
+/// # Safety
+/// As `cf_fitter_tags`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_events(
+    fitter: *const CfFitter,
+    len: *mut usize,
+) -> *const CfEvent {
+    // SAFETY: forwarded from this function's contract.
+    let h = unsafe { fitter.as_ref() };
+    let (ptr, n) = h.map_or((std::ptr::null(), 0), |h| {
+        (h.events.as_ptr(), h.events.len())
+    });
+    // SAFETY: forwarded from this function's contract.
+    if let Some(l) = unsafe { len.as_mut() } {
+        *l = n;
+    }
+    ptr
+}
+
+/// Graph frames the last call ran (0 when the host ticks faster than the graph).
+///
+/// # Safety
+/// `fitter` is null or a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_frames_run(fitter: *const CfFitter) -> u32 {
+    // SAFETY: forwarded from this function's contract.
+    unsafe { fitter.as_ref() }.map_or(0, |h| h.frames)
+}
+
+/// Agent `agent`'s current tag into `*out`.
+///
+/// # Safety
+/// `fitter` is a live handle; `out` is valid for a write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_tag(
+    fitter: *const CfFitter,
+    agent: u64,
+    out: *mut CfTag,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let h = unsafe { get(fitter, "fitter") }?;
+        let t = h.fitter.tag(agent).ok_or_else(|| {
+            fail(
+                CfStatus::UnknownAgent,
+                &format!("no agent with id {agent} is present"),
+            )
+        })?;
+        // SAFETY: forwarded from this function's contract.
+        unsafe { put(out, c_tag(agent, &t), "out") }
+    })
+}
+
+/// What agent `agent`'s current action does to walking, into `*out`.
+///
+/// # Safety
+/// `fitter` is a live handle; `out` is valid for a write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_locomotion(
+    fitter: *const CfFitter,
+    agent: u64,
+    out: *mut CfLocomotion,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let h = unsafe { get(fitter, "fitter") }?;
+        let l = h.fitter.locomotion(agent).ok_or_else(|| {
+            fail(
+                CfStatus::UnknownAgent,
+                &format!("no agent with id {agent} is present"),
+            )
+        })?;
+        let c = CfLocomotion {
+            speed_factor: l.speed_factor,
+            stop_share: l.stop_share,
+            facing: l.facing.unwrap_or(0.0),
+            has_facing: u32::from(l.facing.is_some()),
+            mean_speed_mps: l.mean_speed_mps,
+            frames: l.frames,
+        };
+        // SAFETY: forwarded from this function's contract.
+        unsafe { put(out, c, "out") }
+    })
+}
+
+/// Scales the weight of `action` for every agent (from the next decision).
+///
+/// # Safety
+/// `fitter` is a live handle; `action` a NUL-terminated string.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_set_action_weight(
+    fitter: *mut CfFitter,
+    action: *const c_char,
+    weight: f64,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let h = unsafe { get_mut(fitter, "fitter") }?;
+        // SAFETY: forwarded from this function's contract.
+        let a = unsafe { text(action, "action") }?;
+        check(h.fitter.set_action_weight(a, weight))
+    })
+}
+
+/// Scales the weight of `action` for one agent; for an agent not seen yet it applies
+/// from its first step.
+///
+/// # Safety
+/// `fitter` is a live handle; `action` a NUL-terminated string.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_set_agent_weight(
+    fitter: *mut CfFitter,
+    agent: u64,
+    action: *const c_char,
+    weight: f64,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let h = unsafe { get_mut(fitter, "fitter") }?;
+        // SAFETY: forwarded from this function's contract.
+        let a = unsafe { text(action, "action") }?;
+        check(h.fitter.set_agent_weight(agent, a, weight))
+    })
+}
+
+/// Sets W_none (from the next decision).
+///
+/// # Safety
+/// `fitter` is a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_set_none_weight(fitter: *mut CfFitter, weight: f64) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let h = unsafe { get_mut(fitter, "fitter") }?;
+        check(h.fitter.set_none_weight(weight))
+    })
+}

@@ -1,0 +1,278 @@
+//! The C ABI: the committed header is what cbindgen makes of the source, the C example
+//! builds with gcc and runs against a graph made here, and bad calls return statuses.
+
+use std::ffi::{CStr, CString};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+use crowdfit_artifact::{Artifact, Provenance};
+use crowdfit_cluster::{ClusterParams, cluster_examples};
+use crowdfit_extract::{ExtractParams, extract};
+use crowdfit_ffi::*;
+use crowdfit_maps::{MapParams, build_maps};
+use crowdfit_runtime::build::{GraphBody, GraphParams, build_graph};
+use crowdfit_sim::storefront::{StorefrontParams, generate};
+
+fn crate_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A graph trained on 4 minutes of the store-front scene, written once.
+fn graph_path() -> &'static Path {
+    static P: OnceLock<PathBuf> = OnceLock::new();
+    P.get_or_init(|| {
+        let g = generate(
+            &StorefrontParams {
+                seconds: 240.0,
+                ..StorefrontParams::default()
+            },
+            1,
+        );
+        let ex = extract(&[&g.scene], &ExtractParams::default()).unwrap();
+        let maps = build_maps(&ex, &MapParams::default()).unwrap();
+        let c = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
+        let graph = build_graph(ex.params, ex.fps, maps, c, GraphParams::default()).unwrap();
+        let bytes = crowdfit_artifact::encode(&Artifact {
+            provenance: Provenance::new("graph"),
+            body: GraphBody { graph },
+        })
+        .unwrap();
+        let p = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ffi-graph.bin");
+        std::fs::write(&p, bytes).unwrap();
+        p
+    })
+}
+
+#[test]
+fn header_is_current() {
+    let dir = crate_dir();
+    let config = cbindgen::Config::from_file(dir.join("cbindgen.toml")).unwrap();
+    let mut made = Vec::new();
+    cbindgen::Builder::new()
+        .with_config(config)
+        .with_src(dir.join("src/lib.rs"))
+        .generate()
+        .expect("cbindgen")
+        .write(&mut made);
+    let path = dir.join("include/crowdfit.h");
+    if std::env::var_os("CROWDFIT_BLESS").is_some() {
+        std::fs::write(&path, &made).unwrap();
+    }
+    let committed = std::fs::read(&path).unwrap_or_default();
+    assert!(
+        committed == made,
+        "{} is not what cbindgen makes of src/lib.rs; regenerate it with \
+         CROWDFIT_BLESS=1 cargo test -p crowdfit_ffi --test abi header",
+        path.display()
+    );
+}
+
+/// The static library, built by cargo into this test run's target folder (`cargo test`
+/// builds only the rlib, so the test asks for the library's other kinds itself).
+fn static_lib() -> PathBuf {
+    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let target = tmp.parent().expect("target dir");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let mut cmd = Command::new(cargo);
+    cmd.args([
+        "build",
+        "--quiet",
+        "-p",
+        "crowdfit_ffi",
+        "--lib",
+        "--target-dir",
+    ])
+    .arg(target);
+    if !cfg!(debug_assertions) {
+        cmd.arg("--release");
+    }
+    let o = cmd.output().expect("run cargo");
+    assert!(
+        o.status.success(),
+        "cargo build -p crowdfit_ffi: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let profile = if cfg!(debug_assertions) {
+        "debug"
+    } else {
+        "release"
+    };
+    target.join(profile).join("libcrowdfit_ffi.a")
+}
+
+#[test]
+fn the_c_example_builds_with_gcc_and_runs() {
+    if Command::new("gcc").arg("--version").output().is_err() {
+        println!("skipped: gcc is not installed (.ci/run requires it)");
+        return;
+    }
+    let lib = static_lib();
+    let exe = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("game_loop_c");
+    let dir = crate_dir();
+    let o = Command::new("gcc")
+        .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic", "-I"])
+        .arg(dir.join("include"))
+        .arg(dir.join("examples/game_loop.c"))
+        .arg(&lib)
+        .args(["-lpthread", "-ldl", "-lm", "-o"])
+        .arg(&exe)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "gcc: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let o = Command::new(&exe).arg(graph_path()).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    println!("{out}");
+    assert!(out.contains(" starts ") && out.contains(" ends "), "{out}");
+    assert!(
+        out.contains("NaN position: status 4: bad step input: agent 1"),
+        "{out}"
+    );
+    assert!(
+        out.contains("unknown action: status 5: unknown action `dance`"),
+        "{out}"
+    );
+    assert!(out.trim_end().ends_with("ok"), "{out}");
+}
+
+fn last_error() -> String {
+    // SAFETY: cf_last_error returns a valid NUL-terminated string of this thread.
+    unsafe { CStr::from_ptr(cf_last_error()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn load() -> *mut CfGraph {
+    let path = CString::new(graph_path().to_str().unwrap()).unwrap();
+    let mut g = std::ptr::null_mut();
+    // SAFETY: a valid C string and out pointer.
+    let status = unsafe { cf_graph_load(path.as_ptr(), &mut g) };
+    assert_eq!(status, CfStatus::Ok);
+    g
+}
+
+#[test]
+fn bad_calls_return_a_status_and_a_message() {
+    let mut g = std::ptr::null_mut();
+    let missing = CString::new("/no/such/graph.bin").unwrap();
+    // SAFETY: valid pointers throughout; null handles are part of what is tested.
+    unsafe {
+        assert_eq!(cf_graph_load(missing.as_ptr(), &mut g), CfStatus::Io);
+        assert!(
+            last_error().contains("/no/such/graph.bin"),
+            "{}",
+            last_error()
+        );
+        assert_eq!(
+            cf_graph_load(std::ptr::null(), &mut g),
+            CfStatus::NullArgument
+        );
+        let junk = [7u8; 100];
+        assert_eq!(
+            cf_graph_from_bytes(junk.as_ptr(), junk.len(), &mut g),
+            CfStatus::BadGraph
+        );
+        assert!(!last_error().is_empty());
+        assert!(g.is_null(), "nothing made on failure");
+        let graph = load();
+        assert!(cf_graph_fps(graph) > 0.0);
+        let n = cf_graph_action_count(graph);
+        assert!(n > 2);
+        assert_eq!(
+            CStr::from_ptr(cf_graph_action_name(graph, 0)).to_str(),
+            Ok("none")
+        );
+        assert!(cf_graph_action_name(graph, n).is_null());
+        let mut id = 0;
+        let phone = CString::new("phone").unwrap();
+        assert_eq!(
+            cf_graph_action_id(graph, phone.as_ptr(), &mut id),
+            CfStatus::Ok
+        );
+        assert_eq!(
+            CStr::from_ptr(cf_graph_action_name(graph, id)).to_str(),
+            Ok("phone")
+        );
+        let mut f = std::ptr::null_mut();
+        assert_eq!(cf_fitter_new(graph, std::ptr::null(), &mut f), CfStatus::Ok);
+        // The fitter outlives the graph handle.
+        cf_graph_free(graph);
+        let a = |id: u64, x: f64| CfAgent {
+            id,
+            x,
+            y: 0.0,
+            heading_x: 0.0,
+            heading_y: 0.0,
+            has_heading: 0,
+        };
+        let ok = [a(1, 0.0), a(2, 1.0)];
+        assert_eq!(
+            cf_fitter_step(f, 0, ok.as_ptr(), 2, std::ptr::null(), 0),
+            CfStatus::Ok
+        );
+        let mut len = 0;
+        let tags = cf_fitter_tags(f, &mut len);
+        assert_eq!(len, 2);
+        assert_eq!((*tags).agent, 1);
+        assert_eq!(
+            cf_fitter_step(f, 0, ok.as_ptr(), 2, std::ptr::null(), 0),
+            CfStatus::BadInput
+        );
+        assert!(
+            last_error().contains("frame 0 does not come after"),
+            "{}",
+            last_error()
+        );
+        let dup = [a(1, 0.0), a(1, 1.0)];
+        assert_eq!(
+            cf_fitter_step(f, 1, dup.as_ptr(), 2, std::ptr::null(), 0),
+            CfStatus::BadInput
+        );
+        assert!(last_error().contains("appears twice"), "{}", last_error());
+        assert_eq!(
+            cf_fitter_step(f, 1, std::ptr::null(), 2, std::ptr::null(), 0),
+            CfStatus::NullArgument
+        );
+        assert_eq!(
+            cf_fitter_advance(f, f64::NAN, ok.as_ptr(), 2, std::ptr::null(), 0),
+            CfStatus::BadInput
+        );
+        // The refused calls left the tags of the last good one.
+        let mut len2 = 0;
+        cf_fitter_tags(f, &mut len2);
+        assert_eq!(len2, 2);
+        assert_eq!(cf_fitter_set_none_weight(f, -1.0), CfStatus::BadParameter);
+        assert_eq!(
+            cf_fitter_set_agent_weight(f, 99, phone.as_ptr(), 3.0),
+            CfStatus::Ok,
+            "kept for an agent not seen yet"
+        );
+        let mut tag = CfTag {
+            agent: 0,
+            action: 9,
+            target_kind: 9,
+            target: 9,
+        };
+        assert_eq!(cf_fitter_tag(f, 5, &mut tag), CfStatus::UnknownAgent);
+        assert_eq!(cf_fitter_tag(f, 2, &mut tag), CfStatus::Ok);
+        assert_eq!(
+            (tag.agent, tag.action, tag.target_kind),
+            (2, 0, CF_TARGET_NONE)
+        );
+        let mut l = std::mem::zeroed::<CfLocomotion>();
+        assert_eq!(cf_fitter_locomotion(f, 2, &mut l), CfStatus::Ok);
+        assert_eq!(l.speed_factor, 1.0);
+        cf_fitter_free(f);
+        cf_fitter_free(std::ptr::null_mut());
+        cf_graph_free(std::ptr::null_mut());
+    }
+}
