@@ -1,12 +1,14 @@
-//! A minimal game loop: load a graph, move a few agents, print their tags. Its only
-//! crowdfit dependency is `crowdfit_runtime` (`tools/game-loop` builds it as a crate of its
-//! own, outside the workspace, to prove that).
+//! A minimal game loop: load a graph, move a few agents at 60 Hz, print the actions that
+//! start and end. Its only crowdfit dependency is `crowdfit_runtime` (`tools/game-loop`
+//! builds it as a crate of its own, outside the workspace, to prove that).
 //!
 //!     cargo run --release -p crowdfit_runtime --example game_loop -- out/demo/graph/graph.bin
 
 use std::sync::Arc;
 
-use crowdfit_runtime::{AgentInput, Fitter, FitterParams, Graph, PoiInput, TargetId, Vec2};
+use crowdfit_runtime::{
+    AgentInput, EventKind, Fitter, FitterParams, Graph, PoiInput, TargetId, Vec2,
+};
 
 /// Runs the loop on the graph named by the first argument.
 pub fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -23,9 +25,10 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
         id: 100,
         pos: Vec2::new(10.0, 4.0),
     }];
-    let mut last = std::collections::HashMap::new();
-    for frame in 0..500i64 {
-        let t = frame as f64 / 25.0;
+    // The game ticks at 60 Hz; the fitter follows the graph's own clock in seconds.
+    let dt = 1.0 / 60.0;
+    for tick in 0..1200 {
+        let t = f64::from(tick) * dt;
         let agents = [
             AgentInput {
                 id: 1,
@@ -43,21 +46,27 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
                 heading: None,
             },
         ];
-        for (id, tag) in fitter.step(frame, &agents, &window)?.tags {
-            let shown = (tag.action, tag.target);
-            if last.get(id) != Some(&shown) {
-                let target = match tag.target {
-                    Some(TargetId::Agent(a)) => format!(" -> agent {a}"),
-                    Some(TargetId::Poi(p)) => format!(" -> poi {p}"),
-                    None => String::new(),
-                };
-                println!(
-                    "frame {frame:4}: agent {id} {}{target}",
-                    graph.action_name(tag.action)
-                );
-                last.insert(*id, shown);
-            }
+        let step = fitter.advance(dt, &agents, &window)?;
+        for e in step.events {
+            let target = match e.target {
+                Some(TargetId::Agent(a)) => format!(" -> agent {a}"),
+                Some(TargetId::Poi(p)) => format!(" -> poi {p}"),
+                None => String::new(),
+            };
+            let verb = match e.kind {
+                EventKind::Started => "starts",
+                EventKind::Ended => "ends",
+            };
+            println!(
+                "t {t:6.2} s: agent {} {verb} {}{target}",
+                e.agent,
+                graph.action_name(e.action)
+            );
         }
+    }
+    // What the action does to walking: a game slows talkers or stops phoners.
+    if let Some(l) = fitter.locomotion(1) {
+        println!("agent 1 walks at x{:.2} of its speed", l.speed_factor);
     }
     println!("{:?}", fitter.stats());
     Ok(())

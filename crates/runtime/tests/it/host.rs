@@ -576,3 +576,27 @@ fn locomotion_is_measured_for_every_action_with_frames() {
     assert_eq!(f.locomotion(1), Some(none));
     assert_eq!(f.locomotion(2), None);
 }
+
+#[test]
+fn graphs_are_shared_and_fitters_move_between_threads() {
+    fn send_sync<T: Send + Sync>() {}
+    fn send<T: Send>() {}
+    send_sync::<crowdfit_runtime::Graph>();
+    send::<Fitter>();
+    let g = graph();
+    let handles: Vec<_> = (0..2)
+        .map(|k| {
+            let g = g.clone();
+            std::thread::spawn(move || {
+                let mut f = Fitter::new(g, FitterParams::default()).unwrap();
+                for fr in 0..100 {
+                    f.step(fr, &[walker(k, 0.05 * fr as f64)], &[]).unwrap();
+                }
+                f.stats().decisions
+            })
+        })
+        .collect();
+    for h in handles {
+        assert!(h.join().unwrap() > 0);
+    }
+}
