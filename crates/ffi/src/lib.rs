@@ -785,3 +785,18 @@ pub unsafe extern "C" fn cf_fitter_set_none_weight(fitter: *mut CfFitter, weight
         check(h.fitter.set_none_weight(weight))
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_a_status_and_a_message() {
+        let s = guard(|| panic!("boom at the boundary"));
+        assert_eq!(s, CfStatus::Panic);
+        // SAFETY: cf_last_error returns this thread's live NUL-terminated message.
+        let msg = unsafe { CStr::from_ptr(cf_last_error()) }.to_string_lossy();
+        assert!(msg.contains("boom at the boundary"), "{msg}");
+        assert_eq!(guard(|| Ok(())), CfStatus::Ok);
+    }
+}
