@@ -30,6 +30,36 @@ pub enum What {
         #[arg(long, default_value_t = 1)]
         scale: usize,
     },
+    /// One self-contained HTML file that plays tagged trajectories in the browser (no
+    /// network, no server): agents as oriented markers coloured by action, POIs, lines to
+    /// what each action is directed at, play/pause, a frame slider, speed, keyboard
+    /// control (space, arrows). Several tagged files of the same tracks play side by side
+    /// in sync (a fit against the truth or a baseline, say). Clicking an agent shows its
+    /// action, how long it has lasted and its region of influence; with --graph, its
+    /// action's validity region; with --explain, why its last decision went as it did.
+    Viewer {
+        /// Annotated CSV files of the same tracks (fits, truth; .vsp and obsmat work too).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Output HTML file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Graph the files were fitted with: draws validity regions.
+        #[arg(long)]
+        graph: Option<PathBuf>,
+        /// JSON lines of `crowdfit fit --explain`, for the first file's fit.
+        #[arg(long, value_name = "FILE")]
+        explain: Option<PathBuf>,
+        /// Panel headings, comma-separated, one per file (default: the file names).
+        #[arg(long, value_delimiter = ',', value_name = "A,B,...")]
+        labels: Vec<String>,
+        /// Frames per second of the files (default: the graph's, or 25).
+        #[arg(long)]
+        fps: Option<f64>,
+        /// The page's title.
+        #[arg(long)]
+        title: Option<String>,
+    },
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -38,6 +68,47 @@ pub fn run(a: Args) -> Result<()> {
             let m: Artifact<MapsBody> = crowdfit_pipeline::artifact::read(&maps)?;
             let files = crowdfit_pipeline::render::render_maps(&m.body.maps, &out, scale)?;
             eprintln!("wrote {} images to {}", files.len(), out.display());
+            Ok(())
+        }
+        What::Viewer {
+            files,
+            out,
+            graph,
+            explain,
+            labels,
+            fps,
+            title,
+        } => {
+            if !labels.is_empty() && labels.len() != files.len() {
+                anyhow::bail!(
+                    "--labels gives {} headings for {} files; give one per file",
+                    labels.len(),
+                    files.len()
+                );
+            }
+            if let Some(f) = fps
+                && !(f > 0.0 && f.is_finite())
+            {
+                anyhow::bail!("--fps must be a positive number of frames per second, found {f}");
+            }
+            let inputs = crowdfit_pipeline::viewer::ViewerInputs {
+                files,
+                labels,
+                graph,
+                explain,
+                fps,
+                title,
+            };
+            let st = crowdfit_pipeline::viewer::write_viewer(&inputs, &out)?;
+            eprintln!(
+                "wrote {} ({:.1} MB): {} people over {} frames, {} panel{}; open it in a browser",
+                out.display(),
+                st.bytes as f64 / 1e6,
+                st.people,
+                st.frames,
+                st.panels,
+                if st.panels == 1 { "" } else { "s" }
+            );
             Ok(())
         }
     }

@@ -16,13 +16,14 @@ use crowdfit_traj::{Scene, write_csv};
 use rayon::prelude::*;
 
 use crate::eval::{Measured, ReportFormat, Summary, actions, report, summary};
-use crate::fit::{Targets, fit_scene};
+use crate::fit::{Targets, fit_scene_explained};
 use crate::inputs::{file_name, scene_at};
 use crate::params::PreprocessOptions;
 use crate::plot::grouped_bars;
 use crate::render::render_maps;
 use crate::stages::preprocess;
 use crate::tune::{TuneGrid, TuneOptions, TuneReport, tune, write_report};
+use crate::viewer::{Panel, viewer_html};
 use crate::{Observer, Quiet, Result, paper};
 
 /// What the demo runs on.
@@ -91,6 +92,8 @@ pub struct DemoReport {
     pub tuned_graph: PathBuf,
     /// The held-out scene fitted with the graph.
     pub tagged: PathBuf,
+    /// The held-out fit against the truth and random, to play in a browser.
+    pub viewer: PathBuf,
     pub maps_dir: PathBuf,
     pub plots: Vec<PathBuf>,
     pub report: PathBuf,
@@ -212,7 +215,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
     ];
     jobs.extend(paper::TABLE2.iter().map(|&(w, _)| Job::WNone(w)));
     jobs.extend((1..crowds.len()).map(Job::Crowd));
-    let fitted: Vec<Result<(Scene, Targets)>> = jobs
+    let fitted: Vec<Result<(Scene, Targets, Option<String>)>> = jobs
         .par_iter()
         .map(|job| {
             let base = FitterParams::default().with_seed(c.seed);
@@ -238,12 +241,56 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
                 Job::Tuned => tuned_graph.clone(),
                 _ => graph.clone(),
             };
-            let (s, targets) = fit_scene(g, scene, params, &[], &Quiet)?;
+            // The graph's held-out fit is explained, for the viewer.
+            let mut why = matches!(job, Job::Method("graph", _)).then(String::new);
+            let (s, targets) = fit_scene_explained(g, scene, params, &[], &Quiet, why.as_mut())?;
             write_csv(&path(&file), &s, Some(&targets))?;
-            Ok((s, targets))
+            if let Some(text) = &why {
+                crowdfit_artifact::write_atomic(
+                    &path("fit-test-graph.explain.jsonl"),
+                    text.as_bytes(),
+                )?;
+            }
+            Ok((s, targets, why))
         })
         .collect();
-    let fitted: Vec<(Scene, Targets)> = fitted.into_iter().collect::<Result<_>>()?;
+    let fitted: Vec<(Scene, Targets, Option<String>)> =
+        fitted.into_iter().collect::<Result<_>>()?;
+    let explained = fitted.iter().find_map(|f| f.2.clone());
+    let fitted: Vec<(Scene, Targets)> = fitted.into_iter().map(|(s, t, _)| (s, t)).collect();
+    // The viewer: the held-out fit against the truth and random, side by side.
+    let viewer = path("viewer.html");
+    {
+        fn panel<'a>(label: &str, name: &str, (s, t): (&'a Scene, &'a Targets)) -> Panel<'a> {
+            Panel {
+                label: label.to_owned(),
+                name: name.to_owned(),
+                scene: s,
+                targets: Some(t),
+            }
+        }
+        let find = |want: &str| {
+            jobs.iter()
+                .zip(&fitted)
+                .find(|(j, _)| matches!(j, Job::Method(n, _) if *n == want))
+                .map(|(_, (s, t))| (s, t))
+        };
+        let mut panels = Vec::new();
+        if let Some(f) = find("graph") {
+            panels.push(panel("action graph", "fit-test-graph.csv", f));
+        }
+        panels.push(panel("truth", "test.csv", (&test.scene, &test.targets)));
+        if let Some(f) = find("random") {
+            panels.push(panel("random", "fit-test-random.csv", f));
+        }
+        let html = viewer_html(
+            "crowdfit demo: the held-out scene, fitted",
+            &panels,
+            Some(&graph),
+            explained.as_deref(),
+        )?;
+        crowdfit_artifact::write_atomic(&viewer, html.as_bytes())?;
+    }
     let of = |want: fn(&Job) -> bool| -> Vec<&Scene> {
         jobs.iter()
             .zip(&fitted)
@@ -338,6 +385,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         tune: tuned,
         tuned_graph: tuned_pre.graph,
         tagged: path("fit-test-graph.csv"),
+        viewer,
         maps_dir,
         plots,
         report: path("report.md"),
@@ -472,6 +520,10 @@ impl DemoReport {
         );
         let _ = writeln!(
             r,
+            "## Watch it\n\nOpen `viewer.html` in a browser: the held-out scene fitted by the action graph, its true tags and the random baseline, side by side; click an agent for its action, its validity region and why its last decision went as it did.\n"
+        );
+        let _ = writeln!(
+            r,
             "## Maps\n\nOne picture per action and stimulus type in `maps/` (heat: influence; blue: validity circles; arrow: the subject).\n"
         );
         for img in [
@@ -534,6 +586,11 @@ impl DemoReport {
         let _ = writeln!(s, "  graph:    {}", self.graph.display());
         let _ = writeln!(s, "  tuned:    {}", self.tuned_graph.display());
         let _ = writeln!(s, "  tagged:   {}", self.tagged.display());
+        let _ = writeln!(
+            s,
+            "  viewer:   {}  (open it in a browser)",
+            self.viewer.display()
+        );
         let _ = writeln!(s, "  maps:     {}/", self.maps_dir.display());
         let plots: Vec<String> = self.plots.iter().map(|p| p.display().to_string()).collect();
         let _ = writeln!(s, "  plots:    {}", plots.join(", "));

@@ -34,6 +34,7 @@ pub mod stage;
 pub mod stages;
 pub mod summary;
 pub mod tune;
+pub mod viewer;
 
 pub use error::{Error, Result, create_dir};
 pub use observe::{Observer, Quiet};

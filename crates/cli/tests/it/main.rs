@@ -8,6 +8,7 @@ mod pipeline;
 mod simulate;
 mod stages;
 mod tune;
+mod viewer;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};

@@ -1,0 +1,298 @@
+//! `crowdfit render viewer` in a real browser: headless Chromium (Debian's `chromium`)
+//! driven by playwright-core (`tools/viewer-test`), both installed by `.ci/run`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::{crowdfit, scratch, stderr};
+
+fn tool_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tools/viewer-test")
+}
+
+/// Why the browser test cannot run here, if it cannot.
+fn missing() -> Option<String> {
+    if Command::new("node").arg("--version").output().is_err() {
+        return Some("node is not installed".into());
+    }
+    if !Path::new("/usr/bin/chromium").exists() {
+        return Some("/usr/bin/chromium is not installed (apt-get install chromium)".into());
+    }
+    if !tool_dir().join("node_modules/playwright-core").exists() {
+        return Some("playwright-core is not installed (npm ci --prefix tools/viewer-test)".into());
+    }
+    None
+}
+
+/// True when the browser checks can run; otherwise says why and, under `.ci/run`
+/// (`CROWDFIT_REQUIRE_BROWSER=1`), fails.
+fn browser_ready() -> bool {
+    match missing() {
+        None => true,
+        Some(why) => {
+            assert!(
+                std::env::var_os("CROWDFIT_REQUIRE_BROWSER").is_none(),
+                "the browser test must run here: {why}"
+            );
+            println!("skipped: {why}");
+            false
+        }
+    }
+}
+
+/// Runs the checker on `spec`; returns its JSON report.
+fn check(dir: &Path, spec: serde_json::Value) -> serde_json::Value {
+    let path = dir.join("spec.json");
+    std::fs::write(&path, spec.to_string()).unwrap();
+    let o = Command::new("node")
+        .arg(tool_dir().join("check.mjs"))
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn run(args: &[&str]) {
+    let o = crowdfit(args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+}
+
+#[test]
+fn the_viewer_draws_what_the_csv_says_and_answers_a_click() {
+    if !browser_ready() {
+        return;
+    }
+    let dir = scratch("viewer");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    run(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "150",
+        "--seed",
+        "3",
+        "--out",
+        &p("train.csv"),
+    ]);
+    run(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "60",
+        "--seed",
+        "6",
+        "--out",
+        &p("test.csv"),
+    ]);
+    run(&["preprocess", &p("train.csv"), "--out", &p("g")]);
+    let g = p("g/graph.bin");
+    run(&[
+        "fit",
+        "--graph",
+        &g,
+        "--input",
+        &p("test.csv"),
+        "--out",
+        &p("fit.csv"),
+        "--explain",
+        &p("why.jsonl"),
+    ]);
+    run(&[
+        "fit",
+        "--graph",
+        &g,
+        "--input",
+        &p("test.csv"),
+        "--out",
+        &p("random.csv"),
+        "--method",
+        "random",
+    ]);
+    run(&[
+        "render",
+        "viewer",
+        &p("fit.csv"),
+        &p("test.csv"),
+        &p("random.csv"),
+        "--graph",
+        &g,
+        "--explain",
+        &p("why.jsonl"),
+        "--labels",
+        "action graph,truth,random",
+        "--out",
+        &p("view.html"),
+    ]);
+    let html = std::fs::read_to_string(p("view.html")).unwrap();
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "no network"
+    );
+    for frame in [700, 1300] {
+        let r = check(
+            &dir,
+            serde_json::json!({
+                "html": p("view.html"),
+                "csv": [p("fit.csv"), p("test.csv"), p("random.csv")],
+                "frame": frame,
+                "click": true,
+                "screenshot": p(&format!("view-{frame}.png")),
+            }),
+        );
+        println!("{r}");
+        assert!(r["agents_checked"].as_u64().unwrap() > 10, "{r}");
+        assert!(r["clicked"].is_string(), "{r}");
+    }
+    // Bad input: files of different tracks, a missing file.
+    let o = crowdfit(&[
+        "render",
+        "viewer",
+        &p("fit.csv"),
+        &p("train.csv"),
+        "--out",
+        &p("x.html"),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("the same tracks"), "{}", stderr(&o));
+    let o = crowdfit(&["render", "viewer", &p("nope.csv"), "--out", &p("x.html")]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("nope.csv"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("x.html").exists(), "nothing written on an error");
+}
+
+/// A crowd of `n` agents walking across a square for `frames` frames, acting in turns.
+fn synthetic_crowd(path: &Path, n: usize, frames: i64) {
+    let actions = ["", "phone", "talk_left", "look_right", "look_down"];
+    let side = (n as f64).sqrt().ceil() as usize;
+    let mut s = String::from("frame,id,kind,x,y,action\n");
+    for f in 0..frames {
+        for i in 0..n {
+            let (gx, gy) = ((i % side) as f64 * 2.0, (i / side) as f64 * 2.0);
+            let t = f as f64 / 25.0;
+            let dir = if i % 2 == 0 { 1.0 } else { -1.0 };
+            let x = gx + dir * 1.2 * t;
+            let y = gy + 0.3 * (t + i as f64).sin();
+            let a = actions[((f / 50) as usize + i) % actions.len()];
+            s.push_str(&format!("{f},a{i:04},person,{x:.3},{y:.3},{a}\n"));
+        }
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+#[test]
+fn a_thousand_agents_play_at_sixty_frames_per_second() {
+    if !browser_ready() {
+        return;
+    }
+    let dir = scratch("viewer-1000");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    synthetic_crowd(&dir.join("crowd.csv"), 1000, 250);
+    run(&[
+        "render",
+        "viewer",
+        &p("crowd.csv"),
+        "--out",
+        &p("view.html"),
+    ]);
+    let r = check(
+        &dir,
+        serde_json::json!({
+            "html": p("view.html"),
+            "csv": [p("crowd.csv")],
+            "frame": 100,
+            "measure_ms": 3000,
+        }),
+    );
+    println!("{r}");
+    assert_eq!(r["agents_checked"], 1000, "{r}");
+    let m = &r["measure"];
+    assert_eq!(m["agents"], 1000, "{r}");
+    // 60 frames per second: the median interval between animation frames.
+    let iv = m["interval_median_ms"].as_f64().unwrap();
+    assert!(iv <= 17.5, "median frame interval {iv} ms: {r}");
+}
+
+#[test]
+fn a_twenty_minute_scene_stays_small_and_opens_fast() {
+    if !browser_ready() {
+        return;
+    }
+    let dir = scratch("viewer-20min");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    run(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "150",
+        "--seed",
+        "3",
+        "--out",
+        &p("train.csv"),
+    ]);
+    run(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "1200",
+        "--seed",
+        "2",
+        "--out",
+        &p("test.csv"),
+    ]);
+    run(&["preprocess", &p("train.csv"), "--out", &p("g")]);
+    let g = p("g/graph.bin");
+    for m in ["random", "random-vm"] {
+        run(&[
+            "fit",
+            "--graph",
+            &g,
+            "--input",
+            &p("test.csv"),
+            "--out",
+            &p(&format!("{m}.csv")),
+            "--method",
+            m,
+        ]);
+    }
+    run(&[
+        "render",
+        "viewer",
+        &p("test.csv"),
+        &p("random.csv"),
+        &p("random-vm.csv"),
+        "--graph",
+        &g,
+        "--out",
+        &p("view.html"),
+    ]);
+    let bytes = std::fs::metadata(p("view.html")).unwrap().len();
+    let r = check(
+        &dir,
+        serde_json::json!({
+            "html": p("view.html"),
+            "csv": [p("test.csv"), p("random.csv"), p("random-vm.csv")],
+            "frame": 15000,
+        }),
+    );
+    let people = std::fs::read_to_string(p("test.csv"))
+        .unwrap()
+        .lines()
+        .filter(|l| l.contains(",person,"))
+        .map(|l| l.split(',').nth(1).unwrap().to_owned())
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
+    println!("20-minute scene, {people} people, 3 panels: {bytes} bytes; {r}");
+    assert!(people >= 250, "{people}");
+    assert!(bytes < 10_000_000, "{bytes} bytes");
+    let open = r["open_ms"].as_f64().unwrap();
+    assert!(open < 2000.0, "opened in {open} ms");
+}
