@@ -180,8 +180,20 @@ fn demo_writes_report_plots_and_artifacts() {
         "tuned/tune.md",
         "tuned/tune.png",
         "maps/map_talk_left_person.png",
+        "viewer.html",
+        "fit-test-graph.explain.jsonl",
     ] {
         assert!(dir.join(f).exists(), "{f} missing");
+    }
+    let html = std::fs::read_to_string(dir.join("viewer.html")).unwrap();
+    for label in [
+        "\"action graph\"",
+        "\"truth\"",
+        "\"random\"",
+        "\"validity\"",
+        "\"explain\"",
+    ] {
+        assert!(html.contains(label), "viewer.html lacks {label}");
     }
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(
