@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use crowdfit_pipeline::annotate::{annotate_file, convention};
 use crowdfit_pipeline::params::ImportParams;
-use crowdfit_pipeline::traj::{PxToM, write_csv};
+use crowdfit_pipeline::traj::PxToM;
 
 fn d() -> ImportParams {
     ImportParams::default()
@@ -54,7 +54,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     let c = convention(&a.convention)?;
     let (scene, targets) = annotate_file(&a.input, &p, a.groups.as_deref(), &c, a.seed)?;
-    write_csv(&a.out, &scene, Some(&targets))?;
+    crowdfit_pipeline::inputs::write_scene(&a.out, &scene, Some(&targets))?;
     let st = scene.action_stats();
     eprintln!(
         "annotated {} by the `{}` convention: {} people, {} action instances; wrote {}",

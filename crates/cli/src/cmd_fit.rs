@@ -8,7 +8,6 @@ use crowdfit_pipeline::fit::fit_scene_explained;
 use crowdfit_pipeline::inputs::scene_at;
 use crowdfit_pipeline::params::parse_assignments;
 use crowdfit_pipeline::runtime::{FitterParams, Graph, Method};
-use crowdfit_pipeline::traj::write_csv;
 
 use crate::progress::Progress;
 
@@ -39,12 +38,17 @@ pub struct Args {
     /// Graph artifact (crowdfit preprocess writes DIR/graph.bin).
     #[arg(long)]
     pub graph: PathBuf,
-    /// Trajectories to tag.
+    /// Trajectories to tag: any input format (`-`: CSV from stdin).
     #[arg(long)]
     pub input: PathBuf,
-    /// Output annotated CSV with a `target` column.
+    /// Output: `.csv` (annotated CSV with a `target` column), `.ndjson` (TrajNet++ with
+    /// `action` and `target` on each track line), `.sqlite`/`.db` (JuPedSim, actions in
+    /// the added `crowdfit_actions` table), or `-` for CSV on stdout.
     #[arg(long)]
     pub out: PathBuf,
+    /// POIs to add to the input, a CSV file with columns `id,x,y` (metres).
+    #[arg(long, value_name = "FILE")]
+    pub pois: Option<PathBuf>,
     /// Seed of every agent's generator.
     #[arg(long, default_value_t = d().seed)]
     pub seed: u64,
@@ -81,7 +85,10 @@ pub fn run(a: Args) -> Result<()> {
     if !(fps > 0.0 && fps.is_finite()) {
         anyhow::bail!("--fps must be a positive number of frames per second, found {fps}");
     }
-    let scene = scene_at(&a.input, fps)?;
+    let mut scene = scene_at(&a.input, fps)?;
+    if let Some(p) = &a.pois {
+        crowdfit_pipeline::inputs::attach_pois(&mut scene, p)?;
+    }
     let params = FitterParams::default()
         .with_seed(a.seed)
         .with_decide_every(a.decide_every)
@@ -106,7 +113,7 @@ pub fn run(a: Args) -> Result<()> {
     );
     crowdfit_pipeline::Observer::end(&progress);
     let (scene, targets) = fitted?;
-    write_csv(&a.out, &scene, Some(&targets))
+    crowdfit_pipeline::inputs::write_scene(&a.out, &scene, Some(&targets))
         .with_context(|| format!("writing {}", a.out.display()))?;
     if let (Some(path), Some(text)) = (&a.explain, &explained) {
         crowdfit_pipeline::artifact::write_atomic(path, text.as_bytes())?;

@@ -22,19 +22,51 @@ pub enum FormatArg {
     Eth,
     /// a crowdfit scene artifact (`.bin`)
     Scene,
+    /// JuPedSim's SQLite trajectory file (`.sqlite`, `.db`)
+    Sqlite,
+    /// TrajNet++ ndjson (`.ndjson`)
+    Ndjson,
+    /// Vadere's postvis.traj (`.traj`)
+    Vadere,
 }
 
-/// Import trajectories (annotated CSV, UCY .vsp, ETH obsmat.txt) into a scene.
+impl FormatArg {
+    /// The pipeline's format.
+    pub fn format(self) -> Format {
+        match self {
+            FormatArg::Csv => Format::Csv,
+            FormatArg::Vsp => Format::Vsp,
+            FormatArg::Eth => Format::Eth,
+            FormatArg::Scene => Format::Scene,
+            FormatArg::Sqlite => Format::Jupedsim,
+            FormatArg::Ndjson => Format::Trajnet,
+            FormatArg::Vadere => Format::Vadere,
+        }
+    }
+}
+
+/// Import trajectories (annotated CSV, UCY .vsp, ETH obsmat.txt, JuPedSim SQLite,
+/// TrajNet++ ndjson, Vadere postvis.traj) into a scene, or convert between formats.
 ///
 /// The output kind follows OUT's extension: `.bin` writes a scene artifact (with its
-/// provenance and import report), `.csv` writes annotated CSV.
+/// provenance and import report); `.csv`, `.ndjson`, `.sqlite` or `.db` write tracks in
+/// that format; `-` writes CSV to stdout. docs/formats.md says what each format keeps.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Input file.
+    /// Input file (`-`: CSV, or --format ndjson, from stdin).
     pub input: PathBuf,
-    /// Input format; guessed from the name when absent (.csv, .vsp, obsmat*, .bin).
+    /// Input format; guessed from the name when absent (.csv, .vsp, obsmat*, .bin,
+    /// .sqlite/.db, .ndjson, .traj).
     #[arg(long, value_enum)]
     pub format: Option<FormatArg>,
+    /// POIs to add, a CSV file with columns `id,x,y` (metres): for inputs that carry none
+    /// (vsp, obsmat, ndjson, SQLite, Vadere).
+    #[arg(long, value_name = "FILE")]
+    pub pois: Option<PathBuf>,
+    /// Video frame rate that an obsmat or ndjson file's frame numbers count (default:
+    /// inferred from the usual frame step: 2.5 annotations per second).
+    #[arg(long, value_name = "FPS")]
+    pub source_fps: Option<f64>,
     /// Group file to attach: one group per line, member ids separated by spaces.
     #[arg(long)]
     pub groups: Option<PathBuf>,
@@ -49,36 +81,40 @@ pub struct Args {
     /// split the track (the later piece gets id `ID~2`).
     #[arg(long, default_value_t = d().max_gap_frames)]
     pub max_gap_frames: i64,
-    /// Output file: `.bin` (scene artifact) or `.csv`.
+    /// Output file: `.bin` (scene artifact), `.csv`, `.ndjson`, `.sqlite`/`.db`, or `-`
+    /// for CSV on stdout.
     #[arg(long)]
     pub out: PathBuf,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let p = ImportParams {
-        format: a.format.map(|f| match f {
-            FormatArg::Csv => Format::Csv,
-            FormatArg::Vsp => Format::Vsp,
-            FormatArg::Eth => Format::Eth,
-            FormatArg::Scene => Format::Scene,
-        }),
+        format: a.format.map(FormatArg::format),
         fps: a.fps,
         px_to_m: a.px_to_m,
         max_gap_frames: a.max_gap_frames,
+        source_fps: a.source_fps,
     };
-    let loaded = inputs::import(&a.input, &p, a.groups.as_deref(), &a.out)?;
+    if let Some(f) = a.source_fps
+        && !(f > 0.0 && f.is_finite())
+    {
+        anyhow::bail!("--source-fps must be a positive number of frames per second, found {f}");
+    }
+    let loaded = inputs::import_with(&a.input, &p, a.groups.as_deref(), a.pois.as_deref(), &a.out)?;
     let s = &loaded.scene;
     let (f0, f1) = s.frame_range();
     eprintln!(
         "imported {} ({}): {} people, {} POIs, {} groups, frames {f0}..{f1} at {} fps",
         a.input.display(),
-        loaded.format.name(),
+        loaded.format.description(),
         s.people.len(),
         s.pois.len(),
         s.groups.len(),
         s.fps
     );
     eprintln!("import report: {}", loaded.report);
-    eprintln!("wrote {}", a.out.display());
+    if a.out != std::path::Path::new("-") {
+        eprintln!("wrote {}", a.out.display());
+    }
     Ok(())
 }

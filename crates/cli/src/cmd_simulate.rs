@@ -6,7 +6,6 @@ use anyhow::Result;
 use crowdfit_pipeline::params::parse_assignments;
 use crowdfit_pipeline::sim::World;
 use crowdfit_pipeline::simulate::{self, Kind, SimulateOptions};
-use crowdfit_pipeline::traj::write_csv;
 
 fn d() -> SimulateOptions {
     SimulateOptions::default()
@@ -109,7 +108,7 @@ pub fn run(a: Args) -> Result<()> {
         examples: a.examples,
     };
     let (scene, targets) = simulate::simulate(kind, &o)?;
-    write_csv(&a.out, &scene, targets.as_deref())?;
+    crowdfit_pipeline::inputs::write_scene(&a.out, &scene, targets.as_deref())?;
     let (f0, f1) = scene.frame_range();
     eprintln!(
         "simulated {} (seed {}): {} people, {} groups, {} POIs, frames {f0}..{f1}; wrote {}",

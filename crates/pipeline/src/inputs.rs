@@ -23,6 +23,12 @@ pub enum Format {
     Eth,
     /// a crowdfit scene artifact (`.bin`)
     Scene,
+    /// JuPedSim's SQLite trajectory file (`.sqlite`, `.db`)
+    Jupedsim,
+    /// TrajNet++ ndjson (`.ndjson`)
+    Trajnet,
+    /// Vadere's `postvis.traj` (`.traj`)
+    Vadere,
 }
 
 impl Format {
@@ -36,8 +42,35 @@ impl Format {
             Some("csv") => Some(Self::Csv),
             Some("vsp") => Some(Self::Vsp),
             Some("bin") => Some(Self::Scene),
+            Some("sqlite" | "sqlite3" | "db") => Some(Self::Jupedsim),
+            Some("ndjson") => Some(Self::Trajnet),
+            Some("traj") => Some(Self::Vadere),
             _ if name.starts_with("obsmat") => Some(Self::Eth),
             _ => None,
+        }
+    }
+
+    /// Every format, for messages.
+    pub const ALL: [Format; 7] = [
+        Self::Csv,
+        Self::Vsp,
+        Self::Eth,
+        Self::Scene,
+        Self::Jupedsim,
+        Self::Trajnet,
+        Self::Vadere,
+    ];
+
+    /// What the format is, for people.
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Csv => "annotated CSV",
+            Self::Vsp => "UCY vsp spline file",
+            Self::Eth => "ETH obsmat file",
+            Self::Scene => "crowdfit scene artifact",
+            Self::Jupedsim => "JuPedSim SQLite trajectory file",
+            Self::Trajnet => "TrajNet++ ndjson",
+            Self::Vadere => "Vadere postvis.traj",
         }
     }
 
@@ -48,6 +81,9 @@ impl Format {
             Self::Vsp => "vsp",
             Self::Eth => "eth",
             Self::Scene => "scene",
+            Self::Jupedsim => "sqlite",
+            Self::Trajnet => "ndjson",
+            Self::Vadere => "vadere",
         }
     }
 }
@@ -67,7 +103,7 @@ pub fn resolve_format(path: &Path, p: &ImportParams) -> Result<Format> {
     p.format.or_else(|| Format::guess(path)).ok_or_else(|| {
         Error::input(
             path,
-            "cannot tell the format from the name; pass --format csv|vsp|eth|scene",
+            "cannot tell the format from the name; pass --format csv|vsp|eth|scene|sqlite|ndjson|vadere",
         )
     })
 }
@@ -75,7 +111,7 @@ pub fn resolve_format(path: &Path, p: &ImportParams) -> Result<Format> {
 /// The `target` column of a CSV file, aligned with `scene` (read from that file); `None`
 /// for other formats or a CSV without the column.
 pub fn load_targets(path: &Path, scene: &Scene) -> Result<Option<crate::fit::Targets>> {
-    if resolve_format(path, &ImportParams::default())? != Format::Csv {
+    if path == Path::new("-") || resolve_format(path, &ImportParams::default())? != Format::Csv {
         return Ok(None);
     }
     let text = std::fs::read_to_string(path).map_err(|e| Error::io("reading", path, e))?;
@@ -85,6 +121,9 @@ pub fn load_targets(path: &Path, scene: &Scene) -> Result<Option<crate::fit::Tar
 /// Reads a scene from CSV, vsp, obsmat or a scene artifact, and attaches `groups` (a
 /// group file) when given.
 pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Result<LoadedScene> {
+    if path == Path::new("-") {
+        return load_stdin(p, groups);
+    }
     let format = resolve_format(path, p)?;
     let (mut scene, mut report, digest) = match format {
         Format::Scene => {
@@ -109,12 +148,35 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
                         px_to_m: p.px_to_m,
                     },
                 )?,
-                _ => read_eth(
+                Format::Eth => read_eth(
                     path,
                     EthOptions {
                         fps: p.fps,
                         max_gap_s: p.max_gap_frames as f64 / p.fps,
-                        ..EthOptions::default()
+                        source_fps: p.source_fps,
+                    },
+                )?,
+                Format::Jupedsim => crowdfit_traj::read_jupedsim(
+                    path,
+                    crowdfit_traj::JupedsimOptions {
+                        fps: p.fps,
+                        max_gap_s: p.max_gap_frames as f64 / p.fps,
+                    },
+                )?,
+                Format::Trajnet => crowdfit_traj::read_trajnet(
+                    path,
+                    crowdfit_traj::TrajnetOptions {
+                        fps: p.fps,
+                        source_fps: p.source_fps,
+                        max_gap_s: (p.max_gap_frames as f64 / p.fps).max(1.0),
+                    },
+                )?,
+                // (Scene artifacts were read above.)
+                Format::Vadere | Format::Scene => crowdfit_traj::read_vadere(
+                    path,
+                    crowdfit_traj::VadereOptions {
+                        fps: p.fps,
+                        max_gap_s: (p.max_gap_frames as f64 / p.fps).max(2.0),
                     },
                 )?,
             };
@@ -128,6 +190,55 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
         scene,
         report,
         digest,
+        format,
+    })
+}
+
+/// A scene from stdin: annotated CSV, or TrajNet++ ndjson with `--format ndjson`.
+fn load_stdin(p: &ImportParams, groups: Option<&Path>) -> Result<LoadedScene> {
+    use std::io::Read;
+    let name = Path::new("<stdin>");
+    let mut text = String::new();
+    std::io::stdin()
+        .read_to_string(&mut text)
+        .map_err(|e| Error::io("reading", name, e))?;
+    let format = p.format.unwrap_or(Format::Csv);
+    let (mut scene, mut report) = match format {
+        Format::Csv => crowdfit_traj::read_csv_str(
+            name,
+            &text,
+            CsvOptions {
+                fps: p.fps,
+                max_gap_frames: p.max_gap_frames,
+            },
+        )?,
+        Format::Trajnet => crowdfit_traj::read_trajnet_str(
+            name,
+            &text,
+            crowdfit_traj::TrajnetOptions {
+                fps: p.fps,
+                source_fps: p.source_fps,
+                max_gap_s: (p.max_gap_frames as f64 / p.fps).max(1.0),
+            },
+        )?,
+        other => {
+            return Err(Error::input(
+                name,
+                format!(
+                    "{} cannot be read from stdin; read CSV or ndjson from `-`, or give a file",
+                    other.description()
+                ),
+            ));
+        }
+    };
+    scene.name = "stdin".to_owned();
+    if let Some(g) = groups {
+        attach_groups(&mut scene, &read_groups(g)?, &mut report);
+    }
+    Ok(LoadedScene {
+        digest: crowdfit_artifact::digest_bytes(text.as_bytes()),
+        scene,
+        report,
         format,
     })
 }
@@ -170,21 +281,37 @@ pub fn import_provenance(
 }
 
 /// Imports `input` into `out`: a scene artifact (`.bin`, with provenance and import
-/// report) or annotated CSV (`.csv`).
+/// report) or tracks in any writable format ([`write_scene`]).
 pub fn import(
     input: &Path,
     p: &ImportParams,
     groups: Option<&Path>,
     out: &Path,
 ) -> Result<LoadedScene> {
-    let loaded = load_scene(input, p, groups)?;
+    import_with(input, p, groups, None, out)
+}
+
+/// [`import`], adding the POIs of `pois` (a CSV of `id,x,y`).
+pub fn import_with(
+    input: &Path,
+    p: &ImportParams,
+    groups: Option<&Path>,
+    pois: Option<&Path>,
+    out: &Path,
+) -> Result<LoadedScene> {
+    let mut loaded = load_scene(input, p, groups)?;
+    if let Some(f) = pois {
+        attach_pois(&mut loaded.scene, f)?;
+    }
     let ext = out
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
     match ext.as_deref() {
-        Some("csv") => crowdfit_traj::write_csv(out, &loaded.scene, None)?,
         Some("bin") => {
-            let provenance = import_provenance(input, p, loaded.format, loaded.digest, groups)?;
+            let mut provenance = import_provenance(input, p, loaded.format, loaded.digest, groups)?;
+            if let Some(f) = pois {
+                provenance = provenance.input("pois", crowdfit_artifact::digest_file(f)?);
+            }
             let artifact = Artifact {
                 provenance,
                 body: SceneBody {
@@ -194,12 +321,107 @@ pub fn import(
             };
             crowdfit_artifact::write(out, &artifact)?;
         }
+        _ => write_scene(out, &loaded.scene, None)?,
+    }
+    Ok(loaded)
+}
+
+/// Adds the POIs of a CSV file with columns `id,x,y` (metres; a header line first) to
+/// `scene`; an id the scene has already is an error naming the line.
+pub fn attach_pois(scene: &mut crowdfit_traj::Scene, path: &Path) -> Result<()> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io("reading", path, e))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let Some((_, head)) = lines.next() else {
+        return Err(Error::input(
+            path,
+            "empty POI file: expected a header `id,x,y`",
+        ));
+    };
+    let cols: Vec<&str> = head.split(',').map(str::trim).collect();
+    let col = |n: &str| cols.iter().position(|c| *c == n);
+    let (Some(ci), Some(cx), Some(cy)) = (col("id"), col("x"), col("y")) else {
+        return Err(Error::input(
+            path,
+            format!("line 1: expected a header with `id`, `x` and `y`, found `{head}`"),
+        ));
+    };
+    let mut ids: std::collections::HashSet<String> = scene
+        .people
+        .iter()
+        .map(|t| t.id.clone())
+        .chain(scene.pois.iter().map(|p| p.id.clone()))
+        .collect();
+    for (i, l) in lines {
+        let v: Vec<&str> = l.split(',').map(str::trim).collect();
+        let line = i + 1;
+        let num = |c: usize, name: &str| -> Result<f64> {
+            v.get(c)
+                .and_then(|s| s.parse::<f64>().ok())
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    Error::input(
+                        path,
+                        format!(
+                            "line {line}: column `{name}`: expected a finite number, found `{}`",
+                            v.get(c).unwrap_or(&"")
+                        ),
+                    )
+                })
+        };
+        let id = v.get(ci).copied().unwrap_or("").to_owned();
+        if id.is_empty() {
+            return Err(Error::input(path, format!("line {line}: empty `id`")));
+        }
+        if !ids.insert(id.clone()) {
+            return Err(Error::input(
+                path,
+                format!("line {line}: id `{id}` is already a person or POI of the scene"),
+            ));
+        }
+        scene.pois.push(crowdfit_traj::Poi {
+            id,
+            pos: crowdfit_traj::Vec2::new(num(cx, "x")?, num(cy, "y")?),
+        });
+    }
+    scene.canonicalize();
+    Ok(())
+}
+
+/// The formats tagged tracks can be written in, by the output's name.
+pub const WRITABLE: &str = ".csv (annotated CSV), .ndjson (TrajNet++), .sqlite or .db (JuPedSim)";
+
+/// Writes tagged tracks (and their targets) in the format `out`'s name says: `.csv`,
+/// `.ndjson` (TrajNet++) or `.sqlite`/`.db` (JuPedSim); `-` is CSV on stdout. Atomic.
+pub fn write_scene(
+    out: &Path,
+    scene: &crowdfit_traj::Scene,
+    targets: Option<&[Vec<Option<String>>]>,
+) -> Result<()> {
+    if out == Path::new("-") {
+        let text = crowdfit_traj::write_csv_string(scene, targets)?;
+        use std::io::Write;
+        let mut o = std::io::stdout().lock();
+        return o
+            .write_all(text.as_bytes())
+            .and_then(|()| o.flush())
+            .map_err(|e| Error::io("writing", Path::new("<stdout>"), e));
+    }
+    match Format::guess(out) {
+        Some(Format::Csv) => crowdfit_traj::write_csv(out, scene, targets)?,
+        Some(Format::Trajnet) => crowdfit_artifact::write_atomic(
+            out,
+            crowdfit_traj::write_trajnet_string(scene, targets).as_bytes(),
+        )?,
+        Some(Format::Jupedsim) => crowdfit_traj::write_jupedsim(out, scene, targets)?,
         _ => {
             return Err(Error::input(
                 out,
-                "output must end in .bin (scene artifact) or .csv (annotated CSV)",
+                format!("cannot write tracks in this format; the output must end in {WRITABLE}"),
             ));
         }
     }
-    Ok(loaded)
+    Ok(())
 }

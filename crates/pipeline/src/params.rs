@@ -76,6 +76,9 @@ pub struct ImportParams {
     /// Gaps inside a track of at most this many frames are interpolated; longer ones
     /// split the track.
     pub max_gap_frames: i64,
+    /// The video frame rate of an obsmat or TrajNet++ file's frame numbers; inferred from
+    /// the usual frame step when `None`.
+    pub source_fps: Option<f64>,
 }
 
 impl Default for ImportParams {
@@ -85,6 +88,7 @@ impl Default for ImportParams {
             fps: 25.0,
             px_to_m: PxToM::TRAJNET,
             max_gap_frames: 25,
+            source_fps: None,
         }
     }
 }

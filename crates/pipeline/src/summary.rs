@@ -196,14 +196,9 @@ pub fn inspect(path: &Path, paper: bool) -> Result<String> {
     let mut out = String::new();
     // Trajectory files (annotated CSV, UCY .vsp, ETH obsmat) are read as scenes.
     let format = crate::inputs::Format::guess(path);
-    if let Some(f @ (Format::Csv | Format::Vsp | Format::Eth)) = format {
+    if let Some(f) = format.filter(|f| *f != Format::Scene) {
         let loaded = load_scene(path, &ImportParams::default(), None)?;
-        let what = match f {
-            Format::Csv => "annotated CSV",
-            Format::Vsp => "UCY vsp spline file",
-            _ => "ETH obsmat file",
-        };
-        let _ = writeln!(out, "{}: {what}", path.display());
+        let _ = writeln!(out, "{}: {}", path.display(), f.description());
         let _ = writeln!(out, "import report: {}", loaded.report);
         let _ = scene_summary(&mut out, &loaded.scene, paper);
         return Ok(out);

@@ -24,7 +24,15 @@ mod eth;
 #[cfg(feature = "io")]
 mod groups;
 #[cfg(feature = "io")]
+mod jupedsim;
+#[cfg(feature = "io")]
+mod points;
+#[cfg(feature = "io")]
 mod resample;
+#[cfg(feature = "io")]
+mod trajnet;
+#[cfg(feature = "io")]
+mod vadere;
 #[cfg(feature = "io")]
 mod vsp;
 
@@ -42,6 +50,12 @@ pub use csv_io::{
 pub use eth::{EthOptions, read_eth, read_eth_str};
 #[cfg(feature = "io")]
 pub use groups::{attach_groups, read_groups};
+#[cfg(feature = "io")]
+pub use jupedsim::{JupedsimOptions, read_jupedsim, write_jupedsim};
+#[cfg(feature = "io")]
+pub use trajnet::{TrajnetOptions, read_trajnet, read_trajnet_str, write_trajnet_string};
+#[cfg(feature = "io")]
+pub use vadere::{VadereOptions, read_vadere, read_vadere_str};
 #[cfg(feature = "io")]
 pub use vsp::{PxToM, VspOptions, read_vsp, read_vsp_str};
 

@@ -1,6 +1,7 @@
 //! End-to-end tests of the `crowdfit` binary.
 
 mod faults;
+mod formats;
 mod golden;
 mod hostile;
 mod import_inspect;

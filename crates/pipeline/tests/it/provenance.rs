@@ -92,12 +92,21 @@ fn every_parameter_of_every_stage_is_in_its_provenance() {
     let n = every_field_changes_provenance(
         "import",
         &import,
-        &[ImportParams {
-            format: Some(Format::Vsp),
-            ..import.clone()
-        }],
+        &[
+            ImportParams {
+                format: Some(Format::Vsp),
+                ..import.clone()
+            },
+            ImportParams {
+                source_fps: Some(15.0),
+                ..import.clone()
+            },
+        ],
     );
-    assert_eq!(n, 7, "format, fps, four px_to_m numbers, max_gap_frames");
+    assert_eq!(
+        n, 8,
+        "format, fps, four px_to_m numbers, max_gap_frames, source_fps"
+    );
 
     let extract = ExtractOptions::default();
     let n = every_field_changes_provenance("extract", &extract, &[]);

@@ -1,0 +1,270 @@
+//! The field's formats: JuPedSim SQLite (made by the real jupedsim, read back by the real
+//! PedPy), TrajNet++ ndjson, Vadere postvis.traj, and `-` for stdin and stdout.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use crate::{crowdfit, fixture, scratch, stderr, stdout};
+
+fn run(args: &[&str]) -> String {
+    let o = crowdfit(args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    stderr(&o)
+}
+
+/// Person rows of a CSV as (frame, id) → (x, y, action).
+fn people(csv: &str) -> std::collections::BTreeMap<(i64, String), (f64, f64, String)> {
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (cf, ci, ck, cx, cy, ca) = (
+        col("frame"),
+        col("id"),
+        col("kind"),
+        col("x"),
+        col("y"),
+        col("action"),
+    );
+    lines
+        .filter_map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            (v[ck] == "person").then(|| {
+                (
+                    (v[cf].parse().unwrap(), v[ci].to_owned()),
+                    (
+                        v[cx].parse().unwrap(),
+                        v[cy].parse().unwrap(),
+                        v[ca].to_owned(),
+                    ),
+                )
+            })
+        })
+        .collect()
+}
+
+fn same_people(a: &str, b: &str, what: &str) {
+    let (pa, pb) = (people(a), people(b));
+    assert_eq!(pa.len(), pb.len(), "{what}: row counts");
+    for ((k, va), (kb, vb)) in pa.iter().zip(&pb) {
+        assert_eq!(k, kb, "{what}");
+        assert!(
+            (va.0 - vb.0).abs() < 1e-3 && (va.1 - vb.1).abs() < 1e-3 && va.2 == vb.2,
+            "{what}: {k:?}: {va:?} against {vb:?}"
+        );
+    }
+}
+
+#[test]
+fn fitted_tracks_round_trip_through_ndjson_and_sqlite() {
+    let dir = scratch("formats-round-trip");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    run(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "150",
+        "--seed",
+        "3",
+        "--out",
+        &p("train.csv"),
+    ]);
+    run(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "60",
+        "--seed",
+        "7",
+        "--out",
+        &p("crowd.csv"),
+    ]);
+    run(&["preprocess", &p("train.csv"), "--out", &p("g")]);
+    let g = p("g/graph.bin");
+    for out in ["fit.csv", "fit.ndjson", "fit.sqlite"] {
+        run(&[
+            "fit",
+            "--graph",
+            &g,
+            "--input",
+            &p("crowd.csv"),
+            "--out",
+            &p(out),
+        ]);
+    }
+    let fit = std::fs::read_to_string(p("fit.csv")).unwrap();
+    assert!(
+        people(&fit).values().any(|v| !v.2.is_empty()),
+        "the fit acts"
+    );
+    for f in ["fit.ndjson", "fit.sqlite"] {
+        let msg = run(&["import", &p(f), "--out", &p(&format!("{f}.csv"))]);
+        let back = std::fs::read_to_string(p(&format!("{f}.csv"))).unwrap();
+        same_people(&fit, &back, f);
+        println!("{f}: {msg}");
+    }
+    // SQLite keeps the POIs too; ndjson has no place for them, and --pois brings them.
+    let back = std::fs::read_to_string(p("fit.sqlite.csv")).unwrap();
+    assert_eq!(back.matches(",poi,").count(), fit.matches(",poi,").count());
+    std::fs::write(p("pois.csv"), "id,x,y\nwindow1,7,4\nkiosk,12.5,0.5\n").unwrap();
+    run(&[
+        "import",
+        &p("fit.ndjson"),
+        "--pois",
+        &p("pois.csv"),
+        "--out",
+        &p("withpois.csv"),
+    ]);
+    let with = std::fs::read_to_string(p("withpois.csv")).unwrap();
+    assert!(with.contains("kiosk,poi,12.5,0.5"), "{}", &with[..200]);
+    // A POI file with a bad number names its line.
+    std::fs::write(p("bad.csv"), "id,x,y\nk,1,oops\n").unwrap();
+    let o = crowdfit(&[
+        "import",
+        &p("fit.ndjson"),
+        "--pois",
+        &p("bad.csv"),
+        "--out",
+        &p("x.csv"),
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("line 2"),
+        "{}",
+        stderr(&o)
+    );
+    // `-`: CSV from stdin, to stdout; the same bytes as through files.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_crowdfit"))
+        .args(["fit", "--graph", &g, "--input", "-", "--out", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let crowd = std::fs::read(p("crowd.csv")).unwrap();
+    {
+        use std::io::Write;
+        child.stdin.take().unwrap().write_all(&crowd).unwrap();
+    }
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let piped = String::from_utf8(o.stdout).unwrap();
+    same_people(&fit, &piped, "stdin → stdout");
+    assert!(!dir.join("-").exists(), "`-` is not a file name");
+    let o = crowdfit(&["import", &p("crowd.csv"), "--out", &p("x.txt")]);
+    assert!(
+        !o.status.success() && stderr(&o).contains(".ndjson"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn vadere_postvis_reads_as_tracks() {
+    let dir = scratch("formats-vadere");
+    let out = dir.join("v.csv");
+    let src = fixture("vadere/postvis.traj");
+    let msg = run(&[
+        "import",
+        src.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        msg.contains("Vadere postvis.traj") && msg.contains("2 people"),
+        "{msg}"
+    );
+    let rows = people(&std::fs::read_to_string(&out).unwrap());
+    // Pedestrian 1 starts at (1, 2) at 0 s and walks 1.2 m/s along y = 2.
+    let first = &rows[&(0, "1".to_owned())];
+    assert!((first.0 - 1.0).abs() < 1e-9 && (first.1 - 2.0).abs() < 1e-9);
+    let later = &rows[&(10, "1".to_owned())];
+    assert!((later.0 - (1.0 + 1.2 * 0.4)).abs() < 1e-3, "{later:?}");
+    // Pedestrian 2 appears at 0.3 s: from frame 8.
+    assert!(
+        rows.keys()
+            .filter(|(_, id)| id == "2")
+            .all(|(f, _)| *f >= 8)
+    );
+    let o = crowdfit(&["inspect", src.to_str().unwrap()]);
+    assert!(stdout(&o).contains("Vadere"), "{}", stdout(&o));
+}
+
+/// The Python that has jupedsim and pedpy (`.ci/run` makes target/venv).
+fn python() -> Option<PathBuf> {
+    let p = std::env::var_os("CROWDFIT_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/venv/bin/python")
+        });
+    let ok = Command::new(&p)
+        .args(["-c", "import jupedsim, pedpy"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    ok.then_some(p)
+}
+
+fn tool(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tools/jupedsim-test")
+        .join(name)
+}
+
+fn py(python: &Path, args: &[&Path]) -> String {
+    let o = Command::new(python).args(args).output().unwrap();
+    assert!(
+        o.status.success(),
+        "{args:?}: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn jupedsim_simulates_crowdfit_fits_pedpy_reads() {
+    let Some(python) = python() else {
+        assert!(
+            std::env::var_os("CROWDFIT_REQUIRE_PYTHON").is_none(),
+            "jupedsim and pedpy must be importable here (.ci/run installs them into target/venv)"
+        );
+        println!("skipped: no Python with jupedsim and pedpy (.ci/run makes target/venv)");
+        return;
+    };
+    let dir = scratch("formats-jupedsim");
+    let p = |n: &str| dir.join(n);
+    py(&python, &[&tool("simulate.py"), &p("sim.sqlite")]);
+    let s = |x: &Path| x.to_str().unwrap().to_owned();
+    run(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "150",
+        "--seed",
+        "3",
+        "--out",
+        &s(&p("train.csv")),
+    ]);
+    run(&["preprocess", &s(&p("train.csv")), "--out", &s(&p("g"))]);
+    // The random baseline acts on any crowd, so the actions table surely has rows.
+    let msg = run(&[
+        "fit",
+        "--graph",
+        &s(&p("g/graph.bin")),
+        "--input",
+        &s(&p("sim.sqlite")),
+        "--out",
+        &s(&p("fitted.sqlite")),
+        "--method",
+        "random",
+    ]);
+    assert!(msg.contains("30 people"), "{msg}");
+    let out = py(
+        &python,
+        &[&tool("check.py"), &p("fitted.sqlite"), &p("sim.sqlite")],
+    );
+    println!("{out}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["people"], 30, "{v}");
+    assert_eq!(v["max_position_difference_m"], 0.0, "{v}");
+    assert_eq!(v["points_in_walkable_area"], v["rows"], "{v}");
+    assert!(v["action_rows"].as_u64().unwrap() > 100, "{v}");
+}

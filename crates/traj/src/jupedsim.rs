@@ -1,0 +1,370 @@
+//! JuPedSim's SQLite trajectory files (version 2, as `jupedsim.SqliteTrajectoryWriter`
+//! writes them): `trajectory_data(frame, id, pos_x, pos_y, ori_x, ori_y)`, `metadata`
+//! (`version`, `fps`, the bounds) and `geometry(hash, wkt)` with `frame_data(frame,
+//! geometry_hash)`. crowdfit writes the same tables, which JuPedSim and PedPy read, and
+//! adds `crowdfit_people(id, name)`, `crowdfit_actions(frame, id, action, target)` and
+//! `crowdfit_pois(name, x, y)`, which they ignore; reading a file crowdfit wrote gives its
+//! names, actions and POIs back.
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::path::{Path, PathBuf};
+
+use rusqlite::{Connection, OpenFlags, params};
+
+use crate::points::{Sample, Samples, scene_from_samples, usual_step};
+use crate::{ActionSet, Error, ImportReport, NONE, Poi, Scene, Vec2};
+
+/// Options of the SQLite reader.
+#[derive(Debug, Clone, Copy)]
+pub struct JupedsimOptions {
+    /// Output frame rate.
+    pub fps: f64,
+    /// Longer gaps between samples split a track, seconds.
+    pub max_gap_s: f64,
+}
+
+impl Default for JupedsimOptions {
+    fn default() -> Self {
+        Self {
+            fps: 25.0,
+            max_gap_s: 1.0,
+        }
+    }
+}
+
+fn sql_err(path: &Path, what: &str, e: &rusqlite::Error) -> Error {
+    Error::Invalid {
+        path: path.to_path_buf(),
+        message: format!("{what}: {e}"),
+    }
+}
+
+/// Reads a JuPedSim SQLite trajectory file.
+pub fn read_jupedsim(path: &Path, opts: JupedsimOptions) -> Result<(Scene, ImportReport), Error> {
+    // Open read-only, and fail as a file error when it is not there.
+    std::fs::metadata(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let db = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY)
+        .map_err(|e| sql_err(path, "not an SQLite file", &e))?;
+    let table = |name: &str| -> bool {
+        db.query_row(
+            "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?1",
+            [name],
+            |r| r.get::<_, i64>(0),
+        )
+        .is_ok_and(|n| n > 0)
+    };
+    if !table("trajectory_data") {
+        return Err(Error::Invalid {
+            path: path.to_path_buf(),
+            message: "not a JuPedSim trajectory file: it has no `trajectory_data` table (or is \
+                      not SQLite at all)"
+                .to_owned(),
+        });
+    }
+    let fps: f64 = db
+        .query_row("SELECT value FROM metadata WHERE key = 'fps'", [], |r| {
+            r.get::<_, String>(0)
+        })
+        .map_err(|e| sql_err(path, "no `fps` in the `metadata` table", &e))?
+        .trim()
+        .parse()
+        .ok()
+        .filter(|f: &f64| *f > 0.0 && f.is_finite())
+        .ok_or_else(|| Error::Invalid {
+            path: path.to_path_buf(),
+            message: "the `metadata` table's `fps` is not a positive number".to_owned(),
+        })?;
+    // crowdfit's own tables, when crowdfit wrote the file.
+    let mut names: HashMap<i64, String> = HashMap::new();
+    if table("crowdfit_people") {
+        let mut st = db
+            .prepare("SELECT id, name FROM crowdfit_people")
+            .map_err(|e| sql_err(path, "crowdfit_people", &e))?;
+        let rows = st
+            .query_map([], |r| Ok((r.get::<_, i64>(0)?, r.get::<_, String>(1)?)))
+            .map_err(|e| sql_err(path, "crowdfit_people", &e))?;
+        for r in rows {
+            let (id, n) = r.map_err(|e| sql_err(path, "crowdfit_people", &e))?;
+            names.insert(id, n);
+        }
+    }
+    let mut acts: HashMap<(i64, i64), String> = HashMap::new();
+    if table("crowdfit_actions") {
+        let mut st = db
+            .prepare("SELECT frame, id, action FROM crowdfit_actions")
+            .map_err(|e| sql_err(path, "crowdfit_actions", &e))?;
+        let rows = st
+            .query_map([], |r| {
+                Ok((
+                    r.get::<_, i64>(0)?,
+                    r.get::<_, i64>(1)?,
+                    r.get::<_, String>(2)?,
+                ))
+            })
+            .map_err(|e| sql_err(path, "crowdfit_actions", &e))?;
+        for r in rows {
+            let (f, id, a) = r.map_err(|e| sql_err(path, "crowdfit_actions", &e))?;
+            acts.insert((f, id), a);
+        }
+    }
+    let mut pois = Vec::new();
+    if table("crowdfit_pois") {
+        let mut st = db
+            .prepare("SELECT name, x, y FROM crowdfit_pois ORDER BY name")
+            .map_err(|e| sql_err(path, "crowdfit_pois", &e))?;
+        let rows = st
+            .query_map([], |r| {
+                Ok((
+                    r.get::<_, String>(0)?,
+                    r.get::<_, f64>(1)?,
+                    r.get::<_, f64>(2)?,
+                ))
+            })
+            .map_err(|e| sql_err(path, "crowdfit_pois", &e))?;
+        for r in rows {
+            let (id, x, y) = r.map_err(|e| sql_err(path, "crowdfit_pois", &e))?;
+            pois.push(Poi {
+                id,
+                pos: Vec2::new(x, y),
+            });
+        }
+    }
+    let used: BTreeSet<&str> = acts.values().map(String::as_str).collect();
+    let actions = ActionSet::from_names(&used.into_iter().collect::<Vec<_>>());
+    let mut report = ImportReport::default();
+    let mut samples: Samples = BTreeMap::new();
+    let mut st = db
+        .prepare("SELECT frame, id, pos_x, pos_y FROM trajectory_data ORDER BY id, frame")
+        .map_err(|e| sql_err(path, "trajectory_data", &e))?;
+    let rows = st
+        .query_map([], |r| {
+            Ok((
+                r.get::<_, i64>(0)?,
+                r.get::<_, i64>(1)?,
+                r.get::<_, f64>(2)?,
+                r.get::<_, f64>(3)?,
+            ))
+        })
+        .map_err(|e| sql_err(path, "trajectory_data", &e))?;
+    for r in rows {
+        let (frame, id, x, y) = r.map_err(|e| sql_err(path, "reading trajectory_data", &e))?;
+        report.rows += 1;
+        if !(x.is_finite() && y.is_finite())
+            || frame.unsigned_abs() > crate::resample::MAX_FRAME as u64
+        {
+            return Err(Error::Invalid {
+                path: path.to_path_buf(),
+                message: format!(
+                    "trajectory_data row {} (frame {frame}, id {id}): position ({x}, {y}) or \
+                     frame out of range",
+                    report.rows
+                ),
+            });
+        }
+        let name = names.get(&id).cloned().unwrap_or_else(|| id.to_string());
+        let tag = acts
+            .get(&(frame, id))
+            .and_then(|a| actions.id(a))
+            .unwrap_or(NONE);
+        samples.entry(name).or_default().push(Sample {
+            t: frame as f64 / fps,
+            pos: Vec2::new(x, y),
+            line: report.rows,
+            tag,
+        });
+    }
+    if report.rows == 0 {
+        return Err(Error::Empty {
+            path: path.to_path_buf(),
+            expected: "rows in `trajectory_data`".to_owned(),
+        });
+    }
+    let step = usual_step(&samples).unwrap_or(1.0 / fps);
+    let mut scene = scene_from_samples(
+        path,
+        {
+            let mut s = Scene::new(&crate::csv_io::stem(path), opts.fps);
+            s.actions = actions;
+            s
+        },
+        samples,
+        step,
+        opts.max_gap_s,
+        &mut report,
+    )?;
+    scene.pois = pois;
+    scene.canonicalize();
+    Ok((scene, report))
+}
+
+/// Writes `scene` as a JuPedSim SQLite file at `path` (atomically: a temporary file
+/// renamed over it). Person ids that are not all distinct integers are numbered 1, 2, …
+/// with their names in `crowdfit_people`; actions and targets go to `crowdfit_actions`.
+pub fn write_jupedsim(
+    path: &Path,
+    scene: &Scene,
+    targets: Option<&[Vec<Option<String>>]>,
+) -> Result<(), Error> {
+    let tmp = PathBuf::from(format!("{}.tmp-{}", path.display(), std::process::id()));
+    let _ = std::fs::remove_file(&tmp);
+    let result = write_db(&tmp, scene, targets);
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(match e {
+            WriteError::Sql(e) => sql_err(path, "writing", &e),
+        });
+    }
+    std::fs::rename(&tmp, path).map_err(|source| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    })
+}
+
+enum WriteError {
+    Sql(rusqlite::Error),
+}
+
+impl From<rusqlite::Error> for WriteError {
+    fn from(e: rusqlite::Error) -> Self {
+        Self::Sql(e)
+    }
+}
+
+fn write_db(
+    tmp: &Path,
+    scene: &Scene,
+    targets: Option<&[Vec<Option<String>>]>,
+) -> Result<(), WriteError> {
+    let mut db = Connection::open(tmp)?;
+    let tx = db.transaction()?;
+    tx.execute_batch(
+        "CREATE TABLE trajectory_data (frame INTEGER NOT NULL, id INTEGER NOT NULL, \
+           pos_x REAL NOT NULL, pos_y REAL NOT NULL, ori_x REAL NOT NULL, ori_y REAL NOT NULL);
+         CREATE TABLE metadata(key TEXT NOT NULL UNIQUE PRIMARY KEY, value TEXT NOT NULL);
+         CREATE TABLE geometry(hash INTEGER NOT NULL, wkt TEXT NOT NULL);
+         CREATE UNIQUE INDEX geometry_hash ON geometry(hash);
+         CREATE TABLE frame_data(frame INTEGER NOT NULL, geometry_hash INTEGER NOT NULL);
+         CREATE TABLE crowdfit_people(id INTEGER NOT NULL PRIMARY KEY, name TEXT NOT NULL);
+         CREATE TABLE crowdfit_actions(frame INTEGER NOT NULL, id INTEGER NOT NULL, \
+           action TEXT NOT NULL, target TEXT);
+         CREATE TABLE crowdfit_pois(name TEXT NOT NULL, x REAL NOT NULL, y REAL NOT NULL);",
+    )?;
+    let ids = crate::trajnet::numeric_ids(scene);
+    // Bounds of everything, a metre around, as the walkable area's rectangle.
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    let pts = scene
+        .people
+        .iter()
+        .flat_map(|t| t.positions.iter().copied())
+        .chain(scene.pois.iter().map(|p| p.pos));
+    for p in pts {
+        (x0, y0, x1, y1) = (x0.min(p.x), y0.min(p.y), x1.max(p.x), y1.max(p.y));
+    }
+    if x0 > x1 {
+        (x0, y0, x1, y1) = (0.0, 0.0, 1.0, 1.0);
+    }
+    let (x0, y0, x1, y1) = (x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0);
+    for (k, v) in [
+        ("version", "2".to_owned()),
+        ("fps", format!("{}", scene.fps)),
+        ("xmin", format!("{x0}")),
+        ("xmax", format!("{x1}")),
+        ("ymin", format!("{y0}")),
+        ("ymax", format!("{y1}")),
+        ("crowdfit", env!("CARGO_PKG_VERSION").to_owned()),
+    ] {
+        tx.execute("INSERT INTO metadata VALUES (?1, ?2)", params![k, v])?;
+    }
+    let wkt = format!("POLYGON (({x0} {y0}, {x1} {y0}, {x1} {y1}, {x0} {y1}, {x0} {y0}))");
+    let hash = crowdfit_artifact::digest_bytes(wkt.as_bytes()) as i64;
+    tx.execute("INSERT INTO geometry VALUES (?1, ?2)", params![hash, wkt])?;
+    let (f0, f1) = scene.frame_range();
+    {
+        let mut fd = tx.prepare("INSERT INTO frame_data VALUES (?1, ?2)")?;
+        for f in f0..f1 {
+            fd.execute(params![f, hash])?;
+        }
+        let mut tr = tx.prepare("INSERT INTO trajectory_data VALUES (?1, ?2, ?3, ?4, ?5, ?6)")?;
+        let mut ac = tx.prepare("INSERT INTO crowdfit_actions VALUES (?1, ?2, ?3, ?4)")?;
+        let mut pe = tx.prepare("INSERT INTO crowdfit_people VALUES (?1, ?2)")?;
+        for (i, t) in scene.people.iter().enumerate() {
+            pe.execute(params![ids[i], t.id])?;
+            let mut ori = Vec2::new(1.0, 0.0);
+            for k in 0..t.len() {
+                let f = t.start_frame + k as i64;
+                let (a, b) = (k.saturating_sub(1), (k + 1).min(t.len() - 1));
+                if let Some(d) = (t.positions[b] - t.positions[a]).try_normalize() {
+                    ori = d;
+                }
+                let p = t.positions[k];
+                tr.execute(params![f, ids[i], p.x, p.y, ori.x, ori.y])?;
+                if t.tags[k] != NONE {
+                    let target = targets
+                        .and_then(|tg| tg.get(i))
+                        .and_then(|v| v.get(k))
+                        .and_then(Clone::clone);
+                    ac.execute(params![f, ids[i], scene.actions.name(t.tags[k]), target])?;
+                }
+            }
+        }
+        let mut po = tx.prepare("INSERT INTO crowdfit_pois VALUES (?1, ?2, ?3)")?;
+        for p in &scene.pois {
+            po.execute(params![p.id, p.pos.x, p.pos.y])?;
+        }
+    }
+    tx.execute_batch("CREATE INDEX frame_id_idx ON trajectory_data(frame, id);")?;
+    tx.commit()?;
+    db.close().map_err(|(_, e)| e)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_written_file_reads_back_with_names_actions_and_pois() {
+        let dir = std::env::temp_dir().join(format!("crowdfit-jps-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.sqlite");
+        let mut s = Scene::new("t", 25.0);
+        s.actions = ActionSet::from_names(&["phone"]);
+        s.people.push(crate::Track {
+            id: "walker".into(),
+            start_frame: 3,
+            positions: (0..50).map(|k| Vec2::new(0.05 * k as f64, 1.0)).collect(),
+            tags: (0..50).map(|k| u16::from(k >= 20)).collect(),
+            gaze_deg: None,
+        });
+        s.pois.push(Poi {
+            id: "shop".into(),
+            pos: Vec2::new(2.0, 3.0),
+        });
+        write_jupedsim(&path, &s, None).unwrap();
+        let (back, rep) = read_jupedsim(&path, JupedsimOptions::default()).unwrap();
+        assert_eq!(rep.rows, 50);
+        assert_eq!(back.people.len(), 1);
+        let t = &back.people[0];
+        assert_eq!((t.id.as_str(), t.start_frame, t.len()), ("walker", 3, 50));
+        assert!((t.positions[10].x - 0.5).abs() < 1e-9);
+        assert_eq!(back.actions.name(t.tags[30]), "phone");
+        assert_eq!(t.tags[5], NONE);
+        assert_eq!(back.pois, s.pois);
+        let e = read_jupedsim(&dir.join("none.sqlite"), JupedsimOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("none.sqlite"), "{e}");
+        std::fs::write(dir.join("junk.sqlite"), b"not a database at all, really").unwrap();
+        let e = read_jupedsim(&dir.join("junk.sqlite"), JupedsimOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("junk.sqlite"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
