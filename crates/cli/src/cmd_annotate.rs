@@ -56,7 +56,7 @@ pub fn run(a: Args) -> Result<()> {
     let (scene, targets) = annotate_file(&a.input, &p, a.groups.as_deref(), &c, a.seed)?;
     crowdfit_pipeline::inputs::write_scene(&a.out, &scene, Some(&targets))?;
     let st = scene.action_stats();
-    eprintln!(
+    crate::say!(
         "annotated {} by the `{}` convention: {} people, {} action instances; wrote {}",
         a.input.display(),
         c.name,

@@ -35,7 +35,7 @@ pub fn run(a: Args) -> Result<()> {
     print!("{}", r.markdown);
     if let Some(p) = csv {
         crowdfit_pipeline::artifact::write_atomic(&p, r.csv.as_bytes())?;
-        eprintln!("wrote {}", p.display());
+        crate::say!("wrote {}", p.display());
     }
     Ok(())
 }

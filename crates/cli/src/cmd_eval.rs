@@ -80,7 +80,7 @@ pub fn run(a: Args) -> Result<()> {
         let r = matrix::run(&o, dir, &Progress::default())?;
         let files = matrix::write_matrix(&r, dir)?;
         print!("{}", r.to_markdown());
-        eprintln!(
+        crate::say!(
             "matrix: {} rows in {:.1} s; wrote {}",
             r.rows.len(),
             r.seconds,

@@ -117,14 +117,14 @@ pub fn run(a: Args) -> Result<()> {
         .with_context(|| format!("writing {}", a.out.display()))?;
     if let (Some(path), Some(text)) = (&a.explain, &explained) {
         crowdfit_pipeline::artifact::write_atomic(path, text.as_bytes())?;
-        eprintln!(
+        crate::say!(
             "explained {} decisions in {}",
             text.lines().count(),
             path.display()
         );
     }
     let st = scene.action_stats();
-    eprintln!(
+    crate::say!(
         "fitted {} people over {} frames in {:.2} s: {} action instances; wrote {}",
         scene.people.len(),
         scene.frame_range().1 - scene.frame_range().0,

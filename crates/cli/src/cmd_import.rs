@@ -103,7 +103,7 @@ pub fn run(a: Args) -> Result<()> {
     let loaded = inputs::import_with(&a.input, &p, a.groups.as_deref(), a.pois.as_deref(), &a.out)?;
     let s = &loaded.scene;
     let (f0, f1) = s.frame_range();
-    eprintln!(
+    crate::say!(
         "imported {} ({}): {} people, {} POIs, {} groups, frames {f0}..{f1} at {} fps",
         a.input.display(),
         loaded.format.description(),
@@ -112,9 +112,9 @@ pub fn run(a: Args) -> Result<()> {
         s.groups.len(),
         s.fps
     );
-    eprintln!("import report: {}", loaded.report);
+    crate::say!("import report: {}", loaded.report);
     if a.out != std::path::Path::new("-") {
-        eprintln!("wrote {}", a.out.display());
+        crate::say!("wrote {}", a.out.display());
     }
     Ok(())
 }

@@ -67,7 +67,7 @@ pub fn run(a: Args) -> Result<()> {
         What::Maps { maps, out, scale } => {
             let m: Artifact<MapsBody> = crowdfit_pipeline::artifact::read(&maps)?;
             let files = crowdfit_pipeline::render::render_maps(&m.body.maps, &out, scale)?;
-            eprintln!("wrote {} images to {}", files.len(), out.display());
+            crate::say!("wrote {} images to {}", files.len(), out.display());
             Ok(())
         }
         What::Viewer {
@@ -100,7 +100,7 @@ pub fn run(a: Args) -> Result<()> {
                 title,
             };
             let st = crowdfit_pipeline::viewer::write_viewer(&inputs, &out)?;
-            eprintln!(
+            crate::say!(
                 "wrote {} ({:.1} MB): {} people over {} frames, {} panel{}; open it in a browser",
                 out.display(),
                 st.bytes as f64 / 1e6,

@@ -36,6 +36,7 @@ pub enum KindArg {
 /// with window POIs along its far edge.
 #[derive(Debug, clap::Args)]
 pub struct Args {
+    /// What to generate.
     pub kind: KindArg,
     /// Random seed: the same seed gives a byte-identical file.
     #[arg(long, default_value_t = d().seed)]
@@ -110,7 +111,7 @@ pub fn run(a: Args) -> Result<()> {
     let (scene, targets) = simulate::simulate(kind, &o)?;
     crowdfit_pipeline::inputs::write_scene(&a.out, &scene, targets.as_deref())?;
     let (f0, f1) = scene.frame_range();
-    eprintln!(
+    crate::say!(
         "simulated {} (seed {}): {} people, {} groups, {} POIs, frames {f0}..{f1}; wrote {}",
         kind.name(),
         a.seed,

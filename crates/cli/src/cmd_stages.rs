@@ -174,7 +174,7 @@ pub fn run_preprocess(a: PreprocessArgs) -> Result<()> {
     if a.tune {
         let r = tune::tune(&a.inputs, &a.tuning.options(o)?, &a.out, a.force, &obs)?;
         let files = tune::write_report(&r, &a.out)?;
-        eprintln!(
+        crate::say!(
             "tune: {} candidates on {} folds in {:.1} s; chose {}; wrote {}",
             r.scored.len(),
             r.folds.len(),
@@ -187,13 +187,13 @@ pub fn run_preprocess(a: PreprocessArgs) -> Result<()> {
     let done = stages::preprocess(&a.inputs, &o, &a.out, a.force, &obs)?;
     print!("{}", summary::graph(&Graph::load(&done.graph)?));
     if done.recomputed {
-        eprintln!(
+        crate::say!(
             "preprocess: done in {:.2} s; graph at {}",
             start.elapsed().as_secs_f64(),
             done.graph.display()
         );
     } else {
-        eprintln!(
+        crate::say!(
             "preprocess: everything up to date, nothing recomputed ({:.3} s)",
             start.elapsed().as_secs_f64()
         );

@@ -49,7 +49,7 @@ pub fn run(a: Args) -> Result<()> {
     let r = tune::tune(&a.inputs, &o, &a.out, a.force, &Progress::default())?;
     let files = tune::write_report(&r, &a.out)?;
     print!("{}", r.chosen_text());
-    eprintln!(
+    crate::say!(
         "tune: {} candidates on {} folds in {:.1} s on {} threads; chose #{} ({}); wrote {}",
         r.scored.len(),
         r.folds.len(),

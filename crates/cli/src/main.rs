@@ -33,6 +33,12 @@ mod progress;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Print only errors and warnings: no progress, no summaries.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Print more: every note of long work as a line, not only on the progress bar.
+    #[arg(short, long, global = true)]
+    verbose: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -53,10 +59,78 @@ enum Command {
     Calibration(cmd_calibration::Args),
     Bench(cmd_bench::Args),
     Render(cmd_render::Args),
+    Completions(CompletionsArgs),
+    Man(ManArgs),
+}
+
+/// Print a shell completion script to stdout.
+///
+/// For example `crowdfit completions bash > ~/.local/share/bash-completion/completions/crowdfit`
+/// or `crowdfit completions zsh > ~/.zfunc/_crowdfit`.
+#[derive(Debug, clap::Args)]
+struct CompletionsArgs {
+    /// The shell to complete for.
+    #[arg(value_enum)]
+    shell: clap_complete::Shell,
+}
+
+/// Write the man page (crowdfit.1, and one per command) into a folder, or crowdfit.1 to
+/// stdout.
+#[derive(Debug, clap::Args)]
+struct ManArgs {
+    /// Folder to write crowdfit.1 and crowdfit-COMMAND.1 into (default: crowdfit.1 to
+    /// stdout).
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+}
+
+fn completions(a: &CompletionsArgs) -> anyhow::Result<()> {
+    let mut cmd = <Cli as clap::CommandFactory>::command();
+    clap_complete::generate(a.shell, &mut cmd, "crowdfit", &mut std::io::stdout());
+    Ok(())
+}
+
+fn man(a: &ManArgs) -> anyhow::Result<()> {
+    let cmd = <Cli as clap::CommandFactory>::command();
+    match &a.out {
+        None => clap_mangen::Man::new(cmd).render(&mut std::io::stdout())?,
+        Some(dir) => {
+            std::fs::create_dir_all(dir)?;
+            clap_mangen::generate_to(cmd, dir)?;
+            say!("wrote the man pages to {}", dir.display());
+        }
+    }
+    Ok(())
+}
+
+/// How much the commands print (`-q`, `-v`).
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+static VERBOSE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// True under `-q`.
+pub fn quiet() -> bool {
+    QUIET.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// True under `-v`.
+pub fn verbose() -> bool {
+    VERBOSE.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// A line on stderr for the user, unless `-q`.
+#[macro_export]
+macro_rules! say {
+    ($($t:tt)*) => {
+        if !$crate::quiet() {
+            eprintln!($($t)*);
+        }
+    };
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    QUIET.store(cli.quiet, std::sync::atomic::Ordering::Relaxed);
+    VERBOSE.store(cli.verbose, std::sync::atomic::Ordering::Relaxed);
     let result = match cli.command {
         Command::Demo(a) => cmd_demo::run(a),
         Command::Import(a) => cmd_import::run(a),
@@ -74,12 +148,54 @@ fn main() -> ExitCode {
         Command::Calibration(a) => cmd_calibration::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::Render(a) => cmd_render::run(a),
+        Command::Completions(a) => completions(&a),
+        Command::Man(a) => man(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // `crowdfit man | head`: the reader left; that is not the writer's error.
+        Err(e)
+            if e.chain().any(|c| {
+                c.downcast_ref::<std::io::Error>()
+                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+            }) =>
+        {
+            ExitCode::SUCCESS
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// Every flag and argument of every command says what it is for.
+    #[test]
+    fn every_flag_has_help() {
+        fn walk(cmd: &clap::Command, path: &str, missing: &mut Vec<String>) {
+            let here = format!("{path} {}", cmd.get_name());
+            if cmd.get_about().is_none() && cmd.get_long_about().is_none() {
+                missing.push(format!("{here} (the command)"));
+            }
+            for a in cmd.get_arguments() {
+                let id = a.get_id().as_str();
+                if id == "help" || id == "version" {
+                    continue;
+                }
+                if a.get_help().is_none() && a.get_long_help().is_none() {
+                    missing.push(format!("{here} --{id}"));
+                }
+            }
+            for sub in cmd.get_subcommands() {
+                walk(sub, &here, missing);
+            }
+        }
+        let mut missing = Vec::new();
+        walk(&super::Cli::command(), "", &mut missing);
+        assert!(missing.is_empty(), "no help text: {missing:#?}");
     }
 }

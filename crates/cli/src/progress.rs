@@ -23,7 +23,11 @@ impl Progress {
 
 impl Observer for Progress {
     fn begin(&self, name: &str) {
-        let bar = ProgressBar::new_spinner();
+        let bar = if crate::quiet() {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new_spinner()
+        };
         bar.set_style(
             ProgressStyle::with_template("{spinner} {prefix}: {msg} [{elapsed}]")
                 .unwrap_or_else(|_| ProgressStyle::default_spinner()),
@@ -39,6 +43,9 @@ impl Observer for Progress {
     }
 
     fn message(&self, message: &str) {
+        if crate::verbose() {
+            self.note(message);
+        }
         self.with_bar(|b| {
             if let Some(bar) = b {
                 bar.set_message(message.to_owned());
@@ -73,6 +80,10 @@ impl Observer for Progress {
     }
 
     fn note(&self, line: &str) {
+        // Under -q only warnings get through.
+        if crate::quiet() && !line.starts_with("warning") {
+            return;
+        }
         self.with_bar(|b| match b {
             Some(bar) => bar.suspend(|| eprintln!("{line}")),
             None => eprintln!("{line}"),
