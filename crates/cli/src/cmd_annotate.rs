@@ -57,10 +57,10 @@ pub fn run(a: Args) -> Result<()> {
     crowdfit_pipeline::inputs::write_scene(&a.out, &scene, Some(&targets))?;
     let st = scene.action_stats();
     crate::say!(
-        "annotated {} by the `{}` convention: {} people, {} action instances; wrote {}",
+        "annotated {} by the `{}` convention: {}, {} action instances; wrote {}",
         a.input.display(),
         c.name,
-        scene.people.len(),
+        crowdfit_pipeline::count(scene.people.len(), "person", "people"),
         st.total_action_instances(),
         a.out.display()
     );

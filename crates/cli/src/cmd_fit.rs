@@ -125,8 +125,8 @@ pub fn run(a: Args) -> Result<()> {
     }
     let st = scene.action_stats();
     crate::say!(
-        "fitted {} people over {} frames in {:.2} s: {} action instances; wrote {}",
-        scene.people.len(),
+        "fitted {} over {} frames in {:.2} s: {} action instances; wrote {}",
+        crowdfit_pipeline::count(scene.people.len(), "person", "people"),
         scene.frame_range().1 - scene.frame_range().0,
         start.elapsed().as_secs_f64(),
         st.total_action_instances(),

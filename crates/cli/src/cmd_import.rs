@@ -104,12 +104,12 @@ pub fn run(a: Args) -> Result<()> {
     let s = &loaded.scene;
     let (f0, f1) = s.frame_range();
     crate::say!(
-        "imported {} ({}): {} people, {} POIs, {} groups, frames {f0}..{f1} at {} fps",
+        "imported {} ({}): {}, {}, {}, frames {f0}..{f1} at {} fps",
         a.input.display(),
         loaded.format.description(),
-        s.people.len(),
-        s.pois.len(),
-        s.groups.len(),
+        crowdfit_pipeline::count(s.people.len(), "person", "people"),
+        crowdfit_pipeline::count(s.pois.len(), "POI", "POIs"),
+        crowdfit_pipeline::count(s.groups.len(), "group", "groups"),
         s.fps
     );
     crate::say!("import report: {}", loaded.report);

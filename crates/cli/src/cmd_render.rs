@@ -21,7 +21,7 @@ pub enum What {
     /// its heading (up), the region's ellipse in grey, the validity circles in blue and a
     /// 1 m scale.
     Maps {
-        /// Maps artifact made by `crowdfit maps`.
+        /// Maps artifact made by `crowdfit maps`, or a graph (which holds its maps).
         maps: PathBuf,
         /// Output folder (created if needed).
         #[arg(long)]
@@ -65,8 +65,14 @@ pub enum What {
 pub fn run(a: Args) -> Result<()> {
     match a.what {
         What::Maps { maps, out, scale } => {
-            let m: Artifact<MapsBody> = crowdfit_pipeline::artifact::read(&maps)?;
-            let files = crowdfit_pipeline::render::render_maps(&m.body.maps, &out, scale)?;
+            let kind = crowdfit_pipeline::artifact::read_header(&maps)?.kind_name();
+            let files = if kind == Some("graph") {
+                let g = crowdfit_pipeline::runtime::Graph::load(&maps)?;
+                crowdfit_pipeline::render::render_maps(g.maps(), &out, scale)?
+            } else {
+                let m: Artifact<MapsBody> = crowdfit_pipeline::artifact::read(&maps)?;
+                crowdfit_pipeline::render::render_maps(&m.body.maps, &out, scale)?
+            };
             crate::say!("wrote {} images to {}", files.len(), out.display());
             Ok(())
         }
@@ -101,13 +107,12 @@ pub fn run(a: Args) -> Result<()> {
             };
             let st = crowdfit_pipeline::viewer::write_viewer(&inputs, &out)?;
             crate::say!(
-                "wrote {} ({:.1} MB): {} people over {} frames, {} panel{}; open it in a browser",
+                "wrote {} ({:.1} MB): {} over {} frames, {}; open it in a browser",
                 out.display(),
                 st.bytes as f64 / 1e6,
-                st.people,
+                crowdfit_pipeline::count(st.people, "person", "people"),
                 st.frames,
-                st.panels,
-                if st.panels == 1 { "" } else { "s" }
+                crowdfit_pipeline::count(st.panels, "panel", "panels")
             );
             Ok(())
         }

@@ -112,12 +112,12 @@ pub fn run(a: Args) -> Result<()> {
     crowdfit_pipeline::inputs::write_scene(&a.out, &scene, targets.as_deref())?;
     let (f0, f1) = scene.frame_range();
     crate::say!(
-        "simulated {} (seed {}): {} people, {} groups, {} POIs, frames {f0}..{f1}; wrote {}",
+        "simulated {} (seed {}): {}, {}, {}, frames {f0}..{f1}; wrote {}",
         kind.name(),
         a.seed,
-        scene.people.len(),
-        scene.groups.len(),
-        scene.pois.len(),
+        crowdfit_pipeline::count(scene.people.len(), "person", "people"),
+        crowdfit_pipeline::count(scene.groups.len(), "group", "groups"),
+        crowdfit_pipeline::count(scene.pois.len(), "POI", "POIs"),
         a.out.display()
     );
     Ok(())

@@ -293,12 +293,14 @@ pub fn scale(quick: bool, obs: &dyn Observer) -> Result<ScaleReport> {
         );
         let _ = writeln!(
             csv_text,
-            "\"{}\",{},{},{},{},{ratio}",
+            "\"{}\",{},{},{},{},{}",
             r.name,
             r.examples,
             r.agents,
             r.frames,
-            cs.join(",")
+            cs.join(","),
+            r.exhaustive_ratio
+                .map_or(String::new(), |x| format!("{x:.1}"))
         );
     }
     Ok(ScaleReport {

@@ -205,6 +205,15 @@ pub fn actions(all: &[&Measured]) -> Vec<String> {
     names
 }
 
+/// `v` as one CSV field: quoted when it holds a comma, a quote or a line break.
+pub(crate) fn csv_field(v: &str) -> String {
+    if v.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", v.replace('"', "\"\""))
+    } else {
+        v.to_owned()
+    }
+}
+
 /// How `eval` writes its report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ReportFormat {
@@ -288,30 +297,31 @@ pub fn report(
             }
         }
         ReportFormat::Csv => {
-            let _ = writeln!(s, "file,action,share_pct,mean_len_frames,instances");
-            for m in &all {
+            // One table: a row per file and action, with the file's scores against the
+            // truth on each of its rows (empty for the truth itself).
+            let _ = writeln!(
+                s,
+                "file,action,share_pct,mean_len_frames,instances,tv_distance,mean_length_error,thin_air_rate,instance_ratio"
+            );
+            for (i, m) in all.iter().enumerate() {
+                let scores = match i.checked_sub(1).and_then(|k| sums.get(k)) {
+                    Some(x) => format!(
+                        "{:.6},{:.6},{:.6},{:.6}",
+                        x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio
+                    ),
+                    None => ",,,".to_owned(),
+                };
                 for n in &names {
                     let _ = writeln!(
                         s,
-                        "{},{n},{:.3},{:.3},{}",
-                        m.label,
+                        "{},{},{:.3},{:.3},{},{scores}",
+                        csv_field(&m.label),
+                        csv_field(n),
                         100.0 * m.share(n),
                         m.mean_len(n),
                         m.instances(n)
                     );
                 }
-            }
-            let _ = writeln!(s);
-            let _ = writeln!(
-                s,
-                "file,tv_distance,mean_length_error,thin_air_rate,instance_ratio"
-            );
-            for (m, x) in fitted.iter().zip(&sums) {
-                let _ = writeln!(
-                    s,
-                    "{},{:.6},{:.6},{:.6},{:.6}",
-                    m.label, x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio
-                );
             }
         }
         ReportFormat::Json => {

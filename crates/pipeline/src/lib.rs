@@ -44,3 +44,12 @@ pub use {
     crowdfit_artifact as artifact, crowdfit_cluster as cluster, crowdfit_extract as extract,
     crowdfit_maps as maps, crowdfit_runtime as runtime, crowdfit_sim as sim, crowdfit_traj as traj,
 };
+
+/// `n` with the singular or plural noun: "1 person", "3 people", "1 group".
+pub fn count(n: usize, one: &str, many: &str) -> String {
+    if n == 1 {
+        format!("1 {one}")
+    } else {
+        format!("{n} {many}")
+    }
+}

@@ -120,6 +120,26 @@ pub enum Similarity {
     OneWay,
 }
 
+impl Similarity {
+    /// The name `--similarity` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Symmetric => "symmetric",
+            Self::OneWay => "spec",
+        }
+    }
+}
+
+impl WeightSource {
+    /// The name `--weights` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Uniform => "uniform",
+            Self::Map => "map",
+        }
+    }
+}
+
 /// Where stimulus weights come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum WeightSource {

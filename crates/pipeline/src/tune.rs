@@ -626,7 +626,8 @@ pub fn tune(
         return Err(Error::param(
             "--budget",
             "time for at least one candidate on every fold",
-            format!("{:?} s", o.budget_s),
+            o.budget_s
+                .map_or_else(|| "no budget".to_owned(), |b| format!("a budget of {b} s")),
         ));
     };
     let second = o.grid.second_stage(&scored[b1].candidate, &first);
@@ -749,8 +750,8 @@ impl TuneReport {
     pub fn chosen_text(&self) -> String {
         let c = &self.chosen().candidate;
         let mut s = String::new();
-        let _ = writeln!(s, "- similarity: {:?}", c.similarity);
-        let _ = writeln!(s, "- stimulus weights: {:?}", c.weights);
+        let _ = writeln!(s, "- similarity: {}", c.similarity.name());
+        let _ = writeln!(s, "- stimulus weights: {}", c.weights.name());
         let _ = writeln!(s, "- kernel floor: {}", c.kernel_floor);
         let _ = writeln!(s, "- kernel power: {}", c.kernel_power);
         let _ = writeln!(
@@ -887,11 +888,11 @@ impl TuneReport {
                 let Some(f) = f else { continue };
                 let _ = writeln!(
                     s,
-                    "{},{},{:?},{:?},{},{},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{}",
+                    "{},{},{},{},{},{},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{}",
                     i + 1,
                     x.stage,
-                    c.similarity,
-                    c.weights,
+                    c.similarity.name(),
+                    c.weights.name(),
                     c.kernel_floor,
                     c.kernel_power,
                     c.none_constant.map_or_else(String::new, |v| v.to_string()),

@@ -56,6 +56,46 @@ fn quiet_prints_nothing_but_verbose_prints_the_notes() {
 }
 
 #[test]
+fn messages_speak_plainly() {
+    let dir = scratch("conventions-messages");
+    let out = dir.join("t.csv");
+    let one = dir.join("one.csv");
+    std::fs::write(
+        &one,
+        "frame,id,kind,x,y,action\n0,w,poi,1,1,\n0,a,person,0,0,\n1,a,person,0.05,0,\n",
+    )
+    .unwrap();
+    let o = crowdfit(&[
+        "import",
+        one.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert!(
+        e.contains("(annotated CSV): 1 person, 1 POI, 0 groups"),
+        "{e}"
+    );
+    assert!(!e.contains("Csv") && !e.contains("{"), "no Rust names: {e}");
+    // render maps takes a graph as well as a maps artifact.
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let o = crowdfit(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "60",
+        "--out",
+        &p("s.csv"),
+    ]);
+    assert!(o.status.success());
+    let o = crowdfit(&["preprocess", &p("s.csv"), "--out", &p("g")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = crowdfit(&["render", "maps", &p("g/graph.bin"), "--out", &p("pics")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("pics/map_talk_left_person.png").exists());
+}
+
+#[test]
 fn completions_and_man_pages() {
     for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
         let o = crowdfit(&["completions", shell]);

@@ -115,10 +115,20 @@ fn preprocess_is_make_style_and_fit_is_deterministic() {
         "csv",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // One table with one header: every fit2 row scores 0 against its copy.
+    let text = stdout(&o);
+    assert_eq!(text.matches("file,action").count(), 1, "{text}");
+    let fit2: Vec<&str> = text.lines().filter(|l| l.starts_with("fit2,")).collect();
+    assert!(!fit2.is_empty(), "{text}");
     assert!(
-        stdout(&o).contains("fit2,0.000000,0.000000"),
-        "{}",
-        stdout(&o)
+        fit2.iter()
+            .all(|l| l.ends_with(",0.000000,0.000000,0.000000,1.000000")),
+        "{text}"
+    );
+    assert!(
+        text.lines()
+            .filter(|l| l.starts_with("fit1,"))
+            .all(|l| l.ends_with(",,,,"))
     );
 }
 
