@@ -108,12 +108,25 @@ pub fn run(a: Args) -> Result<()> {
             .unwrap_or_default()
     };
     let p = ImportParams::default();
-    let truth = measure("truth", truth, &p)?;
+    let (truth_m, truth_ids) = measure("truth", truth, &p)?;
     let mut fitted = Vec::new();
     for (i, f) in a.fitted.iter().enumerate() {
         let name = a.labels.get(i).cloned().unwrap_or_else(|| label(f));
-        fitted.push(measure(&name, f, &p)?);
+        let (m, ids) = measure(&name, f, &p)?;
+        let shared = ids.intersection(&truth_ids).count();
+        if shared * 2 < truth_ids.len().max(ids.len()) {
+            eprintln!(
+                "warning: {} shares {} with the truth {} ({} there, {} here); the scores compare different tracks",
+                f.display(),
+                crowdfit_pipeline::count(shared, "person id", "person ids"),
+                truth.display(),
+                truth_ids.len(),
+                ids.len()
+            );
+        }
+        fitted.push(m);
     }
+    let truth = truth_m;
     let format = match a.format {
         FormatArg::Md => ReportFormat::Md,
         FormatArg::Csv => ReportFormat::Csv,
@@ -123,9 +136,14 @@ pub fn run(a: Args) -> Result<()> {
     Ok(())
 }
 
-/// Measures one file, with its `target` column when it has one.
-fn measure(label: &str, path: &std::path::Path, p: &ImportParams) -> Result<Measured> {
+/// Measures one file, with its `target` column when it has one; and its people's ids.
+fn measure(
+    label: &str,
+    path: &std::path::Path,
+    p: &ImportParams,
+) -> Result<(Measured, std::collections::BTreeSet<String>)> {
     let scene = load_scene(path, p, None)?.scene;
     let targets = load_targets(path, &scene)?;
-    Ok(Measured::of(label, &scene, targets.as_ref()))
+    let ids = scene.people.iter().map(|t| t.id.clone()).collect();
+    Ok((Measured::of(label, &scene, targets.as_ref()), ids))
 }

@@ -58,7 +58,7 @@ pub struct Args {
     #[arg(long, default_value_t = d().world.width_m)]
     pub width_m: f64,
     /// x positions of the window POIs, comma separated.
-    #[arg(long, value_delimiter = ',', default_values_t = d().world.window_x_m)]
+    #[arg(long, value_delimiter = ',', default_value = window_default())]
     pub window_x: Vec<f64>,
     /// Storefront: people arriving per second, both ends together.
     #[arg(long, default_value_t = d().arrivals_per_s)]
@@ -91,6 +91,29 @@ pub fn run(a: Args) -> Result<()> {
         KindArg::Rules => Kind::Rules,
         KindArg::ExampleBased => Kind::ExampleBased,
     };
+    // Flags another kind would use are ignored: say so rather than silently.
+    let storefront_only = [
+        ("--rate", !a.rates.is_empty()),
+        ("--mean-frames", !a.mean_frames.is_empty()),
+        ("--arrivals-per-s", a.arrivals_per_s != d().arrivals_per_s),
+        ("--group-share", a.group_share != d().group_share),
+    ];
+    if kind != Kind::Storefront {
+        for (flag, given) in storefront_only {
+            if given {
+                eprintln!(
+                    "warning: {flag} applies to `storefront` only; `{}` ignores it",
+                    kind.name()
+                );
+            }
+        }
+    }
+    if kind != Kind::ExampleBased && !a.examples.is_empty() {
+        eprintln!(
+            "warning: --examples applies to `example-based` only; `{}` ignores it",
+            kind.name()
+        );
+    }
     let o = SimulateOptions {
         seed: a.seed,
         seconds: a.seconds,
@@ -121,4 +144,18 @@ pub fn run(a: Args) -> Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// The window positions' default as `--window-x` parses it (`7,10,14,17`), so `--help`
+/// shows what can be typed.
+fn window_default() -> &'static str {
+    static D: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    D.get_or_init(|| {
+        d().world
+            .window_x_m
+            .iter()
+            .map(f64::to_string)
+            .collect::<Vec<_>>()
+            .join(",")
+    })
 }

@@ -205,6 +205,12 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         let p = c.data.join(file);
         if p.exists() {
             crowds.push((label.into(), scene_at(&p, graph.fps())?));
+        } else {
+            obs.note(&format!(
+                "note: {} is not there, so the {label} crowd is left out (pass --data DIR to \
+                 name the folder that holds ucy/ and eth/)",
+                p.display()
+            ));
         }
     }
     let mut jobs: Vec<Job> = vec![

@@ -390,6 +390,11 @@ pub fn attach_pois(scene: &mut crowdfit_traj::Scene, path: &Path) -> Result<()> 
     Ok(())
 }
 
+/// Where the groups of a CSV output go: `NAME.groups.txt` beside `NAME.csv`.
+pub fn groups_path(csv: &Path) -> std::path::PathBuf {
+    csv.with_extension("groups.txt")
+}
+
 /// The formats tagged tracks can be written in, by the output's name.
 pub const WRITABLE: &str = ".csv (annotated CSV), .ndjson (TrajNet++), .sqlite or .db (JuPedSim)";
 
@@ -410,7 +415,19 @@ pub fn write_scene(
             .map_err(|e| Error::io("writing", Path::new("<stdout>"), e));
     }
     match Format::guess(out) {
-        Some(Format::Csv) => crowdfit_traj::write_csv(out, scene, targets)?,
+        Some(Format::Csv) => {
+            crowdfit_traj::write_csv(out, scene, targets)?;
+            // The CSV has no place for groups: they go beside it, in the group-file format
+            // `--groups` reads (one group per line, member ids separated by spaces).
+            if !scene.groups.is_empty() {
+                let mut text = String::new();
+                for g in &scene.groups {
+                    text.push_str(&g.join(" "));
+                    text.push('\n');
+                }
+                crowdfit_artifact::write_atomic(&groups_path(out), text.as_bytes())?;
+            }
+        }
         Some(Format::Trajnet) => crowdfit_artifact::write_atomic(
             out,
             crowdfit_traj::write_trajnet_string(scene, targets).as_bytes(),

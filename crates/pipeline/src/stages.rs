@@ -158,8 +158,36 @@ pub struct Preprocessed {
     pub recomputed: bool,
 }
 
+/// Fewer examples than this behind a validity region make it a guess worth a warning.
+pub const FEW_EXAMPLES: u64 = 10;
+
+/// What about a graph a user should hear: no actions at all, validity regions from a
+/// handful of examples.
+pub fn graph_warnings(g: &crowdfit_runtime::Graph) -> Vec<String> {
+    let mut out = Vec::new();
+    if g.actions().len() <= 1 {
+        out.push(
+            "the inputs have no action tags, so the graph has only `none` and will tag \
+             nothing; tag them first (`crowdfit annotate`)"
+                .to_owned(),
+        );
+    }
+    let m = g.maps();
+    for (a, am) in m.per_action.iter().enumerate() {
+        if m.constrained(a as u16) && am.examples < FEW_EXAMPLES {
+            out.push(format!(
+                "`{}` has a validity region from only {}; it is a guess (at least {FEW_EXAMPLES} make it a measurement)",
+                m.actions.name(a as u16),
+                crate::count(am.examples as usize, "example", "examples")
+            ));
+        }
+    }
+    out
+}
+
 /// The whole preprocessing pipeline into folder `dir`: each input (one video, its own
 /// scene) imported, then extract, maps, cluster and graph, each skipped when up to date.
+/// Scene artifacts of inputs no longer given are removed.
 pub fn preprocess(
     inputs: &[PathBuf],
     o: &PreprocessOptions,
@@ -200,6 +228,21 @@ pub fn preprocess(
         any |= !done.up_to_date;
         scenes.push(out);
     }
+    // Scene artifacts of inputs no longer given (a shorter input list, another order)
+    // would look current to nobody but mislead a reader of the folder: remove them.
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let path = e.path();
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with("scene-") && name.ends_with(".bin") && !scenes.contains(&path) {
+                std::fs::remove_file(&path).map_err(|e| Error::io("removing", &path, e))?;
+                obs.note(&format!(
+                    "import: removed {}, the scene of an input no longer given",
+                    path.display()
+                ));
+            }
+        }
+    }
     let examples = dir.join("examples.bin");
     let maps = dir.join("maps.bin");
     let clusters = dir.join("clusters.bin");
@@ -208,6 +251,11 @@ pub fn preprocess(
     any |= !maps_stage(&examples, &o.maps, &maps, force, obs)?.up_to_date;
     any |= !cluster_stage(&examples, &maps, &o.cluster, &clusters, force, obs)?.up_to_date;
     any |= !graph_stage(&examples, &maps, &clusters, &o.graph, &graph, force, obs)?.up_to_date;
+    if any {
+        for w in graph_warnings(&crowdfit_runtime::Graph::load(&graph)?) {
+            obs.note(&format!("warning: {w}"));
+        }
+    }
     Ok(Preprocessed {
         graph,
         recomputed: any,

@@ -20,7 +20,12 @@ fn quiet_prints_nothing_but_verbose_prints_the_notes() {
     assert_eq!(stderr(&o), "", "-q prints nothing on success");
     let o = crowdfit(&["preprocess", &p("s.csv"), "--out", &p("g"), "-q"]);
     assert!(o.status.success());
-    assert_eq!(stderr(&o), "");
+    // Only warnings get through -q.
+    assert!(
+        stderr(&o).lines().all(|l| l.starts_with("warning:")),
+        "{}",
+        stderr(&o)
+    );
     let o = crowdfit(&[
         "simulate",
         "storefront",
@@ -96,6 +101,26 @@ fn messages_speak_plainly() {
 }
 
 #[test]
+fn a_default_shown_is_a_value_that_parses() {
+    let o = crowdfit(&["simulate", "--help"]);
+    let help = stdout(&o);
+    assert!(help.contains("[default: 7,10,14,17]"), "{help}");
+    let dir = scratch("conventions-window");
+    let out = dir.join("s.csv");
+    let o = crowdfit(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "5",
+        "--window-x",
+        "7,10,14,17",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
 fn completions_and_man_pages() {
     for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
         let o = crowdfit(&["completions", shell]);
@@ -118,4 +143,75 @@ fn completions_and_man_pages() {
     for page in ["crowdfit.1", "crowdfit-fit.1", "crowdfit-render-viewer.1"] {
         assert!(dir.join(page).exists(), "{page}");
     }
+}
+
+/// Each silent surprise of the issue now says itself.
+#[test]
+fn surprises_are_said() {
+    let dir = scratch("conventions-surprises");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let ok = |args: &[&str]| {
+        let o = crowdfit(args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        stderr(&o)
+    };
+    let e = ok(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "60",
+        "--out",
+        &p("s.csv"),
+    ]);
+    assert!(e.contains("6 groups"), "{e}");
+    // Groups go beside a CSV, in the format --groups reads back.
+    let groups = std::fs::read_to_string(p("s.groups.txt")).unwrap();
+    assert_eq!(groups.lines().count(), 6, "{groups}");
+    let e = ok(&[
+        "import",
+        &p("s.csv"),
+        "--groups",
+        &p("s.groups.txt"),
+        "--out",
+        &p("again.csv"),
+    ]);
+    assert!(e.contains("6 groups"), "{e}");
+    let e = ok(&["simulate", "rules", "--seconds", "20", "--out", &p("r.csv")]);
+    assert!(!e.contains("warning"), "{e}");
+    // An untagged input makes a graph that tags nothing.
+    let e = ok(&["preprocess", &p("r.csv"), "--out", &p("g1")]);
+    assert!(e.contains("warning: the inputs have no action tags"), "{e}");
+    // A validity region from a handful of examples.
+    let e = ok(&["preprocess", &p("s.csv"), "--out", &p("g2")]);
+    assert!(e.contains("has a validity region from only"), "{e}");
+    // Fewer inputs than last time: the old scene artifact goes.
+    ok(&["preprocess", &p("s.csv"), &p("r.csv"), "--out", &p("g3")]);
+    assert!(dir.join("g3/scene-01-r.bin").exists());
+    let e = ok(&["preprocess", &p("s.csv"), "--out", &p("g3")]);
+    assert!(
+        e.contains("removed") && !dir.join("g3/scene-01-r.bin").exists(),
+        "{e}"
+    );
+    // Files of different people.
+    let o = crowdfit(&["eval", "--truth", &p("s.csv"), "--fitted", &p("r.csv")]);
+    assert!(
+        stderr(&o).contains("warning:") && stderr(&o).contains("shares 0 person ids"),
+        "{}",
+        stderr(&o)
+    );
+    // Flags a kind ignores.
+    let e = ok(&[
+        "simulate",
+        "flock",
+        "--seconds",
+        "5",
+        "--rate",
+        "talk=3",
+        "--out",
+        &p("f.csv"),
+    ]);
+    assert!(
+        e.contains("warning: --rate applies to `storefront` only"),
+        "{e}"
+    );
 }

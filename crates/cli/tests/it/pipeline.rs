@@ -178,6 +178,12 @@ fn demo_writes_report_plots_and_artifacts() {
         text.contains("TV distance") && text.contains("report:"),
         "{text}"
     );
+    // The real-data crowds are left out, and it says so.
+    assert!(
+        stderr(&o).contains("/nonexistent/ucy/crowds_zara01.vsp is not there"),
+        "{}",
+        stderr(&o)
+    );
     for f in [
         "report.md",
         "plot_frequency.png",
