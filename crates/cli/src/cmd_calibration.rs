@@ -38,7 +38,11 @@ pub fn run(a: Args) -> Result<()> {
     let g = Graph::load(&a.graph)?;
     let scene = scene_at(&a.truth, g.fps())?;
     let params = FitterParams::default().with_none_weight(a.none_weight);
-    let r = calibration(&g, &scene, &a.from, a.step, params)?;
+    let progress = crate::progress::Progress::default();
+    crowdfit_pipeline::Observer::begin(&progress, "calibration");
+    let r = calibration(&g, &scene, &a.from, a.step, params, &progress);
+    crowdfit_pipeline::Observer::end(&progress);
+    let r = r?;
     print!("{}", r.text(&scoring_mode(&g)));
     Ok(())
 }

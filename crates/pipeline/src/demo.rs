@@ -221,6 +221,9 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
     ];
     jobs.extend(paper::TABLE2.iter().map(|&(w, _)| Job::WNone(w)));
     jobs.extend((1..crowds.len()).map(Job::Crowd));
+    // A bar over the fits, as they finish (they run in parallel).
+    obs.begin("demo: fitting");
+    let finished = std::sync::atomic::AtomicU64::new(0);
     let fitted: Vec<Result<(Scene, Targets, Option<String>)>> = jobs
         .par_iter()
         .map(|job| {
@@ -257,9 +260,12 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
                     text.as_bytes(),
                 )?;
             }
+            let done = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            obs.progress(done, jobs.len() as u64);
             Ok((s, targets, why))
         })
         .collect();
+    obs.end();
     let fitted: Vec<(Scene, Targets, Option<String>)> =
         fitted.into_iter().collect::<Result<_>>()?;
     let explained = fitted.iter().find_map(|f| f.2.clone());

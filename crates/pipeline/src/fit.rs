@@ -76,7 +76,7 @@ pub fn fit_scene_explained(
     let graph = fitter.shared_graph().clone();
     for (i, &f) in frames.iter().enumerate() {
         if i % 250 == 0 {
-            obs.message(&format!("frame {i} of {}", frames.len()));
+            obs.progress(i as u64, frames.len() as u64);
         }
         feed.agents_at(f, &mut input);
         // At the graph's rate a frame is a graph frame; at another, the frame's time.
@@ -193,7 +193,9 @@ pub fn calibration(
     from: &str,
     step: usize,
     params: FitterParams,
+    obs: &dyn Observer,
 ) -> Result<CalibrationReport> {
+    obs.message("extracting the examples");
     let ex = extract(&[truth], graph.extract_params())?;
     let Some(from_id) = graph.actions().id(from) else {
         return Err(Error::Unknown {
@@ -205,7 +207,11 @@ pub fn calibration(
     let mut cal = Calibration::new(graph, params);
     let mut rows: BTreeMap<u16, (f64, f64)> = BTreeMap::new();
     let mut n = 0usize;
-    for e in ex.examples.iter().step_by(step.max(1)) {
+    let total = ex.examples.len().div_ceil(step.max(1)) as u64;
+    for (i, e) in ex.examples.iter().step_by(step.max(1)).enumerate() {
+        if i % 512 == 0 {
+            obs.progress(i as u64, total);
+        }
         if graph.actions().id(ex.actions.name(e.from)) != Some(from_id) {
             continue;
         }

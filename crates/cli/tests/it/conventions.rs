@@ -44,6 +44,22 @@ fn quiet_prints_nothing_but_verbose_prints_the_notes() {
         "-v prints more:\n{loud}\n---\n{}",
         stderr(&o)
     );
+    // Progress bars are drawn on terminals only: captured stderr has none.
+    let o = crowdfit(&[
+        "fit",
+        "--graph",
+        &p("g/graph.bin"),
+        "--input",
+        &p("t.csv"),
+        "--out",
+        &p("f.csv"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        !stderr(&o).contains('\r') && !stderr(&o).contains("=>"),
+        "{:?}",
+        stderr(&o)
+    );
     // Errors still print under -q, with a failing exit.
     let o = crowdfit(&[
         "-q",
