@@ -12,22 +12,29 @@ use serde::{Deserialize, Serialize};
 use crate::params::{ImportParams, provenance_of};
 use crate::{Error, Result};
 
-/// Input formats.
+/// Input formats. They serialise (in provenance) by the names `--format` takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Format {
     /// crowdfit's annotated CSV (`frame,id,kind,x,y,action`)
+    #[serde(rename = "csv")]
     Csv,
     /// UCY "Crowds by Example" spline file
+    #[serde(rename = "vsp")]
     Vsp,
     /// ETH/EWAP obsmat.txt
+    #[serde(rename = "eth")]
     Eth,
     /// a crowdfit scene artifact (`.bin`)
+    #[serde(rename = "scene")]
     Scene,
     /// JuPedSim's SQLite trajectory file (`.sqlite`, `.db`)
+    #[serde(rename = "sqlite")]
     Jupedsim,
     /// TrajNet++ ndjson (`.ndjson`)
+    #[serde(rename = "ndjson")]
     Trajnet,
     /// Vadere's `postvis.traj` (`.traj`)
+    #[serde(rename = "vadere")]
     Vadere,
 }
 

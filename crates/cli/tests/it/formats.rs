@@ -268,3 +268,49 @@ fn jupedsim_simulates_crowdfit_fits_pedpy_reads() {
     assert_eq!(v["points_in_walkable_area"], v["rows"], "{v}");
     assert!(v["action_rows"].as_u64().unwrap() > 100, "{v}");
 }
+
+/// `--source-fps` says what an obsmat file's frame numbers count.
+#[test]
+fn source_fps_sets_the_obsmat_clock() {
+    let dir = scratch("formats-source-fps");
+    let src = dir.join("obsmat.txt");
+    // Frame step 6: inferred as 15 fps video (2.5 annotations per second).
+    let rows: String = (0..10)
+        .map(|k| format!("{} 1 {} 0 2 0 0 0\n", 780 + 6 * k, k as f64 * 0.5))
+        .collect();
+    std::fs::write(&src, rows).unwrap();
+    let frames = |extra: &[&str]| {
+        let out = dir.join("o.csv");
+        let mut args = vec![
+            "import",
+            src.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = crowdfit(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        people(&std::fs::read_to_string(&out).unwrap())
+            .keys()
+            .map(|k| k.0)
+            .collect::<Vec<_>>()
+    };
+    let inferred = frames(&[]);
+    let given = frames(&["--source-fps", "25"]);
+    // 780 / 15 fps = 52 s = frame 1300 at 25 fps; at 25 fps video it stays frame 780.
+    assert_eq!(inferred.first(), Some(&1300), "{inferred:?}");
+    assert_eq!(given.first(), Some(&780), "{given:?}");
+    assert!(
+        inferred.len() > given.len(),
+        "a slower source spans more output frames"
+    );
+    let o = crowdfit(&[
+        "import",
+        src.to_str().unwrap(),
+        "--out",
+        "x.csv",
+        "--source-fps",
+        "0",
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("--source-fps"));
+}
