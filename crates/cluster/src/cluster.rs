@@ -8,7 +8,7 @@ use crowdfit_maps::Maps;
 use crowdfit_traj::{ActionSet, NONE};
 use kiddo::{MutableKdTree, SquaredEuclidean};
 use rand_chacha::ChaCha8Rng;
-use rand_core::{RngCore, SeedableRng};
+use rand_core::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::query::QueryScratch;

@@ -3,7 +3,7 @@
 
 use crowdfit_traj::{NONE, unit_from_bits};
 use rand_chacha::ChaCha8Rng;
-use rand_core::RngCore;
+use rand_core::Rng;
 
 use crate::agent::{Scratch, Snapshot, TargetId};
 use crate::explain::{Explanation, explain};

@@ -13,7 +13,7 @@ use crowdfit_extract::{Config, ExtractParams, StimKind, Trajectory, build_config
 use crowdfit_traj::{Grid, LocalFrame, NEIGHBOUR_CELL_M, NONE, Scene, Track, Vec2, unit_from_bits};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rand_chacha::ChaCha8Rng;
-use rand_core::{RngCore, SeedableRng};
+use rand_core::{Rng, SeedableRng};
 
 /// Parameters of the example-based crowd.
 #[derive(Debug, Clone)]

@@ -1,7 +1,7 @@
 //! The generators' seeded random source.
 
 use rand_chacha::ChaCha8Rng;
-use rand_core::{RngCore, SeedableRng};
+use rand_core::{Rng as _, SeedableRng};
 
 /// The generators' random source: ChaCha8 seeded from a u64, with the few
 /// distributions the generators need.

@@ -11,7 +11,7 @@ fn sc<'a>(p: &'a SimParams, topo: &'a Topology) -> Scoring<'a> {
 }
 use crowdfit_extract::StimKind;
 use rand_chacha::ChaCha8Rng;
-use rand_core::{RngCore, SeedableRng};
+use rand_core::{Rng, SeedableRng};
 
 fn vectors() -> serde_json::Value {
     let path = concat!(
