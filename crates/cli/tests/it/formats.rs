@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use crate::{crowdfit, fixture, scratch, stderr, stdout};
+use crate::{crowdfit, fixture, scratch, stderr, stdout, storefront_graph};
 
 fn run(args: &[&str]) -> String {
     let o = crowdfit(args);
@@ -58,16 +58,7 @@ fn same_people(a: &str, b: &str, what: &str) {
 fn fitted_tracks_round_trip_through_ndjson_and_sqlite() {
     let dir = scratch("formats-round-trip");
     let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
-    run(&[
-        "simulate",
-        "storefront",
-        "--seconds",
-        "150",
-        "--seed",
-        "3",
-        "--out",
-        &p("train.csv"),
-    ]);
+    let g = storefront_graph(&dir);
     run(&[
         "simulate",
         "storefront",
@@ -78,8 +69,6 @@ fn fitted_tracks_round_trip_through_ndjson_and_sqlite() {
         "--out",
         &p("crowd.csv"),
     ]);
-    run(&["preprocess", &p("train.csv"), "--out", &p("g")]);
-    let g = p("g/graph.bin");
     for out in ["fit.csv", "fit.ndjson", "fit.sqlite"] {
         run(&[
             "fit",
@@ -233,22 +222,12 @@ fn jupedsim_simulates_crowdfit_fits_pedpy_reads() {
     let p = |n: &str| dir.join(n);
     py(&python, &[&tool("simulate.py"), &p("sim.sqlite")]);
     let s = |x: &Path| x.to_str().unwrap().to_owned();
-    run(&[
-        "simulate",
-        "storefront",
-        "--seconds",
-        "150",
-        "--seed",
-        "3",
-        "--out",
-        &s(&p("train.csv")),
-    ]);
-    run(&["preprocess", &s(&p("train.csv")), "--out", &s(&p("g"))]);
+    let g = storefront_graph(&dir);
     // The random baseline acts on any crowd, so the actions table surely has rows.
     let msg = run(&[
         "fit",
         "--graph",
-        &s(&p("g/graph.bin")),
+        &g,
         "--input",
         &s(&p("sim.sqlite")),
         "--out",

@@ -38,6 +38,35 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// A graph trained on 150 s of the store-front scene (seed 3): `dir/train.csv`
+/// preprocessed into `dir/g`. Returns the graph's path. Many tests fit with it.
+pub fn storefront_graph(dir: &std::path::Path) -> String {
+    let train = dir.join("train.csv");
+    let g = dir.join("g");
+    for args in [
+        vec![
+            "simulate",
+            "storefront",
+            "--seconds",
+            "150",
+            "--seed",
+            "3",
+            "--out",
+            train.to_str().unwrap(),
+        ],
+        vec![
+            "preprocess",
+            train.to_str().unwrap(),
+            "--out",
+            g.to_str().unwrap(),
+        ],
+    ] {
+        let o = crowdfit(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    }
+    g.join("graph.bin").to_str().unwrap().to_owned()
+}
+
 pub fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../fixtures")

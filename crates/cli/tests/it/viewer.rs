@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::{crowdfit, scratch, stderr};
+use crate::{crowdfit, scratch, stderr, storefront_graph};
 
 fn tool_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tools/viewer-test")
@@ -70,16 +70,7 @@ fn the_viewer_draws_what_the_csv_says_and_answers_a_click() {
     }
     let dir = scratch("viewer");
     let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
-    run(&[
-        "simulate",
-        "storefront",
-        "--seconds",
-        "150",
-        "--seed",
-        "3",
-        "--out",
-        &p("train.csv"),
-    ]);
+    let g = storefront_graph(&dir);
     run(&[
         "simulate",
         "storefront",
@@ -90,8 +81,6 @@ fn the_viewer_draws_what_the_csv_says_and_answers_a_click() {
         "--out",
         &p("test.csv"),
     ]);
-    run(&["preprocess", &p("train.csv"), "--out", &p("g")]);
-    let g = p("g/graph.bin");
     run(&[
         "fit",
         "--graph",
@@ -228,16 +217,7 @@ fn a_twenty_minute_scene_stays_small_and_opens_fast() {
     }
     let dir = scratch("viewer-20min");
     let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
-    run(&[
-        "simulate",
-        "storefront",
-        "--seconds",
-        "150",
-        "--seed",
-        "3",
-        "--out",
-        &p("train.csv"),
-    ]);
+    let g = storefront_graph(&dir);
     run(&[
         "simulate",
         "storefront",
@@ -248,8 +228,6 @@ fn a_twenty_minute_scene_stays_small_and_opens_fast() {
         "--out",
         &p("test.csv"),
     ]);
-    run(&["preprocess", &p("train.csv"), "--out", &p("g")]);
-    let g = p("g/graph.bin");
     for m in ["random", "random-vm"] {
         run(&[
             "fit",
