@@ -20,7 +20,7 @@ use crowdfit_pipeline::traj::{
     write_csv_string,
 };
 
-/// Iterations per target: 300 (with 9 targets, a few seconds in the test profile), or
+/// Iterations per target: 300 (with 12 targets, a few seconds in the test profile), or
 /// `CROWDFIT_FUZZ_ITERATIONS` for a long run.
 fn iterations() -> usize {
     std::env::var("CROWDFIT_FUZZ_ITERATIONS")
@@ -153,6 +153,42 @@ fn readers_give_errors_not_panics_on_mutated_inputs() {
             &String::from_utf8_lossy(b),
             EthOptions::default(),
         );
+    });
+    // TrajNet++ ndjson and Vadere footsteps, as crowdfit and Vadere write them.
+    let ndjson = crowdfit_pipeline::traj::write_trajnet_string(&g.scene, Some(&g.targets));
+    let ndjson: String = ndjson.lines().take(80).map(|l| format!("{l}\n")).collect();
+    run("ndjson", ndjson.as_bytes(), 5, |b| {
+        let _ = crowdfit_pipeline::traj::read_trajnet_str(
+            Path::new("f.ndjson"),
+            &String::from_utf8_lossy(b),
+            crowdfit_pipeline::traj::TrajnetOptions::default(),
+        );
+    });
+    let postvis = "pedestrianId simTime endTime-PID1 startX-PID1 startY-PID1 endX-PID1 endY-PID1 targetId-PID2\n\
+                   1 0.0 0.5 1.0 2.0 1.6 2.0 4\n2 0.3 0.8 1.0 3.5 1.5 3.5 4\n1 0.5 1.0 1.6 2.0 2.2 2.0 4\n";
+    run("vadere", postvis.as_bytes(), 6, |b| {
+        let _ = crowdfit_pipeline::traj::read_vadere_str(
+            Path::new("postvis.traj"),
+            &String::from_utf8_lossy(b),
+            crowdfit_pipeline::traj::VadereOptions::default(),
+        );
+    });
+    // A JuPedSim file crowdfit wrote, its bytes mutated (SQLite checks its own pages).
+    let dir = std::env::temp_dir().join(format!("crowdfit-sqlite-{}", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let db = dir.join("seed.sqlite");
+    let mut small = g.scene.clone();
+    small.people.truncate(3);
+    crowdfit_pipeline::traj::write_jupedsim(&db, &small, None).unwrap();
+    let seed = std::fs::read(&db).unwrap();
+    run("sqlite", &seed, 7, |b| {
+        let f = dir.join("m.sqlite");
+        if std::fs::write(&f, b).is_ok() {
+            let _ = crowdfit_pipeline::traj::read_jupedsim(
+                &f,
+                crowdfit_pipeline::traj::JupedsimOptions::default(),
+            );
+        }
     });
     run("groups", b"1 2\n3 4 5\n", 4, |b| {
         let dir = std::env::temp_dir().join(format!("crowdfit-groups-{}", std::process::id()));
