@@ -46,6 +46,9 @@ pub struct Args {
     /// the added `crowdfit_actions` table), or `-` for CSV on stdout.
     #[arg(long)]
     pub out: PathBuf,
+    /// The output's format, whatever its name (default: from the name; CSV for `-`).
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub out_format: Option<crate::flags::OutFormatArg>,
     /// POIs to add to the input, a CSV file with columns `id,x,y` (metres).
     #[arg(long, value_name = "FILE")]
     pub pois: Option<PathBuf>,
@@ -113,8 +116,13 @@ pub fn run(a: Args) -> Result<()> {
     );
     crowdfit_pipeline::Observer::end(&progress);
     let (scene, targets) = fitted?;
-    crowdfit_pipeline::inputs::write_scene(&a.out, &scene, Some(&targets))
-        .with_context(|| format!("writing {}", a.out.display()))?;
+    crowdfit_pipeline::inputs::write_scene_as(
+        &a.out,
+        a.out_format.map(crate::flags::OutFormatArg::format),
+        &scene,
+        Some(&targets),
+    )
+    .with_context(|| format!("writing {}", a.out.display()))?;
     if let (Some(path), Some(text)) = (&a.explain, &explained) {
         crowdfit_pipeline::artifact::write_atomic(path, text.as_bytes())?;
         crate::say!(

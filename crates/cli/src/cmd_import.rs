@@ -67,6 +67,9 @@ pub struct Args {
     /// inferred from the usual frame step: 2.5 annotations per second).
     #[arg(long, value_name = "FPS")]
     pub source_fps: Option<f64>,
+    /// The output's format, whatever its name (default: from the name; CSV for `-`).
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub out_format: Option<crate::flags::OutFormatArg>,
     /// Group file to attach: one group per line, member ids separated by spaces.
     #[arg(long)]
     pub groups: Option<PathBuf>,
@@ -100,7 +103,14 @@ pub fn run(a: Args) -> Result<()> {
     {
         anyhow::bail!("--source-fps must be a positive number of frames per second, found {f}");
     }
-    let loaded = inputs::import_with(&a.input, &p, a.groups.as_deref(), a.pois.as_deref(), &a.out)?;
+    let loaded = inputs::import_with(
+        &a.input,
+        &p,
+        a.groups.as_deref(),
+        a.pois.as_deref(),
+        a.out_format.map(crate::flags::OutFormatArg::format),
+        &a.out,
+    )?;
     let s = &loaded.scene;
     let (f0, f1) = s.frame_range();
     crate::say!(

@@ -324,3 +324,26 @@ impl TuneFlags {
         })
     }
 }
+
+/// Formats tagged tracks are written in (`--out-format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OutFormatArg {
+    /// annotated CSV with a `target` column
+    Csv,
+    /// TrajNet++ ndjson with `action` and `target` on the track lines
+    Ndjson,
+    /// JuPedSim SQLite with the `crowdfit_*` tables (a file, not `-`)
+    Sqlite,
+}
+
+impl OutFormatArg {
+    /// The pipeline's format.
+    pub fn format(self) -> crowdfit_pipeline::inputs::Format {
+        use crowdfit_pipeline::inputs::Format;
+        match self {
+            Self::Csv => Format::Csv,
+            Self::Ndjson => Format::Trajnet,
+            Self::Sqlite => Format::Jupedsim,
+        }
+    }
+}

@@ -295,15 +295,17 @@ pub fn import(
     groups: Option<&Path>,
     out: &Path,
 ) -> Result<LoadedScene> {
-    import_with(input, p, groups, None, out)
+    import_with(input, p, groups, None, None, out)
 }
 
-/// [`import`], adding the POIs of `pois` (a CSV of `id,x,y`).
+/// [`import`], adding the POIs of `pois` (a CSV of `id,x,y`), writing `out_format` when
+/// given (else the format `out`'s name says).
 pub fn import_with(
     input: &Path,
     p: &ImportParams,
     groups: Option<&Path>,
     pois: Option<&Path>,
+    out_format: Option<Format>,
     out: &Path,
 ) -> Result<LoadedScene> {
     let mut loaded = load_scene(input, p, groups)?;
@@ -328,7 +330,7 @@ pub fn import_with(
             };
             crowdfit_artifact::write(out, &artifact)?;
         }
-        _ => write_scene(out, &loaded.scene, None)?,
+        _ => write_scene_as(out, out_format, &loaded.scene, None)?,
     }
     Ok(loaded)
 }
@@ -412,8 +414,31 @@ pub fn write_scene(
     scene: &crowdfit_traj::Scene,
     targets: Option<&[Vec<Option<String>>]>,
 ) -> Result<()> {
+    write_scene_as(out, None, scene, targets)
+}
+
+/// [`write_scene`] in `format` when given (`-` then writes that format to stdout: CSV or
+/// ndjson), else in the one `out`'s name says.
+pub fn write_scene_as(
+    out: &Path,
+    format: Option<Format>,
+    scene: &crowdfit_traj::Scene,
+    targets: Option<&[Vec<Option<String>>]>,
+) -> Result<()> {
     if out == Path::new("-") {
-        let text = crowdfit_traj::write_csv_string(scene, targets)?;
+        let text = match format.unwrap_or(Format::Csv) {
+            Format::Csv => crowdfit_traj::write_csv_string(scene, targets)?,
+            Format::Trajnet => crowdfit_traj::write_trajnet_string(scene, targets),
+            other => {
+                return Err(Error::input(
+                    out,
+                    format!(
+                        "{} cannot go to stdout; write CSV or ndjson to `-`, or give a file",
+                        other.description()
+                    ),
+                ));
+            }
+        };
         use std::io::Write;
         let mut o = std::io::stdout().lock();
         return o
@@ -421,7 +446,7 @@ pub fn write_scene(
             .and_then(|()| o.flush())
             .map_err(|e| Error::io("writing", Path::new("<stdout>"), e));
     }
-    match Format::guess(out) {
+    match format.or_else(|| Format::guess(out)) {
         Some(Format::Csv) => {
             crowdfit_traj::write_csv(out, scene, targets)?;
             // The CSV has no place for groups: they go beside it, in the group-file format

@@ -138,6 +138,38 @@ fn fitted_tracks_round_trip_through_ndjson_and_sqlite() {
     let piped = String::from_utf8(o.stdout).unwrap();
     same_people(&fit, &piped, "stdin → stdout");
     assert!(!dir.join("-").exists(), "`-` is not a file name");
+    // ndjson to stdout, read back.
+    let o = crowdfit(&[
+        "import",
+        &p("fit.csv"),
+        "--out",
+        "-",
+        "--out-format",
+        "ndjson",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let nd = stdout(&o);
+    assert!(nd.starts_with("{\"scene\""), "{}", &nd[..80.min(nd.len())]);
+    std::fs::write(p("piped.ndjson"), &nd).unwrap();
+    run(&["import", &p("piped.ndjson"), "--out", &p("piped.csv")]);
+    same_people(
+        &fit,
+        &std::fs::read_to_string(p("piped.csv")).unwrap(),
+        "ndjson on stdout",
+    );
+    let o = crowdfit(&[
+        "import",
+        &p("fit.csv"),
+        "--out",
+        "-",
+        "--out-format",
+        "sqlite",
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("stdout"),
+        "{}",
+        stderr(&o)
+    );
     let o = crowdfit(&["import", &p("crowd.csv"), "--out", &p("x.txt")]);
     assert!(
         !o.status.success() && stderr(&o).contains(".ndjson"),
