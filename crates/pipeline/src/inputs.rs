@@ -57,17 +57,6 @@ impl Format {
         }
     }
 
-    /// Every format, for messages.
-    pub const ALL: [Format; 7] = [
-        Self::Csv,
-        Self::Vsp,
-        Self::Eth,
-        Self::Scene,
-        Self::Jupedsim,
-        Self::Trajnet,
-        Self::Vadere,
-    ];
-
     /// What the format is, for people.
     pub fn description(self) -> &'static str {
         match self {
@@ -103,6 +92,23 @@ pub struct LoadedScene {
     /// Digest of the input file (of its payload for artifacts).
     pub digest: Digest,
     pub format: Format,
+}
+
+/// The CSV reader's options under `p` (files and stdin alike).
+fn csv_options(p: &ImportParams) -> CsvOptions {
+    CsvOptions {
+        fps: p.fps,
+        max_gap_frames: p.max_gap_frames,
+    }
+}
+
+/// The ndjson reader's options under `p` (files and stdin alike).
+fn trajnet_options(p: &ImportParams) -> crowdfit_traj::TrajnetOptions {
+    crowdfit_traj::TrajnetOptions {
+        fps: p.fps,
+        source_fps: p.source_fps,
+        max_gap_s: (p.max_gap_frames as f64 / p.fps).max(1.0),
+    }
 }
 
 /// The format of `path`: the one given, else the one its name suggests.
@@ -141,13 +147,7 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
         _ => {
             let digest = crowdfit_artifact::digest_file(path)?;
             let (s, r) = match format {
-                Format::Csv => read_csv(
-                    path,
-                    CsvOptions {
-                        fps: p.fps,
-                        max_gap_frames: p.max_gap_frames,
-                    },
-                )?,
+                Format::Csv => read_csv(path, csv_options(p))?,
                 Format::Vsp => read_vsp(
                     path,
                     VspOptions {
@@ -170,14 +170,7 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
                         max_gap_s: p.max_gap_frames as f64 / p.fps,
                     },
                 )?,
-                Format::Trajnet => crowdfit_traj::read_trajnet(
-                    path,
-                    crowdfit_traj::TrajnetOptions {
-                        fps: p.fps,
-                        source_fps: p.source_fps,
-                        max_gap_s: (p.max_gap_frames as f64 / p.fps).max(1.0),
-                    },
-                )?,
+                Format::Trajnet => crowdfit_traj::read_trajnet(path, trajnet_options(p))?,
                 // (Scene artifacts were read above.)
                 Format::Vadere | Format::Scene => crowdfit_traj::read_vadere(
                     path,
@@ -211,23 +204,8 @@ fn load_stdin(p: &ImportParams, groups: Option<&Path>) -> Result<LoadedScene> {
         .map_err(|e| Error::io("reading", name, e))?;
     let format = p.format.unwrap_or(Format::Csv);
     let (mut scene, mut report) = match format {
-        Format::Csv => crowdfit_traj::read_csv_str(
-            name,
-            &text,
-            CsvOptions {
-                fps: p.fps,
-                max_gap_frames: p.max_gap_frames,
-            },
-        )?,
-        Format::Trajnet => crowdfit_traj::read_trajnet_str(
-            name,
-            &text,
-            crowdfit_traj::TrajnetOptions {
-                fps: p.fps,
-                source_fps: p.source_fps,
-                max_gap_s: (p.max_gap_frames as f64 / p.fps).max(1.0),
-            },
-        )?,
+        Format::Csv => crowdfit_traj::read_csv_str(name, &text, csv_options(p))?,
+        Format::Trajnet => crowdfit_traj::read_trajnet_str(name, &text, trajnet_options(p))?,
         other => {
             return Err(Error::input(
                 name,

@@ -142,6 +142,9 @@ pub fn graph_stage(
         let ex: Artifact<ExamplesBody> = crowdfit_artifact::read(examples)?;
         let m: Artifact<MapsBody> = crowdfit_artifact::read(maps)?;
         let c: Artifact<ClustersBody> = crowdfit_artifact::read(clusters)?;
+        for w in graph_warnings(&m.body.maps) {
+            obs.note(&format!("warning: {w}"));
+        }
         obs.message("building the action graph");
         Ok(GraphBody {
             graph: build_graph(ex.body.params, ex.body.fps, m.body.maps, c.body, p.clone())?,
@@ -161,18 +164,17 @@ pub struct Preprocessed {
 /// Fewer examples than this behind a validity region make it a guess worth a warning.
 pub const FEW_EXAMPLES: u64 = 10;
 
-/// What about a graph a user should hear: no actions at all, validity regions from a
-/// handful of examples.
-pub fn graph_warnings(g: &crowdfit_runtime::Graph) -> Vec<String> {
+/// What about a graph a user should hear, from the maps it is built of: no actions at
+/// all, validity regions from a handful of examples. The graph stage says them.
+pub fn graph_warnings(m: &crowdfit_maps::Maps) -> Vec<String> {
     let mut out = Vec::new();
-    if g.actions().len() <= 1 {
+    if m.actions.len() <= 1 {
         out.push(
             "the inputs have no action tags, so the graph has only `none` and will tag \
              nothing; tag them first (`crowdfit annotate`)"
                 .to_owned(),
         );
     }
-    let m = g.maps();
     for (a, am) in m.per_action.iter().enumerate() {
         if m.constrained(a as u16) && am.examples < FEW_EXAMPLES {
             out.push(format!(
@@ -251,11 +253,6 @@ pub fn preprocess(
     any |= !maps_stage(&examples, &o.maps, &maps, force, obs)?.up_to_date;
     any |= !cluster_stage(&examples, &maps, &o.cluster, &clusters, force, obs)?.up_to_date;
     any |= !graph_stage(&examples, &maps, &clusters, &o.graph, &graph, force, obs)?.up_to_date;
-    if any {
-        for w in graph_warnings(&crowdfit_runtime::Graph::load(&graph)?) {
-            obs.note(&format!("warning: {w}"));
-        }
-    }
     Ok(Preprocessed {
         graph,
         recomputed: any,

@@ -34,7 +34,7 @@ pub struct PoiInput {
 }
 
 /// What an action is directed at.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum TargetId {
     /// Another agent, by its id.
     Agent(u64),

@@ -4,7 +4,6 @@
 use crowdfit_cluster::EdgeScore;
 use crowdfit_maps::Validity;
 use crowdfit_traj::NONE;
-use serde::Serialize;
 
 use crate::ActionId;
 use crate::agent::{Scratch, Snapshot, TargetId};
@@ -14,7 +13,7 @@ use crate::params::Method;
 pub const EVIDENCE: usize = 3;
 
 /// One decision of one agent, explained ([`crate::Fitter::explain`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Explanation {
     /// The agent.
     pub agent: u64,
@@ -33,7 +32,7 @@ pub struct Explanation {
 }
 
 /// A candidate action of a decision.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Candidate {
     /// The action.
     pub action: ActionId,
@@ -54,7 +53,7 @@ pub struct Candidate {
 }
 
 /// A validity verdict.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
     /// The action's validity test fails: it is not a candidate.
     Invalid,
@@ -65,7 +64,7 @@ pub enum Verdict {
 }
 
 /// A training example behind a score: a representative and where it came from.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Evidence {
     /// The training video's name ([`crate::Graph::sources`]).
     pub source: String,

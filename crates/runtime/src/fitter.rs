@@ -95,8 +95,8 @@ pub struct Step<'a> {
     pub explanations: &'a [Explanation],
 }
 
-/// Sorts a call's agents by id and checks them and the POIs.
-fn check_input(agents: &mut [AgentInput], pois: &[PoiInput]) -> Result<(), InputError> {
+/// Sorts a call's agents and POIs by id and checks them.
+fn check_input(agents: &mut [AgentInput], pois: &mut [PoiInput]) -> Result<(), InputError> {
     for a in agents.iter() {
         if !a.pos.is_finite() || a.heading.is_some_and(|h| !h.is_finite()) {
             return Err(InputError::NonFiniteAgent(a.id));
@@ -106,16 +106,12 @@ fn check_input(agents: &mut [AgentInput], pois: &[PoiInput]) -> Result<(), Input
     if let Some(w) = agents.windows(2).find(|w| w[0].id == w[1].id) {
         return Err(InputError::DuplicateAgent(w[0].id));
     }
-    let mut ids: Vec<u64> = Vec::with_capacity(pois.len());
-    for p in pois {
-        if !p.pos.is_finite() {
-            return Err(InputError::NonFinitePoi(p.id));
-        }
-        ids.push(p.id);
+    if let Some(p) = pois.iter().find(|p| !p.pos.is_finite()) {
+        return Err(InputError::NonFinitePoi(p.id));
     }
-    ids.sort_unstable();
-    if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
-        return Err(InputError::DuplicatePoi(w[0]));
+    pois.sort_by_key(|p| p.id);
+    if let Some(w) = pois.windows(2).find(|w| w[0].id == w[1].id) {
+        return Err(InputError::DuplicatePoi(w[0].id));
     }
     Ok(())
 }
@@ -221,9 +217,9 @@ impl Fitter {
         check_weight("weight", w)?;
         let a = self.action_id(action)? as usize;
         let n = self.graph.actions.len();
-        let weights = match self.agents.binary_search_by_key(&agent, |x| x.id) {
-            Ok(i) => &mut self.agents[i].weights,
-            Err(_) => self.pending.entry(agent).or_default(),
+        let weights = match self.find_mut(agent) {
+            Some(a) => &mut a.weights,
+            None => self.pending.entry(agent).or_default(),
         };
         if weights.is_empty() {
             *weights = vec![1.0; n];
@@ -336,13 +332,12 @@ impl Fitter {
         let mut input = std::mem::take(&mut self.input);
         input.clear();
         input.extend_from_slice(agents);
-        let checked = check_input(&mut input, pois);
+        let mut sorted_pois = pois.to_vec();
+        let checked = check_input(&mut input, &mut sorted_pois);
         if let Err(e) = checked {
             self.input = input;
             return Err(e.into());
         }
-        let mut sorted_pois = pois.to_vec();
-        sorted_pois.sort_by_key(|p| p.id);
         self.pois = sorted_pois;
         self.events.clear();
         self.explained.clear();
@@ -534,23 +529,39 @@ impl Fitter {
     /// the fitter records explanations ([`FitterParams::with_explain`]) and the agent
     /// has decided since it joined.
     pub fn explain(&self, id: u64) -> Option<&Explanation> {
-        self.all().find(|a| a.id == id)?.last.as_deref()
+        self.find(id)?.last.as_deref()
     }
 
     /// What agent `id`'s current action does to walking, learned from the training
     /// tracks ([`Graph::locomotion`]): a host scales its speed by `speed_factor`, stops
     /// it with probability `stop_share`, turns it toward the tag's target by `facing`.
     pub fn locomotion(&self, id: u64) -> Option<Locomotion> {
-        let a = self.all().find(|a| a.id == id)?;
+        let a = self.find(id)?;
         Some(self.graph.locomotion(ActionId(a.action)))
     }
 
     /// The current tag of an agent.
     pub fn tag(&self, id: u64) -> Option<Tag> {
-        self.all().find(|a| a.id == id).map(|a| Tag {
+        self.find(id).map(|a| Tag {
             action: ActionId(a.action),
             target: a.target,
         })
+    }
+
+    /// The present agent `id`: the three lists are each sorted by id.
+    fn find(&self, id: u64) -> Option<&Agent> {
+        [&self.agents, &self.ready, &self.joining]
+            .into_iter()
+            .find_map(|l| l.binary_search_by_key(&id, |a| a.id).ok().map(|i| &l[i]))
+    }
+
+    fn find_mut(&mut self, id: u64) -> Option<&mut Agent> {
+        [&mut self.agents, &mut self.ready, &mut self.joining]
+            .into_iter()
+            .find_map(|l| {
+                let i = l.binary_search_by_key(&id, |a| a.id).ok()?;
+                Some(&mut l[i])
+            })
     }
 
     /// Every agent present: those that took part in a graph frame, then those waiting

@@ -56,7 +56,7 @@ pub use graph::{Graph, Node};
 pub use params::{FitterParams, Method};
 
 /// An action of a graph's action set; [`ActionId::NONE`] is no action.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ActionId(pub u16);
 
 impl ActionId {

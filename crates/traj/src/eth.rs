@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::csv_io::{bad, stem};
+use crate::points::{Sample, Samples, usual_step};
 use crate::resample::{Obs, Resampling, tracks_from_obs};
 use crate::{Error, ImportReport, Scene, Vec2};
 
@@ -99,7 +100,6 @@ pub fn read_eth_str(
             expected: "obsmat rows `frame id pos_x pos_z pos_y v_x v_z v_y`".to_owned(),
         });
     }
-    let mut steps: Vec<f64> = Vec::new();
     for (id, obs) in rows.iter_mut() {
         obs.sort_by(|a, b| a.0.total_cmp(&b.0));
         for w in obs.windows(2) {
@@ -112,19 +112,23 @@ pub fn read_eth_str(
                     first_line: w[1].2.min(w[0].2),
                 });
             }
-            steps.push(w[1].0 - w[0].0);
         }
     }
     // The annotation step is the most frequent one (ties: the smallest). A median would
     // let a few far-apart rows stand for it and squash every track.
-    let mut counts: std::collections::BTreeMap<i64, usize> = std::collections::BTreeMap::new();
-    for st in &steps {
-        *counts.entry(*st as i64).or_default() += 1;
-    }
-    let step = counts
+    let frames: Samples = rows
         .iter()
-        .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
-        .map_or(10.0, |(s, _)| *s as f64);
+        .map(|(id, obs)| {
+            let s = obs.iter().map(|&(t, pos, line)| Sample {
+                t,
+                pos,
+                line,
+                tag: crate::NONE,
+            });
+            (id.to_string(), s.collect())
+        })
+        .collect();
+    let step = usual_step(&frames).unwrap_or(10.0);
     let source_fps = opts.source_fps.unwrap_or(2.5 * step);
     let scale = opts.fps / source_fps;
     let how = Resampling {

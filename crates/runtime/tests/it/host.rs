@@ -600,3 +600,50 @@ fn graphs_are_shared_and_fitters_move_between_threads() {
         assert!(h.join().unwrap() > 0);
     }
 }
+
+#[test]
+fn weights_reach_an_agent_that_joined_between_graph_frames() {
+    let g = graph();
+    let run = |mute: bool| {
+        let mut f = Fitter::new(g.clone(), FitterParams::default().with_seed(5)).unwrap();
+        let fps = f.graph().fps();
+        let pair = |t: f64| {
+            [
+                walker(1, 1.3 * t),
+                AgentInput {
+                    id: 2,
+                    pos: Vec2::new(1.3 * t, 1.25),
+                    heading: None,
+                },
+            ]
+        };
+        f.step_at(0.0, &pair(0.0)[..1], &[]).unwrap();
+        // Agent 2 arrives half a graph frame later: no frame runs, it waits.
+        assert_eq!(
+            f.step_at(0.5 / fps, &pair(0.5 / fps), &[]).unwrap().frames,
+            0
+        );
+        if mute {
+            for a in g.actions().names().iter().skip(1) {
+                f.set_agent_weight(2, a, 0.0).unwrap();
+            }
+        }
+        let mut acted = 0;
+        for k in 1..(120.0 * fps) as i64 {
+            let t = k as f64 / fps;
+            let step = f.step_at(t, &pair(t), &[]).unwrap();
+            acted += step
+                .tags
+                .iter()
+                .filter(|(id, tg)| *id == 2 && !tg.action.is_none())
+                .count();
+        }
+        acted
+    };
+    assert!(run(false) > 0, "the pair acts when free");
+    assert_eq!(
+        run(true),
+        0,
+        "weights set while it waited for its first frame hold"
+    );
+}
