@@ -180,6 +180,10 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
                     },
                 )?,
             };
+            let mut s = s;
+            if format != Format::Csv {
+                s.name_numbered_people();
+            }
             (s, r, digest)
         }
     };
@@ -205,7 +209,11 @@ fn load_stdin(p: &ImportParams, groups: Option<&Path>) -> Result<LoadedScene> {
     let format = p.format.unwrap_or(Format::Csv);
     let (mut scene, mut report) = match format {
         Format::Csv => crowdfit_traj::read_csv_str(name, &text, csv_options(p))?,
-        Format::Trajnet => crowdfit_traj::read_trajnet_str(name, &text, trajnet_options(p))?,
+        Format::Trajnet => {
+            let (mut s, r) = crowdfit_traj::read_trajnet_str(name, &text, trajnet_options(p))?;
+            s.name_numbered_people();
+            (s, r)
+        }
         other => {
             return Err(Error::input(
                 name,

@@ -54,6 +54,9 @@ pub struct Poi {
     pub pos: Vec2,
 }
 
+/// The letter put before a numbered person's id (`12` becomes `p12`).
+pub const PERSON_PREFIX: char = 'p';
+
 /// What was seen or simulated.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Scene {
@@ -76,6 +79,30 @@ impl Scene {
                 .windows(2)
                 .map(move |w| (w[1] - w[0]).length() * self.fps)
         })
+    }
+
+    /// Gives every person whose id is a number (as the formats that number people write
+    /// them: vsp, obsmat, TrajNet++, JuPedSim, Vadere) the id `p<N>`, pieces `N~k` becoming
+    /// `p<N>~k`, in the groups too, so that a table reader that guesses types reads ids as
+    /// text (a `target` column with gaps is otherwise read as floats, `3.0`, and no longer
+    /// matches `id`). The scene is left in canonical order.
+    pub fn name_numbered_people(&mut self) {
+        let rename = |id: &mut String| {
+            let head = id.split('~').next().unwrap_or("");
+            let digits = head.strip_prefix('-').unwrap_or(head);
+            if !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()) {
+                id.insert(0, PERSON_PREFIX);
+            }
+        };
+        for t in &mut self.people {
+            rename(&mut t.id);
+        }
+        for g in &mut self.groups {
+            for id in g {
+                rename(id);
+            }
+        }
+        self.canonicalize();
     }
 
     /// An empty scene.
@@ -275,7 +302,8 @@ impl Body for SceneBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFSC",
         name: "scene",
-        schema_version: 1,
+        // 2: people numbered by their source are named `p<N>`.
+        schema_version: 2,
         remake: "crowdfit import --format FORMAT INPUT --out scene.bin",
     };
 }
@@ -292,6 +320,31 @@ mod tests {
             tags: tags.to_vec(),
             gaze_deg: None,
         }
+    }
+
+    #[test]
+    fn numbered_people_get_names() {
+        let mut s = Scene::new("t", 25.0);
+        for id in ["10", "10~2", "9", "-3", "ann", "p7", "3b"] {
+            s.people.push(track(id, 0, &[0]));
+        }
+        s.groups = vec![
+            vec!["10".into(), "ann".into()],
+            vec!["9".into(), "10~2".into()],
+        ];
+        s.canonicalize();
+        s.name_numbered_people();
+        let mut ids: Vec<&str> = s.people.iter().map(|t| t.id.as_str()).collect();
+        let canonical = ids.clone();
+        ids.sort_unstable();
+        assert_eq!(ids, ["3b", "ann", "p-3", "p10", "p10~2", "p7", "p9"]);
+        assert_eq!(canonical, ids, "left in canonical order");
+        let groups: Vec<Vec<&str>> = s
+            .groups
+            .iter()
+            .map(|g| g.iter().map(String::as_str).collect())
+            .collect();
+        assert_eq!(groups, [vec!["ann", "p10"], vec!["p10~2", "p9"]]);
     }
 
     #[test]

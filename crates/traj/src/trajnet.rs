@@ -200,12 +200,18 @@ pub fn read_trajnet_str(
 }
 
 /// Pedestrian numbers for TrajNet++ (which wants integers): the ids themselves when they
-/// all are distinct non-negative integers, else 1, 2, … in track order.
+/// all are distinct non-negative integers, bare or as the `p<N>` that numbered formats
+/// are read as, else 1, 2, … in track order.
 pub(crate) fn numeric_ids(scene: &Scene) -> Vec<i64> {
     let parsed: Vec<Option<i64>> = scene
         .people
         .iter()
-        .map(|t| t.id.parse::<i64>().ok().filter(|v| *v >= 0))
+        .map(|t| {
+            let n =
+                t.id.strip_prefix(crate::scene::PERSON_PREFIX)
+                    .unwrap_or(&t.id);
+            n.parse::<i64>().ok().filter(|v| *v >= 0)
+        })
         .collect();
     let distinct: BTreeSet<i64> = parsed.iter().flatten().copied().collect();
     if parsed.iter().all(Option::is_some) && distinct.len() == parsed.len() {

@@ -195,16 +195,18 @@ fn vadere_postvis_reads_as_tracks() {
     );
     let rows = people(&std::fs::read_to_string(&out).unwrap());
     // Pedestrian 1 starts at (1, 2) at 0 s and walks 1.2 m/s along y = 2.
-    let first = &rows[&(0, "1".to_owned())];
+    // Vadere numbers its pedestrians; crowdfit names them p1, p2 so they read as text.
+    let first = &rows[&(0, "p1".to_owned())];
     assert!((first.0 - 1.0).abs() < 1e-9 && (first.1 - 2.0).abs() < 1e-9);
-    let later = &rows[&(10, "1".to_owned())];
+    let later = &rows[&(10, "p1".to_owned())];
     assert!((later.0 - (1.0 + 1.2 * 0.4)).abs() < 1e-3, "{later:?}");
     // Pedestrian 2 appears at 0.3 s: from frame 8.
-    assert!(
-        rows.keys()
-            .filter(|(_, id)| id == "2")
-            .all(|(f, _)| *f >= 8)
-    );
+    let second: Vec<i64> = rows
+        .keys()
+        .filter(|(_, id)| id == "p2")
+        .map(|k| k.0)
+        .collect();
+    assert_eq!(second.first(), Some(&8), "{second:?}");
     let o = crowdfit(&["inspect", src.to_str().unwrap()]);
     assert!(stdout(&o).contains("Vadere"), "{}", stdout(&o));
 }
@@ -278,6 +280,24 @@ fn jupedsim_simulates_crowdfit_fits_pedpy_reads() {
     assert_eq!(v["max_position_difference_m"], 0.0, "{v}");
     assert_eq!(v["points_in_walkable_area"], v["rows"], "{v}");
     assert!(v["action_rows"].as_u64().unwrap() > 100, "{v}");
+    // JuPedSim numbers people; as a CSV their ids and targets read back as text with
+    // pandas' defaults, and the targets still match the ids.
+    run(&[
+        "fit",
+        "--graph",
+        &g,
+        "--input",
+        &s(&p("sim.sqlite")),
+        "--out",
+        &s(&p("fitted.csv")),
+        // (Plain random keeps talking to people who have left; this one checks.)
+        "--method",
+        "random-vm",
+    ]);
+    let out = py(&python, &[&tool("read_table.py"), &p("fitted.csv")]);
+    println!("{out}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!(v["targets_naming_people"].as_u64().unwrap() > 10, "{v}");
 }
 
 /// `--source-fps` says what an obsmat file's frame numbers count.
