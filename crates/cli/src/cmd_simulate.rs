@@ -23,6 +23,8 @@ pub enum KindArg {
     Flock,
     /// individuals crossing both ways (social forces)
     Rules,
+    /// the same crossing crowd with ORCA collision avoidance (dodgy_2d, as Bevy games use)
+    Orca,
     /// agents steering by the most similar stored example (needs --examples)
     ExampleBased,
 }
@@ -31,8 +33,8 @@ pub enum KindArg {
 ///
 /// `storefront` is tagged by the behaviour model of docs/storefront.md, `plaza` by the
 /// plaza convention of docs/annotators.md; both get a `target` column naming whom or what
-/// each action is directed at. `flock` and `rules`
-/// are untagged crowds to fit behaviours to. All share one world: a sidewalk along +x
+/// each action is directed at. `flock`, `rules` and
+/// `orca` are untagged crowds to fit behaviours to. All share one world: a sidewalk along +x
 /// with window POIs along its far edge.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -44,8 +46,8 @@ pub struct Args {
     /// Duration in seconds [default: 300 for storefront, 120 otherwise].
     #[arg(long)]
     pub seconds: Option<f64>,
-    /// Number of agents (flock, rules) or most people at once (storefront) [default: 12
-    /// flock, 10 rules, 18 storefront].
+    /// Number of agents (flock, rules, orca) or most people at once (storefront)
+    /// [default: 12 flock, 10 rules and orca, 18 storefront].
     #[arg(long)]
     pub agents: Option<usize>,
     /// Frames per second.
@@ -89,6 +91,7 @@ pub fn run(a: Args) -> Result<()> {
         KindArg::Plaza => Kind::Plaza,
         KindArg::Flock => Kind::Flock,
         KindArg::Rules => Kind::Rules,
+        KindArg::Orca => Kind::Orca,
         KindArg::ExampleBased => Kind::ExampleBased,
     };
     // Flags another kind would use are ignored: say so rather than silently.

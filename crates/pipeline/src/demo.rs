@@ -10,6 +10,7 @@ use std::time::Instant;
 use crowdfit_runtime::{FitterParams, Graph, Method};
 use crowdfit_sim::example_based::ExampleCrowdParams;
 use crowdfit_sim::flock::FlockParams;
+use crowdfit_sim::orca::OrcaParams;
 use crowdfit_sim::rules::RulesParams;
 use crowdfit_sim::storefront::StorefrontParams;
 use crowdfit_traj::{Scene, write_csv};
@@ -149,6 +150,13 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         },
         c.seed + 3,
     );
+    let orca = crowdfit_sim::orca::generate(
+        &OrcaParams {
+            seconds: c.crowd_seconds,
+            ..OrcaParams::default()
+        },
+        c.seed + 5,
+    );
     let example_based = crowdfit_sim::example_based::generate(
         &[&train.scene],
         &ExampleCrowdParams {
@@ -160,6 +168,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
     write_csv(&path("example-based.csv"), &example_based, None)?;
     write_csv(&path("flock.csv"), &flock, None)?;
     write_csv(&path("rules.csv"), &rules, None)?;
+    write_csv(&path("orca.csv"), &orca, None)?;
 
     // 2. Preprocess, with every default.
     phase("preprocessing the training scene into an action graph");
@@ -197,6 +206,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         ("flock".into(), flock),
         ("example-based".into(), example_based),
         ("rule-based".into(), rules),
+        ("ORCA (dodgy_2d)".into(), orca),
     ];
     for (label, file) in [
         ("UCY zara01", "ucy/crowds_zara01.vsp"),

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use crowdfit_sim::World;
 use crowdfit_sim::example_based::ExampleCrowdParams;
 use crowdfit_sim::flock::FlockParams;
+use crowdfit_sim::orca::OrcaParams;
 use crowdfit_sim::plaza::PlazaParams;
 use crowdfit_sim::rules::RulesParams;
 use crowdfit_sim::storefront::{BehaviourParams, StorefrontParams};
@@ -26,6 +27,8 @@ pub enum Kind {
     Flock,
     /// Individuals crossing both ways (social forces).
     Rules,
+    /// The same crossing crowd with ORCA collision avoidance (`dodgy_2d`).
+    Orca,
     /// Agents steering by the most similar stored example (needs example scenes).
     ExampleBased,
 }
@@ -38,6 +41,7 @@ impl Kind {
             Kind::Plaza => "plaza",
             Kind::Flock => "flock",
             Kind::Rules => "rules",
+            Kind::Orca => "orca",
             Kind::ExampleBased => "example-based",
         }
     }
@@ -50,7 +54,7 @@ pub struct SimulateOptions {
     pub seed: u64,
     /// Duration, seconds (`None`: the generator's default).
     pub seconds: Option<f64>,
-    /// Agents (flock, rules) or most people at once (store-front, example-based)
+    /// Agents (flock, rules, orca) or most people at once (store-front, example-based)
     /// (`None`: the generator's default).
     pub agents: Option<usize>,
     pub fps: f64,
@@ -168,6 +172,17 @@ pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Target
                 ..d
             };
             (crowdfit_sim::rules::generate(&p, o.seed), None)
+        }
+        Kind::Orca => {
+            let d = OrcaParams::default();
+            let p = OrcaParams {
+                seconds: o.seconds.unwrap_or(d.seconds),
+                fps: o.fps,
+                world,
+                agents: o.agents.unwrap_or(d.agents),
+                ..d
+            };
+            (crowdfit_sim::orca::generate(&p, o.seed), None)
         }
         Kind::ExampleBased => {
             if o.examples.is_empty() {

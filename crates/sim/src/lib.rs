@@ -5,6 +5,8 @@
 //!   annotator would (`docs/storefront.md`).
 //! - [`flock`]: one large group walking together (Reynolds 1987 boids plus goal seeking).
 //! - [`rules`]: individuals crossing in both directions (Helbing & Molnár 1995 social forces).
+//! - [`orca`]: the same crossing crowd with ORCA collision avoidance (van den Berg et al.
+//!   2011) through the `dodgy_2d` crate, steppable live ([`orca::OrcaCrowd`]).
 //! - [`example_based`] (feature `example-based`): agents steering by the most similar
 //!   stored example of annotated scenes (Lerner, Chrysanthou and Lischinski 2007), with the
 //!   fitter's own configurations and similarity.
@@ -21,6 +23,7 @@ pub mod conventions;
 #[cfg(feature = "example-based")]
 pub mod example_based;
 pub mod flock;
+pub mod orca;
 pub mod plaza;
 mod rng;
 pub mod rules;
