@@ -15,14 +15,34 @@ pub struct Args {
 
 #[derive(Debug, clap::Subcommand)]
 pub enum What {
-    /// Replay the paper's §6.2 experiments (3000 frames; graphs from about 5k, 25k and 50k
-    /// examples; 6, 11, 20 and 40 agents in a small region) plus 1,000 and 10,000 agents in
-    /// a large area, and report wall time, decisions/s, agent-frames/s, frame times, peak
-    /// memory, graph size, and the ratio to the exhaustive reference query.
+    /// Replay the paper's §6.2 experiments and large crowds, each beside a crowd
+    /// simulator's own step.
+    ///
+    /// Rows: graphs from about 5k, 25k, 50k and 500k examples (the last: ten store-front
+    /// videos pooled) with 6 to 40 agents and turnover for 3000 frames; the densest case
+    /// through the code path of `crowdfit fit` (files in and out); 1,000, 10,000 and
+    /// 100,000 agents in a large area. Every live row steps an ORCA crowd (dodgy_2d) and
+    /// the fitter on it, interleaved, and reports the fitter's time over ORCA's, decisions
+    /// and agent-frames per second, mean and worst frame, peak memory, graph size and the
+    /// exhaustive reference's time over the fast query's (and whether their tags agree).
+    /// Each row is the median of --reps runs, with the range.
     Scale {
-        /// A CI-sized run: fewer frames, no 10,000-agent crowd.
+        /// A CI-sized run (under a minute): the 5k graph, 250 frames, 1,000 agents at most.
         #[arg(long)]
         quick: bool,
+        /// Runs of every row.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+        reps: u32,
+        /// Leave out the 500k-example graph (its preprocessing takes the most memory).
+        #[arg(long)]
+        no_huge_graph: bool,
+        /// Leave out the 100,000-agent crowd.
+        #[arg(long)]
+        no_100k: bool,
+        /// Run only the rows whose name contains TEXT (to profile one, for example
+        /// "100000 agents").
+        #[arg(long, value_name = "TEXT")]
+        only: Option<String>,
         /// Also write the table as CSV.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -30,8 +50,22 @@ pub enum What {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let What::Scale { quick, csv } = a.what;
-    let r = crowdfit_pipeline::bench::scale(quick, &Progress::default())?;
+    let What::Scale {
+        quick,
+        reps,
+        no_huge_graph,
+        no_100k,
+        only,
+        csv,
+    } = a.what;
+    let options = crowdfit_pipeline::bench::ScaleOptions {
+        quick,
+        reps: reps as usize,
+        huge_graph: !no_huge_graph,
+        hundred_thousand: !no_100k,
+        only,
+    };
+    let r = crowdfit_pipeline::bench::scale(&options, &Progress::default())?;
     print!("{}", r.markdown);
     if let Some(p) = csv {
         crowdfit_pipeline::artifact::write_atomic(&p, r.csv.as_bytes())?;

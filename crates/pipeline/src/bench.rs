@@ -1,6 +1,14 @@
-//! `bench scale`: the paper's §6.2 experiments and large crowds, measured.
+//! `bench scale`: the paper's §6.2 experiments and large crowds, each measured against a
+//! crowd simulator's own step in the same run.
+//!
+//! Every live row steps an ORCA crowd (`crowdfit_sim::orca`, the `dodgy_2d` crate) and a
+//! fitter on it frame by frame, as a game would: ORCA moves the agents, the fitter tags
+//! them. Both are timed separately, interleaved in one process on the same thread pool,
+//! so their ratio holds on a machine whose speed moves from day to day. Each row is
+//! repeated and reported as the median with the range.
 
 use std::fmt::Write as _;
+use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -9,28 +17,96 @@ use crowdfit_cluster::{ClusterParams, cluster_examples};
 use crowdfit_extract::{ExtractParams, extract};
 use crowdfit_maps::{MapParams, build_maps};
 use crowdfit_runtime::build::{GraphBody, GraphParams, build_graph, with_exhaustive_query};
-use crowdfit_runtime::{Fitter, FitterParams, Graph, SceneFeed};
+use crowdfit_runtime::{AgentInput, Fitter, FitterParams, Graph, PoiInput, id_of};
 use crowdfit_sim::World;
+use crowdfit_sim::orca::{OrcaCrowd, OrcaParams};
 use crowdfit_sim::rules::RulesParams;
 use crowdfit_sim::storefront::StorefrontParams;
 use crowdfit_traj::Scene;
 
-use crate::{Observer, Result};
+use crate::{Error, Observer, Quiet, Result};
+
+/// What `bench scale` runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScaleOptions {
+    /// A CI-sized run: the 5k graph, fewer frames, 1,000 agents at most.
+    pub quick: bool,
+    /// Repetitions of every row (the table gives the median and the range).
+    pub reps: usize,
+    /// Also build the 500k-example graph (ten store-front videos pooled) and run on it.
+    pub huge_graph: bool,
+    /// Also run 100,000 agents.
+    pub hundred_thousand: bool,
+    /// Run only the rows whose name contains this text (for profiling one row).
+    pub only: Option<String>,
+}
+
+impl Default for ScaleOptions {
+    fn default() -> Self {
+        Self {
+            quick: false,
+            reps: 3,
+            huge_graph: true,
+            hundred_thousand: true,
+            only: None,
+        }
+    }
+}
+
+/// The median and range of repeated measurements.
+#[derive(Debug, Clone, Copy)]
+struct Spread {
+    median: f64,
+    lo: f64,
+    hi: f64,
+}
+
+fn spread(xs: &[f64]) -> Spread {
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let median = if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    };
+    Spread {
+        median,
+        lo: v.first().copied().unwrap_or(f64::NAN),
+        hi: v.last().copied().unwrap_or(f64::NAN),
+    }
+}
+
+/// One repetition of a row.
+#[derive(Debug, Clone, Default)]
+struct Rep {
+    /// Seconds in the fitter (a live row: its steps; the file row: the whole `fit`).
+    fit_s: f64,
+    /// Seconds in ORCA's steps for the same agents and frames.
+    orca_s: f64,
+    /// Decisions made (`None`: not counted, the file row).
+    decisions: Option<u64>,
+    agent_frames: u64,
+    /// The slowest fitter frame, ms (`None`: the file row).
+    max_frame_ms: Option<f64>,
+    /// The exhaustive reference over the first frames: (fast s, exhaustive s, same tags).
+    exhaustive: Option<(f64, f64, bool)>,
+}
 
 struct Row {
     name: String,
     examples: usize,
+    /// Most agents at once.
     agents: usize,
     frames: usize,
-    wall_s: f64,
-    decisions: u64,
-    mean_frame_ms: f64,
-    max_frame_ms: f64,
+    reps: Vec<Rep>,
     graph_mb: f64,
     peak_rss_mb: f64,
-    exhaustive_ratio: Option<f64>,
 }
 
+/// The process's peak resident memory since the last [`reset_peak_rss`], MB.
 fn peak_rss_mb() -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
@@ -42,112 +118,236 @@ fn peak_rss_mb() -> f64 {
         .map_or(0.0, |kb| kb / 1024.0)
 }
 
+/// Starts a new peak of resident memory at the current use (Linux; elsewhere the peak
+/// is that of the whole process so far).
+fn reset_peak_rss() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+}
+
 /// A graph of the bench with what the table says of it.
 struct BenchGraph {
     label: &'static str,
     graph: Arc<Graph>,
     examples: usize,
     mb: f64,
+    bytes: Vec<u8>,
 }
 
-fn graph_of(seconds: f64) -> Result<(Graph, usize, f64, f64)> {
-    let train = crowdfit_sim::storefront::generate(
-        &StorefrontParams {
-            seconds,
-            ..StorefrontParams::default()
-        },
-        1,
-    )
-    .scene;
+/// Preprocessing of one graph: (label, examples, seconds, MB).
+type Prep = (&'static str, usize, f64, f64);
+
+/// The store-front scene `seconds` long, `videos` times with seeds 1, 2, …, preprocessed
+/// in memory into a graph.
+fn graph_of(label: &'static str, seconds: f64, videos: u64) -> Result<(BenchGraph, Prep)> {
+    let train: Vec<Scene> = (1..=videos)
+        .map(|seed| {
+            crowdfit_sim::storefront::generate(
+                &StorefrontParams {
+                    seconds,
+                    ..StorefrontParams::default()
+                },
+                seed,
+            )
+            .scene
+        })
+        .collect();
+    let refs: Vec<&Scene> = train.iter().collect();
     let t = Instant::now();
-    let ex = extract(&[&train], &ExtractParams::default())?;
+    let ex = extract(&refs, &ExtractParams::default())?;
     let maps = build_maps(&ex, &MapParams::default())?;
     let clusters = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
     let n = ex.examples.len();
     let g = build_graph(ex.params, ex.fps, maps, clusters, GraphParams::default())?;
+    drop(ex);
     let secs = t.elapsed().as_secs_f64();
     let bytes = crowdfit_artifact::encode(&Artifact {
         provenance: Provenance::new("graph"),
         body: GraphBody { graph: g.clone() },
     })?;
-    Ok((g, n, secs, bytes.len() as f64 / (1024.0 * 1024.0)))
-}
-
-/// Fits `scene` for `frames` frames; returns (wall s, decisions, mean ms, max ms).
-fn run_fit(
-    g: &Arc<Graph>,
-    scene: &Scene,
-    frames: usize,
-    exhaustive: bool,
-) -> Result<(f64, u64, f64, f64)> {
-    let params = if exhaustive {
-        with_exhaustive_query(FitterParams::default())
-    } else {
-        FitterParams::default()
-    };
-    let mut f = Fitter::new(g.clone(), params)?;
-    let feed = SceneFeed::new(scene);
-    let (f0, _) = scene.frame_range();
-    let mut input = Vec::new();
-    let mut max_ms: f64 = 0.0;
-    let start = Instant::now();
-    for fr in f0..f0 + frames as i64 {
-        feed.agents_at(fr, &mut input);
-        let t = Instant::now();
-        f.step(fr, &input, &feed.pois)?;
-        max_ms = max_ms.max(t.elapsed().as_secs_f64() * 1e3);
-    }
-    let wall = start.elapsed().as_secs_f64();
+    let mb = bytes.len() as f64 / (1024.0 * 1024.0);
     Ok((
-        wall,
-        f.stats().decisions,
-        wall * 1e3 / frames as f64,
-        max_ms,
+        BenchGraph {
+            label,
+            graph: Arc::new(g),
+            examples: n,
+            mb,
+            bytes,
+        },
+        (label, n, secs, mb),
     ))
 }
 
-/// One row: fits `scene` for `frames` frames and, with `exhaustive_frames`, again for that
-/// many frames with the exhaustive query, as a ratio of wall time per frame.
-fn measure(
+/// Steps an ORCA crowd of `crowd` and a fitter on it for `frames` frames; the first
+/// `exhaustive_frames` also with a second fitter using the exhaustive query.
+fn live_rep(
+    g: &BenchGraph,
+    crowd: &OrcaParams,
+    seed: u64,
+    frames: usize,
+    exhaustive_frames: usize,
+) -> Result<Rep> {
+    let mut fast = Fitter::new(g.graph.clone(), FitterParams::default())?;
+    let mut reference = if exhaustive_frames > 0 {
+        Some(Fitter::new(
+            g.graph.clone(),
+            with_exhaustive_query(FitterParams::default()),
+        )?)
+    } else {
+        None
+    };
+    let mut orca = OrcaCrowd::new(crowd, seed);
+    let pois: Vec<PoiInput> = crowd
+        .world
+        .pois()
+        .iter()
+        .map(|p| PoiInput {
+            id: id_of(&p.id),
+            pos: p.pos,
+        })
+        .collect();
+    let mut input: Vec<AgentInput> = Vec::new();
+    let mut rep = Rep::default();
+    let mut max_ms: f64 = 0.0;
+    let (mut fast_first, mut ex_s, mut same) = (0.0, 0.0, true);
+    let mut tags = Vec::new();
+    for fr in 0..frames {
+        let t = Instant::now();
+        orca.step();
+        rep.orca_s += t.elapsed().as_secs_f64();
+        input.clear();
+        input.extend(orca.people().map(|(n, pos)| AgentInput {
+            id: n,
+            pos,
+            heading: None,
+        }));
+        rep.agent_frames += input.len() as u64;
+        let t = Instant::now();
+        let step = fast.step(fr as i64, &input, &pois)?;
+        let dt = t.elapsed().as_secs_f64();
+        rep.fit_s += dt;
+        max_ms = max_ms.max(dt * 1e3);
+        if let Some(r) = reference.as_mut().filter(|_| fr < exhaustive_frames) {
+            tags.clear();
+            tags.extend_from_slice(step.tags);
+            fast_first += dt;
+            let t = Instant::now();
+            let other = r.step(fr as i64, &input, &pois)?;
+            ex_s += t.elapsed().as_secs_f64();
+            same &= other.tags == tags.as_slice();
+        }
+    }
+    rep.decisions = Some(fast.stats().decisions);
+    rep.max_frame_ms = Some(max_ms);
+    rep.exhaustive = reference.map(|_| (fast_first, ex_s, same));
+    Ok(rep)
+}
+
+/// One live row: `reps` repetitions (seeds `seed`, `seed + 1`, …).
+#[allow(clippy::too_many_arguments)]
+fn live_row(
     name: String,
     g: &BenchGraph,
-    scene: &Scene,
-    agents: usize,
+    crowd: &OrcaParams,
+    seed: u64,
     frames: usize,
-    exhaustive_frames: Option<usize>,
+    exhaustive_frames: usize,
+    reps: usize,
+    obs: &dyn Observer,
 ) -> Result<Row> {
-    let (wall, decisions, mean, max) = run_fit(&g.graph, scene, frames, false)?;
-    let exhaustive_ratio = match exhaustive_frames {
-        Some(ef) => {
-            Some(run_fit(&g.graph, scene, ef, true)?.0 / (wall * ef as f64 / frames as f64))
-        }
-        None => None,
-    };
+    obs.note(&format!("bench scale: {name}"));
+    reset_peak_rss();
+    let mut out = Vec::new();
+    for k in 0..reps {
+        // The reference runs once: it is slow and its ratio moves little.
+        let ef = if k == 0 { exhaustive_frames } else { 0 };
+        out.push(live_rep(g, crowd, seed, frames, ef)?);
+    }
     Ok(Row {
         name,
         examples: g.examples,
-        agents,
+        agents: crowd.agents,
         frames,
-        wall_s: wall,
-        decisions,
-        mean_frame_ms: mean,
-        max_frame_ms: max,
+        reps: out,
         graph_mb: g.mb,
         peak_rss_mb: peak_rss_mb(),
-        exhaustive_ratio,
     })
 }
 
-fn crowd(agents: usize, world: World, seconds: f64, seed: u64) -> Scene {
-    crowdfit_sim::rules::generate(
-        &RulesParams {
-            seconds,
-            agents,
-            world,
-            ..RulesParams::default()
-        },
-        seed,
+fn file_row_name(g: &BenchGraph, crowd: &RulesParams) -> String {
+    format!(
+        "`crowdfit fit`, {} at once with turnover, graph {}",
+        crowd.agents, g.label
     )
+}
+
+/// The paper's densest case through the code path of `crowdfit fit`: the graph artifact
+/// and a CSV are read from files, fitted and written, beside an ORCA crowd of as many
+/// agents for as many frames.
+fn file_row(
+    g: &BenchGraph,
+    crowd: &RulesParams,
+    reps: usize,
+    dir: &Path,
+    obs: &dyn Observer,
+) -> Result<Row> {
+    let name = file_row_name(g, crowd);
+    obs.note(&format!("bench scale: {name}"));
+    let graph_path = dir.join("graph.bin");
+    crowdfit_artifact::write_atomic(&graph_path, &g.bytes)?;
+    let input = dir.join("crowd.csv");
+    let scene = crowdfit_sim::rules::generate(crowd, 2);
+    crate::inputs::write_scene(&input, &scene, None)?;
+    let frames = (scene.frame_range().1 - scene.frame_range().0) as usize;
+    let out = dir.join("fitted.csv");
+    let orca_params = OrcaParams {
+        agents: crowd.agents,
+        world: crowd.world.clone(),
+        ..OrcaParams::default()
+    };
+    reset_peak_rss();
+    let mut list = Vec::new();
+    for _ in 0..reps {
+        let t = Instant::now();
+        let graph = Arc::new(Graph::load(&graph_path)?);
+        let scene = crate::inputs::scene_at(&input, graph.fps())?;
+        let (fitted, targets) =
+            crate::fit::fit_scene(graph, &scene, FitterParams::default(), &[], &Quiet)?;
+        crate::inputs::write_scene(&out, &fitted, Some(&targets))?;
+        let fit_s = t.elapsed().as_secs_f64();
+        let agent_frames = scene.people.iter().map(|t| t.len() as u64).sum();
+        let mut orca = OrcaCrowd::new(&orca_params, 2);
+        let t = Instant::now();
+        for _ in 0..frames {
+            orca.step();
+        }
+        list.push(Rep {
+            fit_s,
+            orca_s: t.elapsed().as_secs_f64(),
+            agent_frames,
+            ..Rep::default()
+        });
+    }
+    Ok(Row {
+        name,
+        examples: g.examples,
+        agents: crowd.agents,
+        frames,
+        reps: list,
+        graph_mb: g.mb,
+        peak_rss_mb: peak_rss_mb(),
+    })
+}
+
+/// A large area at about the store-front sidewalk's density (12 m² a person), without
+/// windows.
+fn large_world(agents: usize) -> World {
+    let side = (agents as f64 * 12.0).sqrt();
+    World {
+        length_m: side * 2.0,
+        width_m: side / 2.0,
+        window_x_m: vec![],
+        ..World::default()
+    }
 }
 
 /// The bench's table as markdown and as CSV.
@@ -157,97 +357,138 @@ pub struct ScaleReport {
     pub csv: String,
 }
 
-/// Replays the paper's §6.2 experiments (3000 frames; graphs from about 5k, 25k and 50k
-/// examples; 6, 11, 20 and 40 agents in a small region) plus 1,000 and 10,000 agents in a
-/// large area (`quick`: a CI-sized run, fewer frames, no 10,000-agent crowd).
-pub fn scale(quick: bool, obs: &dyn Observer) -> Result<ScaleReport> {
+/// Replays the paper's §6.2 experiments (3000 frames; graphs from about 5k, 25k, 50k and
+/// 500k examples; 6 to 40 agents with turnover in the store-front world, and the densest
+/// case through `crowdfit fit`), plus 1,000, 10,000 and 100,000 agents in a large area;
+/// every live row beside an ORCA crowd.
+pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
+    let quick = o.quick;
+    let reps = o.reps.max(1);
     let frames = if quick { 250 } else { 3000 };
-    let secs = frames as f64 / 25.0;
+    let ex_frames = if quick { 50 } else { 500 };
     let mut rows = Vec::new();
     let mut prep = Vec::new();
+    let wanted = |name: &str| o.only.as_ref().is_none_or(|w| name.contains(w.as_str()));
     let sizes: &[(&str, f64)] = if quick {
         &[("5k", 51.0)]
     } else {
         &[("5k", 51.0), ("25k", 255.0), ("50k", 420.0)]
     };
+    let store = |agents: usize| OrcaParams {
+        agents,
+        ..OrcaParams::default()
+    };
     let mut graphs = Vec::new();
     for &(label, s) in sizes {
         obs.note(&format!("bench scale: building the {label} graph"));
-        let (g, n, t, mb) = graph_of(s)?;
-        prep.push((label, n, t, mb));
-        graphs.push(BenchGraph {
-            label,
-            graph: Arc::new(g),
-            examples: n,
-            mb,
-        });
+        let (g, p) = graph_of(label, s, 1)?;
+        prep.push(p);
+        graphs.push(g);
     }
     // Experiment 1: one crowd (20 agents) against graphs of growing size.
-    let small = crowd(20, World::default(), secs, 7);
     for g in &graphs {
-        obs.note(&format!("bench scale: 20 agents on the {} graph", g.label));
-        rows.push(measure(
-            format!("graph {}, 20 agents", g.label),
+        let name = format!("graph {}, 20 agents", g.label);
+        if !wanted(&name) {
+            continue;
+        }
+        rows.push(live_row(
+            name,
             g,
-            &small,
-            20,
+            &store(20),
+            7,
             frames,
-            (!quick).then_some(frames.min(500)),
+            ex_frames,
+            reps,
+            obs,
         )?);
     }
-    // Experiment 2: density on the largest graph.
-    let Some(g) = graphs.last() else {
-        return Ok(ScaleReport {
-            markdown: String::new(),
-            csv: String::new(),
-        });
+    let Some(g) = graphs.pop() else {
+        return Err(Error::param("graphs", "at least one", "none"));
     };
-    let label = g.label;
-    for agents in [6usize, 11, 20, 40] {
-        obs.note(&format!(
-            "bench scale: {agents} agents on the {label} graph"
-        ));
-        let c = crowd(agents, World::default(), secs, 8);
-        rows.push(measure(
-            format!("graph {label}, {agents} agents"),
-            g,
-            &c,
-            agents,
+    drop(graphs);
+    // Experiment 2: density on the largest graph (its 20 agents are the row above).
+    for agents in [6usize, 11, 40] {
+        let name = format!("graph {}, {agents} agents", g.label);
+        if (quick && agents != 40) || !wanted(&name) {
+            continue;
+        }
+        rows.push(live_row(
+            name,
+            &g,
+            &store(agents),
+            8,
             frames,
-            (!quick && agents == 40).then_some(500),
+            if agents == 40 { ex_frames } else { 0 },
+            reps,
+            obs,
         )?);
     }
-    // Large crowds in a large area (density about that of the store-front sidewalk).
-    let large: &[usize] = if quick { &[1000] } else { &[1000, 10000] };
-    for &agents in large {
-        let big_frames = if quick { 50 } else { 250 };
-        let side = (agents as f64 * 12.0).sqrt();
-        let world = World {
-            length_m: side * 2.0,
-            width_m: side / 2.0,
-            window_x_m: vec![],
-            ..World::default()
-        };
-        obs.note(&format!("bench scale: simulating {agents} agents"));
-        let c = crowd(agents, world, big_frames as f64 / 25.0 + 2.0, 9);
-        obs.note(&format!(
-            "bench scale: fitting {agents} agents for {big_frames} frames"
-        ));
-        rows.push(measure(
-            format!("graph {label}, {agents} agents, large area"),
-            g,
-            &c,
+    // The densest case as a user runs it.
+    let dir = std::env::temp_dir().join(format!("crowdfit-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| Error::io("creating", &dir, e))?;
+    let densest = RulesParams {
+        agents: 40,
+        seconds: frames as f64 / 25.0,
+        ..RulesParams::default()
+    };
+    if wanted(&file_row_name(&g, &densest)) {
+        let file = file_row(&g, &densest, reps, &dir, obs);
+        let _ = std::fs::remove_dir_all(&dir);
+        rows.push(file?);
+    }
+    // Pooled videos: ten store-front videos of 420 s.
+    if o.huge_graph && !quick && wanted("graph 500k") {
+        obs.note("bench scale: building the 500k graph (ten videos pooled)");
+        let (huge, p) = graph_of("500k", 420.0, 10)?;
+        prep.push(p);
+        for agents in [20usize, 40] {
+            let name = format!("graph 500k, {agents} agents");
+            if !wanted(&name) {
+                continue;
+            }
+            rows.push(live_row(
+                name,
+                &huge,
+                &store(agents),
+                7,
+                frames,
+                if agents == 40 { 100 } else { 0 },
+                reps,
+                obs,
+            )?);
+        }
+    }
+    // Large crowds in a large area.
+    let mut large: Vec<(usize, usize, usize)> = if quick {
+        vec![(1000, 50, 10)]
+    } else {
+        vec![(1000, 250, 50), (10_000, 250, 25)]
+    };
+    if o.hundred_thousand && !quick {
+        large.push((100_000, 100, 10));
+    }
+    for (agents, big_frames, ef) in large {
+        let name = format!("graph {}, {agents} agents, large area", g.label);
+        if !wanted(&name) {
+            continue;
+        }
+        let crowd = OrcaParams {
             agents,
-            big_frames,
-            None,
-        )?);
+            world: large_world(agents),
+            ..OrcaParams::default()
+        };
+        rows.push(live_row(name, &g, &crowd, 9, big_frames, ef, reps, obs)?);
     }
+    Ok(report(&prep, &rows, reps))
+}
+
+fn report(prep: &[Prep], rows: &[Row], reps: usize) -> ScaleReport {
     let mut out = String::new();
     let _ = writeln!(
         out,
         "preprocessing (extract + maps + cluster + graph, in memory):"
     );
-    for (label, n, t, mb) in &prep {
+    for (label, n, t, mb) in prep {
         let _ = writeln!(
             out,
             "  {label}: {n} examples in {t:.2} s, graph artifact {mb:.1} MB"
@@ -255,56 +496,109 @@ pub fn scale(quick: bool, obs: &dyn Observer) -> Result<ScaleReport> {
     }
     let _ = writeln!(
         out,
-        "| run | examples | agents | frames | wall s | decisions/s | agent-frames/s | mean frame ms | max frame ms | graph MB | peak RSS MB | exhaustive / fast |"
+        "each row: median of {reps} runs, range in brackets; fit / ORCA is the fitter's time \
+         over ORCA's for the same agents and frames, stepped interleaved"
     );
     let _ = writeln!(
         out,
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "| run | examples | agents | frames | fit s | fit / ORCA | decisions/s | agent-frames/s | mean frame ms | max frame ms | graph MB | peak RSS MB | exhaustive / fast |"
     );
-    let mut csv_text = String::from(
-        "run,examples,agents,frames,wall_s,decisions_per_s,agent_frames_per_s,mean_frame_ms,max_frame_ms,graph_mb,peak_rss_mb,exhaustive_ratio\n",
+    let _ = writeln!(
+        out,
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
-    for r in &rows {
-        let af = (r.agents * r.frames) as f64 / r.wall_s.max(1e-9);
-        let ds = r.decisions as f64 / r.wall_s.max(1e-9);
-        let ratio = r
-            .exhaustive_ratio
-            .map_or("-".to_owned(), |x| format!("{x:.1}"));
-        // (value, decimals in the table, decimals in the CSV)
-        let vals = [
-            (r.wall_s, 2, 4),
-            (ds, 0, 1),
-            (af, 0, 1),
-            (r.mean_frame_ms, 2, 4),
-            (r.max_frame_ms, 1, 3),
-            (r.graph_mb, 1, 3),
-            (r.peak_rss_mb, 0, 1),
-        ];
-        let md: Vec<String> = vals.iter().map(|&(v, d, _)| format!("{v:.d$}")).collect();
-        let cs: Vec<String> = vals.iter().map(|&(v, _, d)| format!("{v:.d$}")).collect();
+    let mut csv = String::from(
+        "run,examples,agents,frames,reps,fit_s,fit_s_min,fit_s_max,orca_s,fit_per_orca,fit_per_orca_min,fit_per_orca_max,decisions_per_s,agent_frames_per_s,mean_frame_ms,max_frame_ms,graph_mb,peak_rss_mb,exhaustive_ratio,exhaustive_same_tags\n",
+    );
+    for r in rows {
+        let of = |f: &dyn Fn(&Rep) -> Option<f64>| -> Option<Spread> {
+            let v: Vec<f64> = r.reps.iter().filter_map(f).collect();
+            (!v.is_empty()).then(|| spread(&v))
+        };
+        let fit = of(&|x| Some(x.fit_s));
+        let orca = of(&|x| Some(x.orca_s));
+        let ratio = of(&|x| Some(x.fit_s / x.orca_s.max(1e-12)));
+        let ds = of(&|x| x.decisions.map(|d| d as f64 / x.fit_s.max(1e-12)));
+        let af = of(&|x| Some(x.agent_frames as f64 / x.fit_s.max(1e-12)));
+        let mean = of(&|x| Some(x.fit_s * 1e3 / r.frames as f64));
+        let max = r
+            .reps
+            .iter()
+            .filter_map(|x| x.max_frame_ms)
+            .reduce(f64::max);
+        let ex = r
+            .reps
+            .iter()
+            .find_map(|x| x.exhaustive)
+            .map(|(f, e, same)| (e / f.max(1e-12), same));
+        let cell = |s: Option<Spread>, d: usize| {
+            s.map_or(String::new(), |s| {
+                format!("{:.d$} [{:.d$}–{:.d$}]", s.median, s.lo, s.hi)
+            })
+        };
+        let plain =
+            |s: Option<Spread>, d: usize| s.map_or(String::new(), |s| format!("{:.d$}", s.median));
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {ratio} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.0} | {} |",
             r.name,
             r.examples,
             r.agents,
             r.frames,
-            md.join(" | ")
+            cell(fit, 2),
+            cell(ratio, 2),
+            plain(ds, 0),
+            plain(af, 0),
+            plain(mean, 2),
+            max.map_or(String::new(), |m| format!("{m:.1}")),
+            r.graph_mb,
+            r.peak_rss_mb,
+            ex.map_or(String::new(), |(x, same)| format!(
+                "{x:.1}{}",
+                if same { "" } else { " (tags differ)" }
+            )),
         );
+        let num = |s: Option<f64>, d: usize| s.map_or(String::new(), |v| format!("{v:.d$}"));
+        let fields = [
+            r.reps.len().to_string(),
+            num(fit.map(|s| s.median), 4),
+            num(fit.map(|s| s.lo), 4),
+            num(fit.map(|s| s.hi), 4),
+            num(orca.map(|s| s.median), 4),
+            num(ratio.map(|s| s.median), 4),
+            num(ratio.map(|s| s.lo), 4),
+            num(ratio.map(|s| s.hi), 4),
+            num(ds.map(|s| s.median), 1),
+            num(af.map(|s| s.median), 1),
+            num(mean.map(|s| s.median), 4),
+            num(max, 3),
+            format!("{:.3}", r.graph_mb),
+            format!("{:.1}", r.peak_rss_mb),
+            num(ex.map(|e| e.0), 2),
+            ex.map_or(String::new(), |e| e.1.to_string()),
+        ];
         let _ = writeln!(
-            csv_text,
-            "\"{}\",{},{},{},{},{}",
-            r.name,
+            csv,
+            "\"{}\",{},{},{},{}",
+            r.name.replace('"', "\"\""),
             r.examples,
             r.agents,
             r.frames,
-            cs.join(","),
-            r.exhaustive_ratio
-                .map_or(String::new(), |x| format!("{x:.1}"))
+            fields.join(",")
         );
     }
-    Ok(ScaleReport {
-        markdown: out,
-        csv: csv_text,
-    })
+    ScaleReport { markdown: out, csv }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spread_is_the_median_and_range() {
+        let s = spread(&[3.0, 1.0, 2.0]);
+        assert_eq!((s.median, s.lo, s.hi), (2.0, 1.0, 3.0));
+        let s = spread(&[4.0, 1.0, 2.0, 3.0]);
+        assert_eq!(s.median, 2.5);
+    }
 }

@@ -349,6 +349,8 @@ impl Fitter {
             ),
             std::mem::take(&mut self.joining),
         );
+        // (Sized once: growing it push by push moved every agent several times a frame.)
+        self.agents.reserve(old.len().min(input.len()));
         let mut old = old.into_iter().peekable();
         for inp in &input {
             while let Some(gone) = old.next_if(|a| a.id < inp.id) {

@@ -224,7 +224,8 @@ fn demo_writes_report_plots_and_artifacts() {
     );
 }
 
-/// `crowdfit bench scale --quick` runs end to end and reports every column.
+/// `crowdfit bench scale --quick` runs end to end: every row has its ORCA ratio, the
+/// exhaustive reference agrees with the fast query, and a missing number is empty.
 #[test]
 fn bench_scale_quick_runs() {
     let dir = scratch("bench_scale");
@@ -233,17 +234,52 @@ fn bench_scale_quick_runs() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(
-        text.contains("| graph 5k, 40 agents |") && text.contains("1000 agents, large area"),
+        text.contains("| graph 5k, 40 agents |")
+            && text.contains("1000 agents, large area")
+            && text.contains("`crowdfit fit`, 40 at once"),
         "{text}"
     );
-    let rows = std::fs::read_to_string(&csv).unwrap();
-    assert_eq!(rows.lines().count(), 1 + 6, "{rows}");
-    assert!(rows.starts_with("run,examples,agents,frames,wall_s,decisions_per_s"));
+    let table = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = table.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| {
+            // Names are quoted and hold commas: split after the closing quote.
+            let end = l[1..].find('"').unwrap() + 2;
+            let mut v = vec![l[1..end - 1].to_owned()];
+            v.extend(l[end + 1..].split(',').map(str::to_owned));
+            v
+        })
+        .collect();
+    assert_eq!(rows.len(), 4, "{table}");
+    for r in &rows {
+        assert_eq!(r.len(), head.len(), "{r:?}");
+        assert_eq!(r[col("reps")], "3");
+        let ratio: f64 = r[col("fit_per_orca")].parse().unwrap();
+        let (lo, hi): (f64, f64) = (
+            r[col("fit_per_orca_min")].parse().unwrap(),
+            r[col("fit_per_orca_max")].parse().unwrap(),
+        );
+        assert!(ratio > 0.0 && lo <= ratio && ratio <= hi, "{r:?}");
+        let same = &r[col("exhaustive_same_tags")];
+        assert!(same.is_empty() || same == "true", "{r:?}");
+    }
+    let file = rows
+        .iter()
+        .find(|r| r[0].starts_with("`crowdfit fit`"))
+        .unwrap();
+    assert_eq!(
+        file[col("decisions_per_s")],
+        "",
+        "not counted through `fit`"
+    );
     assert!(
-        rows.lines()
-            .nth(1)
-            .is_some_and(|l| l.starts_with("\"graph 5k, 20 agents\",")),
-        "{rows}"
+        rows.iter()
+            .filter(|r| r[col("exhaustive_same_tags")] == "true")
+            .count()
+            >= 2,
+        "{table}"
     );
 }
 
