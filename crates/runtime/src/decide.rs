@@ -40,8 +40,9 @@ impl DecisionStats {
 pub(crate) struct Outcome {
     pub action: u16,
     pub target: Option<TargetId>,
-    /// The agent's generator after a draw (None: untouched).
-    pub rng: Option<ChaCha8Rng>,
+    /// The agent's generator after a draw (None: untouched). Boxed: a generator is 300
+    /// bytes, and every agent has an outcome every frame but few draw.
+    pub rng: Option<Box<ChaCha8Rng>>,
     pub stats: DecisionStats,
     /// The decision explained, when the fitter records explanations.
     pub explain: Option<Box<Explanation>>,
@@ -245,7 +246,7 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
     Outcome {
         action: chosen,
         target,
-        rng: Some(rng),
+        rng: Some(Box::new(rng)),
         stats,
         explain,
     }

@@ -38,30 +38,39 @@ pub struct Fitter {
     /// Agents that joined in an earlier call that ran no graph frame: they take part from
     /// this call's first.
     ready: Vec<Agent>,
+    /// An empty list with room for everyone, swapped with `agents` when it is rebuilt, so
+    /// that no frame allocates (and faults in) a list of every agent.
+    spare: Vec<Agent>,
+    /// The last frame's outcomes (reused for the same reason).
+    outcomes: Vec<Outcome>,
 }
 
-/// Two id-sorted lists of agents as one.
-fn merge(a: Vec<Agent>, b: Vec<Agent>) -> Vec<Agent> {
+/// Merges `b` (sorted by id, like `a`) into `a`, through `spare` (left empty, with room),
+/// and returns `b` emptied (with its room).
+fn merge_into(a: &mut Vec<Agent>, mut b: Vec<Agent>, spare: &mut Vec<Agent>) -> Vec<Agent> {
     if b.is_empty() {
-        return a;
-    }
-    if a.is_empty() {
         return b;
     }
-    let mut out = Vec::with_capacity(a.len() + b.len());
-    let mut a = a.into_iter().peekable();
-    let mut b = b.into_iter().peekable();
-    loop {
-        let next = match (a.peek(), b.peek()) {
-            (Some(x), Some(y)) if y.id < x.id => b.next(),
-            (Some(_), _) => a.next(),
-            (None, _) => b.next(),
-        };
-        match next {
-            Some(x) => out.push(x),
-            None => return out,
+    let mut out = std::mem::take(spare);
+    out.clear();
+    out.reserve(a.len() + b.len());
+    {
+        let mut x = a.drain(..).peekable();
+        let mut y = b.drain(..).peekable();
+        loop {
+            let next = match (x.peek(), y.peek()) {
+                (Some(p), Some(q)) if q.id < p.id => y.next(),
+                (Some(_), _) => x.next(),
+                (None, _) => y.next(),
+            };
+            match next {
+                Some(v) => out.push(v),
+                None => break,
+            }
         }
     }
+    *spare = std::mem::replace(a, out);
+    b
 }
 
 /// Where a fitter's clock stands.
@@ -162,6 +171,8 @@ impl Fitter {
             input: Vec::new(),
             joining: Vec::new(),
             ready: Vec::new(),
+            spare: Vec::new(),
+            outcomes: Vec::new(),
         })
     }
 
@@ -342,16 +353,20 @@ impl Fitter {
         self.events.clear();
         self.explained.clear();
         let de = self.decide_every();
-        let old = merge(
-            merge(
-                std::mem::take(&mut self.agents),
-                std::mem::take(&mut self.ready),
-            ),
-            std::mem::take(&mut self.joining),
+        self.ready = merge_into(
+            &mut self.agents,
+            std::mem::take(&mut self.ready),
+            &mut self.spare,
         );
-        // (Sized once: growing it push by push moved every agent several times a frame.)
-        self.agents.reserve(old.len().min(input.len()));
-        let mut old = old.into_iter().peekable();
+        self.joining = merge_into(
+            &mut self.agents,
+            std::mem::take(&mut self.joining),
+            &mut self.spare,
+        );
+        let mut before = std::mem::replace(&mut self.agents, std::mem::take(&mut self.spare));
+        self.agents.clear();
+        self.agents.reserve(input.len());
+        let mut old = before.drain(..).peekable();
         for inp in &input {
             while let Some(gone) = old.next_if(|a| a.id < inp.id) {
                 self.left(&gone, frame);
@@ -379,6 +394,7 @@ impl Fitter {
         for gone in old {
             self.left(&gone, frame);
         }
+        self.spare = before;
         self.input = input;
         Ok(())
     }
@@ -398,14 +414,16 @@ impl Fitter {
     /// Runs graph frame `k`: every agent records its host sample interpolated at `alpha`,
     /// then decides or checks its action. With `admit`, the agents that joined take part.
     fn tick(&mut self, k: i64, alpha: f64, admit: bool) {
-        self.agents = merge(
-            std::mem::take(&mut self.agents),
+        self.ready = merge_into(
+            &mut self.agents,
             std::mem::take(&mut self.ready),
+            &mut self.spare,
         );
         if admit {
-            self.agents = merge(
-                std::mem::take(&mut self.agents),
+            self.joining = merge_into(
+                &mut self.agents,
                 std::mem::take(&mut self.joining),
+                &mut self.spare,
             );
         }
         let de = self.decide_every();
@@ -427,7 +445,8 @@ impl Fitter {
                 ),
             };
         }
-        let outcomes = {
+        let mut outcomes = std::mem::take(&mut self.outcomes);
+        {
             let snap = self.snapshot(k);
             let one = |i: usize, s: &mut Scratch| -> Outcome {
                 let a = &snap.agents[i];
@@ -439,12 +458,12 @@ impl Fitter {
                     validate(&snap, i, s)
                 }
             };
-            run_all(self.agents.len(), one)
-        };
-        for (a, o) in self.agents.iter_mut().zip(outcomes) {
+            run_all(self.agents.len(), one, &mut outcomes);
+        }
+        for (a, o) in self.agents.iter_mut().zip(outcomes.drain(..)) {
             self.stats.add(&o.stats);
             if let Some(rng) = o.rng {
-                a.rng = rng;
+                a.rng = *rng;
             }
             if let Some(e) = o.explain {
                 self.explained.push((*e).clone());
@@ -479,6 +498,7 @@ impl Fitter {
                 *t = a.action;
             }
         }
+        self.outcomes = outcomes;
     }
 
     /// The tags of every present agent after a call that ran `frames` graph frames.
@@ -593,17 +613,20 @@ impl Fitter {
     }
 }
 
+/// `one` of every agent 0..n, in order, into `out` (its room reused).
 #[cfg(feature = "parallel")]
-fn run_all(n: usize, one: impl Fn(usize, &mut Scratch) -> Outcome + Sync) -> Vec<Outcome> {
+fn run_all(n: usize, one: impl Fn(usize, &mut Scratch) -> Outcome + Sync, out: &mut Vec<Outcome>) {
     use rayon::prelude::*;
     (0..n)
         .into_par_iter()
         .map_init(Scratch::default, |s, i| one(i, s))
-        .collect()
+        .collect_into_vec(out);
 }
 
+/// `one` of every agent 0..n, in order, into `out` (its room reused).
 #[cfg(not(feature = "parallel"))]
-fn run_all(n: usize, one: impl Fn(usize, &mut Scratch) -> Outcome) -> Vec<Outcome> {
+fn run_all(n: usize, one: impl Fn(usize, &mut Scratch) -> Outcome, out: &mut Vec<Outcome>) {
     let mut s = Scratch::default();
-    (0..n).map(|i| one(i, &mut s)).collect()
+    out.clear();
+    out.extend((0..n).map(|i| one(i, &mut s)));
 }
