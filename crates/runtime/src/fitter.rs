@@ -438,8 +438,11 @@ impl Fitter {
             a.frames_present += 1;
             a.heading = match heading {
                 Some(h) => Some(h),
-                None => self.graph.extract.heading.step(
-                    a.pos.make_contiguous(),
+                // (Read in the ring: making it contiguous moved the whole history of
+                // every agent every frame.)
+                None => self.graph.extract.heading.step_at(
+                    a.pos.len(),
+                    |i| a.pos[i],
                     self.graph.fps,
                     a.heading,
                 ),

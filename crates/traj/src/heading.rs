@@ -33,12 +33,23 @@ impl HeadingParams {
     /// The heading after `window` (positions oldest first, the last at t), given the
     /// heading held before. `None` when standing and nothing was held.
     pub fn step(&self, window: &[Vec2], fps: f64, prev: Option<Vec2>) -> Option<Vec2> {
-        let n = window.len();
+        self.step_at(window.len(), |i| window[i], fps, prev)
+    }
+
+    /// [`HeadingParams::step`] over a window of `n` positions read by `at` (oldest first),
+    /// for a history kept in a ring.
+    pub fn step_at(
+        &self,
+        n: usize,
+        at: impl Fn(usize) -> Vec2,
+        fps: f64,
+        prev: Option<Vec2>,
+    ) -> Option<Vec2> {
         if n < 2 {
             return prev;
         }
         let span = (n - 1).min(self.window_frames.max(1));
-        let disp = window[n - 1] - window[n - 1 - span];
+        let disp = at(n - 1) - at(n - 1 - span);
         let min_disp = self.min_speed_mps * span as f64 / fps;
         if disp.length() >= min_disp && disp.length() > 0.0 {
             Some(disp.normalize())
