@@ -206,7 +206,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         ("flock".into(), flock),
         ("example-based".into(), example_based),
         ("rule-based".into(), rules),
-        ("ORCA (dodgy_2d)".into(), orca),
+        ("ORCA".into(), orca),
     ];
     for (label, file) in [
         ("UCY zara01", "ucy/crowds_zara01.vsp"),
