@@ -177,8 +177,10 @@ fn graph_of(label: &'static str, seconds: f64, videos: u64) -> Result<(BenchGrap
     ))
 }
 
-/// Steps an ORCA crowd of `crowd` and a fitter on it for `frames` frames; the first
-/// `exhaustive_frames` also with a second fitter using the exhaustive query.
+/// Steps an ORCA crowd of `crowd` and a fitter on it for `frames` frames; with
+/// `exhaustive_frames`, also a second fitter using the exhaustive query, until that many
+/// frames after the agents first decide (before, nobody has the history to decide, so
+/// both cost alike), and times both over those frames.
 fn live_rep(
     g: &BenchGraph,
     crowd: &OrcaParams,
@@ -210,6 +212,9 @@ fn live_rep(
     let mut max_ms: f64 = 0.0;
     let (mut fast_first, mut ex_s, mut same) = (0.0, 0.0, true);
     let mut tags = Vec::new();
+    // Agents decide once they have a full history.
+    let warm = g.graph.extract_params().history_frames as usize + 1;
+    let timed = warm..warm + exhaustive_frames;
     for fr in 0..frames {
         let t = Instant::now();
         orca.step();
@@ -226,13 +231,15 @@ fn live_rep(
         let dt = t.elapsed().as_secs_f64();
         rep.fit_s += dt;
         max_ms = max_ms.max(dt * 1e3);
-        if let Some(r) = reference.as_mut().filter(|_| fr < exhaustive_frames) {
+        if let Some(r) = reference.as_mut().filter(|_| fr < timed.end) {
             tags.clear();
             tags.extend_from_slice(step.tags);
-            fast_first += dt;
             let t = Instant::now();
             let other = r.step(fr as i64, &input, &pois)?;
-            ex_s += t.elapsed().as_secs_f64();
+            if timed.contains(&fr) {
+                fast_first += dt;
+                ex_s += t.elapsed().as_secs_f64();
+            }
             same &= other.tags == tags.as_slice();
         }
     }
