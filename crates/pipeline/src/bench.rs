@@ -443,28 +443,6 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
         let _ = std::fs::remove_dir_all(&dir);
         rows.push(file?);
     }
-    // Pooled videos: ten store-front videos of 420 s.
-    if o.huge_graph && !quick && wanted("graph 500k") {
-        obs.note("bench scale: building the 500k graph (ten videos pooled)");
-        let (huge, p) = graph_of("500k", 420.0, 10)?;
-        prep.push(p);
-        for agents in [20usize, 40] {
-            let name = format!("graph 500k, {agents} agents");
-            if !wanted(&name) {
-                continue;
-            }
-            rows.push(live_row(
-                name,
-                &huge,
-                &store(agents),
-                7,
-                frames,
-                if agents == 40 { 100 } else { 0 },
-                reps,
-                obs,
-            )?);
-        }
-    }
     // Large crowds in a large area.
     let mut large: Vec<(usize, usize, usize)> = if quick {
         vec![(1000, 50, 10)]
@@ -485,6 +463,29 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
             ..OrcaParams::default()
         };
         rows.push(live_row(name, &g, &crowd, 9, big_frames, ef, reps, obs)?);
+    }
+    // Pooled videos: ten store-front videos of 420 s (last: building it leaves freed
+    // memory the allocator keeps, which would count in the later rows' peak).
+    if o.huge_graph && !quick && wanted("graph 500k") {
+        obs.note("bench scale: building the 500k graph (ten videos pooled)");
+        let (huge, p) = graph_of("500k", 420.0, 10)?;
+        prep.push(p);
+        for agents in [20usize, 40] {
+            let name = format!("graph 500k, {agents} agents");
+            if !wanted(&name) {
+                continue;
+            }
+            rows.push(live_row(
+                name,
+                &huge,
+                &store(agents),
+                7,
+                frames,
+                if agents == 40 { 100 } else { 0 },
+                reps,
+                obs,
+            )?);
+        }
     }
     Ok(report(&prep, &rows, reps))
 }
