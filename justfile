@@ -76,6 +76,10 @@ cluster-growth:
 bench-query:
     cargo bench -p crowdfit_cluster --bench query
 
+# docs/results.md, "Speed and scale": §6.2 and large crowds, against ORCA in the same run.
+bench-scale:
+    {{crowdfit}} bench scale --csv {{out}}/scale.csv
+
 # docs/results.md: where the fast query's time goes, per number of query stimuli.
 query-profile:
     cargo run --release -p crowdfit_cluster --example query_profile
