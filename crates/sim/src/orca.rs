@@ -15,7 +15,7 @@ use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use rayon::prelude::*;
 
 use crate::Rng;
-use crate::world::{World, quantise};
+use crate::world::{World, quantise, spawn_crosser, untagged_scene};
 
 /// Parameters of the ORCA crowd.
 #[derive(Debug, Clone, PartialEq)]
@@ -194,24 +194,21 @@ impl OrcaCrowd {
     }
 
     fn spawn(&mut self, anywhere: bool) -> Walker {
-        let (p, w, rng) = (&self.p, &self.p.world, &mut self.rng);
-        let dir = if rng.chance(0.5) { 1.0 } else { -1.0 };
-        let y = rng.range(0.5, w.width_m - 0.5);
-        let x = if anywhere {
-            rng.range(0.0, w.length_m)
-        } else if dir > 0.0 {
-            -1.0
-        } else {
-            w.length_m + 1.0
-        };
-        let v0 = (p.speed_mean_mps + p.speed_sd_mps * rng.normal()).clamp(0.9, 1.8);
+        let p = &self.p;
+        let c = spawn_crosser(
+            &mut self.rng,
+            &p.world,
+            p.speed_mean_mps,
+            p.speed_sd_mps,
+            anywhere,
+        );
         Walker {
             number: 0,
-            pos: Vec2::new(x, y),
-            vel: Vec2::new(dir * v0, 0.0),
-            dir,
-            lane_y: y,
-            v0,
+            pos: c.pos,
+            vel: Vec2::new(c.dir * c.v0, 0.0),
+            dir: c.dir,
+            lane_y: c.lane_y,
+            v0: c.v0,
         }
     }
 
@@ -313,18 +310,7 @@ pub fn generate(p: &OrcaParams, seed: u64) -> Scene {
             tracks[k].positions.push(quantise(pos));
         }
     }
-    let mut scene = Scene::new("orca", p.fps);
-    scene.people = tracks
-        .into_iter()
-        .filter(|t| t.positions.len() >= 2)
-        .map(|mut t| {
-            t.tags = vec![0; t.positions.len()];
-            t
-        })
-        .collect();
-    scene.pois = p.world.pois();
-    scene.canonicalize();
-    scene
+    untagged_scene("orca", p.fps, tracks, &p.world)
 }
 
 #[cfg(test)]

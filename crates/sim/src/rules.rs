@@ -6,7 +6,7 @@ use crowdfit_traj::{Scene, Track, Vec2};
 
 use crate::Rng;
 use crate::steer::{Forces, Walker, step};
-use crate::world::{World, quantise};
+use crate::world::{World, quantise, spawn_crosser, untagged_scene};
 
 /// Parameters of the rule-based crowd.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,22 +49,13 @@ pub fn generate(p: &RulesParams, seed: u64) -> Scene {
     let mut ids: Vec<usize> = Vec::new();
     let mut tracks: Vec<Track> = Vec::new();
     let spawn = |rng: &mut Rng, anywhere: bool| -> Walker {
-        let dir = if rng.chance(0.5) { 1.0 } else { -1.0 };
-        let y = rng.range(0.5, w.width_m - 0.5);
-        let x = if anywhere {
-            rng.range(0.0, w.length_m)
-        } else if dir > 0.0 {
-            -1.0
-        } else {
-            w.length_m + 1.0
-        };
-        let v0 = (p.speed_mean_mps + p.speed_sd_mps * rng.normal()).clamp(0.9, 1.8);
+        let c = spawn_crosser(rng, w, p.speed_mean_mps, p.speed_sd_mps, anywhere);
         Walker {
-            pos: Vec2::new(x, y),
-            vel: Vec2::new(dir * v0, 0.0),
-            dir,
-            lane_y: y,
-            v0,
+            pos: c.pos,
+            vel: Vec2::new(c.dir * c.v0, 0.0),
+            dir: c.dir,
+            lane_y: c.lane_y,
+            v0: c.v0,
             party: 0,
         }
     };
@@ -105,16 +96,5 @@ pub fn generate(p: &RulesParams, seed: u64) -> Scene {
             k += 1;
         }
     }
-    let mut scene = Scene::new("rules", p.fps);
-    scene.people = tracks
-        .into_iter()
-        .filter(|t| t.positions.len() >= 2)
-        .map(|mut t| {
-            t.tags = vec![0; t.positions.len()];
-            t
-        })
-        .collect();
-    scene.pois = w.pois();
-    scene.canonicalize();
-    scene
+    untagged_scene("rules", p.fps, tracks, w)
 }

@@ -47,3 +47,64 @@ impl World {
 pub(crate) fn quantise(p: Vec2) -> Vec2 {
     Vec2::new((p.x * 1e4).round() / 1e4, (p.y * 1e4).round() / 1e4)
 }
+
+/// A pedestrian crossing the sidewalk, as the crossing crowds (`rules`, `orca`) spawn them.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Crosser {
+    pub pos: Vec2,
+    /// Walking direction along x: +1 east, -1 west.
+    pub dir: f64,
+    /// Preferred lane (y) and speed.
+    pub lane_y: f64,
+    pub v0: f64,
+}
+
+/// A newcomer: either direction, a lane away from the edges, a normal preferred speed
+/// (clamped to 0.9–1.8 m/s); `anywhere` on the sidewalk (the first frame), else just
+/// outside the end it enters from.
+pub(crate) fn spawn_crosser(
+    rng: &mut crate::Rng,
+    w: &World,
+    speed_mean_mps: f64,
+    speed_sd_mps: f64,
+    anywhere: bool,
+) -> Crosser {
+    let dir = if rng.chance(0.5) { 1.0 } else { -1.0 };
+    let y = rng.range(0.5, w.width_m - 0.5);
+    let x = if anywhere {
+        rng.range(0.0, w.length_m)
+    } else if dir > 0.0 {
+        -1.0
+    } else {
+        w.length_m + 1.0
+    };
+    let v0 = (speed_mean_mps + speed_sd_mps * rng.normal()).clamp(0.9, 1.8);
+    Crosser {
+        pos: Vec2::new(x, y),
+        dir,
+        lane_y: y,
+        v0,
+    }
+}
+
+/// An untagged crowd scene named `name` from recorded tracks: tracks shorter than two
+/// frames dropped, every tag `none`, the world's POIs, canonical order.
+pub(crate) fn untagged_scene(
+    name: &str,
+    fps: f64,
+    tracks: Vec<crowdfit_traj::Track>,
+    w: &World,
+) -> crowdfit_traj::Scene {
+    let mut scene = crowdfit_traj::Scene::new(name, fps);
+    scene.people = tracks
+        .into_iter()
+        .filter(|t| t.positions.len() >= 2)
+        .map(|mut t| {
+            t.tags = vec![0; t.positions.len()];
+            t
+        })
+        .collect();
+    scene.pois = w.pois();
+    scene.canonicalize();
+    scene
+}
