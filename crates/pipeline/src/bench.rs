@@ -431,14 +431,14 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
         )?);
     }
     // The densest case as a user runs it.
-    let dir = std::env::temp_dir().join(format!("crowdfit-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| Error::io("creating", &dir, e))?;
     let densest = RulesParams {
         agents: 40,
         seconds: frames as f64 / 25.0,
         ..RulesParams::default()
     };
     if wanted(&file_row_name(&g, &densest)) {
+        let dir = std::env::temp_dir().join(format!("crowdfit-bench-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|e| Error::io("creating", &dir, e))?;
         let file = file_row(&g, &densest, reps, &dir, obs);
         let _ = std::fs::remove_dir_all(&dir);
         rows.push(file?);
