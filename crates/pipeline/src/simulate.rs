@@ -47,6 +47,9 @@ impl Kind {
     }
 }
 
+/// The largest world side the generators accept, metres.
+pub const MAX_WORLD_M: f64 = 1e5;
+
 /// Options of every generator; each uses those that apply to it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulateOptions {
@@ -99,6 +102,25 @@ pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Target
     }
     if o.agents == Some(0) {
         return Err(Error::param("--agents", "at least 1", 0));
+    }
+    let w = &o.world;
+    // (Beyond 100 km, single-precision avoidance (ORCA) loses centimetres.)
+    if !(w.length_m > 0.0 && w.length_m <= MAX_WORLD_M) {
+        return Err(Error::param(
+            "--length-m",
+            "a length in metres above 0 and at most 100000",
+            format!("{:?}", w.length_m),
+        ));
+    }
+    if !(w.width_m >= 1.0 && w.width_m <= MAX_WORLD_M) {
+        return Err(Error::param(
+            "--width-m",
+            "a width in metres of at least 1 and at most 100000",
+            format!("{:?}", w.width_m),
+        ));
+    }
+    if let Some(x) = w.window_x_m.iter().find(|x| !x.is_finite()) {
+        return Err(Error::param("--window-x", "finite positions in metres", x));
     }
     let world = o.world.clone();
     Ok(match kind {

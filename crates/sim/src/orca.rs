@@ -15,7 +15,7 @@ use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use rayon::prelude::*;
 
 use crate::Rng;
-use crate::world::{World, quantise, spawn_crosser, untagged_scene};
+use crate::world::{MAX_SPAWN_MISSES, World, quantise, spawn_crosser, untagged_scene};
 
 /// Parameters of the ORCA crowd.
 #[derive(Debug, Clone, PartialEq)]
@@ -152,7 +152,9 @@ impl OrcaCrowd {
     }
 
     /// Spawns newcomers (as [`crate::rules`] does: anywhere on the first frame, at either
-    /// end later, none closer than 0.8 m to another).
+    /// end later, none closer than 0.8 m to another; on the first frame, until
+    /// [`MAX_SPAWN_MISSES`] tries in a row find no room, so a world too small for the
+    /// count holds as many as fit).
     fn fill(&mut self) {
         const CLEAR_M: f64 = 0.8;
         let cell = |p: Vec2| {
@@ -168,6 +170,7 @@ impl OrcaCrowd {
             }
         }
         let first = self.frame == 0;
+        let mut misses = 0;
         while self.walkers.len() < self.p.agents {
             let wk = self.spawn(first);
             let (cx, cy) = cell(wk.pos);
@@ -179,7 +182,8 @@ impl OrcaCrowd {
                 })
             });
             if crowded {
-                if first {
+                misses += 1;
+                if first && misses < MAX_SPAWN_MISSES {
                     continue;
                 }
                 break;

@@ -6,7 +6,7 @@ use crowdfit_traj::{Scene, Track, Vec2};
 
 use crate::Rng;
 use crate::steer::{Forces, Walker, step};
-use crate::world::{World, quantise, spawn_crosser, untagged_scene};
+use crate::world::{MAX_SPAWN_MISSES, World, quantise, spawn_crosser, untagged_scene};
 
 /// Parameters of the rule-based crowd.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,10 +60,12 @@ pub fn generate(p: &RulesParams, seed: u64) -> Scene {
         }
     };
     for f in 0..frames {
+        let mut misses = 0;
         while walkers.len() < p.agents {
             let wk = spawn(&mut rng, f == 0);
             if walkers.iter().any(|o| (o.pos - wk.pos).length() < 0.8) {
-                if f == 0 {
+                misses += 1;
+                if f == 0 && misses < MAX_SPAWN_MISSES {
                     continue;
                 }
                 break;

@@ -48,6 +48,10 @@ pub(crate) fn quantise(p: Vec2) -> Vec2 {
     Vec2::new((p.x * 1e4).round() / 1e4, (p.y * 1e4).round() / 1e4)
 }
 
+/// The crossing crowds stop filling the first frame after this many newcomers in a row
+/// found no room (a world too small for the count holds as many as fit).
+pub(crate) const MAX_SPAWN_MISSES: u32 = 1000;
+
 /// A pedestrian crossing the sidewalk, as the crossing crowds (`rules`, `orca`) spawn them.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Crosser {
