@@ -188,6 +188,7 @@ impl OrcaCrowd {
                 }
                 break;
             }
+            misses = 0;
             cells.entry((cx, cy)).or_default().push(wk.pos);
             self.arrived += 1;
             self.walkers.push(Walker {
@@ -386,6 +387,39 @@ mod tests {
         speeds.sort_by(f64::total_cmp);
         let median = speeds[speeds.len() / 2];
         assert!((0.9..1.6).contains(&median), "median speed {median}");
+    }
+
+    /// A roomy world (12 m² a person, as the bench's large area) takes the whole count on
+    /// the first frame; a world too small holds as many as fit.
+    #[test]
+    fn the_first_frame_fills_a_roomy_world_and_stops_in_a_small_one() {
+        let roomy = |agents: usize| {
+            let side = (agents as f64 * 12.0).sqrt();
+            OrcaParams {
+                agents,
+                world: World {
+                    length_m: side * 2.0,
+                    width_m: side / 2.0,
+                    window_x_m: vec![],
+                    ..World::default()
+                },
+                ..OrcaParams::default()
+            }
+        };
+        let mut c = OrcaCrowd::new(&roomy(20_000), 1);
+        c.step();
+        assert_eq!(c.len(), 20_000);
+        let small = OrcaParams {
+            agents: 5_000,
+            world: World {
+                length_m: 10.0,
+                ..World::default()
+            },
+            ..OrcaParams::default()
+        };
+        let mut c = OrcaCrowd::new(&small, 1);
+        c.step();
+        assert!((20..200).contains(&c.len()), "{}", c.len());
     }
 
     #[test]

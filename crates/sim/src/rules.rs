@@ -70,6 +70,7 @@ pub fn generate(p: &RulesParams, seed: u64) -> Scene {
                 }
                 break;
             }
+            misses = 0;
             walkers.push(wk);
             ids.push(tracks.len());
             tracks.push(Track {
@@ -99,4 +100,34 @@ pub fn generate(p: &RulesParams, seed: u64) -> Scene {
         }
     }
     untagged_scene("rules", p.fps, tracks, w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A roomy world (6 m² a person) takes the whole count on the first frame: newcomers
+    /// that find no room are retried until 1,000 in a row fail, and far more than 1,000
+    /// fail in all.
+    #[test]
+    fn the_first_frame_fills_a_roomy_world() {
+        let agents = 8_000;
+        let side = (agents as f64 * 6.0).sqrt();
+        let p = RulesParams {
+            seconds: 0.08,
+            agents,
+            world: World {
+                length_m: side * 2.0,
+                width_m: side / 2.0,
+                window_x_m: vec![],
+                ..World::default()
+            },
+            ..RulesParams::default()
+        };
+        let s = generate(&p, 1);
+        assert_eq!(
+            s.people.iter().filter(|t| t.start_frame == 0).count(),
+            agents
+        );
+    }
 }
