@@ -130,7 +130,6 @@ struct BenchGraph {
     graph: Arc<Graph>,
     examples: usize,
     mb: f64,
-    bytes: Vec<u8>,
 }
 
 /// Preprocessing of one graph: (label, examples, seconds, MB).
@@ -160,21 +159,24 @@ fn graph_of(label: &'static str, seconds: f64, videos: u64) -> Result<(BenchGrap
     let g = build_graph(ex.params, ex.fps, maps, clusters, GraphParams::default())?;
     drop(ex);
     let secs = t.elapsed().as_secs_f64();
-    let bytes = crowdfit_artifact::encode(&Artifact {
-        provenance: Provenance::new("graph"),
-        body: GraphBody { graph: g.clone() },
-    })?;
-    let mb = bytes.len() as f64 / (1024.0 * 1024.0);
+    let mb = encode_graph(&g)?.len() as f64 / (1024.0 * 1024.0);
     Ok((
         BenchGraph {
             label,
             graph: Arc::new(g),
             examples: n,
             mb,
-            bytes,
         },
         (label, n, secs, mb),
     ))
+}
+
+/// The graph artifact's bytes (as `crowdfit preprocess` writes them).
+fn encode_graph(g: &Graph) -> Result<Vec<u8>> {
+    Ok(crowdfit_artifact::encode(&Artifact {
+        provenance: Provenance::new("graph"),
+        body: GraphBody { graph: g.clone() },
+    })?)
 }
 
 /// Steps an ORCA crowd of `crowd` and a fitter on it for `frames` frames; with
@@ -300,7 +302,7 @@ fn file_row(
     let name = file_row_name(g, crowd);
     obs.note(&format!("bench scale: {name}"));
     let graph_path = dir.join("graph.bin");
-    crowdfit_artifact::write_atomic(&graph_path, &g.bytes)?;
+    crowdfit_artifact::write_atomic(&graph_path, &encode_graph(&g.graph)?)?;
     let input = dir.join("crowd.csv");
     let scene = crowdfit_sim::rules::generate(crowd, 2);
     crate::inputs::write_scene(&input, &scene, None)?;

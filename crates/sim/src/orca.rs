@@ -72,6 +72,15 @@ struct Walker {
     v0: f64,
 }
 
+/// A worker's reused lists: cells' items, nearest (distance, index), their agents, the
+/// walls within reach.
+type Buffers<'a> = (
+    Vec<u32>,
+    Vec<(f64, u32)>,
+    Vec<Cow<'a, Agent>>,
+    Vec<Cow<'a, Obstacle>>,
+);
+
 /// An ORCA crowd stepped frame by frame.
 #[derive(Debug)]
 pub struct OrcaCrowd {
@@ -107,11 +116,6 @@ impl OrcaCrowd {
             frame: -1,
             walls,
         }
-    }
-
-    /// The frame last stepped (−1 before the first).
-    pub fn frame(&self) -> i64 {
-        self.frame
     }
 
     /// Everyone on the sidewalk after the last step: (number, position), in arrival order
@@ -244,8 +248,8 @@ impl OrcaCrowd {
         (0..self.walkers.len())
             .into_par_iter()
             .map_init(
-                || (Vec::new(), Vec::new()),
-                |(near, nearest): &mut (Vec<u32>, Vec<(f64, u32)>), i| {
+                || (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+                |(near, nearest, neighbours, walls): &mut Buffers<'_>, i| {
                     let w = &self.walkers[i];
                     grid.near(w.pos, p.neighbour_m, near);
                     nearest.clear();
@@ -262,24 +266,27 @@ impl OrcaCrowd {
                         });
                         nearest.truncate(p.max_neighbours);
                     }
-                    let neighbours: Vec<Cow<'_, Agent>> = nearest
-                        .iter()
-                        .map(|&(_, j)| Cow::Borrowed(&agents[j as usize]))
-                        .collect();
-                    let walls: Vec<Cow<'_, Obstacle>> = self
-                        .walls
-                        .iter()
-                        .zip([w.pos.y, width - w.pos.y])
-                        .filter(|&(_, gap)| gap < wall_reach)
-                        .map(|(o, _)| Cow::Borrowed(o))
-                        .collect();
+                    neighbours.clear();
+                    neighbours.extend(
+                        nearest
+                            .iter()
+                            .map(|&(_, j)| Cow::Borrowed(&agents[j as usize])),
+                    );
+                    walls.clear();
+                    walls.extend(
+                        self.walls
+                            .iter()
+                            .zip([w.pos.y, width - w.pos.y])
+                            .filter(|&(_, gap)| gap < wall_reach)
+                            .map(|(o, _)| Cow::Borrowed(o)),
+                    );
                     let mut pref = Vec2::new(w.dir * w.v0, 0.5 * (w.lane_y - w.pos.y));
                     if pref.length() > w.v0 {
                         pref = pref.normalize() * w.v0;
                     }
                     let v = agents[i].compute_avoiding_velocity(
-                        &neighbours,
-                        &walls,
+                        neighbours,
+                        walls,
                         f32v(pref),
                         (1.3 * w.v0) as f32,
                         dt as f32,

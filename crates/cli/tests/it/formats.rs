@@ -4,13 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use crate::{crowdfit, fixture, scratch, stderr, stdout, storefront_graph};
-
-fn run(args: &[&str]) -> String {
-    let o = crowdfit(args);
-    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-    stderr(&o)
-}
+use crate::{crowdfit, fixture, run_ok, scratch, stderr, stdout, storefront_graph};
 
 /// Person rows of a CSV as (frame, id) → (x, y, action).
 fn people(csv: &str) -> std::collections::BTreeMap<(i64, String), (f64, f64, String)> {
@@ -59,7 +53,7 @@ fn fitted_tracks_round_trip_through_ndjson_and_sqlite() {
     let dir = scratch("formats-round-trip");
     let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
     let g = storefront_graph(&dir);
-    run(&[
+    run_ok(&[
         "simulate",
         "storefront",
         "--seconds",
@@ -70,7 +64,7 @@ fn fitted_tracks_round_trip_through_ndjson_and_sqlite() {
         &p("crowd.csv"),
     ]);
     for out in ["fit.csv", "fit.ndjson", "fit.sqlite"] {
-        run(&[
+        run_ok(&[
             "fit",
             "--graph",
             &g,
@@ -86,7 +80,7 @@ fn fitted_tracks_round_trip_through_ndjson_and_sqlite() {
         "the fit acts"
     );
     for f in ["fit.ndjson", "fit.sqlite"] {
-        let msg = run(&["import", &p(f), "--out", &p(&format!("{f}.csv"))]);
+        let msg = run_ok(&["import", &p(f), "--out", &p(&format!("{f}.csv"))]);
         let back = std::fs::read_to_string(p(&format!("{f}.csv"))).unwrap();
         same_people(&fit, &back, f);
         println!("{f}: {msg}");
@@ -95,7 +89,7 @@ fn fitted_tracks_round_trip_through_ndjson_and_sqlite() {
     let back = std::fs::read_to_string(p("fit.sqlite.csv")).unwrap();
     assert_eq!(back.matches(",poi,").count(), fit.matches(",poi,").count());
     std::fs::write(p("pois.csv"), "id,x,y\nwindow1,7,4\nkiosk,12.5,0.5\n").unwrap();
-    run(&[
+    run_ok(&[
         "import",
         &p("fit.ndjson"),
         "--pois",
@@ -151,7 +145,7 @@ fn fitted_tracks_round_trip_through_ndjson_and_sqlite() {
     let nd = stdout(&o);
     assert!(nd.starts_with("{\"scene\""), "{}", &nd[..80.min(nd.len())]);
     std::fs::write(p("piped.ndjson"), &nd).unwrap();
-    run(&["import", &p("piped.ndjson"), "--out", &p("piped.csv")]);
+    run_ok(&["import", &p("piped.ndjson"), "--out", &p("piped.csv")]);
     same_people(
         &fit,
         &std::fs::read_to_string(p("piped.csv")).unwrap(),
@@ -183,7 +177,7 @@ fn vadere_postvis_reads_as_tracks() {
     let dir = scratch("formats-vadere");
     let out = dir.join("v.csv");
     let src = fixture("vadere/postvis.traj");
-    let msg = run(&[
+    let msg = run_ok(&[
         "import",
         src.to_str().unwrap(),
         "--out",
@@ -257,18 +251,14 @@ fn jupedsim_simulates_crowdfit_fits_pedpy_reads() {
     py(&python, &[&tool("simulate.py"), &p("sim.sqlite")]);
     let s = |x: &Path| x.to_str().unwrap().to_owned();
     let g = storefront_graph(&dir);
+    let fit = |out: &str, method: &str| {
+        let (input, out) = (s(&p("sim.sqlite")), s(&p(out)));
+        run_ok(&[
+            "fit", "--graph", &g, "--input", &input, "--out", &out, "--method", method,
+        ])
+    };
     // The random baseline acts on any crowd, so the actions table surely has rows.
-    let msg = run(&[
-        "fit",
-        "--graph",
-        &g,
-        "--input",
-        &s(&p("sim.sqlite")),
-        "--out",
-        &s(&p("fitted.sqlite")),
-        "--method",
-        "random",
-    ]);
+    let msg = fit("fitted.sqlite", "random");
     assert!(msg.contains("30 people"), "{msg}");
     let out = py(
         &python,
@@ -282,18 +272,8 @@ fn jupedsim_simulates_crowdfit_fits_pedpy_reads() {
     assert!(v["action_rows"].as_u64().unwrap() > 100, "{v}");
     // JuPedSim numbers people; as a CSV their ids and targets read back as text with
     // pandas' defaults, and the targets still match the ids.
-    run(&[
-        "fit",
-        "--graph",
-        &g,
-        "--input",
-        &s(&p("sim.sqlite")),
-        "--out",
-        &s(&p("fitted.csv")),
-        // (Plain random keeps talking to people who have left; this one checks.)
-        "--method",
-        "random-vm",
-    ]);
+    // (Plain random keeps talking to people who have left; this one checks.)
+    fit("fitted.csv", "random-vm");
     let out = py(&python, &[&tool("read_table.py"), &p("fitted.csv")]);
     println!("{out}");
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();

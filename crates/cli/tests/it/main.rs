@@ -22,6 +22,13 @@ pub fn crowdfit(args: &[&str]) -> Output {
         .expect("run crowdfit")
 }
 
+/// Runs crowdfit, asserts success, and returns its stderr.
+pub fn run_ok(args: &[&str]) -> String {
+    let o = crowdfit(args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    stderr(&o)
+}
+
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }

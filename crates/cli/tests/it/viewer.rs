@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::{crowdfit, scratch, stderr, storefront_graph};
+use crate::{crowdfit, run_ok, scratch, stderr, storefront_graph};
 
 fn tool_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tools/viewer-test")
@@ -58,11 +58,6 @@ fn check(dir: &Path, spec: serde_json::Value) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
-fn run(args: &[&str]) {
-    let o = crowdfit(args);
-    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-}
-
 #[test]
 fn the_viewer_draws_what_the_csv_says_and_answers_a_click() {
     if !browser_ready() {
@@ -71,7 +66,7 @@ fn the_viewer_draws_what_the_csv_says_and_answers_a_click() {
     let dir = scratch("viewer");
     let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
     let g = storefront_graph(&dir);
-    run(&[
+    run_ok(&[
         "simulate",
         "storefront",
         "--seconds",
@@ -81,7 +76,7 @@ fn the_viewer_draws_what_the_csv_says_and_answers_a_click() {
         "--out",
         &p("test.csv"),
     ]);
-    run(&[
+    run_ok(&[
         "fit",
         "--graph",
         &g,
@@ -92,7 +87,7 @@ fn the_viewer_draws_what_the_csv_says_and_answers_a_click() {
         "--explain",
         &p("why.jsonl"),
     ]);
-    run(&[
+    run_ok(&[
         "fit",
         "--graph",
         &g,
@@ -103,7 +98,7 @@ fn the_viewer_draws_what_the_csv_says_and_answers_a_click() {
         "--method",
         "random",
     ]);
-    run(&[
+    run_ok(&[
         "render",
         "viewer",
         &p("fit.csv"),
@@ -185,7 +180,7 @@ fn a_thousand_agents_play_at_sixty_frames_per_second() {
     let dir = scratch("viewer-1000");
     let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
     synthetic_crowd(&dir.join("crowd.csv"), 1000, 250);
-    run(&[
+    run_ok(&[
         "render",
         "viewer",
         &p("crowd.csv"),
@@ -218,7 +213,7 @@ fn a_twenty_minute_scene_stays_small_and_opens_fast() {
     let dir = scratch("viewer-20min");
     let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
     let g = storefront_graph(&dir);
-    run(&[
+    run_ok(&[
         "simulate",
         "storefront",
         "--seconds",
@@ -229,7 +224,7 @@ fn a_twenty_minute_scene_stays_small_and_opens_fast() {
         &p("test.csv"),
     ]);
     for m in ["random", "random-vm"] {
-        run(&[
+        run_ok(&[
             "fit",
             "--graph",
             &g,
@@ -241,7 +236,7 @@ fn a_twenty_minute_scene_stays_small_and_opens_fast() {
             m,
         ]);
     }
-    run(&[
+    run_ok(&[
         "render",
         "viewer",
         &p("test.csv"),
