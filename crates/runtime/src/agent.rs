@@ -142,7 +142,7 @@ pub(crate) struct Scratch {
 pub(crate) struct Snapshot<'a> {
     pub graph: &'a Graph,
     pub policy: &'a Policy,
-    pub agents: &'a [Agent],
+    pub agents: &'a [Box<Agent>],
     pub pois: &'a [PoiInput],
     pub grid: Grid,
     pub frame: i64,
@@ -153,7 +153,7 @@ impl<'a> Snapshot<'a> {
     pub fn new(
         graph: &'a Graph,
         policy: &'a Policy,
-        agents: &'a [Agent],
+        agents: &'a [Box<Agent>],
         pois: &'a [PoiInput],
         frame: i64,
     ) -> Self {

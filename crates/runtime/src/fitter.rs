@@ -19,7 +19,9 @@ use crate::{ActionId, Error, FitterParams, Graph, InputError, Locomotion};
 pub struct Fitter {
     graph: Arc<Graph>,
     policy: Policy,
-    agents: Vec<Agent>,
+    /// Sorted by id. Boxed: the lists are rebuilt whenever someone joins or leaves, which
+    /// then moves a pointer per agent rather than the whole agent.
+    agents: Vec<Box<Agent>>,
     pois: Vec<PoiInput>,
     tags: Vec<(u64, Tag)>,
     events: Vec<Event>,
@@ -34,20 +36,24 @@ pub struct Fitter {
     input: Vec<AgentInput>,
     /// Agents that joined in this call: they take part from its last graph frame, never
     /// at frames before they came.
-    joining: Vec<Agent>,
+    joining: Vec<Box<Agent>>,
     /// Agents that joined in an earlier call that ran no graph frame: they take part from
     /// this call's first.
-    ready: Vec<Agent>,
+    ready: Vec<Box<Agent>>,
     /// An empty list with room for everyone, swapped with `agents` when it is rebuilt, so
     /// that no frame allocates (and faults in) a list of every agent.
-    spare: Vec<Agent>,
+    spare: Vec<Box<Agent>>,
     /// The last frame's outcomes (reused for the same reason).
     outcomes: Vec<Outcome>,
 }
 
 /// Merges `b` (sorted by id, like `a`) into `a`, through `spare` (left empty, with room),
 /// and returns `b` emptied (with its room).
-fn merge_into(a: &mut Vec<Agent>, mut b: Vec<Agent>, spare: &mut Vec<Agent>) -> Vec<Agent> {
+fn merge_into(
+    a: &mut Vec<Box<Agent>>,
+    mut b: Vec<Box<Agent>>,
+    spare: &mut Vec<Box<Agent>>,
+) -> Vec<Box<Agent>> {
     if b.is_empty() {
         return b;
     }
@@ -427,11 +433,17 @@ impl Fitter {
             );
         }
         let de = self.decide_every();
-        for a in &mut self.agents {
+        let (history_len, heading_params, fps) = (
+            self.history_len,
+            &self.graph.extract.heading,
+            self.graph.fps,
+        );
+        // Each agent records its sample on its own, so this runs in parallel too.
+        let record = |a: &mut Box<Agent>| {
             let (pos, heading) = a.sample_at(alpha);
             a.pos.push_back(pos);
             a.tags.push_back(a.action);
-            if a.pos.len() > self.history_len {
+            if a.pos.len() > history_len {
                 a.pos.pop_front();
                 a.tags.pop_front();
             }
@@ -440,14 +452,10 @@ impl Fitter {
                 Some(h) => Some(h),
                 // (Read in the ring: making it contiguous moved the whole history of
                 // every agent every frame.)
-                None => self.graph.extract.heading.step_at(
-                    a.pos.len(),
-                    |i| a.pos[i],
-                    self.graph.fps,
-                    a.heading,
-                ),
+                None => heading_params.step_at(a.pos.len(), |i| a.pos[i], fps, a.heading),
             };
-        }
+        };
+        for_each_agent(&mut self.agents, record);
         let mut outcomes = std::mem::take(&mut self.outcomes);
         {
             let snap = self.snapshot(k);
@@ -529,9 +537,9 @@ impl Fitter {
         }
     }
 
-    fn fresh(&mut self, id: u64, decide_every: u32) -> Agent {
+    fn fresh(&mut self, id: u64, decide_every: u32) -> Box<Agent> {
         let seed = mix(self.policy.params.seed, id);
-        Agent {
+        Box::new(Agent {
             id,
             pos: VecDeque::with_capacity(self.history_len + 1),
             tags: VecDeque::with_capacity(self.history_len + 1),
@@ -546,7 +554,7 @@ impl Fitter {
             host: (Vec2::ZERO, None),
             host_prev: None,
             last: None,
-        }
+        })
     }
 
     /// Agent `id`'s last decision explained: each candidate's score, weight, probability
@@ -577,7 +585,7 @@ impl Fitter {
     fn find(&self, id: u64) -> Option<&Agent> {
         [&self.agents, &self.ready, &self.joining]
             .into_iter()
-            .find_map(|l| l.binary_search_by_key(&id, |a| a.id).ok().map(|i| &l[i]))
+            .find_map(|l| l.binary_search_by_key(&id, |a| a.id).ok().map(|i| &*l[i]))
     }
 
     fn find_mut(&mut self, id: u64) -> Option<&mut Agent> {
@@ -585,14 +593,18 @@ impl Fitter {
             .into_iter()
             .find_map(|l| {
                 let i = l.binary_search_by_key(&id, |a| a.id).ok()?;
-                Some(&mut l[i])
+                Some(&mut *l[i])
             })
     }
 
     /// Every agent present: those that took part in a graph frame, then those waiting
     /// for their first.
     fn all(&self) -> impl Iterator<Item = &Agent> {
-        self.agents.iter().chain(&self.ready).chain(&self.joining)
+        self.agents
+            .iter()
+            .chain(&self.ready)
+            .chain(&self.joining)
+            .map(|a| &**a)
     }
 
     /// What every decision of a frame reads.
@@ -614,6 +626,24 @@ impl Fitter {
     pub fn agents(&self) -> usize {
         self.agents.len() + self.ready.len() + self.joining.len()
     }
+}
+
+/// Agents per parallel job of the per-agent bookkeeping (too little work to split finer).
+#[cfg(feature = "parallel")]
+const BOOKKEEPING_GRAIN: usize = 512;
+
+/// `f` on every agent (in parallel with the `parallel` feature).
+fn for_each_agent(agents: &mut [Box<Agent>], f: impl Fn(&mut Box<Agent>) + Sync + Send) {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        agents
+            .par_iter_mut()
+            .with_min_len(BOOKKEEPING_GRAIN)
+            .for_each(f);
+    }
+    #[cfg(not(feature = "parallel"))]
+    agents.iter_mut().for_each(f);
 }
 
 /// `one` of every agent 0..n, in order, into `out` (its room reused).
