@@ -17,7 +17,7 @@ use crowdfit_cluster::{ClusterParams, cluster_examples};
 use crowdfit_extract::{ExtractParams, extract};
 use crowdfit_maps::{MapParams, build_maps};
 use crowdfit_runtime::build::{GraphBody, GraphParams, build_graph, with_exhaustive_query};
-use crowdfit_runtime::{AgentInput, Fitter, FitterParams, Graph, PoiInput, id_of};
+use crowdfit_runtime::{AgentInput, Fitter, FitterParams, Graph, Method, PoiInput, id_of};
 use crowdfit_sim::World;
 use crowdfit_sim::orca::{OrcaCrowd, OrcaParams};
 use crowdfit_sim::rules::RulesParams;
@@ -86,6 +86,9 @@ struct Rep {
     fit_s: f64,
     /// Seconds in ORCA's steps for the same agents and frames.
     orca_s: f64,
+    /// Seconds in a fitter of the validity-checked random baseline on the same agents and
+    /// frames: everything the fitter does but the query (`None`: the file row).
+    random_s: Option<f64>,
     /// Decisions made (`None`: not counted, the file row).
     decisions: Option<u64>,
     agent_frames: u64,
@@ -179,8 +182,9 @@ fn encode_graph(g: &Graph) -> Result<Vec<u8>> {
     })?)
 }
 
-/// Steps an ORCA crowd of `crowd` and a fitter on it for `frames` frames; with
-/// `exhaustive_frames`, also a second fitter using the exhaustive query, until that many
+/// Steps an ORCA crowd of `crowd`, a fitter and a fitter of the validity-checked random
+/// baseline on it for `frames` frames; with
+/// `exhaustive_frames`, also a fitter using the exhaustive query, until that many
 /// frames after the agents first decide (before, nobody has the history to decide, so
 /// both cost alike), and times both over those frames.
 fn live_rep(
@@ -199,6 +203,12 @@ fn live_rep(
     } else {
         None
     };
+    // Everything but the query: the floor under any faster query.
+    let mut random = Fitter::new(
+        g.graph.clone(),
+        FitterParams::default().with_method(Method::RandomValidity),
+    )?;
+    let mut random_s = 0.0;
     let mut orca = OrcaCrowd::new(crowd, seed);
     let pois: Vec<PoiInput> = crowd
         .world
@@ -233,6 +243,9 @@ fn live_rep(
         let dt = t.elapsed().as_secs_f64();
         rep.fit_s += dt;
         max_ms = max_ms.max(dt * 1e3);
+        let t = Instant::now();
+        random.step(fr as i64, &input, &pois)?;
+        random_s += t.elapsed().as_secs_f64();
         if let Some(r) = reference.as_mut().filter(|_| fr < timed.end) {
             tags.clear();
             tags.extend_from_slice(step.tags);
@@ -246,6 +259,7 @@ fn live_rep(
         }
     }
     rep.decisions = Some(fast.stats().decisions);
+    rep.random_s = Some(random_s);
     rep.max_frame_ms = Some(max_ms);
     rep.exhaustive = reference.map(|_| (fast_first, ex_s, same));
     Ok(rep)
@@ -507,18 +521,20 @@ fn report(prep: &[Prep], rows: &[Row], reps: usize) -> ScaleReport {
     let _ = writeln!(
         out,
         "each row: median of {reps} runs, range in brackets; fit / ORCA is the fitter's time \
-         over ORCA's for the same agents and frames, stepped interleaved"
+         over ORCA's for the same agents and frames, stepped interleaved; random-vm / ORCA the \
+         same for the validity-checked random baseline, which does all the fitter does but \
+         the query"
     );
     let _ = writeln!(
         out,
-        "| run | examples | agents | frames | fit s | fit / ORCA | decisions/s | agent-frames/s | mean frame ms | max frame ms | graph MB | peak RSS MB | exhaustive / fast |"
+        "| run | examples | agents | frames | fit s | fit / ORCA | random-vm / ORCA | decisions/s | agent-frames/s | mean frame ms | max frame ms | graph MB | peak RSS MB | exhaustive / fast |"
     );
     let _ = writeln!(
         out,
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
     let mut csv = String::from(
-        "run,examples,agents,frames,reps,fit_s,fit_s_min,fit_s_max,orca_s,fit_per_orca,fit_per_orca_min,fit_per_orca_max,decisions_per_s,agent_frames_per_s,mean_frame_ms,max_frame_ms,graph_mb,peak_rss_mb,exhaustive_ratio,exhaustive_same_tags\n",
+        "run,examples,agents,frames,reps,fit_s,fit_s_min,fit_s_max,orca_s,fit_per_orca,fit_per_orca_min,fit_per_orca_max,decisions_per_s,agent_frames_per_s,mean_frame_ms,max_frame_ms,graph_mb,peak_rss_mb,exhaustive_ratio,exhaustive_same_tags,random_vm_per_orca\n",
     );
     for r in rows {
         let of = |f: &dyn Fn(&Rep) -> Option<f64>| -> Option<Spread> {
@@ -528,6 +544,7 @@ fn report(prep: &[Prep], rows: &[Row], reps: usize) -> ScaleReport {
         let fit = of(&|x| Some(x.fit_s));
         let orca = of(&|x| Some(x.orca_s));
         let ratio = of(&|x| Some(x.fit_s / x.orca_s.max(1e-12)));
+        let random = of(&|x| x.random_s.map(|r| r / x.orca_s.max(1e-12)));
         let ds = of(&|x| x.decisions.map(|d| d as f64 / x.fit_s.max(1e-12)));
         let af = of(&|x| Some(x.agent_frames as f64 / x.fit_s.max(1e-12)));
         let mean = of(&|x| Some(x.fit_s * 1e3 / r.frames as f64));
@@ -550,13 +567,14 @@ fn report(prep: &[Prep], rows: &[Row], reps: usize) -> ScaleReport {
             |s: Option<Spread>, d: usize| s.map_or(String::new(), |s| format!("{:.d$}", s.median));
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.0} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.0} | {} |",
             r.name,
             r.examples,
             r.agents,
             r.frames,
             cell(fit, 2),
             cell(ratio, 2),
+            plain(random, 2),
             plain(ds, 0),
             plain(af, 0),
             plain(mean, 2),
@@ -586,6 +604,7 @@ fn report(prep: &[Prep], rows: &[Row], reps: usize) -> ScaleReport {
             format!("{:.1}", r.peak_rss_mb),
             num(ex.map(|e| e.0), 2),
             ex.map_or(String::new(), |e| e.1.to_string()),
+            num(random.map(|s| s.median), 4),
         ];
         let _ = writeln!(
             csv,

@@ -274,6 +274,15 @@ fn bench_scale_quick_runs() {
         "",
         "not counted through `fit`"
     );
+    assert_eq!(
+        file[col("random_vm_per_orca")],
+        "",
+        "no baseline through `fit`"
+    );
+    for r in rows.iter().filter(|r| !r[0].starts_with("`crowdfit fit`")) {
+        let rest: f64 = r[col("random_vm_per_orca")].parse().unwrap();
+        assert!(rest > 0.0 && rest.is_finite(), "{r:?}");
+    }
     assert!(
         rows.iter()
             .filter(|r| r[col("exhaustive_same_tags")] == "true")
