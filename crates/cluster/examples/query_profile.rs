@@ -4,7 +4,8 @@
 //! per number of query stimuli, the time with each choice of search levels, the
 //! representatives on the edges asked about and how many were scored; the time by the
 //! size of the edge queried; the time against how far below λ a union of searches
-//! searches; and how often each direction of the symmetric similarity rejects.
+//! searches; how often each direction of the symmetric similarity rejects; and an
+//! approximate query (coarser representatives) against the exact one.
 //!
 //! Run: `cargo run --release -p crowdfit_cluster --example query_profile [-- SECONDS]`
 //! (SECONDS of training scene, default 420: about 50k examples). Wall-clock times, so
@@ -226,9 +227,121 @@ fn main() {
             }
         }
     }
+    approximate(&s, &[("store-front", &bench), ("dense crowd", &dense_refs)]);
     println!();
     println!(
         "store-front: of {all} representatives on the edges asked about, {fwd_ok} have \
          Sim(Q, E) >= {floor}, {both_ok} of them also Sim(E, Q) >= {floor}"
     );
+}
+
+/// An approximate query, measured and rejected (`docs/results.md`): every edge's
+/// representatives clustered again at a threshold
+/// ([`crowdfit_cluster::Clusters::coarsen`]), against the exact query: the
+/// representatives left, the time of the decisions (ms per pass over the set) and the
+/// total variation distance between the two queries' distributions over the node's
+/// out-edges, per decision (scores normalised; validity and weights left out).
+fn approximate(s: &common::Setup, sets: &[(&str, &[&(u16, Config)])]) {
+    let c = &s.clusters;
+    let p = &c.params;
+    let sc = p.scoring(&c.topology);
+    let (mut w, mut pq) = (Vec::new(), Prepared::default());
+    let mut scratch = QueryScratch::default();
+    // Scores of every out-edge of `from` with `edges`, normalised.
+    let mut dist = |edges: &[(u16, Option<crowdfit_cluster::Clusters>)], from: u16, q: &Config| {
+        let mut v: Vec<f64> = c
+            .edges
+            .iter()
+            .zip(edges)
+            .filter(|(e, _)| e.from == from)
+            .map(|(e, (_, cl))| {
+                p.weights(&s.maps, e.to, q, &mut w);
+                pq.reset(&p.sim, q, &w);
+                cl.as_ref()
+                    .or(e.clusters())
+                    .map_or(0.0, |cl| cl.score(&sc, Query::new(q, &pq), &mut scratch))
+            })
+            .collect();
+        let total: f64 = v.iter().sum();
+        if total > 0.0 {
+            v.iter_mut().for_each(|x| *x /= total);
+        }
+        v
+    };
+    let exact: Vec<(u16, Option<crowdfit_cluster::Clusters>)> =
+        c.edges.iter().map(|e| (e.to, None)).collect();
+    let exact_dists: Vec<Vec<Vec<f64>>> = sets
+        .iter()
+        .map(|(_, queries)| {
+            queries
+                .iter()
+                .map(|(from, q)| dist(&exact, *from, q))
+                .collect()
+        })
+        .collect();
+    println!();
+    println!(
+        "| coarsening threshold | representatives | {} |",
+        sets.iter()
+            .map(|(l, _)| format!("{l} ms | {l} TV mean | {l} TV max"))
+            .collect::<Vec<_>>()
+            .join(" | ")
+    );
+    println!("|---:|---:|{}", "---:|---:|---:|".repeat(sets.len()));
+    for threshold in [
+        None,
+        Some(0.95),
+        Some(0.93),
+        Some(0.9),
+        Some(0.87),
+        Some(0.85),
+    ] {
+        let edges: Vec<(u16, Option<crowdfit_cluster::Clusters>)> = match threshold {
+            None => exact.clone(),
+            Some(t) => c
+                .edges
+                .iter()
+                .map(|e| {
+                    (
+                        e.to,
+                        e.clusters()
+                            .map(|cl| cl.coarsen(e.to, &s.maps, &c.topology, p, t)),
+                    )
+                })
+                .collect(),
+        };
+        let reps: usize = c
+            .edges
+            .iter()
+            .zip(&edges)
+            .map(|(e, (_, cl))| cl.as_ref().map_or(e.reps_len(), |cl| cl.reps.len()))
+            .sum();
+        let mut cells = Vec::new();
+        for ((_, queries), exact_dist) in sets.iter().zip(&exact_dists) {
+            let start = Instant::now();
+            let mut dists = Vec::new();
+            for _ in 0..LOOPS / 3 {
+                dists.clear();
+                dists.extend(queries.iter().map(|(from, q)| dist(&edges, *from, q)));
+            }
+            let ms = start.elapsed().as_secs_f64() * 1e3 / (LOOPS / 3) as f64;
+            let tv: Vec<f64> = dists
+                .iter()
+                .zip(exact_dist)
+                .map(|(a, b)| 0.5 * a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum::<f64>())
+                .collect();
+            let mean = tv.iter().sum::<f64>() / tv.len().max(1) as f64;
+            let max = tv.iter().copied().fold(0.0, f64::max);
+            cells.push((ms, mean, max));
+        }
+        let label = threshold.map_or("exact".to_string(), |t| t.to_string());
+        println!(
+            "| {label} | {reps} | {} |",
+            cells
+                .iter()
+                .map(|(ms, mean, max)| format!("{ms:.2} | {mean:.4} | {max:.4}"))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        );
+    }
 }

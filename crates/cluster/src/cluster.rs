@@ -175,6 +175,43 @@ impl Clusters {
             .map(|(r, (c, w))| (c, w, self.prepared.get(r)));
         crate::query::exhaustive_score(sc, q, items)
     }
+
+    /// The approximate query's representatives: these representatives clustered again,
+    /// as an edge's examples are ([`cluster_edge`]) but at `threshold` and each weighing
+    /// its cluster's size. Each new representative is one of these, with its origin and
+    /// prepared form, and weighs the clusters it gathers. Scoring the result with the
+    /// same query approximates this edge's score with fewer representatives
+    /// (`docs/matching.md`, "The approximate query").
+    pub fn coarsen(
+        &self,
+        target: u16,
+        maps: &Maps,
+        topo: &Topology,
+        p: &ClusterParams,
+        threshold: f64,
+    ) -> Clusters {
+        let items: Vec<&Config> = self.reps.iter().collect();
+        let coarse = ClusterParams {
+            threshold,
+            ..p.clone()
+        };
+        let (reps, weights, founders) =
+            cluster_weighted(&items, |i| self.weights[i], target, maps, topo, &coarse);
+        let index = EdgeIndex::build(&reps);
+        Clusters {
+            reps,
+            weights,
+            origins: founders
+                .iter()
+                .map(|&i| self.origins.get(i).copied().unwrap_or_default())
+                .collect(),
+            index,
+            prepared: founders
+                .iter()
+                .filter_map(|&i| self.prepared.get(i).cloned())
+                .collect(),
+        }
+    }
 }
 
 impl ClusteredEdge {
@@ -256,6 +293,19 @@ pub fn cluster_edge(
     topo: &Topology,
     p: &ClusterParams,
 ) -> (Vec<Config>, Vec<f64>, Vec<usize>) {
+    cluster_weighted(examples, |_| 1.0, target, maps, topo, p)
+}
+
+/// [`cluster_edge`] of items that each weigh `weight(i)`: a representative's weight is the
+/// sum of its members'. With every weight 1 the two are the same.
+fn cluster_weighted(
+    examples: &[&Config],
+    weight: impl Fn(usize) -> f64,
+    target: u16,
+    maps: &Maps,
+    topo: &Topology,
+    p: &ClusterParams,
+) -> (Vec<Config>, Vec<f64>, Vec<usize>) {
     let mut order: Vec<usize> = (0..examples.len()).collect();
     let mut rng =
         ChaCha8Rng::seed_from_u64(p.seed ^ (u64::from(target) << 32) ^ examples.len() as u64);
@@ -292,14 +342,14 @@ pub fn cluster_edge(
             }
         }
         match best {
-            Some((s, r)) if s >= p.threshold => weights[r] += 1.0,
+            Some((s, r)) if s >= p.threshold => weights[r] += weight(i),
             _ => {
                 let id = reps.len();
                 // A rep the tree refuses is still kept; it is just never proposed as a
                 // neighbour (deterministic either way).
                 let _ = tree.add(&descriptor(e, id as f64 * 1e-9), id as u32);
                 reps.push(e.clone());
-                weights.push(1.0);
+                weights.push(weight(i));
                 founders.push(i);
             }
         }

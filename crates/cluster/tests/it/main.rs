@@ -202,3 +202,39 @@ fn constant_none_mode_gives_one_constant_edge_per_source() {
         }
     }
 }
+
+/// The approximate query's coarser representatives: each is one of the edge's, with its
+/// origin and prepared form; the weights add up to the edge's; fewer at a lower
+/// threshold; none merged above Sim 1 (every representative stays, with its weight).
+#[test]
+fn coarsening_keeps_weight_and_takes_representatives_from_the_edge() {
+    let (_, maps, a) = training(60.0, 3);
+    let p = &a.params;
+    let mut fewer = false;
+    for e in &a.edges {
+        let c = e.clusters().unwrap();
+        let total: f64 = c.weights.iter().sum();
+        let same = c.coarsen(e.to, &maps, &a.topology, p, 1.5);
+        assert_eq!(same.reps.len(), c.reps.len());
+        let mut w0 = c.weights.clone();
+        let mut w1 = same.weights.clone();
+        w0.sort_by(f64::total_cmp);
+        w1.sort_by(f64::total_cmp);
+        assert_eq!(w0, w1, "nothing merges above Sim 1");
+        let coarse = c.coarsen(e.to, &maps, &a.topology, p, 0.85);
+        assert_eq!(coarse.weights.iter().sum::<f64>(), total);
+        assert!(coarse.reps.len() <= c.reps.len());
+        fewer |= coarse.reps.len() < c.reps.len();
+        assert_eq!(coarse.prepared.len(), coarse.reps.len());
+        for (r, rep) in coarse.reps.iter().enumerate() {
+            let i = c
+                .reps
+                .iter()
+                .position(|x| x == rep)
+                .expect("one of the edge's");
+            assert_eq!(coarse.origins[r], c.origins[i]);
+            assert_eq!(coarse.prepared[r], c.prepared[i]);
+        }
+    }
+    assert!(fewer, "a lower threshold merges some representatives");
+}
