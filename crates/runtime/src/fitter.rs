@@ -16,6 +16,10 @@ use crate::{ActionId, Error, FitterParams, Graph, InputError, Locomotion};
 
 /// The fitter: tags every agent of a running crowd, frame by frame.
 #[derive(Debug)]
+// The agent lists are rebuilt whenever someone joins or leaves: boxed agents make that a
+// move of one pointer per agent (measured: a third of the fitter's time outside the query
+// at 10,000 agents).
+#[expect(clippy::vec_box, reason = "measured: see the comment above")]
 pub struct Fitter {
     graph: Arc<Graph>,
     policy: Policy,
@@ -49,6 +53,7 @@ pub struct Fitter {
 
 /// Merges `b` (sorted by id, like `a`) into `a`, through `spare` (left empty, with room),
 /// and returns `b` emptied (with its room).
+#[expect(clippy::vec_box, reason = "the fitter's lists (see `Fitter`)")]
 fn merge_into(
     a: &mut Vec<Box<Agent>>,
     mut b: Vec<Box<Agent>>,
