@@ -464,17 +464,22 @@ impl Fitter {
         let mut outcomes = std::mem::take(&mut self.outcomes);
         {
             let snap = self.snapshot(k);
+            let due = |a: &Agent| {
+                a.frames_present > u64::from(snap.graph.extract.history_frames)
+                    && (k + i64::from(a.phase)).rem_euclid(i64::from(de)) == 0
+            };
             let one = |i: usize, s: &mut Scratch| -> Outcome {
-                let a = &snap.agents[i];
-                let warm = a.frames_present > u64::from(snap.graph.extract.history_frames);
-                let due = warm && (k + i64::from(a.phase)).rem_euclid(i64::from(de)) == 0;
-                if due {
+                if due(&snap.agents[i]) {
                     decide(&snap, i, s, de)
                 } else {
                     validate(&snap, i, s)
                 }
             };
-            run_all(self.agents.len(), one, &mut outcomes);
+            // A small crowd with at most one decision due has too little work to share
+            // between threads: waking them would cost more.
+            let parallel = self.agents.len() >= SERIAL_BELOW_AGENTS
+                || self.agents.iter().filter(|a| due(a)).nth(1).is_some();
+            run_all(self.agents.len(), one, parallel, &mut outcomes);
         }
         for (a, o) in self.agents.iter_mut().zip(outcomes.drain(..)) {
             self.stats.add(&o.stats);
@@ -651,10 +656,22 @@ fn for_each_agent(agents: &mut [Box<Agent>], f: impl Fn(&mut Box<Agent>) + Sync 
     agents.iter_mut().for_each(f);
 }
 
-/// `one` of every agent 0..n, in order, into `out` (its room reused).
+/// Crowds smaller than this run a frame on one thread unless two decisions are due.
+const SERIAL_BELOW_AGENTS: usize = 256;
+
+/// `one` of every agent 0..n, in order, into `out` (its room reused); in parallel with
+/// the `parallel` feature when `parallel` says so. The result is the same either way.
 #[cfg(feature = "parallel")]
-fn run_all(n: usize, one: impl Fn(usize, &mut Scratch) -> Outcome + Sync, out: &mut Vec<Outcome>) {
+fn run_all(
+    n: usize,
+    one: impl Fn(usize, &mut Scratch) -> Outcome + Sync,
+    parallel: bool,
+    out: &mut Vec<Outcome>,
+) {
     use rayon::prelude::*;
+    if !parallel {
+        return run_serial(n, one, out);
+    }
     (0..n)
         .into_par_iter()
         .map_init(Scratch::default, |s, i| one(i, s))
@@ -663,7 +680,17 @@ fn run_all(n: usize, one: impl Fn(usize, &mut Scratch) -> Outcome + Sync, out: &
 
 /// `one` of every agent 0..n, in order, into `out` (its room reused).
 #[cfg(not(feature = "parallel"))]
-fn run_all(n: usize, one: impl Fn(usize, &mut Scratch) -> Outcome, out: &mut Vec<Outcome>) {
+fn run_all(
+    n: usize,
+    one: impl Fn(usize, &mut Scratch) -> Outcome,
+    _parallel: bool,
+    out: &mut Vec<Outcome>,
+) {
+    run_serial(n, one, out);
+}
+
+/// `one` of every agent 0..n on this thread, in order, into `out`.
+fn run_serial(n: usize, one: impl Fn(usize, &mut Scratch) -> Outcome, out: &mut Vec<Outcome>) {
     let mut s = Scratch::default();
     out.clear();
     out.extend((0..n).map(|i| one(i, &mut s)));
