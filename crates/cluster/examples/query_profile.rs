@@ -26,16 +26,17 @@ const LOOPS: usize = 30;
 const ROWS: usize = 6;
 
 /// Runs every query against every out-edge of its node `LOOPS` times; returns the mean
-/// ms per loop, representatives per loop and those scored per loop, and calls `edge` with
+/// ms per loop and, per loop, the representatives, those the searches returned (once per
+/// search) and those scored, and calls `edge` with
 /// each edge query's size and ms (first loop only).
 fn time(
     s: &common::Setup,
     queries: &[&(u16, Config)],
     scratch: &mut QueryScratch,
     mut edge: impl FnMut(&ClusteredEdge, f64),
-) -> (f64, usize, usize) {
+) -> (f64, usize, usize, usize) {
     let (mut w, mut pq) = (Vec::new(), Prepared::default());
-    let (mut reps, mut scored) = (0, 0);
+    let (mut reps, mut found, mut scored) = (0, 0, 0);
     let start = Instant::now();
     for l in 0..LOOPS {
         for (from, q) in queries {
@@ -45,13 +46,14 @@ fn time(
                 if l == 0 {
                     edge(e, t.elapsed().as_secs_f64() * 1e3);
                     reps += e.reps_len();
+                    found += scratch.found;
                     scored += scratch.evaluated;
                 }
             }
         }
     }
     let ms = start.elapsed().as_secs_f64() * 1e3 / LOOPS as f64;
-    (ms, reps, scored)
+    (ms, reps, found, scored)
 }
 
 fn scratch(levels: Levels, union_drop: Option<f64>) -> QueryScratch {
@@ -102,9 +104,9 @@ fn main() {
         println!("{label}:");
         println!();
         println!(
-            "| stimuli | decisions | representatives | scored (auto) | auto ms | intersection ms | union ms |"
+            "| stimuli | decisions | representatives | found by the searches (auto) | scored (auto) | auto ms | intersection ms | union ms |"
         );
-        println!("|---:|---:|---:|---:|---:|---:|---:|");
+        println!("|---:|---:|---:|---:|---:|---:|---:|---:|");
         let mut totals = [0.0; 3];
         for row in 0..ROWS {
             let qs: Vec<&(u16, Config)> = queries
@@ -115,16 +117,16 @@ fn main() {
                 continue;
             }
             let mut ms = [0.0; 3];
-            let (mut reps, mut scored) = (0, 0);
+            let (mut reps, mut found, mut scored) = (0, 0, 0);
             for (m, levels) in [Levels::Auto, Levels::Intersection, Levels::Union]
                 .into_iter()
                 .enumerate()
             {
-                let (t, r, sc) = time(&s, &qs, &mut scratch(levels, None), |_, _| {});
+                let (t, r, f, sc) = time(&s, &qs, &mut scratch(levels, None), |_, _| {});
                 ms[m] = t;
                 totals[m] += t;
                 if m == 0 {
-                    (reps, scored) = (r, sc);
+                    (reps, found, scored) = (r, f, sc);
                 }
             }
             let label = if row == ROWS - 1 {
@@ -133,7 +135,7 @@ fn main() {
                 row.to_string()
             };
             println!(
-                "| {label} | {} | {reps} | {scored} | {:.2} | {:.2} | {:.2} |",
+                "| {label} | {} | {reps} | {found} | {scored} | {:.2} | {:.2} | {:.2} |",
                 qs.len(),
                 ms[0],
                 ms[1],
@@ -141,7 +143,7 @@ fn main() {
             );
         }
         println!(
-            "| all | {} | | | {:.2} | {:.2} | {:.2} |",
+            "| all | {} | | | | {:.2} | {:.2} | {:.2} |",
             queries.len(),
             totals[0],
             totals[1],
@@ -155,13 +157,13 @@ fn main() {
     println!("| union level drop below λ | store-front ms | scored | dense ms | scored |");
     println!("|---:|---:|---:|---:|---:|");
     for drop in [0.0, 0.05, 0.1, 0.15, 0.2, 0.3] {
-        let (a, _, sa) = time(
+        let (a, _, _, sa) = time(
             &s,
             &bench,
             &mut scratch(Levels::Auto, Some(drop)),
             |_, _| {},
         );
-        let (b, _, sb) = time(
+        let (b, _, _, sb) = time(
             &s,
             &dense_refs,
             &mut scratch(Levels::Auto, Some(drop)),

@@ -103,6 +103,9 @@ pub struct QueryScratch {
     stack: Vec<u32>,
     /// Similarities evaluated by the last query (for benchmarks and tests).
     pub evaluated: usize,
+    /// Representatives the last query's searches returned, once per search that found
+    /// them (for benchmarks).
+    pub found: usize,
     /// Which levels the searches use; [`Levels::Auto`] unless measuring.
     pub levels: Levels,
     /// How far below λ a union of searches searches; `None` (the default) for the
@@ -124,6 +127,7 @@ impl QueryScratch {
             self.generation = 1;
         }
         self.candidates.clear();
+        self.found = 0;
     }
 
     fn begin_pass(&mut self, reps: usize) {
@@ -226,6 +230,7 @@ impl EdgeIndex {
                         cand.push(r);
                     }
                 });
+            s.found = s.candidates.len();
             // (No stimuli: nothing known; `known_mask` is not read.)
         } else {
             // Each representative's bound, from the searches at levels ℓ_i:
@@ -296,6 +301,7 @@ impl EdgeIndex {
                             known[slot] = v;
                         }
                     });
+                    s.found += s.touched.len();
                     let w = pq.w[i + 1];
                     let pass = pass as u32;
                     for &r in &s.touched {
