@@ -162,9 +162,7 @@ impl BoxTree {
             large.resize(n, Lane::default());
             &mut large
         };
-        let mut rest = c_sum;
         for (t, lane) in lanes.iter_mut().enumerate() {
-            rest -= c[t];
             *lane = Lane {
                 x: qp[t][0],
                 y: qp[t][1],
@@ -172,7 +170,6 @@ impl BoxTree {
                 inv_span: pq.inv_span[base + t],
                 c: c[t],
                 ac: alpha * c[t],
-                thr: level - rest,
                 tag: qt[t],
             };
         }
@@ -187,9 +184,6 @@ impl BoxTree {
                 let dx = gap(lane.x, bx[0], bx[1]);
                 let dy = gap(lane.y, bx[2], bx[3]);
                 loss += lane.ac * d_p_sq(dx * dx + dy * dy, lane.r_min, lane.inv_span);
-                if loss > budget {
-                    break;
-                }
             }
             if loss > budget {
                 continue;
@@ -198,23 +192,19 @@ impl BoxTree {
                 for k in node.start as usize..node.end as usize {
                     let pt = &self.points[k * dims..(k + 1) * dims];
                     let tg = &self.tags[k * n..(k + 1) * n];
-                    // S summed exactly as `s_pair` sums it (so the value handed to
-                    // `found` is bit-identical to it), stopping once even perfect
-                    // remaining samples could not reach the level.
+                    // S summed exactly as `s_pair` sums it, so the value handed to
+                    // `found` is bit-identical to it. Every sample is summed: a test to
+                    // stop once the level is out of reach mispredicted more than the
+                    // samples it saved (measured on the query bench: 8% slower).
                     let mut s = 0.0;
-                    let mut reached = true;
                     for ((lane, xy), &tag) in lanes.iter().zip(pt.chunks_exact(2)).zip(tg) {
                         let dx = lane.x - xy[0];
                         let dy = lane.y - xy[1];
                         let dp = d_p_sq(dx * dx + dy * dy, lane.r_min, lane.inv_span);
                         let db = topo.db(lane.tag, tag);
                         s += lane.c * (1.0 - alpha * dp - beta * db);
-                        if s < lane.thr {
-                            reached = false;
-                            break;
-                        }
                     }
-                    if reached && s >= level {
+                    if s >= level {
                         found(self.items[k], s);
                     }
                 }
@@ -236,7 +226,6 @@ struct Lane {
     c: f64,
     /// α c_t.
     ac: f64,
-    thr: f64,
     tag: u16,
 }
 
