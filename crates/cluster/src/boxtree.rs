@@ -151,9 +151,7 @@ impl BoxTree {
         let c_sum: f64 = c.iter().sum();
         let budget = c_sum - level;
         let dims = self.dims as usize;
-        // What every point needs of each query sample, side by side. Leaves stop a point
-        // once S so far is below thr = level − Σ c after t (even perfect remaining samples
-        // could not reach the level).
+        // What every point needs of each query sample, side by side.
         let mut small = [Lane::default(); 16];
         let mut large = Vec::new();
         let lanes: &mut [Lane] = if n <= small.len() {
