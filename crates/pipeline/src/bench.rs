@@ -193,12 +193,13 @@ fn live_rep(
     seed: u64,
     frames: usize,
     exhaustive_frames: usize,
+    params: &FitterParams,
 ) -> Result<Rep> {
-    let mut fast = Fitter::new(g.graph.clone(), FitterParams::default())?;
+    let mut fast = Fitter::new(g.graph.clone(), params.clone())?;
     let mut reference = if exhaustive_frames > 0 {
         Some(Fitter::new(
             g.graph.clone(),
-            with_exhaustive_query(FitterParams::default()),
+            with_exhaustive_query(params.clone()),
         )?)
     } else {
         None
@@ -206,7 +207,7 @@ fn live_rep(
     // Everything but the query: the floor under any faster query.
     let mut random = Fitter::new(
         g.graph.clone(),
-        FitterParams::default().with_method(Method::RandomValidity),
+        params.clone().with_method(Method::RandomValidity),
     )?;
     let mut random_s = 0.0;
     let mut orca = OrcaCrowd::new(crowd, seed);
@@ -265,7 +266,8 @@ fn live_rep(
     Ok(rep)
 }
 
-/// One live row: `reps` repetitions (seeds `seed`, `seed + 1`, …).
+/// One live row: `reps` repetitions of the same crowd (seed `seed`) and fitters with
+/// `params`.
 #[allow(clippy::too_many_arguments)]
 fn live_row(
     name: String,
@@ -275,6 +277,7 @@ fn live_row(
     frames: usize,
     exhaustive_frames: usize,
     reps: usize,
+    params: &FitterParams,
     obs: &dyn Observer,
 ) -> Result<Row> {
     obs.note(&format!("bench scale: {name}"));
@@ -283,7 +286,7 @@ fn live_row(
     for k in 0..reps {
         // The reference runs once: it is slow and its ratio moves little.
         let ef = if k == 0 { exhaustive_frames } else { 0 };
-        out.push(live_rep(g, crowd, seed, frames, ef)?);
+        out.push(live_rep(g, crowd, seed, frames, ef, params)?);
     }
     Ok(Row {
         name,
@@ -422,6 +425,7 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
             frames,
             ex_frames,
             reps,
+            &FitterParams::default(),
             obs,
         )?);
     }
@@ -443,6 +447,7 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
             frames,
             if agents == 40 { ex_frames } else { 0 },
             reps,
+            &FitterParams::default(),
             obs,
         )?);
     }
@@ -469,16 +474,31 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
         large.push((100_000, 100, 10));
     }
     for (agents, big_frames, ef) in large {
-        let name = format!("graph {}, {agents} agents, large area", g.label);
-        if !wanted(&name) {
-            continue;
-        }
         let crowd = OrcaParams {
             agents,
             world: large_world(agents),
             ..OrcaParams::default()
         };
-        rows.push(live_row(name, &g, &crowd, 9, big_frames, ef, reps, obs)?);
+        let name = format!("graph {}, {agents} agents, large area", g.label);
+        let default = FitterParams::default();
+        if wanted(&name) {
+            rows.push(live_row(
+                name, &g, &crowd, 9, big_frames, ef, reps, &default, obs,
+            )?);
+        }
+        // What a host can trade: the same crowd deciding half as often (the matrix's
+        // `every-2delta` column measures what that costs in fidelity).
+        let name = format!(
+            "graph {}, {agents} agents, large area, deciding every 2Δ",
+            g.label
+        );
+        if agents == 10_000 && wanted(&name) {
+            let every = 2 * g.graph.extract_params().delta_frames;
+            let sparse = default.with_decide_every(every);
+            rows.push(live_row(
+                name, &g, &crowd, 9, big_frames, ef, reps, &sparse, obs,
+            )?);
+        }
     }
     // Pooled videos: ten store-front videos of 420 s (last: building it leaves freed
     // memory the allocator keeps, which would count in the later rows' peak).
@@ -499,6 +519,7 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
                 frames,
                 if agents == 40 { 100 } else { 0 },
                 reps,
+                &FitterParams::default(),
                 obs,
             )?);
         }

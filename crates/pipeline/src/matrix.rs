@@ -155,8 +155,9 @@ impl Default for MatrixOptions {
     }
 }
 
-/// The columns.
-pub const COLUMNS: [&str; 4] = ["default", "tuned", "random", "random-vm"];
+/// The columns. `every-2delta` is the default graph deciding every 2Δ frames instead of
+/// every Δ (half the decisions: what a host can trade for cost).
+pub const COLUMNS: [&str; 5] = ["default", "tuned", "random", "random-vm", "every-2delta"];
 
 /// One row's results.
 #[derive(Debug, Clone)]
@@ -279,20 +280,25 @@ pub fn run(o: &MatrixOptions, dir: &Path, obs: &dyn Observer) -> Result<MatrixRe
         let default_graph = Arc::new(Graph::load(&graphs[0])?);
         let tuned_graph = Arc::new(Graph::load(&graphs[1])?);
         let truth = Measured::of("truth", &test.0, Some(&test.1));
-        let fits: Vec<(Arc<Graph>, Method)> = vec![
-            (default_graph.clone(), Method::Graph),
-            (tuned_graph, Method::Graph),
-            (default_graph.clone(), Method::Random),
-            (default_graph, Method::RandomValidity),
+        let every = |g: &Graph| 2 * g.extract_params().delta_frames;
+        let fits: Vec<(Arc<Graph>, Method, u32)> = vec![
+            (default_graph.clone(), Method::Graph, 0),
+            (tuned_graph, Method::Graph, 0),
+            (default_graph.clone(), Method::Random, 0),
+            (default_graph.clone(), Method::RandomValidity, 0),
+            (default_graph.clone(), Method::Graph, every(&default_graph)),
         ];
         let measured: Vec<Measured> = fits
             .into_iter()
             .zip(COLUMNS)
-            .map(|((g, m), label)| {
+            .map(|((g, m, de), label)| {
                 let (s, t) = fit_scene(
                     g,
                     &test.0,
-                    FitterParams::default().with_seed(o.seed).with_method(m),
+                    FitterParams::default()
+                        .with_seed(o.seed)
+                        .with_method(m)
+                        .with_decide_every(de),
                     &[],
                     &Quiet,
                 )?;
