@@ -119,7 +119,9 @@ fn bars_on<DB: DrawingBackend>(
         .flat_map(|(_, v)| v.iter().copied())
         .filter(|v| v.is_finite())
         .fold(0.0f64, f64::max);
-    let top = if max > 0.0 { max * 1.12 } else { 1.0 };
+    // Headroom above the tallest bar for the legend (upper right), a line per series.
+    let headroom = 1.1 + 0.055 * series.len() as f64;
+    let top = if max > 0.0 { max * headroom } else { 1.0 };
     let n = categories.len().max(1) as f64;
     let mut chart = ChartBuilder::on(root)
         .caption(title, (FONT, 22))
