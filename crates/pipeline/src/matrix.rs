@@ -281,7 +281,8 @@ pub fn run(o: &MatrixOptions, dir: &Path, obs: &dyn Observer) -> Result<MatrixRe
         let tuned_graph = Arc::new(Graph::load(&graphs[1])?);
         let truth = Measured::of("truth", &test.0, Some(&test.1));
         let every = |g: &Graph| 2 * g.extract_params().delta_frames;
-        let fits: Vec<(Arc<Graph>, Method, u32)> = vec![
+        // One fit per column: the array's length makes the compiler hold them equal.
+        let fits: [(Arc<Graph>, Method, u32); COLUMNS.len()] = [
             (default_graph.clone(), Method::Graph, 0),
             (tuned_graph, Method::Graph, 0),
             (default_graph.clone(), Method::Random, 0),
