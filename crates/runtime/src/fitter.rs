@@ -438,17 +438,11 @@ impl Fitter {
             );
         }
         let de = self.decide_every();
-        let (history_len, heading_params, fps) = (
-            self.history_len,
-            &self.graph.extract.heading,
-            self.graph.fps,
-        );
-        // Each agent records its sample on its own, so this runs in parallel too.
-        let record = |a: &mut Box<Agent>| {
+        for a in &mut self.agents {
             let (pos, heading) = a.sample_at(alpha);
             a.pos.push_back(pos);
             a.tags.push_back(a.action);
-            if a.pos.len() > history_len {
+            if a.pos.len() > self.history_len {
                 a.pos.pop_front();
                 a.tags.pop_front();
             }
@@ -457,10 +451,14 @@ impl Fitter {
                 Some(h) => Some(h),
                 // (Read in the ring: making it contiguous moved the whole history of
                 // every agent every frame.)
-                None => heading_params.step_at(a.pos.len(), |i| a.pos[i], fps, a.heading),
+                None => self.graph.extract.heading.step_at(
+                    a.pos.len(),
+                    |i| a.pos[i],
+                    self.graph.fps,
+                    a.heading,
+                ),
             };
-        };
-        for_each_agent(&mut self.agents, record);
+        }
         let mut outcomes = std::mem::take(&mut self.outcomes);
         {
             let snap = self.snapshot(k);
@@ -636,24 +634,6 @@ impl Fitter {
     pub fn agents(&self) -> usize {
         self.agents.len() + self.ready.len() + self.joining.len()
     }
-}
-
-/// Agents per parallel job of the per-agent bookkeeping (too little work to split finer).
-#[cfg(feature = "parallel")]
-const BOOKKEEPING_GRAIN: usize = 512;
-
-/// `f` on every agent (in parallel with the `parallel` feature).
-fn for_each_agent(agents: &mut [Box<Agent>], f: impl Fn(&mut Box<Agent>) + Sync + Send) {
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        agents
-            .par_iter_mut()
-            .with_min_len(BOOKKEEPING_GRAIN)
-            .for_each(f);
-    }
-    #[cfg(not(feature = "parallel"))]
-    agents.iter_mut().for_each(f);
 }
 
 /// Crowds smaller than this run a frame on one thread unless two decisions are due.

@@ -15,7 +15,10 @@ use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use rayon::prelude::*;
 
 use crate::Rng;
-use crate::world::{MAX_SPAWN_MISSES, World, quantise, spawn_crosser, untagged_scene};
+use crate::world::{MAX_SPAWN_MISSES, MAX_V0_MPS, World, quantise, spawn_crosser, untagged_scene};
+
+/// A walker avoiding others may speed up to this times its preferred speed.
+const MAX_SPEED_FACTOR: f64 = 1.3;
 
 /// Parameters of the ORCA crowd.
 #[derive(Debug, Clone, PartialEq)]
@@ -161,6 +164,14 @@ impl OrcaCrowd {
     /// count holds as many as fit).
     fn fill(&mut self) {
         const CLEAR_M: f64 = 0.8;
+        if self.walkers.len() >= self.p.agents {
+            return;
+        }
+        // Those already here, in the grid the neighbour search uses (a hash map of
+        // everyone rebuilt each frame cost a quarter of the step at 100,000 agents);
+        // newcomers of this frame (all of them on the first) in cells of CLEAR_M.
+        let here = Grid::new(NEIGHBOUR_CELL_M, self.walkers.iter().map(|w| w.pos));
+        let mut near = Vec::new();
         let cell = |p: Vec2| {
             (
                 (p.x / CLEAR_M).floor() as i64,
@@ -168,23 +179,22 @@ impl OrcaCrowd {
             )
         };
         let mut cells: HashMap<(i64, i64), Vec<Vec2>> = HashMap::new();
-        if self.walkers.len() < self.p.agents {
-            for wk in &self.walkers {
-                cells.entry(cell(wk.pos)).or_default().push(wk.pos);
-            }
-        }
         let first = self.frame == 0;
         let mut misses = 0;
         while self.walkers.len() < self.p.agents {
             let wk = self.spawn(first);
+            here.near(wk.pos, CLEAR_M, &mut near);
             let (cx, cy) = cell(wk.pos);
-            let crowded = (cx - 1..=cx + 1).any(|x| {
-                (cy - 1..=cy + 1).any(|y| {
-                    cells
-                        .get(&(x, y))
-                        .is_some_and(|ps| ps.iter().any(|&o| (o - wk.pos).length() < CLEAR_M))
-                })
-            });
+            let crowded = near
+                .iter()
+                .any(|&j| (self.walkers[j as usize].pos - wk.pos).length() < CLEAR_M)
+                || (cx - 1..=cx + 1).any(|x| {
+                    (cy - 1..=cy + 1).any(|y| {
+                        cells
+                            .get(&(x, y))
+                            .is_some_and(|ps| ps.iter().any(|&o| (o - wk.pos).length() < CLEAR_M))
+                    })
+                });
             if crowded {
                 misses += 1;
                 if first && misses < MAX_SPAWN_MISSES {
@@ -244,7 +254,7 @@ impl OrcaCrowd {
         let width = p.world.width_m;
         // A wall is avoided when it is within reach in its time horizon (as RVO2 picks
         // obstacle neighbours), at the fastest walker's top speed.
-        let wall_reach = p.wall_time_horizon_s * 1.3 * 1.8 + p.radius_m;
+        let wall_reach = p.wall_time_horizon_s * MAX_SPEED_FACTOR * MAX_V0_MPS + p.radius_m;
         (0..self.walkers.len())
             .into_par_iter()
             .map_init(
@@ -288,7 +298,7 @@ impl OrcaCrowd {
                         neighbours,
                         walls,
                         f32v(pref),
-                        (1.3 * w.v0) as f32,
+                        (MAX_SPEED_FACTOR * w.v0) as f32,
                         dt as f32,
                         &options,
                     );
@@ -350,7 +360,7 @@ mod tests {
     }
 
     /// Pairs present together, and those whose centres are under 0.3 m apart (bodies of
-    /// 0.25 m radius walking through each other).
+    /// 0.19 m radius, 0.38 m apart when touching, walking through each other).
     fn overlaps(s: &Scene) -> (u64, u64) {
         let (f0, f1) = s.frame_range();
         let (mut pairs, mut close) = (0, 0);

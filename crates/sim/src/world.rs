@@ -52,6 +52,10 @@ pub(crate) fn quantise(p: Vec2) -> Vec2 {
 /// found no room (a world too small for the count holds as many as fit).
 pub(crate) const MAX_SPAWN_MISSES: u32 = 1000;
 
+/// The range of a crossing pedestrian's preferred speed, m/s.
+pub(crate) const MIN_V0_MPS: f64 = 0.9;
+pub(crate) const MAX_V0_MPS: f64 = 1.8;
+
 /// A pedestrian crossing the sidewalk, as the crossing crowds (`rules`, `orca`) spawn them.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Crosser {
@@ -82,7 +86,7 @@ pub(crate) fn spawn_crosser(
     } else {
         w.length_m + 1.0
     };
-    let v0 = (speed_mean_mps + speed_sd_mps * rng.normal()).clamp(0.9, 1.8);
+    let v0 = (speed_mean_mps + speed_sd_mps * rng.normal()).clamp(MIN_V0_MPS, MAX_V0_MPS);
     Crosser {
         pos: Vec2::new(x, y),
         dir,
