@@ -31,8 +31,7 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 
 use crowdfit_cluster::{Prepared, Query, SimParams, pair_sim};
-use crowdfit_extract::{Config, ExtractParams, StimKind, extract};
-use crowdfit_sim::rules::RulesParams;
+use crowdfit_extract::{Config, StimKind};
 
 /// dP(d) = clamp((d − r_min) / (r_max − r_min), 0, 1)².
 fn d_p(d: f64, r_min: f64, inv_span: f64) -> f64 {
@@ -231,22 +230,7 @@ fn main() {
     let c = &s.clusters;
     let p = &c.params;
     let floor = p.kernel.floor;
-    let crowd = crowdfit_sim::rules::generate(
-        &RulesParams {
-            seconds: 60.0,
-            agents: 40,
-            ..RulesParams::default()
-        },
-        8,
-    );
-    let dense_ex = extract(&[&crowd], &ExtractParams::default()).expect("extract");
-    let dense: Vec<(u16, Config)> = dense_ex
-        .examples
-        .iter()
-        .step_by(7)
-        .take(300)
-        .map(|e| (0, e.config.clone()))
-        .collect();
+    let dense = common::dense_queries();
     println!(
         "| decisions | penalty | representatives asked about | ruled out by Q's bound | \
          by E's bound | by either | reaching the floor | of those ruled out |"

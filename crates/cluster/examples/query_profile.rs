@@ -18,8 +18,7 @@ mod common;
 use std::time::Instant;
 
 use crowdfit_cluster::{ClusteredEdge, Levels, Prepared, Query, QueryScratch, similarity};
-use crowdfit_extract::{Config, ExtractParams, extract};
-use crowdfit_sim::rules::RulesParams;
+use crowdfit_extract::Config;
 
 const LOOPS: usize = 30;
 /// Queries with this many stimuli or more share the last row.
@@ -75,22 +74,7 @@ fn main() {
     let s = common::setup(seconds);
     let c = &s.clusters;
     let p = &c.params;
-    let crowd = crowdfit_sim::rules::generate(
-        &RulesParams {
-            seconds: 60.0,
-            agents: 40,
-            ..RulesParams::default()
-        },
-        8,
-    );
-    let dense_ex = extract(&[&crowd], &ExtractParams::default()).expect("extract");
-    let dense: Vec<(u16, Config)> = dense_ex
-        .examples
-        .iter()
-        .step_by(7)
-        .take(300)
-        .map(|e| (0, e.config.clone()))
-        .collect();
+    let dense = common::dense_queries();
     println!(
         "{} training examples, {} representatives; {} held-out decisions (store-front) and \
          {} dense ones (40-agent crowd); {LOOPS} loops",

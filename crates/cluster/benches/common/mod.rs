@@ -66,6 +66,27 @@ pub fn setup(seconds: f64) -> Setup {
     }
 }
 
+/// 300 decisions of a dense crowd at `none`: every 7th example of 40 agents of the
+/// rule-based crowd in the store-front world (60 s, seed 8).
+#[allow(dead_code, reason = "the examples use it; the bench does not")]
+pub fn dense_queries() -> Vec<(u16, Config)> {
+    let crowd = crowdfit_sim::rules::generate(
+        &crowdfit_sim::rules::RulesParams {
+            seconds: 60.0,
+            agents: 40,
+            ..crowdfit_sim::rules::RulesParams::default()
+        },
+        8,
+    );
+    let ex = extract(&[&crowd], &ExtractParams::default()).expect("extract");
+    ex.examples
+        .iter()
+        .step_by(7)
+        .take(300)
+        .map(|e| (0, e.config.clone()))
+        .collect()
+}
+
 /// The fast query's score of one edge for `q` (weights and prepared query into `w`, `pq`).
 pub fn edge_score(
     s: &Setup,
