@@ -7,9 +7,10 @@
 //! searches; how often each direction of the symmetric similarity rejects; and an
 //! approximate query (coarser representatives) against the exact one.
 //!
-//! Run: `cargo run --release -p crowdfit_cluster --example query_profile [-- SECONDS]`
-//! (SECONDS of training scene, default 420: about 50k examples). Wall-clock times, so
-//! expect a few percent of noise between runs.
+//! Run: `cargo run --release -p crowdfit_cluster --example query_profile [-- SECONDS
+//! [FLOOR]]` (SECONDS of training scene, default 420: about 50k examples; FLOOR, the
+//! kernel floor to score with, default the graph's 0.8, to measure what another floor
+//! would cost). Wall-clock times, so expect a few percent of noise between runs.
 
 #[path = "../benches/common/mod.rs"]
 #[allow(dead_code)]
@@ -63,15 +64,23 @@ fn scratch(levels: Levels, union_drop: Option<f64>) -> QueryScratch {
 }
 
 fn main() {
-    let seconds = match std::env::args().nth(1).map(|a| a.parse::<f64>()) {
+    let usage = || -> ! {
+        eprintln!("usage: query_profile [SECONDS > 0 [FLOOR in (0, 1)]]");
+        std::process::exit(2);
+    };
+    let arg = |i: usize| std::env::args().nth(i).map(|a| a.parse::<f64>());
+    let seconds = match arg(1) {
         None => 420.0,
         Some(Ok(s)) if s > 0.0 => s,
-        Some(_) => {
-            eprintln!("usage: query_profile [SECONDS > 0]");
-            std::process::exit(2);
-        }
+        Some(_) => usage(),
     };
-    let s = common::setup(seconds);
+    let mut s = common::setup(seconds);
+    match arg(2) {
+        None => {}
+        // The floor only scores: the clustering does not read it.
+        Some(Ok(f)) if f > 0.0 && f < 1.0 => s.clusters.params.kernel.floor = f,
+        Some(_) => usage(),
+    }
     let c = &s.clusters;
     let p = &c.params;
     let dense = common::dense_queries();
