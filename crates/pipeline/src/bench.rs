@@ -493,8 +493,7 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
             g.label
         );
         if agents == 10_000 && wanted(&name) {
-            let every = 2 * g.graph.extract_params().delta_frames;
-            let sparse = default.with_decide_every(every);
+            let sparse = default.with_decide_every(crate::matrix::every_2delta(&g.graph));
             rows.push(live_row(
                 name, &g, &crowd, 9, big_frames, ef, reps, &sparse, obs,
             )?);

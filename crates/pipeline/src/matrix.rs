@@ -159,6 +159,12 @@ impl Default for MatrixOptions {
 /// every Δ (half the decisions: what a host can trade for cost).
 pub const COLUMNS: [&str; 5] = ["default", "tuned", "random", "random-vm", "every-2delta"];
 
+/// The decision interval of the `every-2delta` column (and of `bench scale`'s row of
+/// the same trade): twice the graph's Δ.
+pub(crate) fn every_2delta(g: &Graph) -> u32 {
+    2 * g.extract_params().delta_frames
+}
+
 /// One row's results.
 #[derive(Debug, Clone)]
 pub struct Row {
@@ -280,14 +286,17 @@ pub fn run(o: &MatrixOptions, dir: &Path, obs: &dyn Observer) -> Result<MatrixRe
         let default_graph = Arc::new(Graph::load(&graphs[0])?);
         let tuned_graph = Arc::new(Graph::load(&graphs[1])?);
         let truth = Measured::of("truth", &test.0, Some(&test.1));
-        let every = |g: &Graph| 2 * g.extract_params().delta_frames;
         // One fit per column: the array's length makes the compiler hold them equal.
         let fits: [(Arc<Graph>, Method, u32); COLUMNS.len()] = [
             (default_graph.clone(), Method::Graph, 0),
             (tuned_graph, Method::Graph, 0),
             (default_graph.clone(), Method::Random, 0),
             (default_graph.clone(), Method::RandomValidity, 0),
-            (default_graph.clone(), Method::Graph, every(&default_graph)),
+            (
+                default_graph.clone(),
+                Method::Graph,
+                every_2delta(&default_graph),
+            ),
         ];
         let measured: Vec<Measured> = fits
             .into_iter()
