@@ -17,6 +17,10 @@ use rayon::prelude::*;
 use crate::Rng;
 use crate::world::{MAX_SPAWN_MISSES, MAX_V0_MPS, World, quantise, spawn_crosser, untagged_scene};
 
+/// The most newcomers of a frame the neighbour search scans on top of the grid of those
+/// there before; with more (the first frame) it indexes everyone again.
+const NEWCOMERS_SCANNED: usize = 64;
+
 /// A walker avoiding others may speed up to this times its preferred speed.
 const MAX_SPEED_FACTOR: f64 = 1.3;
 
@@ -143,9 +147,20 @@ impl OrcaCrowd {
     /// leave.
     pub fn step(&mut self) {
         self.frame += 1;
-        self.fill();
+        // One neighbour grid a frame: of those already here, for the newcomers' spawn
+        // check and then the neighbour search, which scans a frame's few newcomers on top.
+        let here = Grid::new(NEIGHBOUR_CELL_M, self.walkers.iter().map(|w| w.pos));
+        let old = self.walkers.len();
+        self.fill(&here);
+        // (On the first frame everyone is new: the grid is built again, of everyone.)
+        let (grid, covered) = if self.walkers.len() - old > NEWCOMERS_SCANNED {
+            let all = Grid::new(NEIGHBOUR_CELL_M, self.walkers.iter().map(|w| w.pos));
+            (all, self.walkers.len())
+        } else {
+            (here, old)
+        };
         let dt = 1.0 / self.p.fps;
-        let vel = self.velocities(dt);
+        let vel = self.velocities(dt, &grid, covered);
         let w = &self.p.world;
         let r = self.p.radius_m;
         for (wk, v) in self.walkers.iter_mut().zip(vel) {
@@ -162,15 +177,14 @@ impl OrcaCrowd {
     /// end later, none closer than 0.8 m to another; on the first frame, until
     /// [`MAX_SPAWN_MISSES`] tries in a row find no room, so a world too small for the
     /// count holds as many as fit).
-    fn fill(&mut self) {
+    /// `here` indexes the walkers there before (a hash map of everyone rebuilt each frame
+    /// cost a quarter of the step at 100,000 agents); newcomers of this frame (all of them
+    /// on the first) are kept in cells of CLEAR_M.
+    fn fill(&mut self, here: &Grid) {
         const CLEAR_M: f64 = 0.8;
         if self.walkers.len() >= self.p.agents {
             return;
         }
-        // Those already here, in the grid the neighbour search uses (a hash map of
-        // everyone rebuilt each frame cost a quarter of the step at 100,000 agents);
-        // newcomers of this frame (all of them on the first) in cells of CLEAR_M.
-        let here = Grid::new(NEIGHBOUR_CELL_M, self.walkers.iter().map(|w| w.pos));
         let mut near = Vec::new();
         let cell = |p: Vec2| {
             (
@@ -231,8 +245,9 @@ impl OrcaCrowd {
         }
     }
 
-    /// Every walker's new velocity.
-    fn velocities(&self, dt: f64) -> Vec<Vec2> {
+    /// Every walker's new velocity. `grid` indexes the walkers before `covered`; those
+    /// after it (this frame's newcomers) are scanned.
+    fn velocities(&self, dt: f64, grid: &Grid, covered: usize) -> Vec<Vec2> {
         let p = &self.p;
         let f32v = |v: Vec2| dodgy_2d::Vec2::new(v.x as f32, v.y as f32);
         let agents: Vec<Agent> = self
@@ -245,7 +260,6 @@ impl OrcaCrowd {
                 avoidance_responsibility: 1.0,
             })
             .collect();
-        let grid = Grid::new(NEIGHBOUR_CELL_M, self.walkers.iter().map(|w| w.pos));
         let options = AvoidanceOptions {
             obstacle_margin: p.radius_m as f32,
             time_horizon: p.time_horizon_s as f32,
@@ -262,6 +276,8 @@ impl OrcaCrowd {
                 |(near, nearest, neighbours, walls): &mut Buffers<'_>, i| {
                     let w = &self.walkers[i];
                     grid.near(w.pos, p.neighbour_m, near);
+                    // In increasing index, as the grid gives its own.
+                    near.extend(covered as u32..self.walkers.len() as u32);
                     nearest.clear();
                     for &j in near.iter() {
                         let d = (self.walkers[j as usize].pos - w.pos).length();
