@@ -16,10 +16,11 @@ use crate::{ActionId, Error, FitterParams, Graph, InputError, Locomotion};
 
 /// The fitter: tags every agent of a running crowd, frame by frame.
 #[derive(Debug)]
-// The agent lists are rebuilt whenever someone joins or leaves: boxed agents make that a
-// move of one pointer per agent (measured: a third of the fitter's time outside the query
-// at 10,000 agents).
-#[expect(clippy::vec_box, reason = "measured: see the comment above")]
+#[expect(
+    clippy::vec_box,
+    reason = "boxed agents: see `agents` (measured: a third of the fitter's time outside \
+              the query at 10,000 agents)"
+)]
 pub struct Fitter {
     graph: Arc<Graph>,
     policy: Policy,
