@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 
 use crowdfit_traj::{ActionStats, HeadingParams, LocalFrame, NONE, Scene, Vec2};
 
+use crate::context::{CONTEXT_KEYS, CONTEXTS, ContextFrames, ContextSummary, context_summary};
 use crate::fit::Targets;
 
 /// Per-file measurements.
@@ -15,6 +16,8 @@ pub struct Measured {
     /// Directed frames (talk, point, look left/right) and those with nothing there.
     pub directed_frames: u64,
     pub thin_air_frames: u64,
+    /// Person-frames per stimulus context and action (`crate::context`).
+    pub contexts: ContextFrames,
 }
 
 impl Measured {
@@ -27,6 +30,7 @@ impl Measured {
             stats: s.action_stats(),
             directed_frames,
             thin_air_frames,
+            contexts: ContextFrames::of(s),
         }
     }
 
@@ -81,6 +85,7 @@ impl Measured {
             },
             directed_frames,
             thin_air_frames,
+            contexts: ContextFrames::pooled(parts.iter().map(|m| &m.contexts)),
         }
     }
 
@@ -258,23 +263,29 @@ pub fn report(
             let _ = writeln!(s);
             let _ = writeln!(
                 s,
-                "| against {} | TV distance | mean length error | thin-air rate | instances fitted/true |",
+                "| against {} | TV distance | mean length error | thin-air rate | instances fitted/true | context TV |",
                 truth.label
             );
-            let _ = writeln!(s, "|---|---:|---:|---:|---:|");
+            let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
             let _ = writeln!(
                 s,
-                "| {} (itself) | 0.000 | 0.000 | {:.3} | 1.00 |",
+                "| {} (itself) | 0.000 | 0.000 | {:.3} | 1.00 | 0.000 |",
                 truth.label,
                 truth.thin_air_rate()
             );
             for (m, x) in fitted.iter().zip(&sums) {
                 let _ = writeln!(
                     s,
-                    "| {} | {:.3} | {:.3} | {:.3} | {:.2} |",
-                    m.label, x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio
+                    "| {} | {:.3} | {:.3} | {:.3} | {:.2} | {:.3} |",
+                    m.label,
+                    x.tv_distance,
+                    x.mean_length_error,
+                    x.thin_air_rate,
+                    x.instance_ratio,
+                    x.context.tv
                 );
             }
+            context_table(&mut s, truth, fitted, &sums);
             let measured: Vec<&String> = names
                 .iter()
                 .filter(|n| truth.instances(n) >= MIN_INSTANCES_FOR_LENGTH)
@@ -301,20 +312,38 @@ pub fn report(
             // truth on each of its rows (empty for the truth itself).
             let _ = writeln!(
                 s,
-                "file,action,share_pct,mean_len_frames,instances,tv_distance,mean_length_error,thin_air_rate,instance_ratio"
+                "file,action,share_pct,mean_len_frames,instances,tv_distance,mean_length_error,thin_air_rate,instance_ratio,context_tv{}",
+                CONTEXT_KEYS
+                    .iter()
+                    .map(|k| format!(",frames_{k},none_{k}_pct"))
+                    .collect::<String>()
             );
             for (i, m) in all.iter().enumerate() {
                 let scores = match i.checked_sub(1).and_then(|k| sums.get(k)) {
                     Some(x) => format!(
-                        "{:.6},{:.6},{:.6},{:.6}",
-                        x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio
+                        "{:.6},{:.6},{:.6},{:.6},{:.6}",
+                        x.tv_distance,
+                        x.mean_length_error,
+                        x.thin_air_rate,
+                        x.instance_ratio,
+                        x.context.tv
                     ),
-                    None => ",,,".to_owned(),
+                    None => ",,,,".to_owned(),
                 };
+                let none = m.stats.actions.name(NONE);
+                let contexts: String = (0..CONTEXTS.len())
+                    .map(|c| {
+                        format!(
+                            ",{},{:.3}",
+                            m.contexts.frames(c),
+                            100.0 * m.contexts.share(none, c)
+                        )
+                    })
+                    .collect();
                 for n in &names {
                     let _ = writeln!(
                         s,
-                        "{},{},{:.3},{:.3},{},{scores}",
+                        "{},{},{:.3},{:.3},{},{scores}{contexts}",
                         csv_field(&m.label),
                         csv_field(n),
                         100.0 * m.share(n),
@@ -335,6 +364,13 @@ pub fn report(
                         "actions": names.iter().map(|n| serde_json::json!({
                             "action": n, "share": m.share(n), "mean_len_frames": m.mean_len(n), "instances": m.instances(n)
                         })).collect::<Vec<_>>(),
+                        "contexts": CONTEXTS.iter().enumerate().map(|(c, name)| serde_json::json!({
+                            "context": name,
+                            "frames": m.contexts.frames(c),
+                            "frame_shares": m.contexts.by_action.iter().map(|(n, _)| serde_json::json!({
+                                "action": n, "share": m.contexts.share(n, c)
+                            })).collect::<Vec<_>>(),
+                        })).collect::<Vec<_>>(),
                     })
                 })
                 .collect();
@@ -352,6 +388,40 @@ pub fn report(
     Ok(s)
 }
 
+/// The markdown table of *when*: per stimulus context, its frames, the truth's `none`
+/// share and each fit's, with each fit's TV there; then the frame-weighted context TV.
+fn context_table(s: &mut String, truth: &Measured, fitted: &[Measured], sums: &[Summary]) {
+    if fitted.is_empty() {
+        return;
+    }
+    let _ = writeln!(s);
+    let _ = write!(s, "| context | frames | {} none % |", truth.label);
+    for m in fitted {
+        let _ = write!(s, " {} none % | {} TV |", m.label, m.label);
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "|---|---:|---:|{}", "---:|---:|".repeat(fitted.len()));
+    let none = truth.stats.actions.name(NONE);
+    for (c, name) in CONTEXTS.iter().enumerate() {
+        let frames = truth.contexts.frames(c);
+        let _ = write!(
+            s,
+            "| {name} | {frames} | {:.1} |",
+            100.0 * truth.contexts.share(none, c)
+        );
+        for x in sums {
+            let r = &x.context.rows[c];
+            let _ = write!(s, " {:.1} | {:.3} |", 100.0 * r.none_fitted, r.tv);
+        }
+        let _ = writeln!(s);
+    }
+    let _ = write!(s, "| context TV (frame-weighted) | | |");
+    for x in sums {
+        let _ = write!(s, " | {:.3} |", x.context.tv);
+    }
+    let _ = writeln!(s);
+}
+
 /// Summary figures of one fitted file against the truth.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
@@ -363,6 +433,8 @@ pub struct Summary {
     /// Per action with at least [`MIN_INSTANCES_FOR_LENGTH`] true instances: |fitted mean
     /// length − true| / true (1 when the fitted file never does the action).
     pub length_errors: Vec<(String, f64)>,
+    /// Per-frame action shares within stimulus contexts, against the truth's.
+    pub context: ContextSummary,
 }
 
 /// Actions with fewer true instances have no length error (their mean is noise).
@@ -412,6 +484,7 @@ pub fn summary(truth: &Measured, fitted: &Measured, names: &[String]) -> Summary
             fitted.stats.total_action_instances() as f64 / ti as f64
         },
         length_errors,
+        context: context_summary(&truth.contexts, &fitted.contexts),
     }
 }
 

@@ -19,6 +19,7 @@ mod observe;
 
 pub mod annotate;
 pub mod bench;
+pub mod context;
 pub mod demo;
 pub mod eval;
 pub mod fit;
