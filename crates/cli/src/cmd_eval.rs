@@ -51,8 +51,10 @@ pub struct Args {
     /// Instead of comparing files, run the fidelity matrix into this folder: train → test
     /// pairs from independent sources (store-front and plaza scenes, real UCY and ETH
     /// videos tagged by two rule annotators), each fitted with the default graph, the
-    /// tuned graph and the random baselines; writes matrix.md and matrix.csv
-    /// (docs/results.md).
+    /// tuned graph, the paper's timing, the prior baseline, the random baselines and
+    /// deciding every 2Δ, with every fitter seed; writes matrix.md (means ± standard
+    /// deviations, the context table, the targets each row misses), matrix.csv (a line
+    /// per seed) and plots (docs/results.md).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["truth", "fitted"])]
     pub matrix: Option<PathBuf>,
     /// Matrix: the real data folder (rows without their data are skipped with a note).
@@ -64,6 +66,10 @@ pub struct Args {
     /// Matrix: only the rows whose name contains one of these words (comma separated).
     #[arg(long, value_delimiter = ',')]
     pub rows: Vec<String>,
+    /// Matrix: the fitter seeds every column is fitted with (comma separated); the
+    /// tables give means and standard deviations over them.
+    #[arg(long, value_delimiter = ',', default_values_t = MatrixOptions::default().fit_seeds)]
+    pub fit_seeds: Vec<u64>,
     #[command(flatten)]
     pub tuning: TuneFlags,
 }
@@ -74,6 +80,7 @@ pub fn run(a: Args) -> Result<()> {
             data: a.data.clone(),
             seconds: a.seconds,
             only: a.rows.clone(),
+            fit_seeds: a.fit_seeds.clone(),
             tune: a.tuning.options(PreprocessOptions::default())?,
             ..MatrixOptions::default()
         };

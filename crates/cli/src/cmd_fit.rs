@@ -24,6 +24,9 @@ pub enum MethodArg {
     Random,
     /// baseline: random actions filtered by the validity maps
     RandomVm,
+    /// baseline: the training's own start rates and durations, with the validity maps,
+    /// blind to the stimuli
+    Prior,
 }
 
 /// Fit actions to trajectories with an action graph.
@@ -100,6 +103,7 @@ pub fn run(a: Args) -> Result<()> {
             MethodArg::Graph => Method::Graph,
             MethodArg::Random => Method::Random,
             MethodArg::RandomVm => Method::RandomValidity,
+            MethodArg::Prior => Method::Prior,
         });
     let weights = parse_assignments::<f64>("--weight", &a.weights)?;
     let start = std::time::Instant::now();

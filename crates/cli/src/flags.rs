@@ -7,6 +7,7 @@ use crowdfit_pipeline::params::{
     ClusterOptions, ExtractOptions, PreprocessOptions, Similarity, WeightSource, parse_assignments,
 };
 use crowdfit_pipeline::runtime::build::GraphParams;
+use crowdfit_pipeline::runtime::{TimingMode, TimingParams};
 use crowdfit_pipeline::traj::HeadingParams;
 use crowdfit_pipeline::tune::{TuneGrid, TuneOptions};
 
@@ -237,6 +238,35 @@ pub struct GraphFlags {
     /// graph (`fit --none-weight` multiplies it again). `--tune` chooses it.
     #[arg(long = "graph-none-weight", default_value_t = gr().none_weight)]
     pub none_weight: f64,
+    /// How decisions weigh when and for how long (docs/method.md, "When and for how
+    /// long").
+    #[arg(long, value_enum, default_value_t = timing_default())]
+    pub timing: TimingArg,
+    /// Learned timing: how many training frames of kernel evidence weigh as much as the
+    /// learned rates (larger: closer to the training's own rates; 0: the evidence alone).
+    #[arg(long, default_value_t = gr().timing.evidence_prior)]
+    pub evidence_prior: f64,
+    /// Learned timing: how many training frames of a coarse configuration (people and
+    /// POIs in the region) weigh as much as the node's own start rate.
+    #[arg(long, default_value_t = gr().timing.coarse_prior)]
+    pub coarse_prior: f64,
+}
+
+/// Decision timing modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TimingArg {
+    /// learned durations and start rates, modulated by the kernel evidence
+    Learned,
+    /// the paper's: kernel scores alone; an action continues only while a self-edge
+    /// representative is similar
+    Paper,
+}
+
+fn timing_default() -> TimingArg {
+    match gr().timing.mode {
+        TimingMode::Learned => TimingArg::Learned,
+        TimingMode::Paper => TimingArg::Paper,
+    }
 }
 
 impl GraphFlags {
@@ -245,6 +275,14 @@ impl GraphFlags {
             min_len_frames: parse_assignments("--min-len", &self.min_len)?,
             default_min_len_frames: self.default_min_len_frames,
             none_weight: self.none_weight,
+            timing: TimingParams {
+                mode: match self.timing {
+                    TimingArg::Learned => TimingMode::Learned,
+                    TimingArg::Paper => TimingMode::Paper,
+                },
+                evidence_prior: self.evidence_prior,
+                coarse_prior: self.coarse_prior,
+            },
         })
     }
 }

@@ -12,8 +12,8 @@ use rand_core::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::query::QueryScratch;
-use crate::query::{EdgeIndex, Kernel};
-use crate::similarity::{Prepared, Query, Scoring, SimParams, Topology, similarity};
+use crate::query::{EdgeIndex, Kernel, pair_sim};
+use crate::similarity::{Prepared, Query, Scoring, SimParams, Topology};
 
 /// Where the stimulus weights w_i of a candidate action come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -245,7 +245,7 @@ impl Body for ClustersBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFCL",
         name: "clusters",
-        schema_version: 6,
+        schema_version: 7,
         remake: "crowdfit cluster examples.bin --maps maps.bin --out clusters.bin",
     };
 }
@@ -314,6 +314,11 @@ fn cluster_weighted(
         order.swap(i, j);
     }
     let mut reps: Vec<Config> = Vec::new();
+    // In symmetric mode, the representatives' own prepared forms, so an example joins
+    // one by the similarity the score will use: a lone example must not join a
+    // representative with company (one way it matches it fully), or the lone
+    // configurations' weight moves where no lone query finds it.
+    let mut rep_prepared: Vec<Prepared> = Vec::new();
     let mut weights: Vec<f64> = Vec::new();
     let mut founders: Vec<usize> = Vec::new();
     let mut tree: MutableKdTree<f64, 6> = MutableKdTree::default();
@@ -335,7 +340,8 @@ fn cluster_weighted(
                 .execute()
             {
                 let r = nn.item as usize;
-                let s = similarity(&sc, Query::new(e, &pq), &reps[r]);
+                let pe = rep_prepared.get(r).filter(|_| p.symmetric);
+                let s = pair_sim(&sc, Query::new(e, &pq), &reps[r], pe);
                 if best.is_none_or(|(b, br)| s > b || (s == b && r < br)) {
                     best = Some((s, r));
                 }
@@ -349,6 +355,9 @@ fn cluster_weighted(
                 // neighbour (deterministic either way).
                 let _ = tree.add(&descriptor(e, id as f64 * 1e-9), id as u32);
                 reps.push(e.clone());
+                if p.symmetric {
+                    rep_prepared.push(pq.clone());
+                }
                 weights.push(weight(i));
                 founders.push(i);
             }

@@ -14,6 +14,9 @@ use crate::{Candidate, Config, ExtractParams, Fixed, StimKind, Trajectory, build
 pub struct Example {
     pub from: u16,
     pub to: u16,
+    /// The tag at t + 1: what the subject did next (a start, an end or the same), for
+    /// the per-frame rates of the timing model.
+    pub next: u16,
     /// Where it came from: scene index, track index in that scene, frame t.
     pub scene: u16,
     pub track: u32,
@@ -34,13 +37,33 @@ pub struct ExamplesBody {
     /// Per scene, the ids of its tracks, by track index (where an example came from).
     pub people: Vec<Vec<String>>,
     pub examples: Vec<Example>,
+    /// Every action instance (a maximal run of one tag other than `none` in one track),
+    /// for the learned durations.
+    pub instances: Vec<Instance>,
+}
+
+/// One action instance of a training track, as the duration model reads it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Instance {
+    pub action: u16,
+    pub scene: u16,
+    pub track: u32,
+    /// Its first frame.
+    pub start: i64,
+    /// Its length, frames.
+    pub len: u32,
+    /// It began at the track's first frame, so its true start was not seen.
+    pub left_censored: bool,
+    /// The track's tag at the frame after it and the subject's configuration there
+    /// (whether the action's stimulus had gone); `None` when the track ends first.
+    pub after: Option<(u16, Config)>,
 }
 
 impl Body for ExamplesBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFEX",
         name: "examples",
-        schema_version: 2,
+        schema_version: 3,
         remake: "crowdfit extract SCENE --out examples.bin",
     };
 }
@@ -109,8 +132,11 @@ pub fn extract(scenes: &[&Scene], p: &ExtractParams) -> Result<ExamplesBody, cra
         )));
     }
     let mut examples = Vec::new();
+    let mut instances = Vec::new();
     for (si, scene) in scenes.iter().enumerate() {
-        examples.extend(extract_scene(scene, si as u16, &actions, p));
+        let (e, i) = extract_scene(scene, si as u16, &actions, p);
+        examples.extend(e);
+        instances.extend(i);
     }
     Ok(ExamplesBody {
         params: *p,
@@ -122,10 +148,16 @@ pub fn extract(scenes: &[&Scene], p: &ExtractParams) -> Result<ExamplesBody, cra
             .map(|s| s.people.iter().map(|t| t.id.clone()).collect())
             .collect(),
         examples,
+        instances,
     })
 }
 
-fn extract_scene(scene: &Scene, si: u16, actions: &ActionSet, p: &ExtractParams) -> Vec<Example> {
+fn extract_scene(
+    scene: &Scene,
+    si: u16,
+    actions: &ActionSet,
+    p: &ExtractParams,
+) -> (Vec<Example>, Vec<Instance>) {
     let remap: Vec<u16> = (0..scene.actions.len() as u16)
         .map(|id| {
             actions
@@ -176,72 +208,102 @@ fn extract_scene(scene: &Scene, si: u16, actions: &ActionSet, p: &ExtractParams)
             )
         })
         .collect();
-    let one = |ti: usize| -> Vec<Example> {
+    // The configuration of track `ti` at its index `k`.
+    let config_at = |ti: usize, k: usize, near: &mut Vec<u32>, included: &mut Vec<usize>| {
         let t = &scene.people[ti];
+        let f = t.start_frame + k as i64;
+        let fi = first_index[ti] + k;
+        let frame = LocalFrame::new(t.positions[k], headings[ti][k]);
+        grids[fi].near(frame.origin, p.region.bound_m(), near);
+        let people = near
+            .iter()
+            .map(|&g| present[fi][g as usize] as usize)
+            .filter(|&o| o != ti)
+            .map(|o| {
+                let tr = &scene.people[o];
+                (
+                    StimKind::Person,
+                    Candidate::Person(Recorded {
+                        track: tr,
+                        tags: &tags[o],
+                        idx_t: (f - tr.start_frame) as usize,
+                    }),
+                )
+            });
+        let pois = scene
+            .pois
+            .iter()
+            .map(|poi| (StimKind::Poi, Candidate::Poi(Fixed(poi.pos))));
+        let subject = Recorded {
+            track: t,
+            tags: &tags[ti],
+            idx_t: k,
+        };
+        let mut config = Config::default();
+        build_config(
+            p,
+            &frame,
+            &subject,
+            people.chain(pois),
+            &mut config,
+            included,
+        );
+        config
+    };
+    let one = |ti: usize| -> (Vec<Example>, Vec<Instance>) {
+        let t = &scene.people[ti];
+        let tg = &tags[ti];
         let (hist, hor) = (p.history_frames as usize, p.delta_frames as usize);
         let mut out = Vec::new();
         let mut near = Vec::new();
         let mut included = Vec::new();
-        if t.len() < hist + hor + 1 {
-            return out;
-        }
-        for k in hist..t.len() - hor {
-            let f = t.start_frame + k as i64;
-            let fi = first_index[ti] + k;
-            let frame = LocalFrame::new(t.positions[k], headings[ti][k]);
-            grids[fi].near(frame.origin, p.region.bound_m(), &mut near);
-            let people = near
-                .iter()
-                .map(|&g| present[fi][g as usize] as usize)
-                .filter(|&o| o != ti)
-                .map(|o| {
-                    let tr = &scene.people[o];
-                    (
-                        StimKind::Person,
-                        Candidate::Person(Recorded {
-                            track: tr,
-                            tags: &tags[o],
-                            idx_t: (f - tr.start_frame) as usize,
-                        }),
-                    )
+        if t.len() >= hist + hor + 1 {
+            for k in hist..t.len() - hor {
+                out.push(Example {
+                    from: tg[k],
+                    to: tg[k + hor],
+                    next: tg[k + 1],
+                    scene: si,
+                    track: ti as u32,
+                    frame: t.start_frame + k as i64,
+                    config: config_at(ti, k, &mut near, &mut included),
                 });
-            let pois = scene
-                .pois
-                .iter()
-                .map(|poi| (StimKind::Poi, Candidate::Poi(Fixed(poi.pos))));
-            let subject = Recorded {
-                track: t,
-                tags: &tags[ti],
-                idx_t: k,
-            };
-            let mut config = Config::default();
-            build_config(
-                p,
-                &frame,
-                &subject,
-                people.chain(pois),
-                &mut config,
-                &mut included,
-            );
-            out.push(Example {
-                from: tags[ti][k],
-                to: tags[ti][k + hor],
-                scene: si,
-                track: ti as u32,
-                frame: f,
-                config,
-            });
+            }
         }
-        out
+        let mut instances = Vec::new();
+        let mut k = 0;
+        while k < tg.len() {
+            let end = k + tg[k..].iter().take_while(|&&g| g == tg[k]).count();
+            if tg[k] != crowdfit_traj::NONE {
+                instances.push(Instance {
+                    action: tg[k],
+                    scene: si,
+                    track: ti as u32,
+                    start: t.start_frame + k as i64,
+                    len: (end - k) as u32,
+                    left_censored: k == 0,
+                    after: (end < tg.len())
+                        .then(|| (tg[end], config_at(ti, end, &mut near, &mut included))),
+                });
+            }
+            k = end;
+        }
+        (out, instances)
     };
     #[cfg(feature = "parallel")]
-    let per_track: Vec<Vec<Example>> = {
+    let per_track: Vec<(Vec<Example>, Vec<Instance>)> = {
         use rayon::prelude::*;
         (0..scene.people.len()).into_par_iter().map(one).collect()
     };
     #[cfg(not(feature = "parallel"))]
-    let per_track: Vec<Vec<Example>> = (0..scene.people.len()).map(one).collect();
-    per_track.into_iter().flatten().collect()
+    let per_track: Vec<(Vec<Example>, Vec<Instance>)> = (0..scene.people.len()).map(one).collect();
+    let mut examples = Vec::new();
+    let mut instances = Vec::new();
+    for (e, i) in per_track {
+        examples.extend(e);
+        instances.extend(i);
+    }
+    (examples, instances)
 }
 
 #[cfg(test)]
@@ -280,6 +342,11 @@ mod tests {
         assert_eq!(e.config.traj_tags(1), &[1; 5]);
         let counts = body.transition_counts();
         assert_eq!(counts.get(&(0, 0)), Some(&63));
+        // b's one instance runs its whole track: begun before it was seen, never ended.
+        assert_eq!(body.instances.len(), 1);
+        let i = &body.instances[0];
+        assert_eq!((i.action, i.start, i.len), (1, 10, 30));
+        assert!(i.left_censored && i.after.is_none());
     }
 
     #[test]

@@ -18,7 +18,9 @@ mod examples;
 pub use config::{
     Candidate, Config, ExtractParams, Fixed, Region, StimKind, Trajectory, build_config,
 };
-pub use examples::{Example, ExamplesBody, MAX_ACTIONS, TransitionCounts, extract, pool_actions};
+pub use examples::{
+    Example, ExamplesBody, Instance, MAX_ACTIONS, TransitionCounts, extract, pool_actions,
+};
 
 /// Errors of this crate.
 #[derive(Debug, thiserror::Error)]

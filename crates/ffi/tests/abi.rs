@@ -32,7 +32,7 @@ fn graph_path() -> &'static Path {
         let ex = extract(&[&g.scene], &ExtractParams::default()).unwrap();
         let maps = build_maps(&ex, &MapParams::default()).unwrap();
         let c = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
-        let graph = build_graph(ex.params, ex.fps, maps, c, GraphParams::default()).unwrap();
+        let graph = build_graph(&ex, maps, c, GraphParams::default()).unwrap();
         let bytes = crowdfit_artifact::encode(&Artifact {
             provenance: Provenance::new("graph"),
             body: GraphBody { graph },

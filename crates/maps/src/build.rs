@@ -241,6 +241,7 @@ mod tests {
         Example {
             from: 0,
             to,
+            next: to,
             scene: 0,
             track: 0,
             frame: 0,
@@ -283,6 +284,7 @@ mod tests {
             scenes: vec!["t".into()],
             people: vec![vec![]],
             examples,
+            instances: Vec::new(),
         }
     }
 

@@ -159,7 +159,7 @@ fn graph_of(label: &'static str, seconds: f64, videos: u64) -> Result<(BenchGrap
     let maps = build_maps(&ex, &MapParams::default())?;
     let clusters = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
     let n = ex.examples.len();
-    let g = build_graph(ex.params, ex.fps, maps, clusters, GraphParams::default())?;
+    let g = build_graph(&ex, maps, clusters, GraphParams::default())?;
     drop(ex);
     let secs = t.elapsed().as_secs_f64();
     let mb = encode_graph(&g)?.len() as f64 / (1024.0 * 1024.0);

@@ -142,6 +142,7 @@ pub fn explanation_json(
                 "score": c.score,
                 "weight": c.weight,
                 "probability": c.probability,
+                "chance": c.chance,
                 "continuation_refused": c.continuation_refused,
                 "evidence": c.evidence.iter().map(|v| json!({
                     "source": v.source,

@@ -147,7 +147,7 @@ pub fn graph_stage(
         }
         obs.message("building the action graph");
         Ok(GraphBody {
-            graph: build_graph(ex.body.params, ex.body.fps, m.body.maps, c.body, p.clone())?,
+            graph: build_graph(&ex.body, m.body.maps, c.body, p.clone())?,
         })
     })
 }

@@ -711,8 +711,7 @@ fn score(
     let resolved = o.cluster.params(d.examples.body.params.samples())?;
     body.params.kernel = resolved.kernel;
     let graph = build_graph(
-        d.examples.body.params,
-        d.examples.body.fps,
+        &d.examples.body,
         d.maps.body.maps.clone(),
         body,
         o.graph.clone(),

@@ -136,6 +136,8 @@ pub(crate) struct Scratch {
     pub edges: EdgeScratch,
     pub raw: Vec<(u16, f64)>,
     pub scores: Vec<(u16, f64)>,
+    /// The timing model's chances before the weights (empty for other decisions).
+    pub chances: Vec<(u16, f64)>,
 }
 
 /// What a decision reads: the frame's snapshot.

@@ -48,8 +48,9 @@ impl<'g> Calibration<'g> {
     pub fn probabilities(&mut self, from: u16, config: &Config) -> &[(u16, f64)] {
         let s = &mut self.scratch;
         s.config.clone_from(config);
-        candidate_scores(self.graph, &self.policy, &[], from, s);
-        if !probabilities(&mut s.scores, from, 1.0) {
+        let every = self.graph.extract.delta_frames;
+        let (_, factor) = candidate_scores(self.graph, &self.policy, &[], from, None, every, s);
+        if !probabilities(&mut s.scores, from, factor) {
             s.scores.clear();
         }
         &s.scores

@@ -8,6 +8,7 @@ use rand_core::Rng;
 use crate::agent::{Scratch, Snapshot, TargetId};
 use crate::explain::{Explanation, explain};
 use crate::params::Policy;
+use crate::timing::{TimingMode, coarse_of};
 use crate::{Graph, Method};
 
 /// Counters of what the fitter did.
@@ -63,9 +64,11 @@ impl Outcome {
 /// True when agent `a`'s action is checked between decisions: a constrained action,
 /// except under the plain random baseline.
 fn checked(snap: &Snapshot<'_>, action: u16) -> bool {
-    action != NONE
-        && snap.policy.params.method != Method::Random
-        && snap.graph.maps.constrained(action)
+    checked_action(snap.graph, snap.policy, action)
+}
+
+fn checked_action(graph: &Graph, policy: &Policy, action: u16) -> bool {
+    action != NONE && policy.params.method != Method::Random && graph.maps.constrained(action)
 }
 
 /// Between decisions: a constrained action continues only while its validity test passes
@@ -102,12 +105,35 @@ fn validate_configured(snap: &Snapshot<'_>, i: usize, s: &Scratch) -> Outcome {
     }
 }
 
-/// Steps 2 to 4 of a decision from `current` on the configuration in `s.config`: the
+/// Steps 2 to 4 of a decision from `current` (`age` old, deciding every `every` frames)
+/// on the configuration in `s.config`, into `s.scores`: [`timed_scores`] or the paper's
+/// kernel scores. Returns the decision's counters and the factor its probability of
+/// leaving is scaled by ([`probabilities`]).
+pub(crate) fn candidate_scores(
+    graph: &Graph,
+    policy: &Policy,
+    own: &[f64],
+    current: u16,
+    age: Option<Age>,
+    every: u32,
+    s: &mut Scratch,
+) -> (DecisionStats, f64) {
+    if timed(graph, policy) {
+        let st = timed_scores(graph, policy, own, current, age, every, s);
+        (st, 1.0)
+    } else {
+        let st = kernel_scores(graph, policy, own, current, s);
+        let delta = f64::from(graph.extract.delta_frames.max(1));
+        (st, f64::from(every) / delta)
+    }
+}
+
+/// The paper's steps 2 to 4 (and the random baselines'): the
 /// weighted score of every candidate action, into `s.scores`. Candidates failing their
 /// validity test are left out; the current action's continuation is refused when no
 /// representative of its self-edge is similar; `none` is always a candidate and scores
 /// above zero unless its weight is zero. `own` are the agent's own weights (empty: 1).
-pub(crate) fn candidate_scores(
+fn kernel_scores(
     graph: &Graph,
     policy: &Policy,
     own: &[f64],
@@ -119,6 +145,7 @@ pub(crate) fn candidate_scores(
         ..DecisionStats::default()
     };
     s.scores.clear();
+    s.chances.clear();
     let p = &policy.params;
     match p.method {
         Method::Graph => {
@@ -132,7 +159,8 @@ pub(crate) fn candidate_scores(
                 s.scores.push((k, raw * policy.weight(own, k)));
             }
         }
-        Method::Random | Method::RandomValidity => {
+        // (The prior baseline is timed: `candidate_scores` never sends it here.)
+        Method::Random | Method::RandomValidity | Method::Prior => {
             for (k, &f) in policy.frequencies.iter().enumerate() {
                 let k = k as u16;
                 if f <= 0.0 {
@@ -149,6 +177,127 @@ pub(crate) fn candidate_scores(
         }
     }
     // `none` is always possible and never scores zero unless the user zeroed its weight.
+    if !s.scores.iter().any(|(k, _)| *k == NONE) {
+        s.scores.push((NONE, 0.0));
+    }
+    let none_w = policy.weight(own, NONE);
+    for (k, v) in s.scores.iter_mut() {
+        if *k == NONE && *v <= 0.0 && none_w > 0.0 {
+            *v = 1e-6 * none_w;
+        }
+    }
+    stats
+}
+
+/// Whether a decision of `policy` uses the timing model (`docs/method.md`, "When and for
+/// how long"): the graph in learned timing, and the prior baseline.
+fn timed(graph: &Graph, policy: &Policy) -> bool {
+    match policy.params.method {
+        Method::Prior => true,
+        Method::Graph => graph.timing.params.mode == TimingMode::Learned,
+        Method::Random | Method::RandomValidity => false,
+    }
+}
+
+/// How old the current action is at a decision: frames since it began, and whether no
+/// earlier decision could have ended it (the first past its minimal length).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Age {
+    pub elapsed: f64,
+    pub first: bool,
+}
+
+/// Steps 2 to 4 of a decision in the timing model, into `s.scores` (weighted, to be
+/// normalised): from `none`, the valid actions' learned start rates over the `every`
+/// frames to the next decision, each times its evidence ratio (the graph) or 1 (the
+/// prior); from an action, its learned chance of ending now (`age`; without it the
+/// node's average), times the evidence ratio of leaving, shared among the valid
+/// destinations by their rates. An action whose validity fails ends.
+fn timed_scores(
+    graph: &Graph,
+    policy: &Policy,
+    own: &[f64],
+    current: u16,
+    age: Option<Age>,
+    every: u32,
+    s: &mut Scratch,
+) -> DecisionStats {
+    let mut stats = DecisionStats {
+        decisions: 1,
+        ..DecisionStats::default()
+    };
+    let p = &policy.params;
+    let t = &graph.timing;
+    let evidence = p.method == Method::Graph;
+    s.raw.clear();
+    if evidence {
+        graph.edge_scores(current, &s.config, p.exhaustive, &mut s.edges, &mut s.raw);
+        stats.scored = std::mem::take(&mut s.edges.scored);
+    }
+    let key = evidence.then(|| coarse_of(&s.config));
+    let raw = &s.raw;
+    let total: f64 = raw.iter().map(|r| r.1).sum();
+    let score = |k: u16| raw.iter().find(|r| r.0 == k).map_or(0.0, |r| r.1);
+    let ratio = |k: u16| {
+        if evidence {
+            t.evidence_ratio(score(k), total, t.horizon_share(current, key, k))
+        } else {
+            1.0
+        }
+    };
+    // The valid destinations and their per-frame rates.
+    s.scores.clear();
+    for k in 0..graph.actions.len() as u16 {
+        if k == current || !t.can_switch(current, k) {
+            continue;
+        }
+        if k != NONE && !graph.maps.valid(k, &s.config) {
+            continue;
+        }
+        s.scores.push((k, t.switch_rate(current, key, k) * ratio(k)));
+    }
+    let rates: f64 = s.scores.iter().map(|x| x.1).sum();
+    let d = f64::from(every.max(1));
+    if current == NONE {
+        let start = 1.0 - (-rates * d).exp();
+        for x in s.scores.iter_mut() {
+            x.1 = if rates > 0.0 { start * x.1 / rates } else { 0.0 };
+        }
+        s.scores.push((NONE, 1.0 - start));
+    } else {
+        let leave = if checked_action(graph, policy, current)
+            && !graph.maps.valid(current, &s.config)
+        {
+            1.0
+        } else {
+            let delta = f64::from(graph.extract.delta_frames.max(1));
+            let base = 1.0 - t.horizon_share(current, key, current);
+            let hazard = age
+                .and_then(|a| t.hazard(current, a.elapsed, d, a.first))
+                .unwrap_or_else(|| 1.0 - (1.0 - base).powf(d / delta));
+            let r = if evidence {
+                t.evidence_ratio(total - score(current), total, base)
+            } else {
+                1.0
+            };
+            (hazard * r).clamp(0.0, 1.0)
+        };
+        if rates > 0.0 {
+            for x in s.scores.iter_mut() {
+                x.1 = leave * x.1 / rates;
+            }
+        } else {
+            s.scores.clear();
+            s.scores.push((NONE, leave));
+        }
+        if leave < 1.0 {
+            s.scores.push((current, 1.0 - leave));
+        }
+    }
+    s.chances.clone_from(&s.scores);
+    for (k, v) in s.scores.iter_mut() {
+        *v *= policy.weight(own, *k);
+    }
     if !s.scores.iter().any(|(k, _)| *k == NONE) {
         s.scores.push((NONE, 0.0));
     }
@@ -221,10 +370,14 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
         }
         return o;
     }
-    let stats = candidate_scores(g, snap.policy, &a.weights, current, s);
+    let age = Age {
+        elapsed: elapsed as f64,
+        first: elapsed - i64::from(every) < i64::from(min_len),
+    };
+    let (stats, factor) =
+        candidate_scores(g, snap.policy, &a.weights, current, Some(age), every, s);
     let mut rng = a.rng.clone();
     let u = unit_from_bits(rng.next_u64());
-    let factor = f64::from(every) / f64::from(g.extract.delta_frames.max(1));
     let chosen = if probabilities(&mut s.scores, current, factor) {
         draw(&s.scores, u)
     } else {

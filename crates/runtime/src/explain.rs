@@ -27,7 +27,8 @@ pub struct Explanation {
     pub target: Option<TargetId>,
     /// The uniform draw in [0, 1) that picked it from the probabilities.
     pub draw: f64,
-    /// Every out-edge of `from` (and `none`), in edge order.
+    /// Every out-edge of `from` (and `none`), in edge order; under the timing model every
+    /// candidate of the draw, in its order, then the invalid out-edges.
     pub candidates: Vec<Candidate>,
 }
 
@@ -45,6 +46,12 @@ pub struct Candidate {
     pub weight: f64,
     /// Its probability in the draw (0 when invalid or refused).
     pub probability: f64,
+    /// Under the timing model (`docs/method.md`, "When and for how long"; also the prior
+    /// baseline): its chance before the weights, the learned start or end chance over
+    /// the frames to the next decision times its evidence ratio; the probability is
+    /// chance × weight over the sum of those. `None` under the paper's decision and the
+    /// random baselines, whose probabilities follow `score` × `weight`.
+    pub chance: Option<f64>,
     /// The action was the current one and may not continue: no representative of its
     /// self-edge was similar.
     pub continuation_refused: bool,
@@ -97,6 +104,10 @@ pub(crate) fn explain(
             .iter()
             .find(|(c, _)| *c == k)
             .map_or(0.0, |(_, v)| *v)
+    };
+    let timed = !s.chances.is_empty();
+    let chance = |k: u16| {
+        timed.then(|| s.chances.iter().find(|c| c.0 == k).map_or(0.0, |c| c.1))
     };
     let verdict = |k: u16| -> Verdict {
         if k == NONE {
@@ -157,14 +168,17 @@ pub(crate) fn explain(
                     score,
                     weight: snap.policy.weight(&a.weights, k),
                     probability: probability(k),
+                    chance: chance(k),
                     continuation_refused: k == current
                         && k != NONE
+                        && g.timing.params.mode == crate::TimingMode::Paper
                         && validity != Verdict::Invalid
                         && score <= 0.0,
                     evidence,
                 });
             }
         }
+        Method::Prior => {}
         Method::Random | Method::RandomValidity => {
             for (k, &f) in snap.policy.frequencies.iter().enumerate() {
                 let k = k as u16;
@@ -177,21 +191,43 @@ pub(crate) fn explain(
                     score: f,
                     weight: snap.policy.weight(&a.weights, k),
                     probability: probability(k),
+                    chance: None,
                     continuation_refused: false,
                     evidence: Vec::new(),
                 });
             }
         }
     }
-    if !candidates.iter().any(|c| c.action.is_none()) {
+    // The timing model's candidates that are no out-edge (a learned switch the horizon
+    // never saw), and `none`.
+    let extra: Vec<u16> = s
+        .chances
+        .iter()
+        .map(|c| c.0)
+        .chain(std::iter::once(NONE))
+        .collect();
+    for k in extra {
+        if candidates.iter().any(|c| c.action.0 == k) {
+            continue;
+        }
         candidates.push(Candidate {
-            action: ActionId::NONE,
-            validity: Verdict::Unconstrained,
+            action: ActionId(k),
+            validity: verdict(k),
             score: 0.0,
-            weight: snap.policy.weight(&a.weights, NONE),
-            probability: probability(NONE),
+            weight: snap.policy.weight(&a.weights, k),
+            probability: probability(k),
+            chance: chance(k),
             continuation_refused: false,
             evidence: Vec::new(),
+        });
+    }
+    if timed {
+        // In the order of the draw; the candidates it left out (invalid) after.
+        candidates.sort_by_key(|c| {
+            s.scores
+                .iter()
+                .position(|x| x.0 == c.action.0)
+                .unwrap_or(usize::MAX)
         });
     }
     Explanation {

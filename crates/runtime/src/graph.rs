@@ -7,12 +7,12 @@ use crowdfit_cluster::{
     ClusterParams, ClusteredEdge, ClustersBody, EdgeScore, Prepared, Query, QueryScratch, Source,
     Topology, Weighting,
 };
-use crowdfit_extract::Config;
-use crowdfit_extract::ExtractParams;
+use crowdfit_extract::{Config, ExamplesBody, ExtractParams};
 use crowdfit_maps::{Locomotion, Maps};
 use crowdfit_traj::{ActionSet, NONE};
 use serde::{Deserialize, Serialize};
 
+use crate::timing::{Timing, TimingParams};
 use crate::{ActionId, Error};
 
 /// Parameters of the graph build.
@@ -26,6 +26,8 @@ pub struct GraphParams {
     /// W_none of the graph (chosen by tuning; 1 otherwise): multiplies the score of
     /// `none` for every fitter, whose own W_none multiplies it again.
     pub none_weight: f64,
+    /// How decisions weigh when and for how long (`docs/method.md`).
+    pub timing: TimingParams,
 }
 
 impl Default for GraphParams {
@@ -34,6 +36,7 @@ impl Default for GraphParams {
             min_len_frames: Vec::new(),
             default_min_len_frames: 12,
             none_weight: 1.0,
+            timing: TimingParams::default(),
         }
     }
 }
@@ -69,6 +72,8 @@ pub struct Graph {
     pub(crate) params: GraphParams,
     /// The training videos the representatives came from.
     pub(crate) sources: Vec<Source>,
+    /// Learned durations and start rates.
+    pub(crate) timing: Timing,
 }
 
 /// The `graph` artifact.
@@ -82,22 +87,23 @@ impl Body for GraphBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFGR",
         name: "graph",
-        schema_version: 6,
+        schema_version: 7,
         remake: "crowdfit preprocess TRAIN.csv --out DIR",
     };
 }
 
-/// Builds the graph from the stages' outputs.
+/// Builds the graph from the stages' outputs: the examples (for the timing model), the
+/// maps and the clusters made of them.
 pub fn build_graph(
-    extract: ExtractParams,
-    fps: f64,
+    ex: &ExamplesBody,
     maps: Maps,
     clusters: ClustersBody,
     params: GraphParams,
 ) -> Result<Graph, Error> {
-    if maps.actions != clusters.actions {
+    if maps.actions != clusters.actions || ex.actions != maps.actions {
         return Err(Error::Mismatch);
     }
+    params.timing.check().map_err(Error::Params)?;
     let actions = clusters.actions.clone();
     if !(params.none_weight >= 0.0 && params.none_weight.is_finite()) {
         return Err(Error::Params(format!(
@@ -130,10 +136,11 @@ pub fn build_graph(
         n.examples += e.examples;
         n.out_edges.push(i as u32);
     }
+    let timing = Timing::learn(ex, &maps, params.timing);
     Ok(Graph {
         actions,
-        extract,
-        fps,
+        extract: ex.params,
+        fps: ex.fps,
         maps,
         cluster: clusters.params,
         topology: clusters.topology,
@@ -141,6 +148,7 @@ pub fn build_graph(
         edges: clusters.edges,
         params,
         sources: clusters.sources,
+        timing,
     })
 }
 
@@ -259,6 +267,9 @@ impl Graph {
         let t = &self.topology;
         if t.n != na || t.hops.len() != na * na || t.db.len() != na * na {
             return bad(format!("a topology of {} actions for {na}", t.n));
+        }
+        if let Err(message) = self.timing.check(na) {
+            return bad(message);
         }
         if self.nodes.len() != na {
             return bad(format!("{} nodes for {na} actions", self.nodes.len()));
@@ -457,7 +468,7 @@ mod tests {
         let ex = extract(&[&g.scene], &ExtractParams::default()).unwrap();
         let maps = build_maps(&ex, &MapParams::default()).unwrap();
         let c = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
-        let good = build_graph(ex.params, ex.fps, maps, c, GraphParams::default()).unwrap();
+        let good = build_graph(&ex, maps, c, GraphParams::default()).unwrap();
         assert!(Graph::from_bytes(&bytes(good.clone())).is_ok());
         let clustered = good.edges.iter().position(|e| e.reps_len() > 1).unwrap();
         fn weights(g: &mut Graph, k: usize) {
@@ -475,7 +486,7 @@ mod tests {
                 c.reps.swap(0, 1);
             }
         }
-        let corruptions: [fn(&mut Graph, usize); 7] = [
+        let corruptions: [fn(&mut Graph, usize); 9] = [
             weights,
             shape,
             order,
@@ -485,6 +496,10 @@ mod tests {
             },
             |g, _| g.cluster.sim.c_t.push(0.0),
             |g, _| g.edges[0].to = 500,
+            |g, _| {
+                g.timing.horizon.pop();
+            },
+            |g, _| g.timing.survival[1].0.push(f64::NAN),
         ];
         for (i, corrupt) in corruptions.iter().enumerate() {
             let mut bad = good.clone();

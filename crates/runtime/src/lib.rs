@@ -43,6 +43,7 @@ mod feed;
 mod fitter;
 mod graph;
 mod params;
+mod timing;
 
 pub use agent::{AgentInput, Event, EventKind, PoiInput, Tag, TargetId};
 pub use crowdfit_cluster::Source;
@@ -54,6 +55,7 @@ pub use feed::SceneFeed;
 pub use fitter::{Fitter, MAX_CATCH_UP_S, Step};
 pub use graph::{Graph, Node};
 pub use params::{FitterParams, Method};
+pub use timing::{TimingMode, TimingParams};
 
 /// An action of a graph's action set; [`ActionId::NONE`] is no action.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -9,6 +9,11 @@ pub enum Method {
     Random,
     /// Baseline: like `Random`, but only among actions that pass their validity test.
     RandomValidity,
+    /// Baseline: the training's own timing, blind to the stimuli: at each decision, the
+    /// node's learned start rates and the actions' learned durations, among actions that
+    /// pass their validity test (the graph's timing model without its evidence and its
+    /// coarse configurations).
+    Prior,
 }
 
 /// Parameters of a fitter. Start from [`FitterParams::default`] and change what you need

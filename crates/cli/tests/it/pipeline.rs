@@ -120,15 +120,16 @@ fn preprocess_is_make_style_and_fit_is_deterministic() {
     assert_eq!(text.matches("file,action").count(), 1, "{text}");
     let fit2: Vec<&str> = text.lines().filter(|l| l.starts_with("fit2,")).collect();
     assert!(!fit2.is_empty(), "{text}");
+    // TV, length error, thin air, instance ratio and context TV of a copy.
     assert!(
         fit2.iter()
-            .all(|l| l.ends_with(",0.000000,0.000000,0.000000,1.000000")),
+            .all(|l| l.contains(",0.000000,0.000000,0.000000,1.000000,0.000000,")),
         "{text}"
     );
     assert!(
         text.lines()
             .filter(|l| l.starts_with("fit1,"))
-            .all(|l| l.ends_with(",,,,"))
+            .all(|l| l.contains(",,,,,,"))
     );
 }
 

@@ -204,8 +204,7 @@ fn readers_give_errors_not_panics_on_mutated_inputs() {
     let maps = build_maps(&ex, &MapParams::default()).unwrap();
     let clusters = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
     let graph = build_graph(
-        ex.params,
-        ex.fps,
+        &ex,
         maps.clone(),
         clusters.clone(),
         GraphParams::default(),

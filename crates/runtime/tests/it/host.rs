@@ -510,11 +510,13 @@ fn explanations_account_for_every_decision() {
                 .iter()
                 .filter(|c| !c.continuation_refused && c.validity != Verdict::Invalid)
                 .map(|c| {
-                    // `none` scores at least a tiny floor (docs/runtime.md, step 5).
-                    if c.action.is_none() && c.score <= 0.0 {
+                    // The timing model's chance, or the paper's score; `none` scores at
+                    // least a tiny floor (docs/runtime.md, step 5).
+                    let v = c.chance.unwrap_or(c.score);
+                    if c.action.is_none() && v <= 0.0 {
                         1e-6 * c.weight
                     } else {
-                        c.score * c.weight
+                        v * c.weight
                     }
                 })
                 .sum();
@@ -524,7 +526,7 @@ fn explanations_account_for_every_decision() {
                     continue;
                 }
                 if weighted > 0.0 && !c.action.is_none() {
-                    let p = c.score * c.weight / weighted;
+                    let p = c.chance.unwrap_or(c.score) * c.weight / weighted;
                     assert!((p - c.probability).abs() < 1e-9, "{p} {c:?}");
                 }
                 let sum: f64 = c.evidence.iter().map(|v| v.contribution).sum();

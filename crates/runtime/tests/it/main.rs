@@ -26,7 +26,7 @@ pub(crate) fn graph() -> Arc<Graph> {
         let ex = extract(&[&g.scene], &ExtractParams::default()).unwrap();
         let maps = build_maps(&ex, &MapParams::default()).unwrap();
         let c = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
-        Arc::new(build_graph(ex.params, ex.fps, maps, c, GraphParams::default()).unwrap())
+        Arc::new(build_graph(&ex, maps, c, GraphParams::default()).unwrap())
     })
     .clone()
 }

@@ -1,0 +1,374 @@
+//! The timing model (`docs/method.md`, "When and for how long"): learned durations and
+//! start rates that the kernel evidence modulates where it exists.
+//!
+//! - **Durations.** Per action, the survival function of its training lengths
+//!   (Kaplan–Meier). An instance whose track ended first, or which ended as its validity
+//!   test failed (its stimulus went), is censored: the fitter ends such an action by
+//!   validity itself, so the model learns only the endings validity does not explain.
+//!   At a decision the chance of ending is the survival's hazard over the frames until
+//!   the next decision, rounded so that fitted lengths keep the training mean.
+//! - **Start rates.** Per source node and action, the per-frame rate of switching to the
+//!   action among the training frames where its validity test passes, by a coarse
+//!   configuration (how many people and whether a POI are in the region of influence),
+//!   shrunk toward the node's rate.
+//! - **Evidence.** The kernel score of each out-edge against the node's average share of
+//!   that transition (both at the horizon Δ) gives how much likelier it is here than on
+//!   average; it is shrunk toward 1 by `evidence_prior` training frames, so thin evidence
+//!   leaves the rates as learned instead of forcing `none`.
+//!
+//! `TimingMode::Paper` keeps the paper's decision (kernel scores alone, continuation
+//! only while a self-edge representative is similar).
+
+use crowdfit_extract::{Config, ExamplesBody, StimKind};
+use crowdfit_maps::Maps;
+use crowdfit_traj::NONE;
+use serde::{Deserialize, Serialize};
+
+/// How a decision weighs when and for how long.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TimingMode {
+    /// The paper's: the kernel scores of the out-edges alone; an action continues only
+    /// while a representative of its self-edge is similar.
+    Paper,
+    /// Learned durations and start rates, modulated by the kernel evidence.
+    Learned,
+}
+
+impl TimingMode {
+    /// The name `--timing` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Learned => "learned",
+        }
+    }
+}
+
+/// The timing model's parameters (part of the graph's build parameters).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TimingParams {
+    /// The paper's decision or the timing model.
+    pub mode: TimingMode,
+    /// How many training frames of kernel evidence weigh as much as the learned rates: the
+    /// evidence ratio is (S + m·π) / ((n + m)·π) for an edge's score S, the decision's
+    /// total n and the node's share π.
+    pub evidence_prior: f64,
+    /// How many training frames of a coarse configuration weigh as much as the node's
+    /// rate when the two are blended.
+    pub coarse_prior: f64,
+}
+
+impl Default for TimingParams {
+    fn default() -> Self {
+        Self {
+            mode: TimingMode::Learned,
+            evidence_prior: 50.0,
+            coarse_prior: 250.0,
+        }
+    }
+}
+
+impl TimingParams {
+    /// An error message when a strength is negative or not finite.
+    pub fn check(&self) -> Result<(), String> {
+        for (name, v) in [
+            ("evidence prior", self.evidence_prior),
+            ("coarse prior", self.coarse_prior),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(format!("the timing {name} must be finite and >= 0, found {v}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Coarse configurations: people in the region (0, 1, 2 or more) × a POI there or not.
+pub const COARSE: usize = 6;
+
+/// The coarse configuration of `c`.
+pub fn coarse_of(c: &Config) -> usize {
+    let people = c.kinds.iter().filter(|k| **k == StimKind::Person).count();
+    let poi = c.kinds.contains(&StimKind::Poi);
+    people.min(2) * 2 + usize::from(poi)
+}
+
+/// Frames exposed and events among them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Count {
+    pub exposed: f64,
+    pub events: f64,
+}
+
+impl Count {
+    fn rate(self) -> f64 {
+        if self.exposed > 0.0 {
+            self.events / self.exposed
+        } else {
+            0.0
+        }
+    }
+}
+
+/// What the timing model learned from the training examples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    pub params: TimingParams,
+    /// Per action: P(length > ℓ) for ℓ = 0, 1, … frames (Kaplan–Meier; empty when no
+    /// instance of it was seen whole), then the constant per-frame hazard of the tail.
+    pub survival: Vec<(Vec<f64>, f64)>,
+    /// Per (from, coarse configuration, to): frames in `from` with `to` valid, and how
+    /// many switched to `to` the next frame. Index (from · COARSE + key) · n + to.
+    pub switches: Vec<Count>,
+    /// Per (from, coarse configuration, to): examples from `from` with `to` valid, and
+    /// how many were in `to` a horizon Δ later (the kernel scores' own scale). Indexed
+    /// as `switches`.
+    pub horizon: Vec<Count>,
+}
+
+impl Timing {
+    /// Learns the timing of `ex`'s examples and instances, validity judged by `maps`.
+    pub fn learn(ex: &ExamplesBody, maps: &Maps, params: TimingParams) -> Self {
+        let n = ex.actions.len();
+        let mut switches = vec![Count::default(); n * COARSE * n];
+        let mut horizon = vec![Count::default(); n * COARSE * n];
+        let mut valid = vec![false; n];
+        for e in &ex.examples {
+            let (j, key) = (usize::from(e.from), coarse_of(&e.config));
+            if j >= n {
+                continue;
+            }
+            for (k, v) in valid.iter_mut().enumerate() {
+                *v = k == usize::from(NONE) || k == j || maps.valid(k as u16, &e.config);
+            }
+            for k in (0..n).filter(|&k| valid[k]) {
+                let i = (j * COARSE + key) * n + k;
+                horizon[i].exposed += 1.0;
+                horizon[i].events += f64::from(u8::from(usize::from(e.to) == k));
+                if k != j {
+                    switches[i].exposed += 1.0;
+                    switches[i].events += f64::from(u8::from(usize::from(e.next) == k));
+                }
+            }
+        }
+        let survival = (0..n as u16)
+            .map(|a| {
+                let lengths: Vec<(u32, bool)> = ex
+                    .instances
+                    .iter()
+                    .filter(|i| i.action == a && !i.left_censored && i.len > 0)
+                    .map(|i| {
+                        let ended = i.after.as_ref().is_some_and(|(_, cfg)| {
+                            !(maps.constrained(a) && !maps.valid(a, cfg))
+                        });
+                        (i.len, ended)
+                    })
+                    .collect();
+                kaplan_meier(&lengths)
+            })
+            .collect();
+        Self {
+            params,
+            survival,
+            switches,
+            horizon,
+        }
+    }
+
+    fn n(&self) -> usize {
+        self.survival.len()
+    }
+
+    /// Why the tables do not fit `n` actions or hold values no learning makes, if so.
+    pub(crate) fn check(&self, n: usize) -> Result<(), String> {
+        self.params.check()?;
+        let cells = n * COARSE * n;
+        if self.survival.len() != n || self.switches.len() != cells || self.horizon.len() != cells
+        {
+            return Err(format!("timing tables that do not fit {n} actions"));
+        }
+        let share = |v: f64| (0.0..=1.0).contains(&v);
+        if self
+            .survival
+            .iter()
+            .any(|(s, tail)| !share(*tail) || s.iter().any(|&v| !share(v)))
+        {
+            return Err("a duration survival outside [0, 1]".to_owned());
+        }
+        let counts = self.switches.iter().chain(&self.horizon);
+        if counts
+            .clone()
+            .any(|c| !(c.exposed >= 0.0 && c.exposed.is_finite()))
+            || counts.clone().any(|c| !(c.events >= 0.0 && c.events <= c.exposed))
+        {
+            return Err("timing counts that no training makes".to_owned());
+        }
+        Ok(())
+    }
+
+    /// P(length > `l` frames) of `action`, linear between whole frames; `None` when the
+    /// action has no durations.
+    pub fn survive(&self, action: u16, l: f64) -> Option<f64> {
+        let (s, tail) = self.survival.get(usize::from(action))?;
+        let last = s.len().checked_sub(1)?;
+        if l <= 0.0 {
+            return Some(1.0);
+        }
+        let at = |i: usize| -> f64 {
+            if i <= last {
+                s[i]
+            } else {
+                s[last] * (1.0 - tail).powf((i - last) as f64)
+            }
+        };
+        let i = l.floor() as usize;
+        let f = l - i as f64;
+        Some(at(i) * (1.0 - f) + at(i + 1) * f)
+    }
+
+    /// The chance that `action`, `elapsed` frames old, ends before the next decision
+    /// `every` frames on: lengths are rounded to the nearest decision, so an action ends
+    /// now when it would have ended in (elapsed − every/2, elapsed + every/2]. `first`:
+    /// no earlier decision could have ended it. `None` without durations.
+    pub fn hazard(&self, action: u16, elapsed: f64, every: f64, first: bool) -> Option<f64> {
+        let lo = if first { 0.0 } else { elapsed - every / 2.0 };
+        let s_lo = self.survive(action, lo)?;
+        let s_hi = self.survive(action, elapsed + every / 2.0)?;
+        Some(if s_lo <= 0.0 {
+            1.0
+        } else {
+            (1.0 - s_hi / s_lo).clamp(0.0, 1.0)
+        })
+    }
+
+    /// The per-frame rate of switching from `from` to `to` (valid) in coarse
+    /// configuration `key`, blended with the node's rate by `coarse_prior`; `key` `None`:
+    /// the node's rate alone.
+    pub fn switch_rate(&self, from: u16, key: Option<usize>, to: u16) -> f64 {
+        self.blended(&self.switches, from, key, to)
+    }
+
+    /// The share of examples from `from` (where `to` was valid) that were in `to` a
+    /// horizon later, in coarse configuration `key` blended as [`Timing::switch_rate`].
+    pub fn horizon_share(&self, from: u16, key: Option<usize>, to: u16) -> f64 {
+        self.blended(&self.horizon, from, key, to)
+    }
+
+    fn blended(&self, table: &[Count], from: u16, key: Option<usize>, to: u16) -> f64 {
+        let n = self.n();
+        let (j, k) = (usize::from(from), usize::from(to));
+        if j >= n || k >= n {
+            return 0.0;
+        }
+        let at = |c: usize| table[(j * COARSE + c) * n + k];
+        let node = (0..COARSE).fold(Count::default(), |a, c| Count {
+            exposed: a.exposed + at(c).exposed,
+            events: a.events + at(c).events,
+        });
+        let r = node.rate();
+        match key {
+            None => r,
+            Some(c) => {
+                let m = self.params.coarse_prior;
+                let x = at(c.min(COARSE - 1));
+                if x.exposed + m > 0.0 {
+                    (x.events + m * r) / (x.exposed + m)
+                } else {
+                    r
+                }
+            }
+        }
+    }
+
+    /// The evidence ratio of a transition whose node share is `share`: how much likelier
+    /// the kernel evidence makes it than on average, (S + m·π) / ((n + m)·π); 1 without
+    /// evidence or share.
+    pub fn evidence_ratio(&self, score: f64, total: f64, share: f64) -> f64 {
+        let m = self.params.evidence_prior;
+        if share <= 0.0 || total + m <= 0.0 {
+            return 1.0;
+        }
+        (score + m * share) / ((total + m) * share)
+    }
+
+    /// Whether `from` has any learned switch to `to`.
+    pub fn can_switch(&self, from: u16, to: u16) -> bool {
+        self.switch_rate(from, None, to) > 0.0
+    }
+}
+
+/// (survival per whole frame, tail hazard) of lengths with their event flags (false:
+/// censored); empty survival without lengths.
+fn kaplan_meier(lengths: &[(u32, bool)]) -> (Vec<f64>, f64) {
+    let Some(max) = lengths.iter().map(|l| l.0).max() else {
+        return (Vec::new(), 0.0);
+    };
+    let max = max as usize;
+    let mut ends = vec![0u32; max + 1];
+    let mut leave = vec![0u32; max + 1];
+    for &(l, e) in lengths {
+        leave[l as usize] += 1;
+        if e {
+            ends[l as usize] += 1;
+        }
+    }
+    let mut at_risk = lengths.len() as f64;
+    let mut s = vec![1.0; max + 1];
+    for l in 1..=max {
+        let d = f64::from(ends[l]);
+        let surv = if at_risk > 0.0 {
+            s[l - 1] * (1.0 - d / at_risk)
+        } else {
+            s[l - 1]
+        };
+        s[l] = surv;
+        at_risk -= f64::from(leave[l]);
+    }
+    let events: f64 = ends.iter().map(|&e| f64::from(e)).sum();
+    let exposure: f64 = lengths.iter().map(|l| f64::from(l.0)).sum();
+    let tail = if events > 0.0 {
+        (events / exposure).min(1.0)
+    } else {
+        1.0 / (exposure / lengths.len() as f64).max(1.0)
+    };
+    (s, tail)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kaplan_meier_counts_censored_lengths_as_at_risk_only() {
+        // Lengths 10 (ended), 20 (ended), 30 (censored), 40 (ended).
+        let (s, _) = kaplan_meier(&[(10, true), (20, true), (30, false), (40, true)]);
+        assert_eq!(s[9], 1.0);
+        assert!((s[10] - 0.75).abs() < 1e-12);
+        assert!((s[20] - 0.5).abs() < 1e-12);
+        // The censored 30 leaves the risk set without an end: S stays 0.5 to 39.
+        assert!((s[39] - 0.5).abs() < 1e-12);
+        assert!(s[40].abs() < 1e-12);
+        // Without censoring the 30 would have halved it.
+        let (u, _) = kaplan_meier(&[(10, true), (20, true), (30, true), (40, true)]);
+        assert!((u[30] - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn hazard_rounds_lengths_to_the_nearest_decision() {
+        let t = Timing {
+            params: TimingParams::default(),
+            survival: vec![(Vec::new(), 0.0), kaplan_meier(&[(30, true), (60, true)])],
+            switches: Vec::new(),
+            horizon: Vec::new(),
+        };
+        // Deciding every 25 frames: the 30-frame instance ends at the first decision
+        // (25, window [0, 37.5)), the 60 at the second (50, window [37.5, 62.5)).
+        assert!((t.hazard(1, 25.0, 25.0, true).unwrap() - 0.5).abs() < 1e-12);
+        assert!((t.hazard(1, 50.0, 25.0, false).unwrap() - 1.0).abs() < 1e-12);
+        assert_eq!(t.hazard(0, 25.0, 25.0, true), None);
+        // The evidence ratio: 1 without evidence, toward S/(n·π) as evidence grows.
+        assert_eq!(t.evidence_ratio(0.0, 0.0, 0.2), 1.0);
+        let r = t.evidence_ratio(1e6, 1e6, 0.2);
+        assert!((r - 5.0).abs() < 1e-3);
+    }
+}
