@@ -101,6 +101,11 @@ pub struct MapFlags {
     /// At most this many circles per region.
     #[arg(long, default_value_t = mp().max_circles)]
     pub max_circles: u32,
+    /// Share of an action's frames under way that its circles, grown, must serve: an
+    /// action already begun continues while its stimulus stays inside the grown circles
+    /// (1: as far as the subject allows; the start threshold's circles are never shrunk).
+    #[arg(long, default_value_t = mp().keep_threshold)]
+    pub keep_threshold: f64,
 }
 
 impl MapFlags {
@@ -114,6 +119,7 @@ impl MapFlags {
             validity_cell_m: self.validity_cell_m,
             validity_tolerance: self.validity_tolerance,
             max_circles: self.max_circles,
+            keep_threshold: self.keep_threshold,
         }
     }
 }

@@ -12,9 +12,12 @@ pub fn build_maps(ex: &ExamplesBody, p: &MapParams) -> Result<Maps, Error> {
             "grid and kernel sizes must be at least 1".into(),
         ));
     }
-    if !(p.validity_cell_m > 0.0) || !(0.0..=1.0).contains(&p.validity_threshold) {
+    if !(p.validity_cell_m > 0.0)
+        || !(0.0..=1.0).contains(&p.validity_threshold)
+        || !(0.0..=1.0).contains(&p.keep_threshold)
+    {
         return Err(Error::Params(
-            "validity cell must be positive and the threshold in [0, 1]".into(),
+            "validity cell must be positive and the thresholds in [0, 1]".into(),
         ));
     }
     let region = ex.params.region;
@@ -25,18 +28,24 @@ pub fn build_maps(ex: &ExamplesBody, p: &MapParams) -> Result<Maps, Error> {
         half_y_m: region.half_y_m,
     };
     let n_actions = ex.actions.len();
-    // Positions at t of each example's stimuli, by target action and kind.
+    // Positions at t of each example's stimuli, by kind: by the action it leads to
+    // (`to`, for the maps and start regions) and by the action under way (`from`, for the
+    // keeping radii).
     let mut by_action: Vec<[Vec<Vec<Vec2>>; 2]> =
         (0..n_actions).map(|_| [Vec::new(), Vec::new()]).collect();
+    let mut doing: Vec<[Vec<Vec<Vec2>>; 2]> =
+        (0..n_actions).map(|_| [Vec::new(), Vec::new()]).collect();
     for e in &ex.examples {
-        let slot = &mut by_action[e.to as usize];
         let mut lists = [Vec::new(), Vec::new()];
         for (i, k) in e.config.kinds.iter().enumerate() {
             lists[k.index()].push(e.config.stim_at_t(i));
         }
-        let [a, b] = lists;
-        slot[0].push(a);
-        slot[1].push(b);
+        for (slot, a) in [(&mut doing, e.from), (&mut by_action, e.to)] {
+            if let Some(slot) = slot.get_mut(a as usize) {
+                slot[0].push(lists[0].clone());
+                slot[1].push(lists[1].clone());
+            }
+        }
     }
     let kernel = gaussian_kernel(p.kernel_cells, p.sigma_cells);
     let per_action = by_action
@@ -83,7 +92,13 @@ pub fn build_maps(ex: &ExamplesBody, p: &MapParams) -> Result<Maps, Error> {
                 {
                     None
                 } else {
-                    required_region(&lists[k.index()], &region_grid(&grid, p.validity_cell_m), p)
+                    let mut circles = required_region(
+                        &lists[k.index()],
+                        &region_grid(&grid, p.validity_cell_m),
+                        p,
+                    )?;
+                    grow_to_keep(&mut circles, &doing[action][k.index()], p.keep_threshold);
+                    Some(circles)
                 }
             });
             ActionMaps {
@@ -159,10 +174,37 @@ fn required_region(examples: &[Vec<Vec2>], vgrid: &CellGrid, p: &MapParams) -> O
                 Circle {
                     centre: [c.x, c.y],
                     radius_m: r,
+                    keep_radius_m: r,
                 }
             })
             .collect(),
     )
+}
+
+/// Each circle's keeping radius: the `share` quantile (nearest rank) over the frames of
+/// the action under way (`doing`: their stimuli of the circle's type) of the distance from
+/// its centre to the nearest stimulus, at least its start radius and short of the subject.
+fn grow_to_keep(circles: &mut [Circle], doing: &[Vec<Vec2>], share: f64) {
+    let n = doing.len();
+    if n == 0 {
+        return;
+    }
+    let rank = ((share * n as f64).ceil() as usize).clamp(1, n) - 1;
+    for c in circles {
+        let centre = Vec2::new(c.centre[0], c.centre[1]);
+        let mut d: Vec<f64> = doing
+            .iter()
+            .map(|l| {
+                l.iter()
+                    .map(|&s| (s - centre).length())
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let (_, q, _) = d.select_nth_unstable_by(rank, f64::total_cmp);
+        // Short of the subject: a circle never holds the origin.
+        let reach = centre.length() * (1.0 - 1e-9);
+        c.keep_radius_m = q.min(reach).max(c.radius_m);
+    }
 }
 
 fn gaussian_kernel(size: u32, sigma: f64) -> Vec<f64> {

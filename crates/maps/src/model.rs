@@ -26,6 +26,11 @@ pub struct MapParams {
     pub validity_cell_m: f64,
     /// Circles within this relative tolerance of the smallest radius form the region.
     pub validity_tolerance: f64,
+    /// Share of the frames of an action under way that each of its circles, grown to its
+    /// keeping radius, must serve: an action already begun continues while a stimulus
+    /// is inside the grown circles (hysteresis), so a partner drifting a little does not
+    /// end a conversation that the start region would not begin.
+    pub keep_threshold: f64,
     /// At most this many circles are kept per region (the smallest).
     pub max_circles: u32,
 }
@@ -40,6 +45,7 @@ impl Default for MapParams {
             validity_threshold: 0.9,
             validity_cell_m: 0.1,
             validity_tolerance: 0.1,
+            keep_threshold: 0.99,
             max_circles: 32,
         }
     }
@@ -56,13 +62,27 @@ pub struct StimuliMap {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Circle {
     pub centre: [f64; 2],
+    /// The radius a stimulus must be within for the action to begin.
     pub radius_m: f64,
+    /// The radius within which an action under way continues (at least `radius_m`,
+    /// never reaching the subject).
+    pub keep_radius_m: f64,
 }
 
 impl Circle {
+    /// Whether `p` is inside the circle (grown to its keeping radius with `keep`).
+    pub fn holds(&self, p: Vec2, keep: bool) -> bool {
+        let r = if keep {
+            self.keep_radius_m
+        } else {
+            self.radius_m
+        };
+        (p - Vec2::new(self.centre[0], self.centre[1])).length_squared() <= r * r
+    }
+
+    /// Whether `p` is inside the start circle.
     pub fn contains(&self, p: Vec2) -> bool {
-        (p - Vec2::new(self.centre[0], self.centre[1])).length_squared()
-            <= self.radius_m * self.radius_m
+        self.holds(p, false)
     }
 }
 
@@ -123,7 +143,7 @@ impl Body for MapsBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFMP",
         name: "maps",
-        schema_version: 2,
+        schema_version: 3,
         remake: "crowdfit maps examples.bin --out maps.bin",
     };
 }
@@ -168,6 +188,16 @@ impl Maps {
     /// both a person and a POI (pointing at a window with a companion beside) is directed
     /// at the POI: the person is company, the POI what is acted toward.
     pub fn validity(&self, action: u16, cfg: &Config) -> Validity {
+        self.test(action, cfg, false)
+    }
+
+    /// The test an action already under way must pass to continue: [`Maps::validity`]
+    /// with every circle grown to its keeping radius.
+    pub fn keeping(&self, action: u16, cfg: &Config) -> Validity {
+        self.test(action, cfg, true)
+    }
+
+    fn test(&self, action: u16, cfg: &Config, keep: bool) -> Validity {
         let Some(am) = self.per_action.get(action as usize) else {
             return Validity::Undirected;
         };
@@ -178,7 +208,7 @@ impl Maps {
             };
             let hit = circles.iter().find_map(|c| {
                 (0..cfg.stimuli())
-                    .filter(|&i| cfg.kinds[i] == kind && c.contains(cfg.stim_at_t(i)))
+                    .filter(|&i| cfg.kinds[i] == kind && c.holds(cfg.stim_at_t(i), keep))
                     .min_by(|&a, &b| {
                         let ca = Vec2::new(c.centre[0], c.centre[1]);
                         (cfg.stim_at_t(a) - ca)

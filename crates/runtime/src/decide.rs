@@ -1,6 +1,8 @@
 //! One agent's decision (`docs/runtime.md`) in three steps — the candidates' scores, their
 //! probabilities and the draw — and the validity check between decisions.
 
+use crowdfit_extract::Config;
+use crowdfit_maps::Validity;
 use crowdfit_traj::{NONE, unit_from_bits};
 use rand_chacha::ChaCha8Rng;
 use rand_core::Rng;
@@ -71,6 +73,17 @@ fn checked_action(graph: &Graph, policy: &Policy, action: u16) -> bool {
     action != NONE && policy.params.method != Method::Random && graph.maps.constrained(action)
 }
 
+/// The validity test an action under way must pass to continue: the grown (keeping)
+/// circles under the timing model, the start circles under the paper's decision and the
+/// random baselines.
+fn keep_test(graph: &Graph, policy: &Policy, action: u16, cfg: &Config) -> Validity {
+    if timed(graph, policy) {
+        graph.maps.keeping(action, cfg)
+    } else {
+        graph.maps.validity(action, cfg)
+    }
+}
+
 /// Between decisions: a constrained action continues only while its validity test passes
 /// (its target is refreshed); otherwise it ends.
 pub(crate) fn validate(snap: &Snapshot<'_>, i: usize, s: &mut Scratch) -> Outcome {
@@ -88,8 +101,8 @@ fn validate_configured(snap: &Snapshot<'_>, i: usize, s: &Scratch) -> Outcome {
     if !checked(snap, a.action) {
         return Outcome::of(a.action, a.target, DecisionStats::default());
     }
-    match snap.graph.maps.validity(a.action, &s.config) {
-        crowdfit_maps::Validity::Invalid => Outcome::of(
+    match keep_test(snap.graph, snap.policy, a.action, &s.config) {
+        Validity::Invalid => Outcome::of(
             NONE,
             None,
             DecisionStats {
@@ -149,7 +162,14 @@ fn kernel_scores(
     let p = &policy.params;
     match p.method {
         Method::Graph => {
-            graph.edge_scores(current, &s.config, p.exhaustive, &mut s.edges, &mut s.raw);
+            graph.edge_scores(
+                current,
+                &s.config,
+                p.exhaustive,
+                false,
+                &mut s.edges,
+                &mut s.raw,
+            );
             stats.scored = std::mem::take(&mut s.edges.scored);
             for &(k, raw) in &s.raw {
                 if k == current && k != NONE && raw <= 0.0 {
@@ -231,10 +251,17 @@ fn timed_scores(
     let evidence = p.method == Method::Graph;
     s.raw.clear();
     if evidence {
-        graph.edge_scores(current, &s.config, p.exhaustive, &mut s.edges, &mut s.raw);
+        graph.edge_scores(
+            current,
+            &s.config,
+            p.exhaustive,
+            true,
+            &mut s.edges,
+            &mut s.raw,
+        );
         stats.scored = std::mem::take(&mut s.edges.scored);
     }
-    let key = evidence.then(|| coarse_of(&s.config));
+    let key = evidence.then(|| coarse_of(&s.config, &graph.maps));
     let raw = &s.raw;
     let total: f64 = raw.iter().map(|r| r.1).sum();
     let score = |k: u16| raw.iter().find(|r| r.0 == k).map_or(0.0, |r| r.1);
@@ -254,19 +281,27 @@ fn timed_scores(
         if k != NONE && !graph.maps.valid(k, &s.config) {
             continue;
         }
-        s.scores.push((k, t.switch_rate(current, key, k) * ratio(k)));
+        s.scores
+            .push((k, t.switch_rate(current, key, k) * ratio(k)));
     }
     let rates: f64 = s.scores.iter().map(|x| x.1).sum();
     let d = f64::from(every.max(1));
     if current == NONE {
-        let start = 1.0 - (-rates * d).exp();
+        // Rates per frame of `none`: a start with chance rate × d at a decision d frames
+        // from the next keeps the starts per frame of `none` (a start that does not
+        // happen waits d frames).
+        let start = (rates * d).min(1.0);
         for x in s.scores.iter_mut() {
-            x.1 = if rates > 0.0 { start * x.1 / rates } else { 0.0 };
+            x.1 = if rates > 0.0 {
+                start * x.1 / rates
+            } else {
+                0.0
+            };
         }
         s.scores.push((NONE, 1.0 - start));
     } else {
         let leave = if checked_action(graph, policy, current)
-            && !graph.maps.valid(current, &s.config)
+            && graph.maps.keeping(current, &s.config) == Validity::Invalid
         {
             1.0
         } else {
@@ -383,13 +418,17 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
     } else {
         NONE
     };
-    let target = if chosen != NONE {
+    let target = if chosen == NONE {
+        None
+    } else if chosen == current {
+        keep_test(g, snap.policy, chosen, &s.config)
+            .target()
+            .and_then(|st| snap.target_of(s, st))
+    } else {
         g.maps
             .validity(chosen, &s.config)
             .target()
             .and_then(|st| snap.target_of(s, st))
-    } else {
-        None
     };
     let explain = snap
         .policy

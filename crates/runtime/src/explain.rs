@@ -106,14 +106,18 @@ pub(crate) fn explain(
             .map_or(0.0, |(_, v)| *v)
     };
     let timed = !s.chances.is_empty();
-    let chance = |k: u16| {
-        timed.then(|| s.chances.iter().find(|c| c.0 == k).map_or(0.0, |c| c.1))
-    };
+    let chance = |k: u16| timed.then(|| s.chances.iter().find(|c| c.0 == k).map_or(0.0, |c| c.1));
     let verdict = |k: u16| -> Verdict {
         if k == NONE {
             return Verdict::Unconstrained;
         }
-        match g.maps.validity(k, &s.config) {
+        // An action under way is judged by its keeping test in the timing model.
+        let v = if timed && k == current {
+            g.maps.keeping(k, &s.config)
+        } else {
+            g.maps.validity(k, &s.config)
+        };
+        match v {
             Validity::Invalid => Verdict::Invalid,
             Validity::Undirected => Verdict::Unconstrained,
             Validity::Directed(st) => Verdict::Directed(snap.target_of(s, st)),

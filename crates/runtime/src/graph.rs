@@ -166,13 +166,15 @@ impl Graph {
     /// The raw score of every out-edge of `from` (the first node for an unknown action)
     /// for configuration `q`, in edge order, into `out`: the kernel sum of the fast query
     /// (or of every representative with `exhaustive`), or an edge's constant. Candidates
-    /// other than `none` that fail their validity test are left out. The one place an
+    /// other than `none` that fail their validity test are left out; with `keep_self` the
+    /// self-edge is judged by the keeping test of an action under way. The one place an
     /// edge's score is computed.
     pub(crate) fn edge_scores(
         &self,
         from: u16,
         q: &Config,
         exhaustive: bool,
+        keep_self: bool,
         s: &mut EdgeScratch,
         out: &mut Vec<(u16, f64)>,
     ) {
@@ -191,7 +193,12 @@ impl Graph {
         for &ei in &node.out_edges {
             let e = &self.edges[ei as usize];
             let k = e.to;
-            if k != NONE && !self.maps.valid(k, q) {
+            let valid = if keep_self && k == from {
+                self.maps.keeping(k, q) != crowdfit_maps::Validity::Invalid
+            } else {
+                self.maps.valid(k, q)
+            };
+            if k != NONE && !valid {
                 continue;
             }
             let raw = match &e.score {

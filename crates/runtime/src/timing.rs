@@ -9,8 +9,8 @@
 //!   the next decision, rounded so that fitted lengths keep the training mean.
 //! - **Start rates.** Per source node and action, the per-frame rate of switching to the
 //!   action among the training frames where its validity test passes, by a coarse
-//!   configuration (how many people and whether a POI are in the region of influence),
-//!   shrunk toward the node's rate.
+//!   configuration (how many people and whether a POI are in the region of influence, and
+//!   whether someone is where a companion would be), shrunk toward the node's rate.
 //! - **Evidence.** The kernel score of each out-edge against the node's average share of
 //!   that transition (both at the horizon Δ) gives how much likelier it is here than on
 //!   average; it is shrunk toward 1 by `evidence_prior` training frames, so thin evidence
@@ -76,21 +76,36 @@ impl TimingParams {
             ("coarse prior", self.coarse_prior),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
-                return Err(format!("the timing {name} must be finite and >= 0, found {v}"));
+                return Err(format!(
+                    "the timing {name} must be finite and >= 0, found {v}"
+                ));
             }
         }
         Ok(())
     }
 }
 
-/// Coarse configurations: people in the region (0, 1, 2 or more) × a POI there or not.
-pub const COARSE: usize = 6;
+/// Coarse configurations: people in the region (0, 1, 2 or more) × a POI there or not ×
+/// a companion or not (a person inside the start region of an action that needs one, as
+/// the validity maps learned it: someone to talk to).
+pub const COARSE: usize = 12;
 
 /// The coarse configuration of `c`.
-pub fn coarse_of(c: &Config) -> usize {
+pub fn coarse_of(c: &Config, maps: &Maps) -> usize {
     let people = c.kinds.iter().filter(|k| **k == StimKind::Person).count();
     let poi = c.kinds.contains(&StimKind::Poi);
-    people.min(2) * 2 + usize::from(poi)
+    let companion = people > 0
+        && maps.per_action.iter().any(|am| {
+            am.validity[StimKind::Person.index()]
+                .as_ref()
+                .is_some_and(|circles| {
+                    (0..c.stimuli()).any(|i| {
+                        c.kinds[i] == StimKind::Person
+                            && circles.iter().any(|cl| cl.contains(c.stim_at_t(i)))
+                    })
+                })
+        });
+    (people.min(2) * 2 + usize::from(poi)) * 2 + usize::from(companion)
 }
 
 /// Frames exposed and events among them.
@@ -101,9 +116,10 @@ pub struct Count {
 }
 
 impl Count {
+    /// Events per exposed frame, at most 1.
     fn rate(self) -> f64 {
         if self.exposed > 0.0 {
-            self.events / self.exposed
+            (self.events / self.exposed).min(1.0)
         } else {
             0.0
         }
@@ -118,7 +134,8 @@ pub struct Timing {
     /// instance of it was seen whole), then the constant per-frame hazard of the tail.
     pub survival: Vec<(Vec<f64>, f64)>,
     /// Per (from, coarse configuration, to): frames in `from` with `to` valid, and how
-    /// many switched to `to` the next frame. Index (from · COARSE + key) · n + to.
+    /// many switched to `to` the next frame (valid or not: see [`Timing::learn`]). Index
+    /// (from · COARSE + key) · n + to.
     pub switches: Vec<Count>,
     /// Per (from, coarse configuration, to): examples from `from` with `to` valid, and
     /// how many were in `to` a horizon Δ later (the kernel scores' own scale). Indexed
@@ -134,20 +151,27 @@ impl Timing {
         let mut horizon = vec![Count::default(); n * COARSE * n];
         let mut valid = vec![false; n];
         for e in &ex.examples {
-            let (j, key) = (usize::from(e.from), coarse_of(&e.config));
+            let (j, key) = (usize::from(e.from), coarse_of(&e.config, maps));
             if j >= n {
                 continue;
             }
             for (k, v) in valid.iter_mut().enumerate() {
                 *v = k == usize::from(NONE) || k == j || maps.valid(k as u16, &e.config);
             }
-            for k in (0..n).filter(|&k| valid[k]) {
+            for k in 0..n {
                 let i = (j * COARSE + key) * n + k;
-                horizon[i].exposed += 1.0;
-                horizon[i].events += f64::from(u8::from(usize::from(e.to) == k));
-                if k != j {
-                    switches[i].exposed += 1.0;
-                    switches[i].events += f64::from(u8::from(usize::from(e.next) == k));
+                if valid[k] {
+                    horizon[i].exposed += 1.0;
+                    horizon[i].events += f64::from(u8::from(usize::from(e.to) == k));
+                    if k != j {
+                        switches[i].exposed += 1.0;
+                    }
+                }
+                // Every switch counts, valid at t or not, over the frames it was valid:
+                // the fitter can start an action only where it is valid, so it must start
+                // there as often as the training started it anywhere.
+                if k != j && usize::from(e.next) == k {
+                    switches[i].events += 1.0;
                 }
             }
         }
@@ -158,8 +182,10 @@ impl Timing {
                     .iter()
                     .filter(|i| i.action == a && !i.left_censored && i.len > 0)
                     .map(|i| {
+                        // Censored where the stimulus went: the keeping test fails
+                        // at the frame after, as it ends the action in the fitter.
                         let ended = i.after.as_ref().is_some_and(|(_, cfg)| {
-                            !(maps.constrained(a) && !maps.valid(a, cfg))
+                            maps.keeping(a, cfg) != crowdfit_maps::Validity::Invalid
                         });
                         (i.len, ended)
                     })
@@ -183,8 +209,7 @@ impl Timing {
     pub(crate) fn check(&self, n: usize) -> Result<(), String> {
         self.params.check()?;
         let cells = n * COARSE * n;
-        if self.survival.len() != n || self.switches.len() != cells || self.horizon.len() != cells
-        {
+        if self.survival.len() != n || self.switches.len() != cells || self.horizon.len() != cells {
             return Err(format!("timing tables that do not fit {n} actions"));
         }
         let share = |v: f64| (0.0..=1.0).contains(&v);
@@ -195,11 +220,14 @@ impl Timing {
         {
             return Err("a duration survival outside [0, 1]".to_owned());
         }
-        let counts = self.switches.iter().chain(&self.horizon);
-        if counts
-            .clone()
-            .any(|c| !(c.exposed >= 0.0 && c.exposed.is_finite()))
-            || counts.clone().any(|c| !(c.events >= 0.0 && c.events <= c.exposed))
+        let count = |c: &Count| {
+            c.exposed >= 0.0 && c.exposed.is_finite() && c.events >= 0.0 && c.events.is_finite()
+        };
+        if !self.switches.iter().all(count)
+            || !self
+                .horizon
+                .iter()
+                .all(|c| count(c) && c.events <= c.exposed)
         {
             return Err("timing counts that no training makes".to_owned());
         }
@@ -272,7 +300,7 @@ impl Timing {
                 let m = self.params.coarse_prior;
                 let x = at(c.min(COARSE - 1));
                 if x.exposed + m > 0.0 {
-                    (x.events + m * r) / (x.exposed + m)
+                    ((x.events + m * r) / (x.exposed + m)).min(1.0)
                 } else {
                     r
                 }

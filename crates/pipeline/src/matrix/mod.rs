@@ -12,7 +12,7 @@
 
 mod report;
 
-pub use report::{Figure, FIGURES, verdict, write_matrix};
+pub use report::{FIGURES, Figure, verdict, write_matrix};
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -366,7 +366,14 @@ pub fn run(o: &MatrixOptions, dir: &Path, obs: &dyn Observer) -> Result<MatrixRe
             continue;
         };
         obs.note(&format!("matrix: {}", spec.name));
-        out.rows.push(run_row(&spec, &train, &test, o, &dir.join(slug(spec.name)), obs)?);
+        out.rows.push(run_row(
+            &spec,
+            &train,
+            &test,
+            o,
+            &dir.join(slug(spec.name)),
+            obs,
+        )?);
     }
     out.seconds = start.elapsed().as_secs_f64();
     Ok(out)
@@ -392,8 +399,10 @@ fn run_row(
     let mut paper = o.tune.base.clone();
     paper.graph.timing.mode = TimingMode::Paper;
     let load = |p: &Path| -> Result<Arc<Graph>> { Ok(Arc::new(Graph::load(p)?)) };
-    let default_graph = load(&preprocess(&inputs, &o.tune.base, &rd.join("default"), false, &Quiet)?.graph)?;
-    let tuned_graph = load(&preprocess(&inputs, &tuned.options, &rd.join("tuned"), false, &Quiet)?.graph)?;
+    let default_graph =
+        load(&preprocess(&inputs, &o.tune.base, &rd.join("default"), false, &Quiet)?.graph)?;
+    let tuned_graph =
+        load(&preprocess(&inputs, &tuned.options, &rd.join("tuned"), false, &Quiet)?.graph)?;
     let paper_graph = load(&preprocess(&inputs, &paper, &rd.join("paper"), false, &Quiet)?.graph)?;
     let truth = Measured::of("truth", &test.0, Some(&test.1));
     // One fit per column: the array's length makes the compiler hold them equal.
@@ -447,7 +456,9 @@ fn run_row(
         .filter(|n| truth.instances(n) >= MIN_INSTANCES_FOR_LENGTH)
         .max_by(|a, b| truth.mean_len(a).total_cmp(&truth.mean_len(b)))
         .cloned();
-    let mut results: Vec<Seeds> = (0..COLUMNS.len()).map(|_| Seeds { runs: Vec::new() }).collect();
+    let mut results: Vec<Seeds> = (0..COLUMNS.len())
+        .map(|_| Seeds { runs: Vec::new() })
+        .collect();
     for (&(c, _), m) in jobs.iter().zip(&measured) {
         results[c].runs.push(summary(&truth, m, &names));
     }

@@ -4,10 +4,10 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::{COLUMNS, MatrixReport, Row, Seeds, clearly_below};
+use crate::Result;
 use crate::context::{CONTEXT_KEYS, CONTEXTS};
 use crate::eval::Summary;
 use crate::tune::{Candidate, objective};
-use crate::Result;
 
 /// One figure of a fit, read from its summary (and its row, for the longest action).
 #[derive(Debug, Clone, Copy)]
@@ -107,7 +107,11 @@ pub fn verdict(r: &Row) -> Vec<&'static str> {
     if ctx(d) > 0.7 * ctx(r.column("prior")).min(ctx(r.column("random-vm"))) {
         miss.push("context TV");
     }
-    let truth_rows = d.runs.first().map(|s| s.context.rows.clone()).unwrap_or_default();
+    let truth_rows = d
+        .runs
+        .first()
+        .map(|s| s.context.rows.clone())
+        .unwrap_or_default();
     if truth_rows
         .iter()
         .enumerate()

@@ -203,13 +203,7 @@ fn readers_give_errors_not_panics_on_mutated_inputs() {
     let ex = extract(&[&g.scene], &ExtractParams::default()).unwrap();
     let maps = build_maps(&ex, &MapParams::default()).unwrap();
     let clusters = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
-    let graph = build_graph(
-        &ex,
-        maps.clone(),
-        clusters.clone(),
-        GraphParams::default(),
-    )
-    .unwrap();
+    let graph = build_graph(&ex, maps.clone(), clusters.clone(), GraphParams::default()).unwrap();
     let enc = |b: &dyn Fn() -> Vec<u8>| b();
     let p = || artifact::Provenance::new("fuzz");
     let scene_bytes = enc(&|| {

@@ -4,7 +4,7 @@ use std::sync::{Arc, OnceLock};
 
 use crowdfit_cluster::{ClusterParams, cluster_examples};
 use crowdfit_extract::{ExtractParams, extract};
-use crowdfit_maps::{MapParams, build_maps};
+use crowdfit_maps::{MapParams, Validity, build_maps};
 use crowdfit_runtime::build::{GraphParams, build_graph};
 use crowdfit_runtime::{ActionId, AgentInput, Fitter, FitterParams, Graph, SceneFeed};
 use crowdfit_sim::rules::{RulesParams, generate as rules};
@@ -110,8 +110,10 @@ fn no_fitted_directed_tag_ever_fails_its_validity_test() {
                 for (id, t) in tags {
                     if constrained.contains(&t.action.0) {
                         let q = f.config_of(*id).unwrap();
+                        // An action under way holds while its stimulus is inside the
+                        // grown (keeping) circles.
                         assert!(
-                            g.maps().valid(t.action.0, &q),
+                            g.maps().keeping(t.action.0, &q) != Validity::Invalid,
                             "frame {fr}: agent {id} does {} to thin air",
                             g.actions().name(t.action.0)
                         );
@@ -263,7 +265,14 @@ fn calibration_probabilities_are_a_decision_s_own() {
         assert!((sum - 1.0).abs() < 1e-9, "probabilities sum to {sum}");
         for &(k, p) in &probs {
             assert!(p >= 0.0);
-            if k != 0 && !g.maps().valid(k, &e.config) {
+            // The action under way is judged by its keeping test, the others by the
+            // start test.
+            let ok = if k == from {
+                g.maps().keeping(k, &e.config) != Validity::Invalid
+            } else {
+                g.maps().valid(k, &e.config)
+            };
+            if k != 0 && !ok {
                 panic!("{} is invalid here but has p = {p}", g.actions().name(k));
             }
         }
