@@ -98,6 +98,16 @@ impl Measured {
     }
 }
 
+/// Action instances (not `none`) per minute of person presence: how busy a crowd is,
+/// comparable between crowds of any size and length (0 for a scene without people).
+pub fn per_agent_minute(s: &Scene) -> f64 {
+    let frames: usize = s.people.iter().map(|t| t.len()).sum();
+    if frames == 0 || !(s.fps > 0.0) {
+        return 0.0;
+    }
+    s.action_stats().total_action_instances() as f64 / (frames as f64 / s.fps / 60.0)
+}
+
 /// What a directed action needs, by name: (needs a person, side) or (needs a POI, side).
 fn needs(name: &str) -> Option<(bool, f64)> {
     match name {

@@ -344,8 +344,9 @@ pub fn scene_summary(out: &mut String, s: &Scene, paper: bool) -> std::fmt::Resu
     }
     writeln!(
         out,
-        "action instances (not none): {}",
-        st.total_action_instances()
+        "action instances (not none): {} ({:.2} per agent-minute)",
+        st.total_action_instances(),
+        crate::eval::per_agent_minute(s)
     )?;
     Ok(())
 }

@@ -53,6 +53,8 @@ pub struct Candidate {
     pub none_weight: f64,
     /// Minimal length of every action, frames.
     pub min_len_frames: u32,
+    /// The timing model's evidence prior (training frames).
+    pub evidence_prior: f64,
 }
 
 impl Candidate {
@@ -66,6 +68,7 @@ impl Candidate {
             none_constant: o.cluster.none_constant,
             none_weight: o.graph.none_weight,
             min_len_frames: o.graph.default_min_len_frames,
+            evidence_prior: o.graph.timing.evidence_prior,
         }
     }
 
@@ -79,13 +82,14 @@ impl Candidate {
         o.cluster.none_constant = self.none_constant;
         o.graph.none_weight = self.none_weight;
         o.graph.default_min_len_frames = self.min_len_frames;
+        o.graph.timing.evidence_prior = self.evidence_prior;
         o
     }
 
-    /// A short label: `symmetric uniform floor 0.80^1 none=scored W 1.00 min 12`.
+    /// A short label: `symmetric uniform floor 0.80^1 none=scored W 1.00 min 12 ev 50`.
     pub fn label(&self) -> String {
         format!(
-            "{} {} floor {:.2}^{} none={} W {:.2} min {}",
+            "{} {} floor {:.2}^{} none={} W {:.2} min {} ev {}",
             match self.similarity {
                 Similarity::Symmetric => "symmetric",
                 Similarity::OneWay => "one-way",
@@ -99,7 +103,8 @@ impl Candidate {
             self.none_constant
                 .map_or_else(|| "scored".to_owned(), |c| format!("{c}")),
             self.none_weight,
-            self.min_len_frames
+            self.min_len_frames,
+            self.evidence_prior
         )
     }
 
@@ -113,6 +118,7 @@ impl Candidate {
             self.none_constant != base.none_constant,
             self.none_weight != base.none_weight,
             self.min_len_frames != base.min_len_frames,
+            self.evidence_prior != base.evidence_prior,
         ]
         .iter()
         .filter(|&&x| x)
@@ -138,7 +144,8 @@ impl Candidate {
 }
 
 /// The values each tuned choice takes. The first stage crosses the first five lists; the
-/// second crosses `none_weight` and `min_len_frames` at the first stage's best.
+/// second crosses `none_weight`, `min_len_frames` and `evidence_prior` at the first
+/// stage's best.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TuneGrid {
     pub similarity: Vec<Similarity>,
@@ -148,6 +155,7 @@ pub struct TuneGrid {
     pub none_constant: Vec<Option<f64>>,
     pub none_weight: Vec<f64>,
     pub min_len_frames: Vec<u32>,
+    pub evidence_prior: Vec<f64>,
 }
 
 impl Default for TuneGrid {
@@ -159,7 +167,8 @@ impl Default for TuneGrid {
             kernel_power: vec![1.0, 2.0],
             none_constant: vec![None],
             none_weight: vec![0.7, 1.0, 1.4],
-            min_len_frames: vec![8, 12, 20],
+            min_len_frames: vec![12],
+            evidence_prior: vec![10.0, 50.0, 250.0],
         }
     }
 }
@@ -175,6 +184,7 @@ impl TuneGrid {
             none_constant: vec![None],
             none_weight: vec![1.0, 1.4],
             min_len_frames: vec![12],
+            evidence_prior: vec![50.0],
         }
     }
 
@@ -205,13 +215,16 @@ impl TuneGrid {
         let mut out = Vec::new();
         for &none_weight in &self.none_weight {
             for &min_len_frames in &self.min_len_frames {
-                let c = Candidate {
-                    none_weight,
-                    min_len_frames,
-                    ..best.clone()
-                };
-                if !done.contains(&c) && !out.contains(&c) {
-                    out.push(c);
+                for &evidence_prior in &self.evidence_prior {
+                    let c = Candidate {
+                        none_weight,
+                        min_len_frames,
+                        evidence_prior,
+                        ..best.clone()
+                    };
+                    if !done.contains(&c) && !out.contains(&c) {
+                        out.push(c);
+                    }
                 }
             }
         }
@@ -248,16 +261,19 @@ impl Default for TuneOptions {
 
 /// The weights of the objective: each figure divided by the value it should stay under.
 pub const TV_SCALE: f64 = 0.08;
+/// Context TV (`crate::context`): the matrix's rows reach 0.03-0.08.
+pub const CONTEXT_SCALE: f64 = 0.05;
 pub const LENGTH_SCALE: f64 = 0.15;
 pub const THIN_AIR_SCALE: f64 = 0.01;
 /// ln 1.25: an instance ratio of 1.25 (or 0.8) costs 1.
 pub const RATIO_SCALE: f64 = 0.223_143_551_314_209_7;
 
-/// The objective, lower is better: TV / 0.08 + mean length error / 0.15 + thin-air /
-/// 0.01 + |ln instance ratio| / ln 1.25. Each term is 1 at the target the project holds
-/// itself to, so no figure can be traded away for free.
+/// The objective, lower is better: TV / 0.08 + context TV / 0.05 + mean length error /
+/// 0.15 + thin-air / 0.01 + |ln instance ratio| / ln 1.25. Each term is about 1 at the
+/// target the project holds itself to, so no figure can be traded away for free.
 pub fn objective(s: &Summary) -> f64 {
     s.tv_distance / TV_SCALE
+        + s.context.tv / CONTEXT_SCALE
         + s.mean_length_error / LENGTH_SCALE
         + s.thin_air_rate / THIN_AIR_SCALE
         + s.instance_ratio.max(1e-3).ln().abs() / RATIO_SCALE
@@ -639,7 +655,12 @@ pub fn tune(
     // better by more than the noise of the difference over the folds.
     let base_i = scored.iter().position(|x| x.candidate == base);
     let chosen = match base_i {
-        Some(bi) if significantly_better(&scored[best], &scored[bi]) => best,
+        Some(bi)
+            if significantly_better(&scored[best], &scored[bi])
+                && better_on_every_fold(&scored[best], &scored[bi]) =>
+        {
+            best
+        }
         Some(bi) if scored[bi].score().is_some() => bi,
         _ => best,
     };
@@ -665,6 +686,17 @@ pub fn tune(
         crowdfit_artifact::write_atomic(&cache, text.as_bytes())?;
     }
     Ok(report)
+}
+
+/// Is `a`'s objective below `b`'s on every fold? Folds cut from one video by start time
+/// do not see the shift to another video; a setting that loses on one of them is not
+/// trusted to carry over (`docs/tuning.md`).
+pub fn better_on_every_fold(a: &Scored, b: &Scored) -> bool {
+    !a.folds.is_empty()
+        && a.folds.iter().zip(&b.folds).all(|(x, y)| match (x, y) {
+            (Some(x), Some(y)) => x.objective < y.objective,
+            _ => false,
+        })
 }
 
 /// Is `a` better than `b` by more than the noise: is the difference of their pooled
@@ -761,6 +793,7 @@ impl TuneReport {
         );
         let _ = writeln!(s, "- graph W_none: {}", c.none_weight);
         let _ = writeln!(s, "- minimal length: {} frames", c.min_len_frames);
+        let _ = writeln!(s, "- evidence prior: {} frames", c.evidence_prior);
         s
     }
 
@@ -840,23 +873,24 @@ impl TuneReport {
         }
         let _ = writeln!(
             s,
-            "\nObjective per fold (lower is better): TV / {TV_SCALE} + mean length error / \
-             {LENGTH_SCALE} + thin-air / {THIN_AIR_SCALE} + |ln instance ratio| / ln 1.25. A \
+            "\nObjective per fold (lower is better): TV / {TV_SCALE} + context TV / \
+             {CONTEXT_SCALE} + mean length error / {LENGTH_SCALE} + thin-air / \
+             {THIN_AIR_SCALE} + |ln instance ratio| / ln 1.25. A \
              candidate's score is that objective of its held-out fits pooled over all folds \
              against the pooled truth (the TV, length error, thin-air and instance columns \
              are the pooled figures); ± is half the range of the per-fold objectives. The \
              lowest score is chosen when it beats the base setting by more than one standard \
-             error of their paired per-fold difference; otherwise the base setting stays. \
-             Stage 1 crosses \
-             similarity, weights, kernel floor and power and the scoring of `none`; stage 2 \
-             crosses W_none and the minimal length at stage 1's best.\n"
+             error of their paired per-fold difference and on every fold; otherwise the base \
+             setting stays. Stage 1 crosses similarity, weights, kernel floor and power and \
+             the scoring of `none`; stage 2 crosses W_none, the minimal length and the \
+             timing's evidence prior at stage 1's best.\n"
         );
         if self.best != self.chosen {
             let _ = writeln!(
                 s,
                 "The lowest score was #{} ({}), but it was not better than the base setting \
-                 by more than one standard error of their paired per-fold difference, so the \
-                 base setting stays.\n",
+                 by more than one standard error of their paired per-fold difference and on \
+                 every fold, so the base setting stays.\n",
                 self.best + 1,
                 self.scored[self.best].candidate.label()
             );
@@ -872,8 +906,8 @@ impl TuneReport {
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
             "candidate,stage,similarity,weights,kernel_floor,kernel_power,none_constant,\
-             none_weight,min_len_frames,fold,objective,tv_distance,mean_length_error,\
-             thin_air_rate,instance_ratio,chosen\n",
+             none_weight,min_len_frames,evidence_prior,fold,objective,tv_distance,\
+             context_tv,mean_length_error,thin_air_rate,instance_ratio,chosen\n",
         );
         for (i, x) in self.scored.iter().enumerate() {
             let c = &x.candidate;
@@ -887,7 +921,7 @@ impl TuneReport {
                 let Some(f) = f else { continue };
                 let _ = writeln!(
                     s,
-                    "{},{},{},{},{},{},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{}",
+                    "{},{},{},{},{},{},{},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{}",
                     i + 1,
                     x.stage,
                     c.similarity.name(),
@@ -897,9 +931,11 @@ impl TuneReport {
                     c.none_constant.map_or_else(String::new, |v| v.to_string()),
                     c.none_weight,
                     c.min_len_frames,
+                    c.evidence_prior,
                     k,
                     f.objective,
                     f.summary.tv_distance,
+                    f.summary.context.tv,
                     f.summary.mean_length_error,
                     f.summary.thin_air_rate,
                     f.summary.instance_ratio,

@@ -278,6 +278,43 @@ fn jupedsim_simulates_crowdfit_fits_pedpy_reads() {
     println!("{out}");
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     assert!(v["targets_naming_people"].as_u64().unwrap() > 10, "{v}");
+    // A crowd unlike the training (a corridor, no windows, pairs and walkers alone) is
+    // as busy as the training, within 0.5-2×, and never acts at thin air.
+    fit("graph.csv", "graph");
+    let printed = |args: &[&str]| {
+        let o = crowdfit(args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        stdout(&o)
+    };
+    let rate = |file: &Path| -> f64 {
+        let o = printed(&["inspect", &s(file)]);
+        let line = o.lines().find(|l| l.contains("per agent-minute")).unwrap();
+        line.rsplit('(')
+            .next()
+            .unwrap()
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let (train, fitted) = (rate(&dir.join("train.csv")), rate(&p("graph.csv")));
+    assert!(
+        (0.5..=2.0).contains(&(fitted / train)),
+        "{fitted} actions per agent-minute in the corridor against {train} in training"
+    );
+    let o = printed(&[
+        "eval",
+        "--truth",
+        &s(&p("graph.csv")),
+        "--fitted",
+        &s(&p("graph.csv")),
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&o).unwrap();
+    let thin = v["files"][0]["thin_air_rate"].as_f64().unwrap();
+    assert!(thin <= 0.01, "thin air {thin}");
 }
 
 /// `--source-fps` says what an obsmat file's frame numbers count.

@@ -56,3 +56,82 @@ fn the_longest_action_keeps_its_length_on_a_held_out_scene() {
     assert!(s.thin_air_rate <= 0.01, "{s:?}");
     assert!((0.8..=1.25).contains(&s.instance_ratio), "{s:?}");
 }
+
+/// *When* on a held-out scene: trained on a 10-minute plaza scene (the second scene
+/// family, whose behaviour model is not the store-front's) and fitted to another seed's,
+/// the share of frames doing nothing in each stimulus context is within 5 points of the
+/// truth's (mean over 3 fitter seeds), and the context TV is below the prior baseline's,
+/// which knows the training's own rates and lengths but not the stimuli.
+#[test]
+fn the_none_share_per_context_holds_on_a_held_out_scene() {
+    use crowdfit_pipeline::context::CONTEXTS;
+    use crowdfit_pipeline::runtime::Method;
+    use crowdfit_pipeline::sim::plaza::{PlazaParams, generate as plaza};
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fidelity-context");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = PlazaParams {
+        seconds: 600.0,
+        ..PlazaParams::default()
+    };
+    let train = plaza(&p, 1);
+    let test = plaza(&p, 2);
+    write_csv(&dir.join("train.csv"), &train.scene, Some(&train.targets)).unwrap();
+    let pre = preprocess(
+        &[dir.join("train.csv")],
+        &PreprocessOptions::default(),
+        &dir.join("g"),
+        false,
+        &Quiet,
+    )
+    .unwrap();
+    let graph = Arc::new(Graph::load(&pre.graph).unwrap());
+    let truth = Measured::of("truth", &test.scene, Some(&test.targets));
+    let runs: Vec<(Method, u64)> = vec![
+        (Method::Graph, 1),
+        (Method::Graph, 2),
+        (Method::Graph, 3),
+        (Method::Prior, 1),
+    ];
+    let fits: Vec<Measured> = std::thread::scope(|sc| {
+        let jobs: Vec<_> = runs
+            .iter()
+            .map(|&(m, seed)| {
+                let (graph, test) = (graph.clone(), &test);
+                sc.spawn(move || {
+                    let params = FitterParams::default().with_seed(seed).with_method(m);
+                    let (s, t) = fit_scene(graph, &test.scene, params, &[], &Quiet).unwrap();
+                    Measured::of("fit", &s, Some(&t))
+                })
+            })
+            .collect();
+        jobs.into_iter().map(|j| j.join().unwrap()).collect()
+    });
+    let sums: Vec<_> = fits
+        .iter()
+        .map(|f| summary(&truth, f, &actions(&[&truth, f])))
+        .collect();
+    for (c, name) in CONTEXTS.iter().enumerate() {
+        let t = &sums[0].context.rows[c];
+        if t.frames < 5000 {
+            continue;
+        }
+        let mean = sums[..3]
+            .iter()
+            .map(|s| s.context.rows[c].none_fitted)
+            .sum::<f64>()
+            / 3.0;
+        assert!(
+            (mean - t.none_truth).abs() <= 0.05,
+            "{name}: none {:.1}% fitted against {:.1}% true",
+            100.0 * mean,
+            100.0 * t.none_truth
+        );
+    }
+    let graph_tv = sums[..3].iter().map(|s| s.context.tv).sum::<f64>() / 3.0;
+    assert!(
+        graph_tv < sums[3].context.tv,
+        "context TV {graph_tv:.3} against the prior's {:.3}",
+        sums[3].context.tv
+    );
+}
