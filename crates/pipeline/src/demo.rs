@@ -80,7 +80,8 @@ pub struct DemoReport {
     pub test_people: usize,
     /// Table 1 as `crowdfit eval` writes it (markdown).
     pub table1: String,
-    /// Each method of Table 1 (graph, random, random-vm) against the held-out truth.
+    /// Each method of Table 1 (graph, tuned, random, random-vm, prior) against the held-out
+    /// truth.
     pub methods: Vec<(String, Summary)>,
     /// Table 2: W_none and the action instances it gave.
     pub wnone: Vec<(f64, u64)>,
@@ -228,6 +229,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         Job::Tuned,
         Job::Method("random", Method::Random),
         Job::Method("random-vm", Method::RandomValidity),
+        Job::Method("prior", Method::Prior),
     ];
     jobs.extend(paper::TABLE2.iter().map(|&(w, _)| Job::WNone(w)));
     jobs.extend((1..crowds.len()).map(Job::Crowd));
@@ -487,7 +489,7 @@ impl DemoReport {
         );
         let _ = writeln!(
             r,
-            "`tuned` is the graph whose scoring parameters were chosen by cross-validation on the training scene alone (below).\n"
+            "`tuned` is the graph whose scoring parameters were chosen by cross-validation on the training scene alone (below). `prior` knows the training's own start rates and lengths but not the stimuli: the context table (action shares per stimulus context) shows what the graph learned about *when* beyond it.\n"
         );
         let _ = writeln!(r, "## Tuning by cross-validation\n");
         let _ = writeln!(
@@ -572,8 +574,8 @@ impl DemoReport {
         for (label, x) in &self.methods {
             let _ = writeln!(
                 s,
-                "    {label:<10} TV distance {:.3}  mean length error {:.3}  thin-air rate {:.3}  instances {:.2}x",
-                x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio
+                "    {label:<10} TV distance {:.3}  mean length error {:.3}  thin-air rate {:.3}  instances {:.2}x  context TV {:.3}",
+                x.tv_distance, x.mean_length_error, x.thin_air_rate, x.instance_ratio, x.context.tv
             );
         }
         let _ = writeln!(
