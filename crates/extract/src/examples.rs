@@ -257,7 +257,7 @@ fn extract_scene(
         let mut out = Vec::new();
         let mut near = Vec::new();
         let mut included = Vec::new();
-        if t.len() >= hist + hor + 1 {
+        if t.len() > hist + hor {
             for k in hist..t.len() - hor {
                 out.push(Example {
                     from: tg[k],

@@ -9,6 +9,7 @@ use crowdfit_pipeline::params::{
     provenance_of,
 };
 use crowdfit_pipeline::runtime::build::GraphParams;
+use crowdfit_pipeline::runtime::{TimingMode, TimingParams};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
@@ -114,7 +115,7 @@ fn every_parameter_of_every_stage_is_in_its_provenance() {
 
     assert_eq!(
         every_field_changes_provenance("maps", &MapParams::default(), &[]),
-        8
+        9
     );
 
     let c = ClusterOptions::default();
@@ -164,12 +165,24 @@ fn every_parameter_of_every_stage_is_in_its_provenance() {
     let n = every_field_changes_provenance(
         "graph",
         &g,
-        &[GraphParams {
-            min_len_frames: vec![("phone".into(), 50)],
-            ..g.clone()
-        }],
+        &[
+            GraphParams {
+                min_len_frames: vec![("phone".into(), 50)],
+                ..g.clone()
+            },
+            GraphParams {
+                timing: TimingParams {
+                    mode: TimingMode::Paper,
+                    ..g.timing
+                },
+                ..g.clone()
+            },
+        ],
     );
-    assert_eq!(n, 3);
+    assert_eq!(
+        n, 6,
+        "minimal lengths (a number and a list), W_none, the timing mode and its two strengths"
+    );
 
     // And the whole of preprocess, whose stages are the structs above.
     let p = PreprocessOptions::default();
