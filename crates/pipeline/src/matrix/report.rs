@@ -248,14 +248,14 @@ impl MatrixReport {
         let _ = writeln!(s);
         let _ = writeln!(
             s,
-            "| row | train / test people | true instances | longest action | train tags vs test tags: TV, length err | tuned choice | tune s | default misses |"
+            "| row | train / test people | true instances | longest action | train tags vs test tags: TV, length err, context TV, worst none gap | tuned choice | tune s | default misses |"
         );
         let _ = writeln!(s, "|---|---:|---:|---|---:|---|---:|---|");
         for r in &self.rows {
             let v = verdict(r);
             let _ = writeln!(
                 s,
-                "| {} | {} / {} | {} | {} | {:.3}, {:.3} | {} | {:.1} | {} |",
+                "| {} | {} / {} | {} | {} | {:.3}, {:.3}, {:.3}, {:.1} | {} | {:.1} | {} |",
                 r.name,
                 r.train_people,
                 r.test_people,
@@ -263,6 +263,8 @@ impl MatrixReport {
                 r.longest.as_deref().unwrap_or("—"),
                 r.reference.tv_distance,
                 r.reference.mean_length_error,
+                r.reference.context.tv,
+                100.0 * r.reference.context.worst_none_gap(),
                 r.tuned.label(),
                 r.tune_seconds,
                 if v.is_empty() {
