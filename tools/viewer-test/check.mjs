@@ -3,8 +3,8 @@
 //
 //   node tools/viewer-test/check.mjs SPEC.json
 //
-// SPEC: { html, csv: [one per panel], frame, click: true, screenshot: PATH,
-//         measure_ms: N (optional), chromium: PATH (optional) }
+// SPEC: { html, csv: [one per panel], frame, click: true, click_ids: [ids] (optional),
+//         screenshot: PATH, measure_ms: N (optional), chromium: PATH (optional) }
 // Prints one JSON object of measurements; exits 1 with a message on the first mismatch.
 import { readFileSync } from "node:fs";
 import { pathToFileURL } from "node:url";
@@ -110,6 +110,17 @@ if (spec.frame !== undefined) {
     await page.keyboard.press("Space");
     await page.evaluate((f) => window.crowdfitViewer.seek(f), spec.frame);
   }
+  // Click these agents in turn: each is selected and shown without an error.
+  for (const id of spec.click_ids || []) {
+    const a = drawn[0].agents.find((x) => x.id === id);
+    if (!a) fail(`no agent ${JSON.stringify(id)} drawn at frame ${spec.frame}`);
+    await page.mouse.click(a.x, a.y);
+    const sel = await page.evaluate(() => window.crowdfitViewer.selected());
+    if (sel !== id) fail(`clicked ${JSON.stringify(id)}; the page selected ${JSON.stringify(sel)}`);
+    if ((await page.textContent("#sel-id")) !== id) fail(`the panel does not show ${JSON.stringify(id)}`);
+    if (errors.length) fail(`clicking ${JSON.stringify(id)}: ${errors.join("; ")}`);
+  }
+  result.clicked_ids = (spec.click_ids || []).length;
 }
 if (spec.screenshot) await page.screenshot({ path: spec.screenshot });
 if (spec.measure_ms) {

@@ -165,11 +165,40 @@ pub fn viewer_html(
         data["explain"] = explanations(text, &index)?;
     }
     let json = serde_json::to_string(&data).map_err(|e| Error::param("viewer", "JSON", e))?;
-    // Inside a <script> element nothing may close it.
-    let json = json.replace("</", "<\\/");
-    Ok(TEMPLATE
-        .replacen("__TITLE__", &html_escape(title), 1)
-        .replacen("__DATA__", &json, 1))
+    Ok(fill(TEMPLATE, &html_escape(title), &script_safe(&json)))
+}
+
+/// JSON text that can stand inside a `<script>` element: every `<`, `>` and `&` (which
+/// only occur inside strings) and the line separators U+2028/U+2029 as JSON escapes, so
+/// neither `</script>` nor `<!--` nor `<script` can change how the HTML tokenizer reads
+/// the element.
+fn script_safe(json: &str) -> String {
+    let mut out = String::with_capacity(json.len());
+    for c in json.chars() {
+        match c {
+            '<' => out.push_str("\\u003c"),
+            '>' => out.push_str("\\u003e"),
+            '&' => out.push_str("\\u0026"),
+            '\u{2028}' => out.push_str("\\u2028"),
+            '\u{2029}' => out.push_str("\\u2029"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// The template with its two placeholders filled, each found in the template itself and
+/// never in what fills the other (a title `__DATA__` stays a title).
+fn fill(template: &str, title: &str, data: &str) -> String {
+    let (head, rest) = template.split_once("__TITLE__").unwrap_or((template, ""));
+    let (mid, tail) = rest.split_once("__DATA__").unwrap_or((rest, ""));
+    let mut out = String::with_capacity(template.len() + title.len() + data.len());
+    out.push_str(head);
+    out.push_str(title);
+    out.push_str(mid);
+    out.push_str(data);
+    out.push_str(tail);
+    out
 }
 
 fn target_at(t: Option<&Targets>, track: usize, k: usize, who: &HashMap<&str, i64>) -> i64 {
@@ -424,5 +453,25 @@ mod tests {
         ] {
             assert_eq!(base64(i.as_bytes()), o);
         }
+    }
+
+    /// `<!--<script>` in any string once swallowed the viewer's own script; `__DATA__` in
+    /// a title once received the data.
+    #[test]
+    fn embedded_data_cannot_change_the_page() {
+        let json = serde_json::to_string(&serde_json::json!({
+            "id": "<!--<script>\u{2028}</script>&",
+            "__DATA__": "__TITLE__",
+        }))
+        .unwrap();
+        let safe = script_safe(&json);
+        assert!(!safe.contains(['<', '>', '&', '\u{2028}']), "{safe}");
+        let back: serde_json::Value = serde_json::from_str(&safe).unwrap();
+        assert_eq!(back["id"], "<!--<script>\u{2028}</script>&");
+        assert_eq!(TEMPLATE.matches("__TITLE__").count(), 1);
+        assert_eq!(TEMPLATE.matches("__DATA__").count(), 1);
+        let page = fill(TEMPLATE, "__DATA__ x", &safe);
+        assert!(page.contains("<title>__DATA__ x</title>"));
+        assert!(page.contains(&safe) && page.matches("__DATA__").count() == 1 + 1);
     }
 }

@@ -269,3 +269,68 @@ fn a_twenty_minute_scene_stays_small_and_opens_fast() {
     let open = r["open_ms"].as_f64().unwrap();
     assert!(open < 2000.0, "opened in {open} ms");
 }
+
+/// Ids, actions and POI names that once broke the page: `<!--<script>` swallowed the
+/// viewer's script, `__DATA__` in the title received the data, and clicking an agent
+/// named like an object's method (`constructor`, `__proto__`, `toString`) threw.
+#[test]
+fn hostile_names_do_not_break_the_viewer() {
+    if !browser_ready() {
+        return;
+    }
+    let dir = scratch("viewer-hostile");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let g = storefront_graph(&dir);
+    let ids = [
+        "constructor",
+        "__proto__",
+        "toString",
+        "<!--<script>",
+        "__DATA__",
+    ];
+    let mut csv =
+        String::from("frame,id,kind,x,y,action,target\n0,\"__DATA__\u{2028}<!--\",poi,5,4,,\n");
+    for f in 0..80 {
+        for (i, id) in ids.iter().enumerate() {
+            let x = 0.05 * f64::from(f);
+            csv.push_str(&format!("{f},{id},person,{x},{},,\n", 3.0 * i as f64));
+        }
+    }
+    std::fs::write(p("hostile.csv"), csv).unwrap();
+    run_ok(&[
+        "fit",
+        "--graph",
+        &g,
+        "--input",
+        &p("hostile.csv"),
+        "--out",
+        &p("fit.csv"),
+        "--explain",
+        &p("why.jsonl"),
+    ]);
+    run_ok(&[
+        "render",
+        "viewer",
+        &p("fit.csv"),
+        &p("hostile.csv"),
+        "--graph",
+        &g,
+        "--explain",
+        &p("why.jsonl"),
+        "--title",
+        "__DATA__ <!--<script>",
+        "--out",
+        &p("view.html"),
+    ]);
+    let r = check(
+        &dir,
+        serde_json::json!({
+            "html": p("view.html"),
+            "csv": [p("fit.csv"), p("hostile.csv")],
+            "frame": 60,
+            "click_ids": ids,
+        }),
+    );
+    println!("{r}");
+    assert_eq!(r["clicked_ids"], ids.len(), "{r}");
+}
