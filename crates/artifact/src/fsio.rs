@@ -30,9 +30,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
 }
 
 /// Removes the temporary files of earlier writes of `path` whose process is gone (a run
-/// killed mid-write leaves `.NAME.tmp-PID` behind). Best effort: a file that cannot be
-/// read or removed is left.
-fn remove_stale_temps(path: &Path) {
+/// killed mid-write leaves `.NAME.tmp-PID` behind, and an SQLite write its
+/// `.NAME.tmp-PID-journal`, `-wal` or `-shm`). Best effort: a file that cannot be read or
+/// removed is left.
+pub fn remove_stale_temps(path: &Path) {
     let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
         return;
     };
@@ -46,12 +47,17 @@ fn remove_stale_temps(path: &Path) {
     };
     for e in entries.flatten() {
         let file = e.file_name().to_string_lossy().into_owned();
-        let Some(pid) = file
-            .strip_prefix(&prefix)
-            .and_then(|p| p.parse::<u32>().ok())
-        else {
+        let Some(rest) = file.strip_prefix(&prefix) else {
             continue;
         };
+        let digits = rest.len() - rest.trim_start_matches(|c: char| c.is_ascii_digit()).len();
+        let (pid, suffix) = rest.split_at(digits);
+        let Ok(pid) = pid.parse::<u32>() else {
+            continue;
+        };
+        if !["", "-journal", "-wal", "-shm"].contains(&suffix) {
+            continue;
+        }
         if pid != std::process::id() && !process_alive(pid) {
             let _ = std::fs::remove_file(e.path());
         }
@@ -69,7 +75,8 @@ pub fn process_alive(pid: u32) -> bool {
     }
 }
 
-fn temp_path(path: &Path) -> PathBuf {
+/// The temporary file a write of `path` by this process goes to: `.NAME.tmp-PID` beside it.
+pub fn temp_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -115,11 +122,15 @@ mod tests {
             std::os::unix::process::parent_id()
         ));
         let other = dir.join(".maps.bin.tmp-4194999");
-        for f in [&dead, &live, &other] {
+        let journal = dir.join(".graph.bin.tmp-4194999-journal");
+        let unknown = dir.join(".graph.bin.tmp-4194999-mine");
+        for f in [&dead, &live, &other, &journal, &unknown] {
             std::fs::write(f, b"partial").unwrap();
         }
         write_atomic(&path, b"done").unwrap();
         assert!(!dead.exists(), "a dead run's temp file is removed");
+        assert!(!journal.exists(), "and its SQLite journal");
+        assert!(unknown.exists(), "a file crowdfit does not write is left");
         assert!(live.exists(), "a running process's temp file is kept");
         assert!(
             other.exists(),

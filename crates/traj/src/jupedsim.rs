@@ -7,7 +7,7 @@
 //! names, actions and POIs back.
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rusqlite::{Connection, OpenFlags, params};
 
@@ -208,7 +208,7 @@ pub fn write_jupedsim(
     scene: &Scene,
     targets: Option<&[Vec<Option<String>>]>,
 ) -> Result<(), Error> {
-    let tmp = PathBuf::from(format!("{}.tmp-{}", path.display(), std::process::id()));
+    let tmp = crowdfit_artifact::temp_path(path);
     let _ = std::fs::remove_file(&tmp);
     let result = write_db(&tmp, scene, targets);
     if let Err(e) = result {
@@ -223,7 +223,11 @@ pub fn write_jupedsim(
             path: path.to_path_buf(),
             source,
         }
-    })
+    })?;
+    // A run killed mid-write left its temporary file and journal: remove those of dead
+    // runs, as every other writer does.
+    crowdfit_artifact::remove_stale_temps(path);
+    Ok(())
 }
 
 enum WriteError {
@@ -284,10 +288,11 @@ fn write_db(
     let wkt = format!("POLYGON (({x0} {y0}, {x1} {y0}, {x1} {y1}, {x0} {y1}, {x0} {y0}))");
     let hash = crowdfit_artifact::digest_bytes(wkt.as_bytes()) as i64;
     tx.execute("INSERT INTO geometry VALUES (?1, ?2)", params![hash, wkt])?;
-    let (f0, f1) = scene.frame_range();
     {
+        // One row per frame someone is present (not per frame of the span: four rows
+        // 10^9 frames apart made a billion).
         let mut fd = tx.prepare("INSERT INTO frame_data VALUES (?1, ?2)")?;
-        for f in f0..f1 {
+        for f in scene.frames() {
             fd.execute(params![f, hash])?;
         }
         let mut tr = tx.prepare("INSERT INTO trajectory_data VALUES (?1, ?2, ?3, ?4, ?5, ?6)")?;
@@ -365,6 +370,42 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("junk.sqlite"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Frames 10^9 apart once made a `frame_data` row for every frame between them (a
+    /// timeout and a 1.3 GB temporary file); a killed write's temporary file and journal
+    /// stayed for ever.
+    #[cfg(unix)]
+    #[test]
+    fn sparse_frames_write_a_row_each_and_dead_writes_are_cleaned_up() {
+        let dir = std::env::temp_dir().join(format!("crowdfit-jps2-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("far.sqlite");
+        let mut s = Scene::new("far", 25.0);
+        for (id, f) in [("a", 0), ("b", 1_000_000_000)] {
+            s.people.push(crate::Track {
+                id: id.into(),
+                start_frame: f,
+                positions: vec![Vec2::new(0.0, 0.0), Vec2::new(0.05, 0.0)],
+                tags: vec![NONE; 2],
+                gaze_deg: None,
+            });
+        }
+        // A dead run's leftovers (4194999 is above any kernel's largest PID).
+        let dead = dir.join(".far.sqlite.tmp-4194999");
+        let journal = dir.join(".far.sqlite.tmp-4194999-journal");
+        std::fs::write(&dead, b"partial").unwrap();
+        std::fs::write(&journal, b"partial").unwrap();
+        write_jupedsim(&path, &s, None).unwrap();
+        let db = Connection::open(&path).unwrap();
+        let rows: i64 = db
+            .query_row("SELECT count(*) FROM frame_data", [], |r| r.get(0))
+            .unwrap();
+        assert_eq!(rows, 4);
+        assert!(!dead.exists() && !journal.exists());
+        let (back, _) = read_jupedsim(&path, JupedsimOptions::default()).unwrap();
+        assert_eq!(back.people.len(), 2);
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
