@@ -47,6 +47,9 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    let mut read = vec![a.input.as_path()];
+    read.extend(a.groups.as_deref());
+    crowdfit_pipeline::inputs::refuse_overwriting(&read, &a.out)?;
     let p = ImportParams {
         fps: a.fps,
         px_to_m: a.px_to_m,

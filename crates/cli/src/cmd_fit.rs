@@ -86,6 +86,9 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    let mut read = vec![a.input.as_path(), a.graph.as_path()];
+    read.extend(a.pois.as_deref());
+    crowdfit_pipeline::inputs::refuse_overwriting(&read, &a.out)?;
     let graph = Arc::new(Graph::load(&a.graph)?);
     let fps = a.fps.unwrap_or(graph.fps());
     if !(fps > 0.0 && fps.is_finite()) {

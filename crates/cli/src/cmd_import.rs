@@ -91,6 +91,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    crowdfit_pipeline::inputs::refuse_overwriting(&[&a.input], &a.out)?;
     let p = ImportParams {
         format: a.format.map(FormatArg::format),
         fps: a.fps,

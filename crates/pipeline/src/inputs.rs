@@ -393,6 +393,52 @@ pub fn groups_path(csv: &Path) -> std::path::PathBuf {
 /// The formats tagged tracks can be written in, by the output's name.
 pub const WRITABLE: &str = ".csv (annotated CSV), .ndjson (TrajNet++), .sqlite or .db (JuPedSim)";
 
+/// Refuses to write `out` over one of `inputs` (the same file, by whatever name or link):
+/// the run would replace what it reads, and what the output does not rewrite (a JuPedSim
+/// file's geometry and other tables, a CSV's true tags) would be lost. `-` is never a
+/// file; an `out` that does not exist yet is no input.
+pub fn refuse_overwriting(inputs: &[&Path], out: &Path) -> Result<()> {
+    if out == Path::new("-") {
+        return Ok(());
+    }
+    let Ok(o) = std::fs::metadata(out) else {
+        return Ok(());
+    };
+    for &i in inputs {
+        if i == Path::new("-") {
+            continue;
+        }
+        let Ok(m) = std::fs::metadata(i) else {
+            continue;
+        };
+        if same_file(&o, &m, out, i) {
+            return Err(Error::input(
+                out,
+                format!(
+                    "is the input `{}` too; crowdfit never replaces what it reads: write the \
+                     output to another file",
+                    i.display()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(unix)]
+fn same_file(a: &std::fs::Metadata, b: &std::fs::Metadata, _: &Path, _: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    a.dev() == b.dev() && a.ino() == b.ino()
+}
+
+#[cfg(not(unix))]
+fn same_file(_: &std::fs::Metadata, _: &std::fs::Metadata, a: &Path, b: &Path) -> bool {
+    matches!(
+        (std::fs::canonicalize(a), std::fs::canonicalize(b)),
+        (Ok(x), Ok(y)) if x == y
+    )
+}
+
 /// Writes tagged tracks (and their targets) in the format `out`'s name says: `.csv`,
 /// `.ndjson` (TrajNet++) or `.sqlite`/`.db` (JuPedSim); `-` is CSV on stdout. Atomic.
 pub fn write_scene(

@@ -48,20 +48,37 @@ pub fn read_jupedsim(path: &Path, opts: JupedsimOptions) -> Result<(Scene, Impor
     })?;
     let db = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY)
         .map_err(|e| sql_err(path, "not an SQLite file", &e))?;
-    let table = |name: &str| -> bool {
+    // Another process's lock is waited on for a second, then named as such.
+    db.busy_timeout(std::time::Duration::from_secs(1))
+        .map_err(|e| sql_err(path, "opening", &e))?;
+    let has = |name: &str| -> Result<bool, Error> {
         db.query_row(
             "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?1",
             [name],
             |r| r.get::<_, i64>(0),
         )
-        .is_ok_and(|n| n > 0)
+        .map(|n| n > 0)
+        .map_err(|e| match e.sqlite_error_code() {
+            Some(rusqlite::ErrorCode::DatabaseBusy | rusqlite::ErrorCode::DatabaseLocked) => {
+                Error::Invalid {
+                    path: path.to_path_buf(),
+                    message: "the database is locked by another process; try again when it \
+                              has finished"
+                        .to_owned(),
+                }
+            }
+            Some(rusqlite::ErrorCode::NotADatabase) => Error::Invalid {
+                path: path.to_path_buf(),
+                message: "not an SQLite file".to_owned(),
+            },
+            _ => sql_err(path, "reading its tables", &e),
+        })
     };
-    if !table("trajectory_data") {
+    let table = |name: &str| has(name).unwrap_or(false);
+    if !has("trajectory_data")? {
         return Err(Error::Invalid {
             path: path.to_path_buf(),
-            message: "not a JuPedSim trajectory file: it has no `trajectory_data` table (or is \
-                      not SQLite at all)"
-                .to_owned(),
+            message: "not a JuPedSim trajectory file: it has no `trajectory_data` table".to_owned(),
         });
     }
     let fps: f64 = db
@@ -370,6 +387,36 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("junk.sqlite"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A database another process holds locked was reported, after 5 s, as having no
+    /// `trajectory_data` table.
+    #[test]
+    fn a_locked_database_is_named_locked() {
+        let dir = std::env::temp_dir().join(format!("crowdfit-jps3-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("locked.sqlite");
+        let mut s = Scene::new("l", 25.0);
+        s.people.push(crate::Track {
+            id: "a".into(),
+            start_frame: 0,
+            positions: vec![Vec2::new(0.0, 0.0), Vec2::new(0.05, 0.0)],
+            tags: vec![NONE; 2],
+            gaze_deg: None,
+        });
+        write_jupedsim(&path, &s, None).unwrap();
+        let holder = Connection::open(&path).unwrap();
+        holder.execute_batch("BEGIN EXCLUSIVE").unwrap();
+        let e = read_jupedsim(&path, JupedsimOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("locked.sqlite") && e.contains("locked by another"),
+            "{e}"
+        );
+        holder.execute_batch("COMMIT").unwrap();
+        assert!(read_jupedsim(&path, JupedsimOptions::default()).is_ok());
         let _ = std::fs::remove_dir_all(&dir);
     }
 

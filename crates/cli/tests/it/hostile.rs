@@ -196,3 +196,48 @@ fn too_many_actions_are_refused_before_any_map() {
     );
     assert!(!dir.join("g/maps.bin").exists());
 }
+
+/// `--out` naming the input (or a link to it) once replaced it silently: a JuPedSim
+/// file lost its geometry and other tables, a CSV its true tags. It is refused, and the
+/// input is left as it was.
+#[test]
+fn an_output_over_the_input_is_refused_and_the_input_kept() {
+    let dir = scratch("hostile-out-is-input");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let g = crate::storefront_graph(&dir);
+    let input = p("train.csv");
+    let before = std::fs::read(&input).unwrap();
+    for args in [
+        vec!["fit", "--graph", &g, "--input", &input, "--out", &input],
+        vec!["import", &input, "--out", &input],
+        vec![
+            "annotate",
+            &input,
+            "--convention",
+            "abreast",
+            "--out",
+            &input,
+        ],
+    ] {
+        let o = crowdfit(&args);
+        assert!(!o.status.success(), "{args:?}");
+        let e = stderr(&o);
+        assert!(
+            e.contains("is the input") && e.contains("train.csv"),
+            "{args:?}: {e}"
+        );
+        assert_eq!(
+            std::fs::read(&input).unwrap(),
+            before,
+            "{args:?} changed the input"
+        );
+    }
+    #[cfg(unix)]
+    {
+        let link = p("link.csv");
+        std::os::unix::fs::symlink(&input, &link).unwrap();
+        let o = crowdfit(&["import", &link, "--out", &input]);
+        assert!(!o.status.success() && stderr(&o).contains("is the input"));
+        assert_eq!(std::fs::read(&input).unwrap(), before);
+    }
+}
