@@ -47,18 +47,32 @@ pub fn fit_scene_explained(
     }
     let mut out = scene.clone();
     out.actions = fitter.graph().actions().clone();
-    let names: HashMap<u64, &str> = scene
+    if let Some(p) = scene.pois.iter().find(|p| !p.pos.is_finite()) {
+        return Err(Error::param(
+            "POIs",
+            "finite positions",
+            format!("POI `{}` at ({}, {})", p.id, p.pos.x, p.pos.y),
+        ));
+    }
+    let mut names: HashMap<u64, &str> = HashMap::new();
+    let ids = scene
         .people
         .iter()
-        .map(|t| (id_of(&t.id), t.id.as_str()))
-        .chain(scene.pois.iter().map(|p| (id_of(&p.id), p.id.as_str())))
-        .collect();
-    if names.len() != scene.people.len() + scene.pois.len() {
-        return Err(Error::param(
-            "ids",
-            "ids that hash apart",
-            "two ids of the input that hash alike; rename one",
-        ));
+        .map(|t| ("person", t.id.as_str()))
+        .chain(scene.pois.iter().map(|p| ("POI", p.id.as_str())));
+    for (kind, id) in ids {
+        if let Some(other) = names.insert(id_of(id), id) {
+            let found = if other == id {
+                format!("the id `{id}` twice (a {kind} and another person or POI)")
+            } else {
+                format!("`{other}` and `{id}`, whose 64-bit ids collide")
+            };
+            return Err(Error::param(
+                "ids",
+                "one id per person and POI; rename one",
+                found,
+            ));
+        }
     }
     let feed = SceneFeed::centred(scene, &fitter.graph().extract_params().heading);
     let index: HashMap<u64, usize> = feed
@@ -276,4 +290,56 @@ pub fn scoring_mode(graph: &Graph) -> String {
             crowdfit_cluster::Weighting::TargetMap => "map",
         }
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crowdfit_traj::{Poi, Track, Vec2};
+
+    /// Two POIs of one name were "ids that hash alike" without a name, and a POI at
+    /// infinity was named by its hash.
+    #[test]
+    fn bad_pois_are_named_before_fitting() {
+        let sf = crowdfit_sim::storefront::generate(
+            &crowdfit_sim::storefront::StorefrontParams {
+                seconds: 30.0,
+                ..Default::default()
+            },
+            1,
+        );
+        let ex = extract(&[&sf.scene], &crowdfit_extract::ExtractParams::default()).unwrap();
+        let maps = crowdfit_maps::build_maps(&ex, &crowdfit_maps::MapParams::default()).unwrap();
+        let c = crowdfit_cluster::cluster_examples(
+            &ex,
+            &maps,
+            &crowdfit_cluster::ClusterParams::defaults(ex.params.samples()),
+        );
+        let g = Arc::new(
+            crowdfit_runtime::build::build_graph(&ex, maps, c, Default::default()).unwrap(),
+        );
+        let mut s = Scene::new("s", 25.0);
+        s.people.push(Track {
+            id: "a".into(),
+            start_frame: 0,
+            positions: vec![Vec2::ZERO; 5],
+            tags: vec![0; 5],
+            gaze_deg: None,
+        });
+        let poi = |x: f64| Poi {
+            id: "shop".into(),
+            pos: Vec2::new(x, 1.0),
+        };
+        let fit = |s: &Scene| {
+            fit_scene(g.clone(), s, FitterParams::default(), &[], &crate::Quiet)
+                .unwrap_err()
+                .to_string()
+        };
+        s.pois = vec![poi(f64::INFINITY)];
+        let e = fit(&s);
+        assert!(e.contains("POI `shop`") && e.contains("inf"), "{e}");
+        s.pois = vec![poi(1.0), poi(2.0)];
+        let e = fit(&s);
+        assert!(e.contains("`shop` twice"), "{e}");
+    }
 }

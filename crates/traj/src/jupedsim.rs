@@ -32,6 +32,10 @@ impl Default for JupedsimOptions {
     }
 }
 
+/// The highest frame rate a file may state (a video camera's is below 1,000; 10^308 made
+/// every frame the same and was reported as duplicate rows).
+pub const MAX_FPS: f64 = 10_000.0;
+
 fn sql_err(path: &Path, what: &str, e: &rusqlite::Error) -> Error {
     Error::Invalid {
         path: path.to_path_buf(),
@@ -81,18 +85,41 @@ pub fn read_jupedsim(path: &Path, opts: JupedsimOptions) -> Result<(Scene, Impor
             message: "not a JuPedSim trajectory file: it has no `trajectory_data` table".to_owned(),
         });
     }
-    let fps: f64 = db
+    // Only a table is read (a view, perhaps recursive, could spin for ever).
+    if !has("metadata")? {
+        return Err(Error::Invalid {
+            path: path.to_path_buf(),
+            message: "not a JuPedSim trajectory file: it has no `metadata` table (with the \
+                      `fps`)"
+                .to_owned(),
+        });
+    }
+    // SQLite is dynamically typed: the value may be stored as text, integer or real.
+    let value: rusqlite::types::Value = db
         .query_row("SELECT value FROM metadata WHERE key = 'fps'", [], |r| {
-            r.get::<_, String>(0)
+            r.get(0)
         })
-        .map_err(|e| sql_err(path, "no `fps` in the `metadata` table", &e))?
-        .trim()
-        .parse()
-        .ok()
-        .filter(|f: &f64| *f > 0.0 && f.is_finite())
+        .map_err(|e| match e {
+            rusqlite::Error::QueryReturnedNoRows => Error::Invalid {
+                path: path.to_path_buf(),
+                message: "the `metadata` table has no `fps` row".to_owned(),
+            },
+            e => sql_err(path, "reading `fps` from the `metadata` table", &e),
+        })?;
+    let fps = match &value {
+        rusqlite::types::Value::Integer(i) => Some(*i as f64),
+        rusqlite::types::Value::Real(f) => Some(*f),
+        rusqlite::types::Value::Text(t) => t.trim().parse().ok(),
+        _ => None,
+    };
+    let fps = fps
+        .filter(|f| *f > 0.0 && *f <= MAX_FPS)
         .ok_or_else(|| Error::Invalid {
             path: path.to_path_buf(),
-            message: "the `metadata` table's `fps` is not a positive number".to_owned(),
+            message: format!(
+                "the `metadata` table's `fps` must be a number of frames per second in (0, \
+                 {MAX_FPS}], found {value:?}"
+            ),
         })?;
     // crowdfit's own tables, when crowdfit wrote the file.
     let mut names: HashMap<i64, String> = HashMap::new();
@@ -143,6 +170,20 @@ pub fn read_jupedsim(path: &Path, opts: JupedsimOptions) -> Result<(Scene, Impor
             .map_err(|e| sql_err(path, "crowdfit_pois", &e))?;
         for r in rows {
             let (id, x, y) = r.map_err(|e| sql_err(path, "crowdfit_pois", &e))?;
+            let bad = |message: String| Error::Invalid {
+                path: path.to_path_buf(),
+                message,
+            };
+            if !(x.is_finite() && y.is_finite()) {
+                return Err(bad(format!(
+                    "`crowdfit_pois`: POI `{id}` is at ({x}, {y}); a position must be finite"
+                )));
+            }
+            if pois.last().is_some_and(|p: &Poi| p.id == id) {
+                return Err(bad(format!(
+                    "`crowdfit_pois`: POI `{id}` has several rows; a POI has one position"
+                )));
+            }
             pois.push(Poi {
                 id,
                 pos: Vec2::new(x, y),
@@ -417,6 +458,63 @@ mod tests {
         );
         holder.execute_batch("COMMIT").unwrap();
         assert!(read_jupedsim(&path, JupedsimOptions::default()).is_ok());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// `fps` stored as an integer or a real (valid SQLite) was refused as of the wrong
+    /// type, 1e308 was reported as duplicate rows, and a recursive `metadata` view spun
+    /// for ever.
+    #[test]
+    fn metadata_of_any_sqlite_type_reads_and_views_are_refused() {
+        let dir = std::env::temp_dir().join(format!("crowdfit-jps4-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("m.sqlite");
+        let mut s = Scene::new("m", 25.0);
+        s.people.push(crate::Track {
+            id: "a".into(),
+            start_frame: 0,
+            positions: (0..10).map(|k| Vec2::new(0.05 * k as f64, 0.0)).collect(),
+            tags: vec![NONE; 10],
+            gaze_deg: None,
+        });
+        let with = |sql: &str| {
+            write_jupedsim(&path, &s, None).unwrap();
+            Connection::open(&path).unwrap().execute_batch(sql).unwrap();
+            read_jupedsim(&path, JupedsimOptions::default())
+        };
+        for fps in ["25", "25.0", "'25'"] {
+            let r = with(&format!(
+                "UPDATE metadata SET value = {fps} WHERE key = 'fps'"
+            ));
+            assert_eq!(r.unwrap().0.people[0].len(), 10, "fps {fps}");
+        }
+        let e = with("UPDATE metadata SET value = 1e308 WHERE key = 'fps'")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("m.sqlite") && e.contains("`fps` must be"), "{e}");
+        let e = with(
+            "DROP TABLE metadata; CREATE VIEW metadata(key, value) AS \
+             WITH RECURSIVE r(n) AS (SELECT 1 UNION ALL SELECT n + 1 FROM r) \
+             SELECT 'fps', n FROM r",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("no `metadata` table"), "{e}");
+        // A POI at infinity, or twice, is named.
+        for (sql, want) in [
+            (
+                "INSERT INTO crowdfit_pois VALUES ('shop', 1e999, 2)",
+                "POI `shop` is at (inf",
+            ),
+            (
+                "INSERT INTO crowdfit_pois VALUES ('shop', 1, 2); \
+                 INSERT INTO crowdfit_pois VALUES ('shop', 3, 4)",
+                "POI `shop` has several rows",
+            ),
+        ] {
+            let e = with(sql).unwrap_err().to_string();
+            assert!(e.contains("m.sqlite") && e.contains(want), "{e}");
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
 
