@@ -200,12 +200,9 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
 
 /// A scene from stdin: annotated CSV, or TrajNet++ ndjson with `--format ndjson`.
 fn load_stdin(p: &ImportParams, groups: Option<&Path>) -> Result<LoadedScene> {
-    use std::io::Read;
     let name = Path::new("<stdin>");
-    let mut text = String::new();
-    std::io::stdin()
-        .read_to_string(&mut text)
-        .map_err(|e| Error::io("reading", name, e))?;
+    // Under the line limit: a 1 GB id on stdin is an error, not a 1 GB buffer.
+    let text = crowdfit_traj::read_text(name, std::io::stdin().lock())?;
     let format = p.format.unwrap_or(Format::Csv);
     let (mut scene, mut report) = match format {
         Format::Csv => crowdfit_traj::read_csv_str(name, &text, csv_options(p))?,

@@ -286,6 +286,8 @@ fn validity(g: &Graph) -> Value {
 /// sorted by frame, candidates by probability.
 fn explanations(text: &str, index: &HashMap<String, usize>) -> Result<Value> {
     let mut by_agent: BTreeMap<String, Vec<Value>> = BTreeMap::new();
+    // A UTF-8 byte-order mark, as some editors write, is no content.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (n, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
@@ -391,7 +393,10 @@ pub fn write_viewer(inputs: &ViewerInputs, out: &Path) -> Result<ViewerStats> {
     let explain = inputs
         .explain
         .as_deref()
-        .map(|p| std::fs::read_to_string(p).map_err(|e| Error::io("reading", p, e)))
+        .map(|p| -> Result<String> {
+            let file = std::fs::File::open(p).map_err(|e| Error::io("reading", p, e))?;
+            Ok(crowdfit_traj::read_text(p, std::io::BufReader::new(file))?)
+        })
         .transpose()?;
     let panels: Vec<Panel<'_>> = scenes
         .iter()

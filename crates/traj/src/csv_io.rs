@@ -41,11 +41,13 @@ pub fn read_csv(path: &Path, opts: CsvOptions) -> Result<(Scene, ImportReport), 
         path: path.to_path_buf(),
         source,
     })?;
-    read_csv_from(path, std::io::BufReader::with_capacity(1 << 16, file), opts)
+    let input = crate::limits::LineLimit::new(std::io::BufReader::with_capacity(1 << 16, file));
+    read_csv_from(path, input, opts)
 }
 
 /// The bytes as text, or an error naming the line of the first byte that is not UTF-8.
 pub(crate) fn utf8(path: &Path, bytes: Vec<u8>) -> Result<String, Error> {
+    crate::limits::check_lines(path, &bytes)?;
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let bytes = e.as_bytes();
@@ -80,6 +82,7 @@ pub fn read_csv_str(
     text: &str,
     opts: CsvOptions,
 ) -> Result<(Scene, ImportReport), Error> {
+    crate::limits::check_lines(path, text.as_bytes())?;
     read_csv_from(path, text.as_bytes(), opts)
 }
 
@@ -143,6 +146,7 @@ fn read_csv_from<R: std::io::Read>(
         report.rows += 1;
         let field = |k: usize| record.get(col[k]).unwrap_or("");
         let id = field(1);
+        crate::limits::check_id(path, line, "id", id)?;
         if id.is_empty() {
             return Err(bad(path, line, "id", "a non-empty id", id));
         }

@@ -50,6 +50,7 @@ pub fn read_eth_str(
     text: &str,
     opts: EthOptions,
 ) -> Result<(Scene, ImportReport), Error> {
+    crate::limits::check_lines(path, text.as_bytes())?;
     let mut rows: BTreeMap<i64, Vec<(f64, Vec2, u64)>> = BTreeMap::new();
     let mut report = ImportReport::default();
     const COLS: [&str; 5] = ["frame", "id", "pos_x", "pos_z", "pos_y"];

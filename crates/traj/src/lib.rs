@@ -26,6 +26,8 @@ mod groups;
 #[cfg(feature = "io")]
 mod jupedsim;
 #[cfg(feature = "io")]
+mod limits;
+#[cfg(feature = "io")]
 mod points;
 #[cfg(feature = "io")]
 mod resample;
@@ -52,6 +54,8 @@ pub use eth::{EthOptions, read_eth, read_eth_str};
 pub use groups::{attach_groups, read_groups};
 #[cfg(feature = "io")]
 pub use jupedsim::{JupedsimOptions, read_jupedsim, write_jupedsim};
+#[cfg(feature = "io")]
+pub use limits::{LineLimit, MAX_ID_BYTES, MAX_LINE_BYTES, check_id, check_lines, read_text};
 #[cfg(feature = "io")]
 pub use trajnet::{TrajnetOptions, read_trajnet, read_trajnet_str, write_trajnet_string};
 #[cfg(feature = "io")]

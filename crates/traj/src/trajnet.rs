@@ -51,6 +51,9 @@ pub fn read_trajnet_str(
     text: &str,
     opts: TrajnetOptions,
 ) -> Result<(Scene, ImportReport), Error> {
+    crate::limits::check_lines(path, text.as_bytes())?;
+    // A UTF-8 byte-order mark, as some editors write, is no content.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut report = ImportReport::default();
     let bad = |line: u64, message: String| Error::Malformed {
         path: path.to_path_buf(),

@@ -54,6 +54,9 @@ pub fn read_vadere_str(
     text: &str,
     opts: VadereOptions,
 ) -> Result<(Scene, ImportReport), Error> {
+    crate::limits::check_lines(path, text.as_bytes())?;
+    // A UTF-8 byte-order mark, as some editors write, is no content.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text
         .split('\n')
         .enumerate()

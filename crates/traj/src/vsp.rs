@@ -124,6 +124,7 @@ pub fn read_vsp_str(
     text: &str,
     opts: VspOptions,
 ) -> Result<(Scene, ImportReport), Error> {
+    crate::limits::check_lines(path, text.as_bytes())?;
     let mut lines = text
         .split('\n')
         .enumerate()

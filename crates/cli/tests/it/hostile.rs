@@ -241,3 +241,81 @@ fn an_output_over_the_input_is_refused_and_the_input_kept() {
         assert_eq!(std::fs::read(&input).unwrap(), before);
     }
 }
+
+/// crowdfit with `stdin` as its standard input.
+fn with_stdin(args: &[&str], stdin: &[u8]) -> std::process::Output {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_crowdfit"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The reader may stop early (that is the point); a closed pipe is no failure here.
+    let _ = child.stdin.take().unwrap().write_all(stdin);
+    child.wait_with_output().unwrap()
+}
+
+/// One huge field aborted the process (a 1 GB id on stdin, a 50 MB ndjson scene name):
+/// a line past the limit is an error naming its line, an id past 4 KiB too.
+#[test]
+fn a_huge_field_is_an_error_naming_its_line() {
+    let dir = scratch("hostile-huge-field");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let huge = "x".repeat(crowdfit_pipeline::traj::MAX_LINE_BYTES + 10);
+    let csv = format!("frame,id,kind,x,y,action\n0,a,person,0,0,\n1,{huge},person,0,0,\n");
+    let o = with_stdin(
+        &["import", "-", "--format", "csv", "--out", &p("o.csv")],
+        csv.as_bytes(),
+    );
+    let e = stderr(&o);
+    assert!(
+        !o.status.success() && e.contains("line 3") && e.contains("longer than"),
+        "{e}"
+    );
+    assert!(!dir.join("o.csv").exists());
+    let long_id = "y".repeat(crowdfit_pipeline::traj::MAX_ID_BYTES + 1);
+    std::fs::write(
+        p("id.csv"),
+        format!("frame,id,kind,x,y,action\n0,{long_id},person,0,0,\n"),
+    )
+    .unwrap();
+    let o = crowdfit(&["import", &p("id.csv"), "--out", &p("o.csv")]);
+    let e = stderr(&o);
+    assert!(
+        !o.status.success() && e.contains("id.csv:2") && e.contains("at most 4096"),
+        "{e}"
+    );
+    let nd: String = (0..3)
+        .map(|k| format!("{{\"scene\": {{\"id\": {k}, \"p\": 1, \"s\": 0, \"e\": 10, \"fps\": 2.5, \"tag\": \"{huge}\"}}}}\n"))
+        .collect();
+    std::fs::write(p("big.ndjson"), nd).unwrap();
+    let o = crowdfit(&["import", &p("big.ndjson"), "--out", &p("o.csv")]);
+    let e = stderr(&o);
+    assert!(
+        !o.status.success() && e.contains("big.ndjson:1") && e.contains("longer than"),
+        "{e}"
+    );
+}
+
+/// A UTF-8 byte-order mark was accepted in CSV but refused in ndjson and Vadere files.
+#[test]
+fn a_byte_order_mark_is_no_content_in_any_text_format() {
+    let dir = scratch("hostile-bom");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let vadere = std::fs::read(crate::fixture("vadere/postvis.traj")).unwrap();
+    let mut with_bom = "\u{feff}".as_bytes().to_vec();
+    with_bom.extend_from_slice(&vadere);
+    std::fs::write(p("bom.traj"), &with_bom).unwrap();
+    let o = crowdfit(&["import", &p("bom.traj"), "--out", &p("v.csv")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = crowdfit(&["import", &p("v.csv"), "--out", &p("v.ndjson")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut nd = "\u{feff}".as_bytes().to_vec();
+    nd.extend_from_slice(&std::fs::read(p("v.ndjson")).unwrap());
+    std::fs::write(p("bom.ndjson"), nd).unwrap();
+    let o = crowdfit(&["import", &p("bom.ndjson"), "--out", &p("n.csv")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
