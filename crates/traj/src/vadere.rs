@@ -109,10 +109,6 @@ pub fn read_vadere_str(
         report.rows += 1;
         let list = samples.entry(format!("{}", num[0])).or_default();
         for (t, x, y) in [(num[1], num[3], num[4]), (num[2], num[5], num[6])] {
-            // One footstep ends where the next starts: keep the first sample at a time.
-            if list.iter().any(|s: &Sample| (s.t - t).abs() < 1e-9) {
-                continue;
-            }
             list.push(Sample {
                 t,
                 pos: Vec2::new(x, y),
@@ -120,6 +116,29 @@ pub fn read_vadere_str(
                 tag: NONE,
             });
         }
+    }
+    // One footstep ends where the next starts: keep the first sample read at a time. By
+    // sorting, not by comparing each footstep with every earlier one (120,000 footsteps of
+    // one pedestrian took 17.7 s that way).
+    for list in samples.values_mut() {
+        let mut seq: Vec<(usize, Sample)> = list.drain(..).enumerate().collect();
+        seq.sort_by(|a, b| a.1.t.total_cmp(&b.1.t).then(a.0.cmp(&b.0)));
+        let mut run: Option<(f64, usize)> = None;
+        let mut kept: Vec<(usize, Sample)> = Vec::with_capacity(seq.len());
+        for (i, s) in seq {
+            match run {
+                Some((t0, k)) if (s.t - t0).abs() < 1e-9 => {
+                    if i < kept[k].0 {
+                        kept[k] = (i, s);
+                    }
+                }
+                _ => {
+                    run = Some((s.t, kept.len()));
+                    kept.push((i, s));
+                }
+            }
+        }
+        list.extend(kept.into_iter().map(|(_, s)| s));
     }
     if report.rows == 0 {
         return Err(Error::Empty {
@@ -182,5 +201,20 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("simTime") && e.contains("p.traj:1"), "{e}");
+    }
+
+    /// Where one footstep ends as the next starts, the sample read first is kept, in any
+    /// order of lines (the check once compared every footstep with all earlier ones).
+    #[test]
+    fn a_shared_time_keeps_the_sample_read_first() {
+        let head = "pedestrianId simTime endTime-PID1 startX-PID1 startY-PID1 endX-PID1 endY-PID1\n";
+        // The second footstep starts at 0.4 from x = 9 (a jump); the first ended there at
+        // x = 1.5, and was read first.
+        let text = format!("{head}1 0.4 0.8 9.0 2.0 2.0 2.0\n1 0.0 0.4 1.0 2.0 1.5 2.0\n");
+        let (s, _) = read_vadere_str(Path::new("v.traj"), &text, VadereOptions::default()).unwrap();
+        let t = &s.people[0];
+        // Frame 10 is t = 0.4 s: the footstep read first (line 2) started there at x = 9.
+        assert!((t.positions[10].x - 9.0).abs() < 1e-9, "{:?}", t.positions[10]);
+        assert_eq!(t.len(), 21);
     }
 }
