@@ -5,7 +5,7 @@ use std::path::Path;
 use crowdfit_artifact::{Artifact, Digest, Provenance};
 use crowdfit_traj::{
     CsvOptions, EthOptions, ImportReport, Scene, SceneBody, VspOptions, attach_groups, read_csv,
-    read_eth, read_groups, read_vsp,
+    read_eth, read_eth_str, read_groups, read_vsp, read_vsp_str,
 };
 use serde::{Deserialize, Serialize};
 
@@ -138,6 +138,12 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
         return load_stdin(p, groups);
     }
     let format = resolve_format(path, p)?;
+    // A named pipe (`<(cat a.csv)`) or a device can be read once: digesting it first
+    // emptied it, and a second open of a FIFO waits for ever.
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        let file = std::fs::File::open(path).map_err(|e| Error::io("reading", path, e))?;
+        return load_stream(path, file, format, p, groups);
+    }
     let (mut scene, mut report, digest) = match format {
         Format::Scene => {
             let a: Artifact<SceneBody> = crowdfit_artifact::read(path)?;
@@ -201,27 +207,64 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
 /// A scene from stdin: annotated CSV, or TrajNet++ ndjson with `--format ndjson`.
 fn load_stdin(p: &ImportParams, groups: Option<&Path>) -> Result<LoadedScene> {
     let name = Path::new("<stdin>");
-    // Under the line limit: a 1 GB id on stdin is an error, not a 1 GB buffer.
-    let text = crowdfit_traj::read_text(name, std::io::stdin().lock())?;
     let format = p.format.unwrap_or(Format::Csv);
+    let mut loaded = load_stream(name, std::io::stdin().lock(), format, p, groups)?;
+    loaded.scene.name = "stdin".to_owned();
+    Ok(loaded)
+}
+
+/// A scene from a stream that can be read once (stdin, a named pipe, a device): its text
+/// is read whole, under the line limit, then parsed; SQLite and artifacts need a file.
+fn load_stream(
+    name: &Path,
+    input: impl std::io::Read,
+    format: Format,
+    p: &ImportParams,
+    groups: Option<&Path>,
+) -> Result<LoadedScene> {
+    if matches!(format, Format::Jupedsim | Format::Scene) {
+        return Err(Error::input(
+            name,
+            format!(
+                "{} cannot be read from a stream; give a regular file",
+                format.description()
+            ),
+        ));
+    }
+    // Under the line limit: a 1 GB id on stdin is an error, not a 1 GB buffer.
+    let text = crowdfit_traj::read_text(name, input)?;
     let (mut scene, mut report) = match format {
         Format::Csv => crowdfit_traj::read_csv_str(name, &text, csv_options(p))?,
-        Format::Trajnet => {
-            let (mut s, r) = crowdfit_traj::read_trajnet_str(name, &text, trajnet_options(p))?;
-            s.name_numbered_people();
-            (s, r)
-        }
-        other => {
-            return Err(Error::input(
-                name,
-                format!(
-                    "{} cannot be read from stdin; read CSV or ndjson from `-`, or give a file",
-                    other.description()
-                ),
-            ));
-        }
+        Format::Vsp => read_vsp_str(
+            name,
+            &text,
+            VspOptions {
+                fps: p.fps,
+                px_to_m: p.px_to_m,
+            },
+        )?,
+        Format::Eth => read_eth_str(
+            name,
+            &text,
+            EthOptions {
+                fps: p.fps,
+                max_gap_s: p.max_gap_frames as f64 / p.fps,
+                source_fps: p.source_fps,
+            },
+        )?,
+        Format::Trajnet => crowdfit_traj::read_trajnet_str(name, &text, trajnet_options(p))?,
+        Format::Vadere | Format::Jupedsim | Format::Scene => crowdfit_traj::read_vadere_str(
+            name,
+            &text,
+            crowdfit_traj::VadereOptions {
+                fps: p.fps,
+                max_gap_s: (p.max_gap_frames as f64 / p.fps).max(2.0),
+            },
+        )?,
     };
-    scene.name = "stdin".to_owned();
+    if format != Format::Csv {
+        scene.name_numbered_people();
+    }
     if let Some(g) = groups {
         attach_groups(&mut scene, &read_groups(g)?, &mut report);
     }

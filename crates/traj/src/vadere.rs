@@ -207,14 +207,19 @@ mod tests {
     /// order of lines (the check once compared every footstep with all earlier ones).
     #[test]
     fn a_shared_time_keeps_the_sample_read_first() {
-        let head = "pedestrianId simTime endTime-PID1 startX-PID1 startY-PID1 endX-PID1 endY-PID1\n";
+        let head =
+            "pedestrianId simTime endTime-PID1 startX-PID1 startY-PID1 endX-PID1 endY-PID1\n";
         // The second footstep starts at 0.4 from x = 9 (a jump); the first ended there at
         // x = 1.5, and was read first.
         let text = format!("{head}1 0.4 0.8 9.0 2.0 2.0 2.0\n1 0.0 0.4 1.0 2.0 1.5 2.0\n");
         let (s, _) = read_vadere_str(Path::new("v.traj"), &text, VadereOptions::default()).unwrap();
         let t = &s.people[0];
         // Frame 10 is t = 0.4 s: the footstep read first (line 2) started there at x = 9.
-        assert!((t.positions[10].x - 9.0).abs() < 1e-9, "{:?}", t.positions[10]);
+        assert!(
+            (t.positions[10].x - 9.0).abs() < 1e-9,
+            "{:?}",
+            t.positions[10]
+        );
         assert_eq!(t.len(), 21);
     }
 }

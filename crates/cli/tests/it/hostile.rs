@@ -319,3 +319,52 @@ fn a_byte_order_mark_is_no_content_in_any_text_format() {
     let o = crowdfit(&["import", &p("bom.ndjson"), "--out", &p("n.csv")]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// A named pipe was opened twice (digested, then read): `<(cat a.csv)` read as empty and
+/// a FIFO waited for ever. It is read once.
+#[cfg(unix)]
+#[test]
+fn a_named_pipe_is_read_once() {
+    use std::process::{Command, Stdio};
+    let dir = scratch("hostile-fifo");
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let csv = "frame,id,kind,x,y,action\n0,a,person,0,0,\n1,a,person,0.05,0,\n2,a,person,0.1,0,\n";
+    if !Command::new("mkfifo")
+        .arg(p("in.csv"))
+        .status()
+        .is_ok_and(|s| s.success())
+    {
+        println!("skipped: no mkfifo");
+        return;
+    }
+    let fifo = p("in.csv");
+    let writer = std::thread::spawn(move || std::fs::write(fifo, csv).unwrap());
+    let mut child = Command::new(env!("CARGO_BIN_EXE_crowdfit"))
+        .args([
+            "import",
+            &p("in.csv"),
+            "--format",
+            "csv",
+            "--out",
+            &p("out.csv"),
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if start.elapsed().as_secs() > 60 {
+            let _ = child.kill();
+            panic!("import of a named pipe did not finish in 60 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    writer.join().unwrap();
+    assert!(status.success());
+    let out = std::fs::read_to_string(p("out.csv")).unwrap();
+    assert_eq!(out.lines().count(), 4, "{out}");
+}
