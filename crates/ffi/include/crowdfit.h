@@ -86,6 +86,10 @@ typedef enum CfStatus {
 
 /**
  * A fitter over a graph, with the last call's tags and events.
+ *
+ * Not thread-safe: call each fitter from one thread at a time (a host that steps it from
+ * a worker pool must lock it). Different fitters may run on different threads at once,
+ * and one graph may be shared by fitters on any threads.
  */
 typedef struct CfFitter CfFitter;
 
@@ -439,7 +443,8 @@ enum CfStatus cf_fitter_set_action_weight(struct CfFitter *fitter,
 
 /**
  * Scales the weight of `action` for one agent; for an agent not seen yet it applies
- * from its first step.
+ * from its first step (at most 65,536 agents not yet seen may have weights waiting:
+ * `cf_fitter_clear_pending_weights` drops them).
  *
  * # Safety
  * `fitter` is a live handle; `action` a NUL-terminated string.
@@ -448,6 +453,15 @@ enum CfStatus cf_fitter_set_agent_weight(struct CfFitter *fitter,
                                          uint64_t agent,
                                          const char *action,
                                          double weight);
+
+/**
+ * Drops the weights set for agents that have not joined; `*dropped` (when not null)
+ * receives how many agents' weights were dropped.
+ *
+ * # Safety
+ * `fitter` is a live handle; `dropped` is null or valid for a write.
+ */
+enum CfStatus cf_fitter_clear_pending_weights(struct CfFitter *fitter, uint64_t *dropped);
 
 /**
  * Sets W_none (from the next decision).

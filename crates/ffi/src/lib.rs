@@ -66,6 +66,10 @@ pub struct CfGraph {
 }
 
 /// A fitter over a graph, with the last call's tags and events.
+///
+/// Not thread-safe: call each fitter from one thread at a time (a host that steps it from
+/// a worker pool must lock it). Different fitters may run on different threads at once,
+/// and one graph may be shared by fitters on any threads.
 #[derive(Debug)]
 pub struct CfFitter {
     fitter: Fitter,
@@ -191,6 +195,22 @@ fn set_error(message: &str) {
     LAST_ERROR.with(|e| *e.borrow_mut() = c);
 }
 
+/// An error's message with its causes (an I/O error's OS reason: "g.bin: No such file or
+/// directory (os error 2)"), as `cf_last_error` gives it.
+fn message_of(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut m = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !m.contains(&text) {
+            m.push_str(": ");
+            m.push_str(&text);
+        }
+        cause = c.source();
+    }
+    m
+}
+
 fn fail(status: CfStatus, message: &str) -> CfStatus {
     set_error(message);
     status
@@ -227,7 +247,7 @@ fn guard(f: impl FnOnce() -> Result<(), CfStatus>) -> CfStatus {
 }
 
 fn check(r: Result<(), Error>) -> Result<(), CfStatus> {
-    r.map_err(|e| fail(status_of(&e), &e.to_string()))
+    r.map_err(|e| fail(status_of(&e), &message_of(&e)))
 }
 
 /// `ptr` as a shared reference, or `CfStatus::NullArgument` naming `what`.
@@ -284,6 +304,15 @@ unsafe fn text<'a>(s: *const c_char, what: &str) -> Result<&'a str, CfStatus> {
 ///
 /// # Safety
 /// `out` is null or valid for a write of `T`.
+/// `Err` for a null `out`, checked before anything is built for it (a handle built for a
+/// null `out` could only leak).
+fn need<T>(out: *mut T, what: &str) -> Result<(), CfStatus> {
+    if out.is_null() {
+        return Err(fail(CfStatus::NullArgument, &format!("{what} is null")));
+    }
+    Ok(())
+}
+
 unsafe fn put<T>(out: *mut T, value: T, what: &str) -> Result<(), CfStatus> {
     if out.is_null() {
         return Err(fail(CfStatus::NullArgument, &format!("{what} is null")));
@@ -344,10 +373,11 @@ pub extern "C" fn cf_last_error() -> *const c_char {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cf_graph_load(path: *const c_char, out: *mut *mut CfGraph) -> CfStatus {
     guard(|| {
+        need(out, "out")?;
         // SAFETY: forwarded from this function's contract.
         let path = unsafe { text(path, "path") }?;
         let g = Graph::load(std::path::Path::new(path))
-            .map_err(|e| fail(status_of(&e), &e.to_string()))?;
+            .map_err(|e| fail(status_of(&e), &message_of(&e)))?;
         // SAFETY: forwarded from this function's contract.
         unsafe { put(out, graph_handle(g), "out") }
     })
@@ -365,9 +395,10 @@ pub unsafe extern "C" fn cf_graph_from_bytes(
     out: *mut *mut CfGraph,
 ) -> CfStatus {
     guard(|| {
+        need(out, "out")?;
         // SAFETY: forwarded from this function's contract.
         let b = unsafe { slice(bytes, len, "bytes") }?;
-        let g = Graph::from_bytes(b).map_err(|e| fail(status_of(&e), &e.to_string()))?;
+        let g = Graph::from_bytes(b).map_err(|e| fail(status_of(&e), &message_of(&e)))?;
         // SAFETY: forwarded from this function's contract.
         unsafe { put(out, graph_handle(g), "out") }
     })
@@ -472,6 +503,7 @@ pub unsafe extern "C" fn cf_fitter_new(
     out: *mut *mut CfFitter,
 ) -> CfStatus {
     guard(|| {
+        need(out, "out")?;
         // SAFETY: forwarded from this function's contract.
         let g = unsafe { get(graph, "graph") }?;
         // SAFETY: forwarded from this function's contract.
@@ -483,7 +515,7 @@ pub unsafe extern "C" fn cf_fitter_new(
             .with_none_weight(p.none_weight)
             .with_decide_every(p.decide_every);
         let fitter = Fitter::new(g.graph.clone(), params)
-            .map_err(|e| fail(status_of(&e), &e.to_string()))?;
+            .map_err(|e| fail(status_of(&e), &message_of(&e)))?;
         let h = Box::into_raw(Box::new(CfFitter {
             fitter,
             tags: Vec::new(),
@@ -550,7 +582,7 @@ unsafe fn run_step(
             Clock::At(t) => h.fitter.step_at(t, &h.agents, &h.pois),
             Clock::Advance(dt) => h.fitter.advance(dt, &h.agents, &h.pois),
         };
-        let step = step.map_err(|e| fail(status_of(&e), &e.to_string()))?;
+        let step = step.map_err(|e| fail(status_of(&e), &message_of(&e)))?;
         h.frames = step.frames;
         h.tags.clear();
         h.tags.extend(step.tags.iter().map(|(id, t)| c_tag(*id, t)));
@@ -753,7 +785,8 @@ pub unsafe extern "C" fn cf_fitter_set_action_weight(
 }
 
 /// Scales the weight of `action` for one agent; for an agent not seen yet it applies
-/// from its first step.
+/// from its first step (at most 65,536 agents not yet seen may have weights waiting:
+/// `cf_fitter_clear_pending_weights` drops them).
 ///
 /// # Safety
 /// `fitter` is a live handle; `action` a NUL-terminated string.
@@ -770,6 +803,28 @@ pub unsafe extern "C" fn cf_fitter_set_agent_weight(
         // SAFETY: forwarded from this function's contract.
         let a = unsafe { text(action, "action") }?;
         check(h.fitter.set_agent_weight(agent, a, weight))
+    })
+}
+
+/// Drops the weights set for agents that have not joined; `*dropped` (when not null)
+/// receives how many agents' weights were dropped.
+///
+/// # Safety
+/// `fitter` is a live handle; `dropped` is null or valid for a write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_clear_pending_weights(
+    fitter: *mut CfFitter,
+    dropped: *mut u64,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let h = unsafe { get_mut(fitter, "fitter") }?;
+        let n = h.fitter.clear_pending_weights() as u64;
+        if !dropped.is_null() {
+            // SAFETY: forwarded from this function's contract.
+            unsafe { put(dropped, n, "dropped") }?;
+        }
+        Ok(())
     })
 }
 

@@ -167,11 +167,34 @@ fn bad_calls_return_a_status_and_a_message() {
     // SAFETY: valid pointers throughout; null handles are part of what is tested.
     unsafe {
         assert_eq!(cf_graph_load(missing.as_ptr(), &mut g), CfStatus::Io);
+        // The path and the OS's reason.
         assert!(
-            last_error().contains("/no/such/graph.bin"),
+            last_error().contains("/no/such/graph.bin") && last_error().contains("os error"),
             "{}",
             last_error()
         );
+        // A null out is refused before anything is built (it leaked what was).
+        let real = CString::new(graph_path().to_str().unwrap()).unwrap();
+        assert_eq!(
+            cf_graph_load(real.as_ptr(), std::ptr::null_mut()),
+            CfStatus::NullArgument
+        );
+        assert_eq!(
+            cf_graph_load(missing.as_ptr(), std::ptr::null_mut()),
+            CfStatus::NullArgument,
+            "checked before the file is opened"
+        );
+        let junk = [7u8; 100];
+        assert_eq!(
+            cf_graph_from_bytes(junk.as_ptr(), junk.len(), std::ptr::null_mut()),
+            CfStatus::NullArgument
+        );
+        // A device or huge file is refused at its header, never read whole.
+        let zero = CString::new("/dev/zero").unwrap();
+        if std::path::Path::new("/dev/zero").exists() {
+            assert_eq!(cf_graph_load(zero.as_ptr(), &mut g), CfStatus::BadGraph);
+            assert!(last_error().contains("magic"), "{}", last_error());
+        }
         assert_eq!(
             cf_graph_load(std::ptr::null(), &mut g),
             CfStatus::NullArgument
@@ -201,6 +224,10 @@ fn bad_calls_return_a_status_and_a_message() {
         assert_eq!(
             CStr::from_ptr(cf_graph_action_name(graph, id)).to_str(),
             Ok("phone")
+        );
+        assert_eq!(
+            cf_fitter_new(graph, std::ptr::null(), std::ptr::null_mut()),
+            CfStatus::NullArgument
         );
         let mut f = std::ptr::null_mut();
         assert_eq!(cf_fitter_new(graph, std::ptr::null(), &mut f), CfStatus::Ok);

@@ -98,6 +98,10 @@ struct Clock {
 /// this after the last one runs only the graph frames of its last 2 s.
 pub const MAX_CATCH_UP_S: f64 = 2.0;
 
+/// At most this many agents not yet joined may have weights waiting for them
+/// ([`Fitter::set_agent_weight`]).
+pub const MAX_PENDING_AGENTS: usize = 1 << 16;
+
 /// The largest graph frame number (2^53, where f64 still counts every frame).
 const MAX_TICK: i64 = 1 << 53;
 
@@ -234,12 +238,23 @@ impl Fitter {
     }
 
     /// Scales the weight of `action` for one agent. For an agent not seen yet the weight
-    /// is kept and applies from its first step; an agent that leaves takes its weights
-    /// with it (an id that comes back is a new agent).
+    /// is kept and applies from its first step ([`MAX_PENDING_AGENTS`] such agents at
+    /// most; [`Fitter::clear_pending_weights`] drops them); an agent that leaves takes its
+    /// weights with it (an id that comes back is a new agent).
     pub fn set_agent_weight(&mut self, agent: u64, action: &str, w: f64) -> Result<(), Error> {
         check_weight("weight", w)?;
         let a = self.action_id(action)? as usize;
         let n = self.graph.actions.len();
+        let present = self.find(agent).is_some();
+        if !present
+            && !self.pending.contains_key(&agent)
+            && self.pending.len() >= MAX_PENDING_AGENTS
+        {
+            return Err(Error::Params(format!(
+                "weights wait for {MAX_PENDING_AGENTS} agents that have not joined; clear \
+                 them (clear_pending_weights) or set weights once agents are present"
+            )));
+        }
         let weights = match self.find_mut(agent) {
             Some(a) => &mut a.weights,
             None => self.pending.entry(agent).or_default(),
@@ -249,6 +264,12 @@ impl Fitter {
         }
         weights[a] = w;
         Ok(())
+    }
+
+    /// Drops the weights set for agents that have not joined (they would otherwise wait
+    /// for ever); returns how many agents' weights were dropped.
+    pub fn clear_pending_weights(&mut self) -> usize {
+        std::mem::take(&mut self.pending).len()
     }
 
     /// Advances one graph frame: `frame` counts frames of the graph's rate

@@ -52,7 +52,7 @@ pub use crowdfit_traj::{ActionSet, Vec2};
 pub use decide::DecisionStats;
 pub use explain::{Candidate, EVIDENCE, Evidence, Explanation, Verdict};
 pub use feed::SceneFeed;
-pub use fitter::{Fitter, MAX_CATCH_UP_S, Step};
+pub use fitter::{Fitter, MAX_CATCH_UP_S, MAX_PENDING_AGENTS, Step};
 pub use graph::{Graph, Node};
 pub use params::{FitterParams, Method};
 pub use timing::{TimingMode, TimingParams};

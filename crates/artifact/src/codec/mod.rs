@@ -338,11 +338,33 @@ pub fn write<T: Body>(path: &Path, artifact: &Artifact<T>) -> Result<Digest, Err
     Ok(head)
 }
 
-fn read_bytes(path: &Path) -> Result<Vec<u8>, Error> {
-    std::fs::read(path).map_err(|source| Error::Io {
+/// The bytes of an artifact of kind `T`: the header first, checked (magic, versions, the
+/// size limit), then exactly its payload and one byte more (so trailing bytes show).
+/// `/dev/zero` or a huge sparse file is refused at its header, never read whole.
+fn read_bytes<T: Body>(path: &Path, limit: u64) -> Result<Vec<u8>, Error> {
+    use std::io::Read;
+    let io = |source| Error::Io {
         path: path.to_path_buf(),
         source,
-    })
+    };
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::with_capacity(HEADER_LEN);
+    (&mut file)
+        .take(HEADER_LEN as u64)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() == HEADER_LEN {
+        match checked_payload::<T>(path, &bytes, limit) {
+            Err(Error::Truncated { .. }) | Ok(_) => {}
+            Err(e) => return Err(e),
+        }
+        let head: [u8; HEADER_LEN] = bytes[..HEADER_LEN].try_into().unwrap_or([0; HEADER_LEN]);
+        let len = Header::from_bytes(&head).payload_len;
+        file.take(len.saturating_add(1))
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+    }
+    Ok(bytes)
 }
 
 /// Reads and fully verifies an artifact with the default size limit.
@@ -352,7 +374,7 @@ pub fn read<T: Body>(path: &Path) -> Result<Artifact<T>, Error> {
 
 /// Reads and fully verifies an artifact whose payload may be at most `limit` bytes.
 pub fn read_with_limit<T: Body>(path: &Path, limit: u64) -> Result<Artifact<T>, Error> {
-    let bytes = read_bytes(path)?;
+    let bytes = read_bytes::<T>(path, limit)?;
     decode(path, &bytes, limit)
 }
 
@@ -388,7 +410,7 @@ pub fn read_header(path: &Path) -> Result<Header, Error> {
 /// Reads the verified provenance of an artifact of kind `T` without decoding its body.
 /// Used by stages to decide whether an existing output is up to date.
 pub fn read_provenance<T: Body>(path: &Path) -> Result<(Header, Provenance), Error> {
-    let bytes = read_bytes(path)?;
+    let bytes = read_bytes::<T>(path, DEFAULT_SIZE_LIMIT)?;
     let (header, payload) = checked_payload::<T>(path, &bytes, DEFAULT_SIZE_LIMIT)?;
     let (prov, _): (Provenance, usize) =
         bincode::serde::decode_from_slice(payload, bincode_config()).map_err(|e| {

@@ -288,3 +288,21 @@ fn calibration_probabilities_are_a_decision_s_own() {
     }
     assert!(scored > 100 && invalid_seen > 0, "{scored} {invalid_seen}");
 }
+
+/// Weights set for ids that never join were kept for ever (+9.9 MB an hour at 20 a
+/// second): they are bounded, and can be dropped.
+#[test]
+fn weights_waiting_for_agents_are_bounded_and_can_be_cleared() {
+    use crowdfit_runtime::MAX_PENDING_AGENTS;
+    let mut f = Fitter::new(graph(), FitterParams::default()).unwrap();
+    for id in 0..MAX_PENDING_AGENTS as u64 {
+        f.set_agent_weight(id, "phone", 2.0).unwrap();
+    }
+    // Again for one already waiting is fine; one more agent is not.
+    f.set_agent_weight(7, "phone", 3.0).unwrap();
+    let e = f.set_agent_weight(u64::MAX, "phone", 2.0).unwrap_err();
+    assert!(e.to_string().contains("clear"), "{e}");
+    assert_eq!(f.clear_pending_weights(), MAX_PENDING_AGENTS);
+    f.set_agent_weight(u64::MAX, "phone", 2.0).unwrap();
+    assert_eq!(f.clear_pending_weights(), 1);
+}
