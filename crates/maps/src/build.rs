@@ -135,19 +135,7 @@ fn region_grid(g: &CellGrid, cell_m: f64) -> CellGrid {
 fn required_region(examples: &[Vec<Vec2>], vgrid: &CellGrid, p: &MapParams) -> Option<Vec<Circle>> {
     let n = examples.len();
     let rank = ((p.validity_threshold * n as f64).ceil() as usize).clamp(1, n) - 1;
-    let radius_at = |i: usize| -> f64 {
-        let c = vgrid.centre(i);
-        let mut d: Vec<f64> = examples
-            .iter()
-            .map(|l| {
-                l.iter()
-                    .map(|&s| (s - c).length())
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect();
-        let (_, r, _) = d.select_nth_unstable_by(rank, f64::total_cmp);
-        *r
-    };
+    let radius_at = |i: usize| nearest_quantile(examples, vgrid.centre(i), rank);
     #[cfg(feature = "parallel")]
     let radii: Vec<f64> = {
         use rayon::prelude::*;
@@ -192,19 +180,26 @@ fn grow_to_keep(circles: &mut [Circle], doing: &[Vec<Vec2>], share: f64) {
     let rank = ((share * n as f64).ceil() as usize).clamp(1, n) - 1;
     for c in circles {
         let centre = Vec2::new(c.centre[0], c.centre[1]);
-        let mut d: Vec<f64> = doing
-            .iter()
-            .map(|l| {
-                l.iter()
-                    .map(|&s| (s - centre).length())
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect();
-        let (_, q, _) = d.select_nth_unstable_by(rank, f64::total_cmp);
+        let q = nearest_quantile(doing, centre, rank);
         // Short of the subject: a circle never holds the origin.
         let reach = centre.length() * (1.0 - 1e-9);
         c.keep_radius_m = q.min(reach).max(c.radius_m);
     }
+}
+
+/// The `rank`-th smallest, over `examples` (each its stimuli of one type), of the distance
+/// from `c` to the example's nearest stimulus (infinite for an example without one).
+fn nearest_quantile(examples: &[Vec<Vec2>], c: Vec2, rank: usize) -> f64 {
+    let mut d: Vec<f64> = examples
+        .iter()
+        .map(|l| {
+            l.iter()
+                .map(|&s| (s - c).length())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let (_, r, _) = d.select_nth_unstable_by(rank, f64::total_cmp);
+    *r
 }
 
 fn gaussian_kernel(size: u32, sigma: f64) -> Vec<f64> {
@@ -328,6 +323,40 @@ mod tests {
             examples,
             instances: Vec::new(),
         }
+    }
+
+    /// Frames of a talk under way, its partner drifting: the keeping circles grow to hold
+    /// them (and never the subject), the start circles stay as the starts made them.
+    #[test]
+    fn keeping_circles_grow_over_the_frames_under_way() {
+        let mut b = body();
+        let start = build_maps(&b, &MapParams::default()).unwrap();
+        for i in 0..400 {
+            let drift = [
+                -0.55 - 0.5 * (i % 7) as f64 / 6.0,
+                0.4 * ((i % 5) as f64 - 2.0) / 2.0,
+            ];
+            let mut e = example(0, cfg(&[(StimKind::Person, drift)]));
+            e.from = 1;
+            b.examples.push(e);
+        }
+        let maps = build_maps(&b, &MapParams::default()).unwrap();
+        let region = maps.per_action[1].validity[StimKind::Person.index()]
+            .as_ref()
+            .unwrap();
+        let before = start.per_action[1].validity[StimKind::Person.index()]
+            .as_ref()
+            .unwrap();
+        for (c, o) in region.iter().zip(before) {
+            assert_eq!((c.centre, c.radius_m), (o.centre, o.radius_m));
+            assert!(c.keep_radius_m > c.radius_m, "{c:?}");
+            assert!(Vec2::new(c.centre[0], c.centre[1]).length() > c.keep_radius_m);
+        }
+        // A partner 1 m to the left and 0.35 m ahead: not to start, but to go on.
+        let drifted = cfg(&[(StimKind::Person, [-1.0, 0.35])]);
+        assert!(!maps.valid(1, &drifted));
+        assert_ne!(maps.keeping(1, &drifted), crate::Validity::Invalid);
+        assert_eq!(maps.keeping(1, &cfg(&[])), crate::Validity::Invalid);
     }
 
     #[test]

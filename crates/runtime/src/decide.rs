@@ -131,14 +131,25 @@ pub(crate) fn candidate_scores(
     every: u32,
     s: &mut Scratch,
 ) -> (DecisionStats, f64) {
-    if timed(graph, policy) {
+    let out = if timed(graph, policy) {
         let st = timed_scores(graph, policy, own, current, age, every, s);
         (st, 1.0)
     } else {
         let st = kernel_scores(graph, policy, own, current, s);
         let delta = f64::from(graph.extract.delta_frames.max(1));
         (st, f64::from(every) / delta)
+    };
+    // `none` is always possible and never scores zero unless the user zeroed its weight.
+    if !s.scores.iter().any(|(k, _)| *k == NONE) {
+        s.scores.push((NONE, 0.0));
     }
+    let none_w = policy.weight(own, NONE);
+    for (k, v) in s.scores.iter_mut() {
+        if *k == NONE && *v <= 0.0 && none_w > 0.0 {
+            *v = 1e-6 * none_w;
+        }
+    }
+    out
 }
 
 /// The paper's steps 2 to 4 (and the random baselines'): the
@@ -194,16 +205,6 @@ fn kernel_scores(
                 }
                 s.scores.push((k, f * policy.weight(own, k)));
             }
-        }
-    }
-    // `none` is always possible and never scores zero unless the user zeroed its weight.
-    if !s.scores.iter().any(|(k, _)| *k == NONE) {
-        s.scores.push((NONE, 0.0));
-    }
-    let none_w = policy.weight(own, NONE);
-    for (k, v) in s.scores.iter_mut() {
-        if *k == NONE && *v <= 0.0 && none_w > 0.0 {
-            *v = 1e-6 * none_w;
         }
     }
     stats
@@ -332,15 +333,6 @@ fn timed_scores(
     s.chances.clone_from(&s.scores);
     for (k, v) in s.scores.iter_mut() {
         *v *= policy.weight(own, *k);
-    }
-    if !s.scores.iter().any(|(k, _)| *k == NONE) {
-        s.scores.push((NONE, 0.0));
-    }
-    let none_w = policy.weight(own, NONE);
-    for (k, v) in s.scores.iter_mut() {
-        if *k == NONE && *v <= 0.0 && none_w > 0.0 {
-            *v = 1e-6 * none_w;
-        }
     }
     stats
 }

@@ -391,6 +391,17 @@ fn write_db(
 mod tests {
     use super::*;
 
+    /// A scene of one person `id` walking `n` frames from `start` (no actions).
+    fn walker(id: &str, start: i64, n: usize) -> crate::Track {
+        crate::Track {
+            id: id.into(),
+            start_frame: start,
+            positions: (0..n).map(|k| Vec2::new(0.05 * k as f64, 0.0)).collect(),
+            tags: vec![NONE; n],
+            gaze_deg: None,
+        }
+    }
+
     #[test]
     fn a_written_file_reads_back_with_names_actions_and_pois() {
         let dir = std::env::temp_dir().join(format!("crowdfit-jps-{}", std::process::id()));
@@ -439,13 +450,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("locked.sqlite");
         let mut s = Scene::new("l", 25.0);
-        s.people.push(crate::Track {
-            id: "a".into(),
-            start_frame: 0,
-            positions: vec![Vec2::new(0.0, 0.0), Vec2::new(0.05, 0.0)],
-            tags: vec![NONE; 2],
-            gaze_deg: None,
-        });
+        s.people.push(walker("a", 0, 2));
         write_jupedsim(&path, &s, None).unwrap();
         let holder = Connection::open(&path).unwrap();
         holder.execute_batch("BEGIN EXCLUSIVE").unwrap();
@@ -470,13 +475,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("m.sqlite");
         let mut s = Scene::new("m", 25.0);
-        s.people.push(crate::Track {
-            id: "a".into(),
-            start_frame: 0,
-            positions: (0..10).map(|k| Vec2::new(0.05 * k as f64, 0.0)).collect(),
-            tags: vec![NONE; 10],
-            gaze_deg: None,
-        });
+        s.people.push(walker("a", 0, 10));
         let with = |sql: &str| {
             write_jupedsim(&path, &s, None).unwrap();
             Connection::open(&path).unwrap().execute_batch(sql).unwrap();
@@ -529,13 +528,7 @@ mod tests {
         let path = dir.join("far.sqlite");
         let mut s = Scene::new("far", 25.0);
         for (id, f) in [("a", 0), ("b", 1_000_000_000)] {
-            s.people.push(crate::Track {
-                id: id.into(),
-                start_frame: f,
-                positions: vec![Vec2::new(0.0, 0.0), Vec2::new(0.05, 0.0)],
-                tags: vec![NONE; 2],
-                gaze_deg: None,
-            });
+            s.people.push(walker(id, f, 2));
         }
         // A dead run's leftovers (4194999 is above any kernel's largest PID).
         let dead = dir.join(".far.sqlite.tmp-4194999");

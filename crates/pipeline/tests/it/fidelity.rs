@@ -1,4 +1,5 @@
-//! Fidelity on a held-out scene: the longest action keeps its length.
+//! Fidelity on a held-out scene: the longest action keeps its length, and the share of
+//! frames doing nothing per stimulus context holds.
 
 use std::sync::Arc;
 
@@ -11,20 +12,15 @@ use crowdfit_pipeline::sim::storefront::{StorefrontParams, generate};
 use crowdfit_pipeline::stages::preprocess;
 use crowdfit_pipeline::traj::write_csv;
 
-/// Trained on a 20-minute store-front scene and fitted to another seed's, the action
-/// with the longest true mean (the phone, about 8 s) comes out within 20% of it.
-#[test]
-fn the_longest_action_keeps_its_length_on_a_held_out_scene() {
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fidelity-longest");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = StorefrontParams {
-        seconds: 1200.0,
-        ..StorefrontParams::default()
-    };
-    let train = generate(&p, 1);
-    let test = generate(&p, 2);
-    write_csv(&dir.join("train.csv"), &train.scene, Some(&train.targets)).unwrap();
+/// The default graph of `scene` (written with its targets under `dir`).
+fn default_graph(
+    dir: &std::path::Path,
+    scene: &crowdfit_pipeline::traj::Scene,
+    targets: &crowdfit_pipeline::fit::Targets,
+) -> Arc<Graph> {
+    let _ = std::fs::remove_dir_all(dir);
+    std::fs::create_dir_all(dir).unwrap();
+    write_csv(&dir.join("train.csv"), scene, Some(targets)).unwrap();
     let pre = preprocess(
         &[dir.join("train.csv")],
         &PreprocessOptions::default(),
@@ -33,7 +29,21 @@ fn the_longest_action_keeps_its_length_on_a_held_out_scene() {
         &Quiet,
     )
     .unwrap();
-    let graph = Arc::new(Graph::load(&pre.graph).unwrap());
+    Arc::new(Graph::load(&pre.graph).unwrap())
+}
+
+/// Trained on a 20-minute store-front scene and fitted to another seed's, the action
+/// with the longest true mean (the phone, about 8 s) comes out within 20% of it.
+#[test]
+fn the_longest_action_keeps_its_length_on_a_held_out_scene() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fidelity-longest");
+    let p = StorefrontParams {
+        seconds: 1200.0,
+        ..StorefrontParams::default()
+    };
+    let train = generate(&p, 1);
+    let test = generate(&p, 2);
+    let graph = default_graph(&dir, &train.scene, &train.targets);
     let (fitted, targets) =
         fit_scene(graph, &test.scene, FitterParams::default(), &[], &Quiet).unwrap();
     let truth = Measured::of("truth", &test.scene, Some(&test.targets));
@@ -68,24 +78,13 @@ fn the_none_share_per_context_holds_on_a_held_out_scene() {
     use crowdfit_pipeline::runtime::Method;
     use crowdfit_pipeline::sim::plaza::{PlazaParams, generate as plaza};
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fidelity-context");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
     let p = PlazaParams {
         seconds: 600.0,
         ..PlazaParams::default()
     };
     let train = plaza(&p, 1);
     let test = plaza(&p, 2);
-    write_csv(&dir.join("train.csv"), &train.scene, Some(&train.targets)).unwrap();
-    let pre = preprocess(
-        &[dir.join("train.csv")],
-        &PreprocessOptions::default(),
-        &dir.join("g"),
-        false,
-        &Quiet,
-    )
-    .unwrap();
-    let graph = Arc::new(Graph::load(&pre.graph).unwrap());
+    let graph = default_graph(&dir, &train.scene, &train.targets);
     let truth = Measured::of("truth", &test.scene, Some(&test.targets));
     let runs: Vec<(Method, u64)> = vec![
         (Method::Graph, 1),
