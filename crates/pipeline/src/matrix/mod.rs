@@ -11,8 +11,10 @@
 //! pair is tagged by `abreast` only. Rows whose data is missing are skipped with a note.
 
 mod report;
+mod travel;
 
 pub use report::{FIGURES, Figure, verdict, write_matrix};
+pub use travel::{Pass, Travel, travel};
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -257,6 +259,9 @@ pub struct Row {
     pub tune_seconds: f64,
     /// Every stage-1 candidate's cross-validation objective on this row's training data.
     pub cv: Vec<(Candidate, Option<f64>)>,
+    /// Whether the default graph's validity regions hold the true tags of the training
+    /// and the test scene ([`travel`]).
+    pub travel: Vec<Travel>,
 }
 
 impl Row {
@@ -405,6 +410,7 @@ fn run_row(
         load(&preprocess(&inputs, &tuned.options, &rd.join("tuned"), false, &Quiet)?.graph)?;
     let paper_graph = load(&preprocess(&inputs, &paper, &rd.join("paper"), false, &Quiet)?.graph)?;
     let truth = Measured::of("truth", &test.0, Some(&test.1));
+    let travel = travel(&default_graph, &train.0, &test.0)?;
     // One fit per column: the array's length makes the compiler hold them equal.
     let fits: [(Arc<Graph>, Method, u32); COLUMNS.len()] = [
         (default_graph.clone(), Method::Graph, 0),
@@ -479,6 +485,7 @@ fn run_row(
             .filter(|x| x.stage == 1)
             .map(|x| (x.candidate.clone(), x.score()))
             .collect(),
+        travel,
     })
 }
 

@@ -274,6 +274,33 @@ impl MatrixReport {
                 }
             );
         }
+        let _ = writeln!(
+            s,
+            "\nDo the validity regions travel? Per constrained action, the share of true \
+             instance starts that pass the default graph's start test and of true frames under \
+             way that pass its keeping test, on the training scene and on the test scene.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| row | action | train starts | train start pass % | train keep pass % | test starts | test start pass % | test keep pass % |"
+        );
+        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|");
+        for r in &self.rows {
+            for (i, t) in r.travel.iter().enumerate() {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} | {:.1} | {:.1} | {} | {:.1} | {:.1} |",
+                    if i == 0 { r.name.as_str() } else { "" },
+                    t.action,
+                    t.train.starts,
+                    100.0 * t.train.start_share(),
+                    100.0 * t.train.keep_share(),
+                    t.test.starts,
+                    100.0 * t.test.start_share(),
+                    100.0 * t.test.keep_share(),
+                );
+            }
+        }
         for (n, why) in &self.skipped {
             let _ = writeln!(s, "\nSkipped: {n} ({why}).");
         }

@@ -6,6 +6,7 @@ use std::sync::Arc;
 use crowdfit_pipeline::Quiet;
 use crowdfit_pipeline::eval::{Measured, actions, summary};
 use crowdfit_pipeline::fit::fit_scene;
+use crowdfit_pipeline::matrix::travel;
 use crowdfit_pipeline::params::PreprocessOptions;
 use crowdfit_pipeline::runtime::{FitterParams, Graph};
 use crowdfit_pipeline::sim::storefront::{StorefrontParams, generate};
@@ -133,4 +134,39 @@ fn the_none_share_per_context_holds_on_a_held_out_scene() {
         "context TV {graph_tv:.3} against the prior's {:.3}",
         sums[3].context.tv
     );
+}
+
+/// The validity regions hold the true tags they were learned from (the keeping radius is
+/// a 99% quantile), and a crowd whose people stand 60 m apart passes none of its talk: the
+/// travel check of the matrix counts what the tests let through.
+#[test]
+fn validity_regions_hold_their_training_and_refuse_a_scattered_crowd() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fidelity-travel");
+    let made = generate(
+        &StorefrontParams {
+            seconds: 300.0,
+            ..StorefrontParams::default()
+        },
+        1,
+    );
+    let g = default_graph(&dir, &made.scene, &made.targets);
+    let mut far = made.scene.clone();
+    for (i, t) in far.people.iter_mut().enumerate() {
+        for p in &mut t.positions {
+            *p += crowdfit_pipeline::traj::Vec2::new(60.0 * i as f64, 0.0);
+        }
+    }
+    let rows = travel(&g, &made.scene, &far).unwrap();
+    let talk: Vec<_> = rows
+        .iter()
+        .filter(|t| t.action.starts_with("talk"))
+        .collect();
+    assert!(!talk.is_empty(), "talk is constrained: {rows:?}");
+    for t in talk {
+        assert!(t.train.starts > 0 && t.train.frames > 0, "{t:?}");
+        assert!(t.train.keep_share() >= 0.95, "{t:?}");
+        assert!(t.train.start_share() >= 0.8, "{t:?}");
+        assert_eq!(t.test.frames, t.train.frames, "{t:?}");
+        assert_eq!((t.test.keep_ok, t.test.start_ok), (0, 0), "{t:?}");
+    }
 }
