@@ -112,6 +112,23 @@ bless:
 fidelity-matrix dir=(out / "matrix"):
     {{crowdfit}} eval --matrix {{dir}}
 
+# docs/results.md, "Crowds unlike the training": a store-front graph (600 s, seed 1) fitted
+# to a JuPedSim corridor (needs Python with jupedsim, as .ci/run installs into target/venv)
+# and to a dense store-front, seeds 1-5, with the actions per agent-minute of each.
+crowds-unlike python=("target/venv/bin/python") dir=(out / "unlike"):
+    mkdir -p {{dir}}
+    {{crowdfit}} simulate storefront --seed 1 --seconds 600 --out {{dir}}/train.csv
+    {{crowdfit}} simulate storefront --seed 2 --seconds 600 --arrivals-per-s 1.0 --out {{dir}}/dense.csv
+    {{python}} tools/jupedsim-test/simulate.py {{dir}}/corridor.sqlite
+    {{crowdfit}} -q preprocess {{dir}}/train.csv --out {{dir}}/g
+    {{crowdfit}} inspect {{dir}}/train.csv | grep "per agent-minute"
+    for crowd in corridor.sqlite dense.csv; do for s in 1 2 3 4 5; do \
+      rm -f {{dir}}/fit-$crowd-$s.csv; \
+      {{crowdfit}} -q fit --graph {{dir}}/g/graph.bin --input {{dir}}/$crowd --out {{dir}}/fit-$crowd-$s.csv --seed $s; \
+      echo "$crowd seed $s: $({{crowdfit}} inspect {{dir}}/fit-$crowd-$s.csv | grep 'per agent-minute')"; \
+      {{crowdfit}} eval --truth {{dir}}/fit-$crowd-$s.csv --fitted {{dir}}/fit-$crowd-$s.csv --format csv | awk -F, 'NR > 1 && $1 != "truth" {print "  thin-air", $8; exit}'; \
+    done; done
+
 # docs/results.md: tuning time on the demo's 20-minute training scene.
 tune-time:
     mkdir -p {{out}}/tune-time

@@ -17,6 +17,7 @@ for out in sys.argv[1:]:
             if r["file"] != "truth":
                 first.setdefault(r["file"], r)
         runs = list(first.values())
+        truth = next(r for r in csv.DictReader(open(f)) if r["file"] == "truth")
 
         def v(k):
             return [float(x[k]) for x in runs]
@@ -30,5 +31,13 @@ for out in sys.argv[1:]:
                 st.mean(v("tv_distance")),
                 st.mean(v("mean_length_error")),
                 st.mean(v("instance_ratio")),
+            )
+        )
+        print(
+            "    none %% (truth / fit): %s"
+            % ", ".join(
+                "%s %.1f / %.1f" % (c, float(truth["none_%s_pct" % c]), st.mean(v("none_%s_pct" % c)))
+                for c in ("beside", "poi", "alone", "other")
+                if float(truth["frames_%s" % c]) > 0
             )
         )
