@@ -119,6 +119,7 @@ crowds-unlike python=("target/venv/bin/python") dir=(out / "unlike"):
     mkdir -p {{dir}}
     {{crowdfit}} simulate storefront --seed 1 --seconds 600 --out {{dir}}/train.csv
     {{crowdfit}} simulate storefront --seed 2 --seconds 600 --arrivals-per-s 1.0 --out {{dir}}/dense.csv
+    rm -f {{dir}}/corridor.sqlite
     {{python}} tools/jupedsim-test/simulate.py {{dir}}/corridor.sqlite
     {{crowdfit}} -q preprocess {{dir}}/train.csv --out {{dir}}/g
     {{crowdfit}} inspect {{dir}}/train.csv | grep "per agent-minute"
