@@ -392,6 +392,13 @@ mod tests {
     use super::*;
 
     /// A scene of one person `id` walking `n` frames from `start` (no actions).
+    /// A fresh folder of this test process for `tag`.
+    fn scratch(tag: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("crowdfit-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
     fn walker(id: &str, start: i64, n: usize) -> crate::Track {
         crate::Track {
             id: id.into(),
@@ -404,8 +411,7 @@ mod tests {
 
     #[test]
     fn a_written_file_reads_back_with_names_actions_and_pois() {
-        let dir = std::env::temp_dir().join(format!("crowdfit-jps-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = scratch("jps");
         let path = dir.join("t.sqlite");
         let mut s = Scene::new("t", 25.0);
         s.actions = ActionSet::from_names(&["phone"]);
@@ -446,8 +452,7 @@ mod tests {
     /// `trajectory_data` table.
     #[test]
     fn a_locked_database_is_named_locked() {
-        let dir = std::env::temp_dir().join(format!("crowdfit-jps3-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = scratch("jps3");
         let path = dir.join("locked.sqlite");
         let mut s = Scene::new("l", 25.0);
         s.people.push(walker("a", 0, 2));
@@ -471,8 +476,7 @@ mod tests {
     /// for ever.
     #[test]
     fn metadata_of_any_sqlite_type_reads_and_views_are_refused() {
-        let dir = std::env::temp_dir().join(format!("crowdfit-jps4-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = scratch("jps4");
         let path = dir.join("m.sqlite");
         let mut s = Scene::new("m", 25.0);
         s.people.push(walker("a", 0, 10));
@@ -523,8 +527,7 @@ mod tests {
     #[cfg(unix)]
     #[test]
     fn sparse_frames_write_a_row_each_and_dead_writes_are_cleaned_up() {
-        let dir = std::env::temp_dir().join(format!("crowdfit-jps2-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = scratch("jps2");
         let path = dir.join("far.sqlite");
         let mut s = Scene::new("far", 25.0);
         for (id, f) in [("a", 0), ("b", 1_000_000_000)] {
