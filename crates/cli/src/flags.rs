@@ -142,6 +142,18 @@ pub enum WeightsArg {
     Map,
 }
 
+/// `--alpha`: a number in [0, 1], or `paper` for the paper's 2/3.
+fn parse_alpha(v: &str) -> Result<f64, String> {
+    if v.eq_ignore_ascii_case("paper") {
+        // The same bits as `SimParams::paper`.
+        return Ok(2.0 / 3.0);
+    }
+    match v.parse::<f64>() {
+        Ok(a) if (0.0..=1.0).contains(&a) => Ok(a),
+        _ => Err(format!("expected a number in [0, 1] or `paper`, got `{v}`")),
+    }
+}
+
 fn similarity_default() -> SimilarityArg {
     match cl().similarity {
         Similarity::Symmetric => SimilarityArg::Symmetric,
@@ -159,8 +171,10 @@ fn weights_default() -> WeightsArg {
 /// Similarity, kernel and clustering parameters.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ClusterFlags {
-    /// Weight of the position term of S (the tag term gets 1 − alpha).
-    #[arg(long, default_value_t = cl().alpha)]
+    /// Weight of the position term of S (the tag term gets 1 − alpha), in [0, 1]. The
+    /// default 1 scores a stimulus beyond r_max 0; `paper` is the paper's 2/3 (a far
+    /// stimulus with the same tags scores 1/3; see docs/method.md, "Similarity").
+    #[arg(long, default_value_t = cl().alpha, value_parser = parse_alpha)]
     pub alpha: f64,
     /// Time weights c_t, oldest sample first, comma separated (normalised to sum 1)
     /// [default: rising linearly toward t, c_t ∝ t+1].

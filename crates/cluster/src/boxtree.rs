@@ -58,13 +58,29 @@ impl BoxTree {
             return tree;
         }
         tree.split(points, &mut order, 0, n, dims);
-        for &i in &order {
-            tree.points
-                .extend_from_slice(&points[i * dims..(i + 1) * dims]);
-            tree.tags
-                .extend_from_slice(&tags[i * dims / 2..(i + 1) * dims / 2]);
-            tree.items.push(items[i]);
+        // Each leaf's points side by side (structure of arrays): for leaf [start, end) of
+        // m points, coordinate c of sample t of its k-th point is at
+        // start·dims + (2t + c)·m + k, and its tag at start·n + t·m + k, so the search
+        // scores a leaf's points together, one sample at a time, in vector lanes.
+        let samples = dims / 2;
+        tree.points.resize(n * dims, 0.0);
+        tree.tags.resize(n * samples, 0);
+        for node in &tree.nodes {
+            if node.left != 0 {
+                continue;
+            }
+            let (start, end) = (node.start as usize, node.end as usize);
+            let m = end - start;
+            for (k, &i) in order[start..end].iter().enumerate() {
+                for d in 0..dims {
+                    tree.points[start * dims + d * m + k] = points[i * dims + d];
+                }
+                for t in 0..samples {
+                    tree.tags[start * samples + t * m + k] = tags[i * samples + t];
+                }
+            }
         }
+        tree.items.extend(order.iter().map(|&i| items[i]));
         tree
     }
 
@@ -187,23 +203,42 @@ impl BoxTree {
                 continue;
             }
             if node.left == 0 {
-                for k in node.start as usize..node.end as usize {
-                    let pt = &self.points[k * dims..(k + 1) * dims];
-                    let tg = &self.tags[k * n..(k + 1) * n];
-                    // S summed exactly as `s_pair` sums it, so the value handed to
-                    // `found` is bit-identical to it. Every sample is summed: a test to
-                    // stop once the level is out of reach mispredicted more than the
-                    // samples it saved (measured on the query bench: 8% slower).
-                    let mut s = 0.0;
-                    for ((lane, xy), &tag) in lanes.iter().zip(pt.chunks_exact(2)).zip(tg) {
-                        let dx = lane.x - xy[0];
-                        let dy = lane.y - xy[1];
-                        let dp = d_p_sq(dx * dx + dy * dy, lane.r_min, lane.inv_span);
-                        let db = topo.db(lane.tag, tag);
-                        s += lane.c * (1.0 - alpha * dp - beta * db);
+                let (start, end) = (node.start as usize, node.end as usize);
+                let m = end - start;
+                let pts = &self.points[start * dims..end * dims];
+                let tgs = &self.tags[start * n..end * n];
+                // S of every point of the leaf, summed per point exactly as `s_pair` sums
+                // it (sample by sample, oldest first), so the value handed to `found` is
+                // bit-identical to it; the points are the vector lanes. With β = 0 the tag
+                // term is skipped: 1 − α dP − 0·dB is 1 − α dP, bit for bit. Every sample
+                // is summed: a test to stop once the level is out of reach mispredicted
+                // more than the samples it saved (measured on the query bench: 8% slower).
+                let mut acc = [0.0f64; LEAF];
+                let acc = &mut acc[..m];
+                for (t, lane) in lanes.iter().enumerate() {
+                    let xs = &pts[2 * t * m..(2 * t + 1) * m];
+                    let ys = &pts[(2 * t + 1) * m..(2 * t + 2) * m];
+                    if beta == 0.0 {
+                        for ((s, &x), &y) in acc.iter_mut().zip(xs).zip(ys) {
+                            let dx = lane.x - x;
+                            let dy = lane.y - y;
+                            let dp = d_p_sq(dx * dx + dy * dy, lane.r_min, lane.inv_span);
+                            *s += lane.c * (1.0 - alpha * dp);
+                        }
+                    } else {
+                        let ts = &tgs[t * m..(t + 1) * m];
+                        for (((s, &x), &y), &tag) in acc.iter_mut().zip(xs).zip(ys).zip(ts) {
+                            let dx = lane.x - x;
+                            let dy = lane.y - y;
+                            let dp = d_p_sq(dx * dx + dy * dy, lane.r_min, lane.inv_span);
+                            let db = topo.db(lane.tag, tag);
+                            *s += lane.c * (1.0 - alpha * dp - beta * db);
+                        }
                     }
+                }
+                for (k, &s) in acc.iter().enumerate() {
                     if s >= level {
-                        found(self.items[k], s);
+                        found(self.items[start + k], s);
                     }
                 }
             } else {

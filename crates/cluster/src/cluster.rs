@@ -245,7 +245,7 @@ impl Body for ClustersBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFCL",
         name: "clusters",
-        schema_version: 7,
+        schema_version: 8,
         remake: "crowdfit cluster examples.bin --maps maps.bin --out clusters.bin",
     };
 }

@@ -87,7 +87,7 @@ impl Body for GraphBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFGR",
         name: "graph",
-        schema_version: 7,
+        schema_version: 8,
         remake: "crowdfit preprocess TRAIN.csv --out DIR",
     };
 }

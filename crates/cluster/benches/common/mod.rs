@@ -34,7 +34,18 @@ pub fn setup(seconds: f64) -> Setup {
     let train = scene(seconds, 1);
     let ex = extract(&[&train], &ExtractParams::default()).expect("extract");
     let maps = build_maps(&ex, &MapParams::default()).expect("maps");
-    let clusters = cluster_examples(&ex, &maps, &ClusterParams::defaults(ex.params.samples()));
+    let mut params = ClusterParams::defaults(ex.params.samples());
+    // For measuring other settings (`examples/query_profile.rs`): CROWDFIT_ALPHA sets α
+    // (β = 1 − α), CROWDFIT_CLUSTER_THRESHOLD the clustering threshold.
+    let env = |k: &str| std::env::var(k).ok().and_then(|a| a.parse::<f64>().ok());
+    if let Some(a) = env("CROWDFIT_ALPHA") {
+        params.sim.alpha = a;
+        params.sim.beta = 1.0 - a;
+    }
+    if let Some(t) = env("CROWDFIT_CLUSTER_THRESHOLD") {
+        params.threshold = t;
+    }
+    let clusters = cluster_examples(&ex, &maps, &params);
     let held = extract(&[&scene(60.0, 77)], &ExtractParams::default()).expect("extract");
     let queries = held
         .examples

@@ -21,10 +21,22 @@ pub struct SimParams {
 }
 
 impl SimParams {
-    /// Defaults for `n` samples: α = 2/3, β = 1/3; c_t rising linearly toward t
+    /// Defaults for `n` samples: the position form, α = 1 and β = 0 (a stimulus beyond
+    /// r_max scores 0, not the paper's 1/3, so the fast query's bounds exclude; chosen on
+    /// the fidelity matrix, `docs/method.md`, "Similarity"); c_t rising linearly toward t
     /// (c_t ∝ t + 1, so the present counts most); k_min = 0.2 (a stimulus 3 m away may be
     /// 0.6 m off without penalty); r_max = 1 m; r_min capped at half of r_max.
     pub fn defaults(n: usize) -> Self {
+        Self {
+            alpha: 1.0,
+            beta: 0.0,
+            ..Self::paper(n)
+        }
+    }
+
+    /// The paper's form (§5.2): α = 2/3, β = 1/3, with the other defaults of
+    /// [`SimParams::defaults`].
+    pub fn paper(n: usize) -> Self {
         let total = (n * (n + 1) / 2) as f64;
         Self {
             alpha: 2.0 / 3.0,
@@ -228,6 +240,16 @@ pub fn s_pair(sc: &Scoring<'_>, query: Query<'_>, qi: usize, e: &Config, ej: usi
     let is = &pq.inv_span[qi * n..(qi + 1) * n];
     let c = &p.c_t[..n];
     let mut s = 0.0;
+    if p.beta == 0.0 {
+        // 1 − α dP − 0·dB is 1 − α dP, bit for bit: the tags need not be read.
+        for t in 0..n {
+            let dx = qp[t][0] - ep[t][0];
+            let dy = qp[t][1] - ep[t][1];
+            let dp = d_p_sq(dx * dx + dy * dy, rm[t], is[t]);
+            s += c[t] * (1.0 - p.alpha * dp);
+        }
+        return s;
+    }
     for t in 0..n {
         let dx = qp[t][0] - ep[t][0];
         let dy = qp[t][1] - ep[t][1];

@@ -62,6 +62,20 @@ fn reproduces_the_independent_vectors_to_1e_9() {
         r_max_m: f("r_max"),
         r_min_cap: f("r_min_cap"),
     };
+    // The vectors are the paper's form (with their own time weights): the cases are
+    // computed with `SimParams::paper`, given those weights.
+    let paper = SimParams::paper(p.c_t.len());
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-15;
+    assert!(
+        close(p.alpha, paper.alpha) && close(p.beta, paper.beta),
+        "{p:?}"
+    );
+    assert!(close(p.k_min, paper.k_min) && close(p.r_max_m, paper.r_max_m));
+    assert!(close(p.r_min_cap, paper.r_min_cap));
+    let p = SimParams {
+        c_t: p.c_t,
+        ..paper
+    };
     let topo_rows = v["topo"].as_array().unwrap();
     let n = topo_rows.len();
     let hops: Vec<u8> = topo_rows

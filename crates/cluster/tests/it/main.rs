@@ -3,7 +3,7 @@
 
 use crowdfit_cluster::{
     ClusterParams, ClustersBody, EdgeScore, Kernel, Levels, Prepared, Query, QueryScratch,
-    Weighting, cluster_examples,
+    SimParams, Weighting, cluster_examples,
 };
 use crowdfit_extract::{ExamplesBody, ExtractParams, extract};
 use crowdfit_maps::{MapParams, Maps, build_maps};
@@ -139,7 +139,22 @@ fn fast_query_equals_exhaustive_reference_in_the_other_scoring_modes() {
         },
         ..ClusterParams::defaults(n)
     };
+    // The paper's similarity (α = 2/3: far stimuli score 1/3, and the tags are read), in
+    // both directions, and an α between the two forms one-way.
+    let paper = ClusterParams {
+        sim: SimParams::paper(n),
+        ..ClusterParams::defaults(n)
+    };
+    let mut mid = SimParams::defaults(n);
+    (mid.alpha, mid.beta) = (0.9, 0.1);
+    let mid_spec = ClusterParams {
+        sim: mid,
+        symmetric: false,
+        ..ClusterParams::defaults(n)
+    };
     for (label, params) in [
+        ("paper", paper),
+        ("alpha 0.9 one-way", mid_spec),
         ("spec", spec),
         ("symmetric map", sym_map),
         ("floor 0.55", low),
