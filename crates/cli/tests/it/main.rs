@@ -7,6 +7,7 @@ mod golden;
 mod hostile;
 mod import_inspect;
 mod pipeline;
+mod python;
 mod simulate;
 mod stages;
 mod tune;

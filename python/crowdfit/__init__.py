@@ -1,0 +1,352 @@
+"""crowdfit for Python: fit behaviours (talk, look around, phone...) to pedestrian trajectories.
+
+Tables are pandas DataFrames with the columns of crowdfit's annotated CSV format
+(``docs/formats.md``): ``frame`` (int), ``id`` (str), ``kind`` ("person" or "poi"), ``x``,
+``y`` (metres), ``action`` ("none" for no action) and, for fitted tables, ``target`` (the id
+of whom or what the action is directed at, "" for nothing). The live :class:`Fitter` takes
+numpy arrays. Every error of crowdfit raises :class:`CrowdfitError` (a ``ValueError``) with
+crowdfit's own message; a missing file raises ``FileNotFoundError``.
+
+See ``docs/python.md``.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import tempfile
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import pandas as pd
+
+from . import _crowdfit
+from ._crowdfit import CrowdfitError, Graph
+
+__all__ = [
+    "CrowdfitError",
+    "Fitter",
+    "Graph",
+    "Step",
+    "evaluate",
+    "fit",
+    "from_pedpy",
+    "plaza",
+    "preprocess",
+    "read",
+    "storefront",
+    "to_pedpy",
+    "write",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+Table = Union[PathLike, pd.DataFrame]
+
+_REQUIRED = ("frame", "id", "x", "y")
+
+
+def _to_text(df: pd.DataFrame) -> str:
+    """A DataFrame as annotated CSV text."""
+    if not isinstance(df, pd.DataFrame):
+        raise TypeError(f"expected a pandas DataFrame, got {type(df).__name__}")
+    missing = [c for c in _REQUIRED if c not in df.columns]
+    if missing:
+        raise CrowdfitError(
+            f"the DataFrame lacks the column(s) {', '.join(missing)}; "
+            "crowdfit needs frame, id, x, y (and optionally kind, action, target)"
+        )
+    out = pd.DataFrame(
+        {
+            "frame": df["frame"],
+            "id": df["id"].astype(str),
+            "kind": df["kind"].astype(str) if "kind" in df.columns else "person",
+            "x": df["x"],
+            "y": df["y"],
+            "action": (
+                df["action"].fillna("none").astype(str).replace("none", "")
+                if "action" in df.columns
+                else ""
+            ),
+        }
+    )
+    for c in ("x", "y"):
+        if not np.issubdtype(out[c].dtype, np.number):
+            raise CrowdfitError(f"column {c} must be numeric, found {out[c].dtype}")
+    if "target" in df.columns:
+        out["target"] = df["target"].fillna("").astype(str)
+    return out.to_csv(index=False)
+
+
+def _from_text(text: str) -> pd.DataFrame:
+    """Annotated CSV text as a DataFrame (action "none" for no action)."""
+    df = pd.read_csv(
+        io.StringIO(text),
+        dtype={"id": str, "kind": str, "action": str, "target": str},
+        keep_default_na=False,
+    )
+    df["action"] = df["action"].replace("", "none")
+    return df
+
+
+def read(path: PathLike, format: Optional[str] = None, fps: float = 25.0) -> pd.DataFrame:
+    """Reads any file crowdfit reads as a DataFrame.
+
+    ``format`` is one of csv, vsp, eth, scene, sqlite (JuPedSim), ndjson (TrajNet++) or
+    vadere; guessed from the name when None. ``fps`` is the frame rate of a CSV file, or
+    the rate vsp and obsmat files are resampled to.
+    """
+    return _from_text(_crowdfit.read_text(os.fspath(path), format, fps))
+
+
+def storefront(seconds: float = 60.0, seed: int = 1) -> pd.DataFrame:
+    """crowdfit's built-in store-front scene (a 24 m x 4 m sidewalk with shop windows,
+    people walking alone and in groups, tagged by its behaviour model): the demo's
+    training data, as a DataFrame. The same seed gives the same scene."""
+    return _from_text(_crowdfit.storefront_text(float(seconds), int(seed)))
+
+
+def plaza(seconds: float = 60.0, seed: int = 1) -> pd.DataFrame:
+    """The plaza scene (a 30 m x 5 m square with stalls, its own behaviour conventions:
+    people slow down to look back or down), tagged, as a DataFrame."""
+    return _from_text(_crowdfit.plaza_text(float(seconds), int(seed)))
+
+
+def write(df: pd.DataFrame, path: PathLike, fps: float = 25.0) -> None:
+    """Writes a DataFrame in the format ``path``'s name says: ``.csv``, ``.ndjson``
+    (TrajNet++) or ``.sqlite``/``.db`` (JuPedSim, actions in the ``crowdfit_actions``
+    table). The file is replaced atomically."""
+    _crowdfit.write_text(_to_text(df), os.fspath(path), fps)
+
+
+def _as_paths(inputs: Sequence[Table], scratch: str) -> List[str]:
+    paths = []
+    for i, x in enumerate(inputs):
+        if isinstance(x, pd.DataFrame):
+            p = os.path.join(scratch, f"input{i:02d}.csv")
+            with open(p, "w", encoding="utf-8") as f:
+                f.write(_to_text(x))
+            paths.append(p)
+        else:
+            paths.append(os.fspath(x))
+    return paths
+
+
+def preprocess(
+    inputs: Union[Table, Sequence[Table]], out: PathLike, tune: bool = False, force: bool = False
+) -> Graph:
+    """Builds an action graph from annotated trajectories (paths or DataFrames) into the
+    folder ``out``, each stage cached there as ``crowdfit preprocess`` does; with
+    ``tune=True`` the parameters are first tuned by cross-validation. Returns the graph."""
+    if isinstance(inputs, (str, os.PathLike, pd.DataFrame)):
+        inputs = [inputs]
+    out = os.fspath(out)
+    os.makedirs(out, exist_ok=True)
+    # DataFrames are written inside `out` so the stages' caches see the same paths again.
+    scratch = os.path.join(out, "inputs")
+    if any(isinstance(x, pd.DataFrame) for x in inputs):
+        os.makedirs(scratch, exist_ok=True)
+    graph = _crowdfit.preprocess(_as_paths(list(inputs), scratch), out, tune, force)
+    return Graph.load(graph)
+
+
+def fit(
+    graph: Graph,
+    df: pd.DataFrame,
+    seed: int = 1,
+    method: str = "graph",
+    fps: Optional[float] = None,
+) -> pd.DataFrame:
+    """Tags every person of ``df`` with actions from ``graph``: returns ``df``'s rows with
+    ``action`` and ``target`` replaced by the fitted ones (other columns kept).
+
+    ``method`` is graph, random, random-vm or prior (the baselines); ``fps`` is the
+    table's frame rate (default: the graph's). The same seed gives the same tags."""
+    if not isinstance(graph, Graph):
+        raise TypeError(f"expected a crowdfit.Graph, got {type(graph).__name__}")
+    fitted = _from_text(_crowdfit.fit_text(graph, _to_text(df), seed, method, fps))
+    extra = [
+        c for c in df.columns if c not in ("frame", "id", "kind", "x", "y", "action", "target")
+    ]
+    if not extra:
+        return fitted
+    # Carry the input's other columns over, row by row.
+    left = df[["frame", "id", *extra]].assign(id=df["id"].astype(str))
+    return fitted.merge(left, on=["frame", "id"], how="left")
+
+
+def evaluate(truth: Table, fitted: Table, fps: float = 25.0) -> Dict[str, Any]:
+    """The ``crowdfit eval`` figures of ``fitted`` against ``truth`` (DataFrames or
+    paths): ``tv_distance``, ``mean_length_error``, ``thin_air_rate``, ``instance_ratio``,
+    ``context_tv``; ``contexts`` (per stimulus context its frames, the none share of the
+    truth and of the fit, and the TV of the action shares); ``length_errors`` per action;
+    and ``truth`` / ``fitted``, each table's per-action share, mean length and instances."""
+
+    def text(x: Table) -> str:
+        if isinstance(x, pd.DataFrame):
+            return _to_text(x)
+        return _crowdfit.read_text(os.fspath(x), None, fps)
+
+    raw = json.loads(_crowdfit.evaluate_json(text(truth), text(fitted), fps))
+    s = raw["against_truth"][0]["summary"]
+    return {
+        "tv_distance": s["tv_distance"],
+        "mean_length_error": s["mean_length_error"],
+        "thin_air_rate": s["thin_air_rate"],
+        "instance_ratio": s["instance_ratio"],
+        "context_tv": s["context"]["tv"],
+        "contexts": s["context"]["rows"],
+        "length_errors": {a: e for a, e in s["length_errors"]},
+        "truth": raw["files"][0],
+        "fitted": raw["files"][1],
+    }
+
+
+class Step:
+    """The tags of one :meth:`Fitter.advance`, aligned with the ids passed."""
+
+    __slots__ = ("_raw", "_names")
+
+    def __init__(self, raw: Any, names: np.ndarray) -> None:
+        self._raw = raw
+        self._names = names
+
+    @property
+    def action_ids(self) -> np.ndarray:
+        """Per agent, the index of its action in ``graph.actions`` (0: none), uint16."""
+        return self._raw.action_ids
+
+    @property
+    def actions(self) -> np.ndarray:
+        """Per agent, its action's name ("none" for no action)."""
+        return self._names[self._raw.action_ids]
+
+    @property
+    def targets(self) -> np.ndarray:
+        """Per agent, the id of whom or what its action is directed at (-1: nothing)."""
+        return self._raw.targets
+
+    @property
+    def target_kinds(self) -> np.ndarray:
+        """Per agent: 0 no target, 1 an agent, 2 a POI."""
+        return self._raw.target_kinds
+
+    @property
+    def events(self) -> List[Tuple[int, str, Optional[int], str]]:
+        """(agent, action, target or None, "started" | "ended") in the order they happened."""
+        return self._raw.events
+
+    @property
+    def frames(self) -> int:
+        """Graph frames the call ran (0 when the host ticks faster than the graph)."""
+        return self._raw.frames
+
+
+class Fitter:
+    """The live fitter: feed agents' positions every frame, read their action tags.
+
+    ``Fitter(graph, seed=1, method="graph", explain=False)``. Deterministic: the same
+    graph, seed and calls give the same tags.
+    """
+
+    def __init__(
+        self, graph: Graph, seed: int = 1, method: str = "graph", explain: bool = False
+    ) -> None:
+        if not isinstance(graph, Graph):
+            raise TypeError(f"expected a crowdfit.Graph, got {type(graph).__name__}")
+        self.graph = graph
+        self._inner = _crowdfit.Fitter(graph, seed, method, explain)
+        self._names = np.asarray(graph.actions, dtype=object)
+
+    def advance(
+        self,
+        dt: float,
+        ids: Any,
+        positions: Any,
+        headings: Any = None,
+        pois: Optional[Tuple[Any, Any]] = None,
+    ) -> Step:
+        """Advances the clock by ``dt`` seconds with the agents present now.
+
+        ``ids``: integer array of shape (N,); ``positions``: float array (N, 2) in metres;
+        ``headings``: optional (N, 2); ``pois``: optional ``(ids (M,), positions (M, 2))``.
+        An agent missing from ``ids`` has left. Arrays already int64 / float64 and
+        C-contiguous are read without a copy."""
+        ids = np.ascontiguousarray(ids, dtype=np.int64)
+        positions = np.ascontiguousarray(positions, dtype=np.float64)
+        if ids.ndim != 1:
+            raise CrowdfitError(f"ids must have shape (N,), got {ids.shape}")
+        if positions.ndim != 2:
+            raise CrowdfitError(f"positions must have shape (N, 2), got {positions.shape}")
+        if headings is not None:
+            headings = np.ascontiguousarray(headings, dtype=np.float64)
+            if headings.ndim != 2:
+                raise CrowdfitError(f"headings must have shape (N, 2), got {headings.shape}")
+        if pois is not None:
+            pids, ppos = pois
+            pois = (
+                np.ascontiguousarray(pids, dtype=np.int64),
+                np.ascontiguousarray(ppos, dtype=np.float64).reshape(-1, 2),
+            )
+        return Step(self._inner.advance(float(dt), ids, positions, headings, pois), self._names)
+
+    def explain(self, agent: int) -> Optional[Dict[str, Any]]:
+        """The agent's last decision explained (each candidate's score, probability and
+        validity, the training examples behind it), or None (made without
+        ``explain=True``, or the agent has not decided)."""
+        j = self._inner.explain_json(int(agent))
+        return None if j is None else json.loads(j)
+
+    def locomotion(self, agent: int) -> Optional[Dict[str, Any]]:
+        """What the agent's current action does to walking: ``speed_factor`` (scale its
+        speed by it), ``stop_share``, ``mean_speed_mps``, ``facing``; None if absent."""
+        return self._inner.locomotion(int(agent))
+
+    def speed_factors(self, ids: Any) -> np.ndarray:
+        """Every agent's current speed factor at once (1 for an agent not present)."""
+        return self._inner.speed_factors(np.ascontiguousarray(ids, dtype=np.int64))
+
+    def set_weight(self, action: str, weight: float, agent: Optional[int] = None) -> None:
+        """Scales ``action``'s score for every agent, or for ``agent`` alone. Validity
+        holds whatever the weights."""
+        self._inner.set_weight(action, float(weight), None if agent is None else int(agent))
+
+    @property
+    def time(self) -> Optional[float]:
+        """The host time of the last call, in seconds (None before the first)."""
+        return self._inner.time
+
+
+def to_pedpy(df: pd.DataFrame, fps: float = 25.0) -> Any:
+    """The people of ``df`` as a ``pedpy.TrajectoryData`` (pedpy is an optional import);
+    the actions stay in ``df``."""
+    import pedpy  # optional dependency
+
+    people = df[df["kind"] != "poi"] if "kind" in df.columns else df
+    ids = people["id"].astype(str)
+    codes = {k: i for i, k in enumerate(sorted(set(ids)))}
+    data = pd.DataFrame(
+        {
+            "id": ids.map(codes).astype(int),
+            "frame": people["frame"].astype(int),
+            "x": people["x"].astype(float),
+            "y": people["y"].astype(float),
+        }
+    )
+    return pedpy.TrajectoryData(data=data, frame_rate=fps)
+
+
+def from_pedpy(traj: Any) -> pd.DataFrame:
+    """A ``pedpy.TrajectoryData`` as a crowdfit DataFrame (every row a person, action
+    "none"); its frame rate is ``traj.frame_rate``."""
+    d = traj.data
+    return pd.DataFrame(
+        {
+            "frame": d["frame"].astype(int),
+            "id": d["id"].astype(str),
+            "kind": "person",
+            "x": d["x"].astype(float),
+            "y": d["y"].astype(float),
+            "action": "none",
+        }
+    )

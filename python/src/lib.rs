@@ -1,0 +1,630 @@
+//! `crowdfit._crowdfit`: the Rust side of the Python package (`python/crowdfit`).
+//!
+//! Tables cross the boundary as annotated CSV text (`frame,id,kind,x,y,action[,target]`,
+//! `docs/formats.md`), which the Python side turns into pandas DataFrames; the live
+//! [`Fitter`] takes and returns numpy arrays. Every Rust error becomes a
+//! `crowdfit.CrowdfitError` (a `ValueError`) whose message is the Rust error's, or a
+//! `FileNotFoundError` for a missing file. Preprocessing, fitting and `advance` run with
+//! the GIL released.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use crowdfit_pipeline::eval::{Measured, ReportFormat, report};
+use crowdfit_pipeline::inputs::{Format, load_scene, load_targets, write_scene};
+use crowdfit_pipeline::params::{ImportParams, PreprocessOptions};
+use crowdfit_pipeline::runtime::{
+    AgentInput, EventKind, Fitter as RtFitter, FitterParams, Graph as RtGraph, Method, PoiInput,
+    TargetId,
+};
+use crowdfit_pipeline::traj::{CsvOptions, Scene, read_csv_str, read_targets_str};
+use crowdfit_pipeline::{Quiet, stages, tune};
+use glam::DVec2;
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+
+create_exception!(
+    _crowdfit,
+    CrowdfitError,
+    PyValueError,
+    "An error of crowdfit: bad input, a bad file, an unknown action."
+);
+
+/// The error and its causes, as one message.
+fn err(e: impl std::error::Error) -> PyErr {
+    let mut msg = e.to_string();
+    let mut src = e.source();
+    while let Some(s) = src {
+        let t = s.to_string();
+        if !msg.contains(&t) {
+            msg.push_str(": ");
+            msg.push_str(&t);
+        }
+        src = s.source();
+    }
+    CrowdfitError::new_err(msg)
+}
+
+/// A FileNotFoundError naming `path` when it does not exist.
+fn exists(path: &Path) -> PyResult<()> {
+    if path.exists() || path == Path::new("-") {
+        Ok(())
+    } else {
+        Err(PyFileNotFoundError::new_err(format!(
+            "{}: no such file",
+            path.display()
+        )))
+    }
+}
+
+fn format_of(name: Option<&str>) -> PyResult<Option<Format>> {
+    let Some(n) = name else {
+        return Ok(None);
+    };
+    Ok(Some(match n.to_ascii_lowercase().as_str() {
+        "csv" => Format::Csv,
+        "vsp" => Format::Vsp,
+        "eth" | "obsmat" => Format::Eth,
+        "scene" => Format::Scene,
+        "sqlite" | "jupedsim" => Format::Jupedsim,
+        "ndjson" | "trajnet" => Format::Trajnet,
+        "vadere" => Format::Vadere,
+        other => {
+            return Err(CrowdfitError::new_err(format!(
+                "unknown format `{other}`; expected csv, vsp, eth, scene, sqlite, ndjson or vadere"
+            )));
+        }
+    }))
+}
+
+fn positive_fps(fps: f64) -> PyResult<f64> {
+    if fps > 0.0 && fps.is_finite() {
+        Ok(fps)
+    } else {
+        Err(CrowdfitError::new_err(format!(
+            "fps must be a positive number of frames per second, got {fps}"
+        )))
+    }
+}
+
+/// A table's CSV text as a scene with its targets.
+type Tagged = (Scene, Option<Vec<Vec<Option<String>>>>);
+
+fn scene_of_text(text: &str, fps: f64) -> PyResult<Tagged> {
+    let name = Path::new("<DataFrame>");
+    let opts = CsvOptions {
+        fps: positive_fps(fps)?,
+        ..CsvOptions::default()
+    };
+    let (scene, _) = read_csv_str(name, text, opts).map_err(err)?;
+    let targets = read_targets_str(name, text, &scene).map_err(err)?;
+    Ok((scene, targets))
+}
+
+fn text_of(scene: &Scene, targets: Option<&[Vec<Option<String>>]>) -> PyResult<String> {
+    crowdfit_pipeline::traj::write_csv_string(scene, targets).map_err(err)
+}
+
+/// read_text(path, format=None, fps=25.0) -> str: any file crowdfit reads, as annotated
+/// CSV text (with its `target` column when the file has one).
+#[pyfunction]
+#[pyo3(signature = (path, format=None, fps=25.0))]
+fn read_text(py: Python<'_>, path: PathBuf, format: Option<&str>, fps: f64) -> PyResult<String> {
+    exists(&path)?;
+    let p = ImportParams {
+        format: format_of(format)?,
+        fps: positive_fps(fps)?,
+        ..ImportParams::default()
+    };
+    py.detach(|| {
+        let scene = load_scene(&path, &p, None).map_err(err)?.scene;
+        let targets = load_targets(&path, &scene).map_err(err)?;
+        text_of(&scene, targets.as_deref())
+    })
+}
+
+/// write_text(text, path, fps=25.0): annotated CSV text written in the format `path`'s
+/// name says (.csv, .ndjson, .sqlite/.db), atomically.
+#[pyfunction]
+#[pyo3(signature = (text, path, fps=25.0))]
+fn write_text(py: Python<'_>, text: &str, path: PathBuf, fps: f64) -> PyResult<()> {
+    let (scene, targets) = scene_of_text(text, fps)?;
+    py.detach(|| write_scene(&path, &scene, targets.as_deref()).map_err(err))
+}
+
+/// preprocess(inputs, out, tune=False, force=False) -> str: the whole pipeline into folder
+/// `out` (each stage cached); returns the graph artifact's path.
+#[pyfunction]
+#[pyo3(signature = (inputs, out, tune=false, force=false))]
+fn preprocess(
+    py: Python<'_>,
+    inputs: Vec<PathBuf>,
+    out: PathBuf,
+    tune: bool,
+    force: bool,
+) -> PyResult<String> {
+    if inputs.is_empty() {
+        return Err(CrowdfitError::new_err(
+            "preprocess needs at least one input",
+        ));
+    }
+    for i in &inputs {
+        exists(i)?;
+    }
+    py.detach(|| {
+        let mut o = PreprocessOptions::default();
+        if tune {
+            let t = tune::TuneOptions {
+                base: o,
+                ..tune::TuneOptions::default()
+            };
+            let r = tune::tune(&inputs, &t, &out, force, &Quiet).map_err(err)?;
+            tune::write_report(&r, &out).map_err(err)?;
+            o = r.options;
+        }
+        let done = stages::preprocess(&inputs, &o, &out, force, &Quiet).map_err(err)?;
+        Ok(done.graph.display().to_string())
+    })
+}
+
+/// An action graph: what `preprocess` makes and a fitter runs over.
+#[pyclass(name = "Graph", module = "crowdfit._crowdfit", frozen)]
+struct Graph {
+    inner: Arc<RtGraph>,
+}
+
+#[pymethods]
+impl Graph {
+    /// Graph.load(path) -> Graph: reads a graph artifact (`graph.bin`).
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        exists(&path)?;
+        let g = py.detach(|| RtGraph::load(&path).map_err(err))?;
+        Ok(Self { inner: Arc::new(g) })
+    }
+
+    /// Graph.from_bytes(b) -> Graph: a graph artifact's bytes.
+    #[staticmethod]
+    fn from_bytes(b: &[u8]) -> PyResult<Self> {
+        let g = RtGraph::from_bytes(b).map_err(err)?;
+        Ok(Self { inner: Arc::new(g) })
+    }
+
+    /// The action names, `none` first.
+    #[getter]
+    fn actions(&self) -> Vec<String> {
+        self.inner.actions().names().to_vec()
+    }
+
+    /// Frames per second of the graph.
+    #[getter]
+    fn fps(&self) -> f64 {
+        self.inner.fps()
+    }
+
+    /// graph.locomotion(action) -> dict: what the action does to walking, learned from the
+    /// training tracks (speed_factor, stop_share, mean_speed_mps, facing, frames).
+    fn locomotion<'py>(&self, py: Python<'py>, action: &str) -> PyResult<Bound<'py, PyDict>> {
+        let id = self.inner.action_id(action).ok_or_else(|| {
+            CrowdfitError::new_err(format!(
+                "unknown action `{action}`; the graph has {}",
+                self.inner.actions().names().join(", ")
+            ))
+        })?;
+        locomotion_dict(py, &self.inner.locomotion(id))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Graph({} actions at {} fps)",
+            self.inner.actions().len(),
+            self.inner.fps()
+        )
+    }
+}
+
+fn locomotion_dict<'py>(
+    py: Python<'py>,
+    l: &crowdfit_pipeline::runtime::Locomotion,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("speed_factor", l.speed_factor)?;
+    d.set_item("stop_share", l.stop_share)?;
+    d.set_item("mean_speed_mps", l.mean_speed_mps)?;
+    d.set_item("facing", l.facing)?;
+    d.set_item("frames", l.frames)?;
+    Ok(d)
+}
+
+fn method_of(m: &str) -> PyResult<Method> {
+    Ok(match m {
+        "graph" => Method::Graph,
+        "random" => Method::Random,
+        "random-vm" | "random_vm" => Method::RandomValidity,
+        "prior" => Method::Prior,
+        other => {
+            return Err(CrowdfitError::new_err(format!(
+                "unknown method `{other}`; expected graph, random, random-vm or prior"
+            )));
+        }
+    })
+}
+
+/// fit_text(graph, text, seed=1, method="graph", fps=None) -> str: the table's tracks
+/// tagged by `graph` (annotated CSV text with `action` and `target`).
+#[pyfunction]
+#[pyo3(signature = (graph, text, seed=1, method="graph", fps=None))]
+fn fit_text(
+    py: Python<'_>,
+    graph: &Graph,
+    text: &str,
+    seed: u64,
+    method: &str,
+    fps: Option<f64>,
+) -> PyResult<String> {
+    let fps = fps.unwrap_or(graph.inner.fps());
+    let (scene, _) = scene_of_text(text, fps)?;
+    let params = FitterParams::default()
+        .with_seed(seed)
+        .with_method(method_of(method)?);
+    let g = Arc::clone(&graph.inner);
+    py.detach(|| {
+        let (fitted, targets) =
+            crowdfit_pipeline::fit::fit_scene(g, &scene, params, &[], &Quiet).map_err(err)?;
+        text_of(&fitted, Some(&targets))
+    })
+}
+
+/// evaluate_json(truth, fitted, fps=25.0) -> str: the `crowdfit eval` figures of the
+/// fitted table against the truth, as JSON.
+#[pyfunction]
+#[pyo3(signature = (truth, fitted, fps=25.0))]
+fn evaluate_json(truth: &str, fitted: &str, fps: f64) -> PyResult<String> {
+    let (ts, tt) = scene_of_text(truth, fps)?;
+    let (fs, ft) = scene_of_text(fitted, fps)?;
+    let t = Measured::of("truth", &ts, tt.as_ref());
+    let f = Measured::of("fitted", &fs, ft.as_ref());
+    report(&t, &[f], ReportFormat::Json).map_err(err)
+}
+
+/// The tags of one `advance`, aligned with the ids passed.
+#[pyclass(name = "Step", module = "crowdfit._crowdfit", frozen)]
+struct Step {
+    /// Per agent, the index of its action in `graph.actions` (0: none).
+    #[pyo3(get)]
+    action_ids: Py<PyArray1<u16>>,
+    /// Per agent, the id of whom or what its action is directed at (-1: nothing).
+    #[pyo3(get)]
+    targets: Py<PyArray1<i64>>,
+    /// Per agent, what the target is: 0 nothing, 1 an agent, 2 a POI.
+    #[pyo3(get)]
+    target_kinds: Py<PyArray1<u8>>,
+    /// (agent, action, target or None, "started" | "ended"), in order.
+    #[pyo3(get)]
+    events: Vec<(i64, String, Option<i64>, &'static str)>,
+    /// Graph frames the call ran.
+    #[pyo3(get)]
+    frames: u32,
+}
+
+/// The live fitter: feed agent positions every frame, read action tags.
+#[pyclass(name = "Fitter", module = "crowdfit._crowdfit")]
+struct Fitter {
+    inner: RtFitter,
+    graph: Arc<RtGraph>,
+    /// Reused per call: the agents in input order.
+    input: Vec<AgentInput>,
+    order: Vec<(u64, usize)>,
+}
+
+fn target_pair(t: Option<TargetId>) -> (i64, u8) {
+    match t {
+        None => (-1, 0),
+        Some(TargetId::Agent(a)) => (a as i64, 1),
+        Some(TargetId::Poi(p)) => (p as i64, 2),
+    }
+}
+
+fn id_u64(id: i64) -> PyResult<u64> {
+    u64::try_from(id).map_err(|_| CrowdfitError::new_err(format!("agent id {id} is negative")))
+}
+
+#[pymethods]
+impl Fitter {
+    #[new]
+    #[pyo3(signature = (graph, seed=1, method="graph", explain=false))]
+    fn new(graph: &Graph, seed: u64, method: &str, explain: bool) -> PyResult<Self> {
+        let params = FitterParams::default()
+            .with_seed(seed)
+            .with_method(method_of(method)?)
+            .with_explain(explain);
+        let inner = RtFitter::new(Arc::clone(&graph.inner), params).map_err(err)?;
+        Ok(Self {
+            inner,
+            graph: Arc::clone(&graph.inner),
+            input: Vec::new(),
+            order: Vec::new(),
+        })
+    }
+
+    /// advance(dt, ids, positions, headings=None, pois=None) -> Step: advances the clock
+    /// by `dt` seconds with the agents present now (ids: int64 array (N,), positions:
+    /// float64 array (N, 2) in metres; headings optional (N, 2); pois: optional
+    /// (ids (M,), positions (M, 2))). An agent missing from `ids` has left.
+    #[pyo3(signature = (dt, ids, positions, headings=None, pois=None))]
+    fn advance<'py>(
+        &mut self,
+        py: Python<'py>,
+        dt: f64,
+        ids: PyReadonlyArray1<'py, i64>,
+        positions: PyReadonlyArray2<'py, f64>,
+        headings: Option<PyReadonlyArray2<'py, f64>>,
+        pois: Option<(PyReadonlyArray1<'py, i64>, PyReadonlyArray2<'py, f64>)>,
+    ) -> PyResult<Step> {
+        let ids = ids.as_array();
+        let pos = positions.as_array();
+        let n = ids.len();
+        if pos.shape() != [n, 2] {
+            return Err(CrowdfitError::new_err(format!(
+                "positions must have shape ({n}, 2) for {n} ids, got {:?}",
+                pos.shape()
+            )));
+        }
+        let heads = headings.as_ref().map(|h| h.as_array());
+        if let Some(h) = &heads
+            && h.shape() != [n, 2]
+        {
+            return Err(CrowdfitError::new_err(format!(
+                "headings must have shape ({n}, 2) for {n} ids, got {:?}",
+                h.shape()
+            )));
+        }
+        self.input.clear();
+        for k in 0..n {
+            let heading = heads.as_ref().map(|h| DVec2::new(h[[k, 0]], h[[k, 1]]));
+            self.input.push(AgentInput {
+                id: id_u64(ids[k])?,
+                pos: DVec2::new(pos[[k, 0]], pos[[k, 1]]),
+                heading,
+            });
+        }
+        let mut poi_in = Vec::new();
+        if let Some((pi, pp)) = &pois {
+            let (pi, pp) = (pi.as_array(), pp.as_array());
+            if pp.shape() != [pi.len(), 2] {
+                return Err(CrowdfitError::new_err(format!(
+                    "POI positions must have shape ({}, 2), got {:?}",
+                    pi.len(),
+                    pp.shape()
+                )));
+            }
+            for k in 0..pi.len() {
+                poi_in.push(PoiInput {
+                    id: id_u64(pi[k])?,
+                    pos: DVec2::new(pp[[k, 0]], pp[[k, 1]]),
+                });
+            }
+        }
+        // Tags come sorted by id: map them back to the input order.
+        self.order.clear();
+        self.order
+            .extend(self.input.iter().enumerate().map(|(k, a)| (a.id, k)));
+        self.order.sort_unstable();
+        let (inner, input, order) = (&mut self.inner, &self.input, &self.order);
+        let graph = &self.graph;
+        let (actions, targets, kinds, events, frames) = py.detach(|| {
+            let step = inner.advance(dt, input, &poi_in).map_err(err)?;
+            let mut actions = vec![0u16; n];
+            let mut targets = vec![-1i64; n];
+            let mut kinds = vec![0u8; n];
+            for (&(_, tag), &(_, k)) in step.tags.iter().zip(order) {
+                actions[k] = tag.action.0;
+                (targets[k], kinds[k]) = target_pair(tag.target);
+            }
+            let events: Vec<_> = step
+                .events
+                .iter()
+                .map(|e| {
+                    let (t, kind) = target_pair(e.target);
+                    (
+                        e.agent as i64,
+                        graph.action_name(e.action).to_owned(),
+                        (kind != 0).then_some(t),
+                        match e.kind {
+                            EventKind::Started => "started",
+                            EventKind::Ended => "ended",
+                        },
+                    )
+                })
+                .collect();
+            Ok::<_, PyErr>((actions, targets, kinds, events, step.frames))
+        })?;
+        Ok(Step {
+            action_ids: actions.into_pyarray(py).unbind(),
+            targets: targets.into_pyarray(py).unbind(),
+            target_kinds: kinds.into_pyarray(py).unbind(),
+            events,
+            frames,
+        })
+    }
+
+    /// locomotion(agent) -> dict | None: what the agent's current action does to walking
+    /// (speed_factor, stop_share, ...); None for an agent not present.
+    fn locomotion<'py>(&self, py: Python<'py>, agent: i64) -> PyResult<Option<Bound<'py, PyDict>>> {
+        match self.inner.locomotion(id_u64(agent)?) {
+            None => Ok(None),
+            Some(l) => locomotion_dict(py, &l).map(Some),
+        }
+    }
+
+    /// speed_factors(ids) -> float64 array: each agent's current speed factor (1 for an
+    /// agent not present), for a host that scales every agent's speed each frame.
+    fn speed_factors<'py>(
+        &self,
+        py: Python<'py>,
+        ids: PyReadonlyArray1<'py, i64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let ids = ids.as_array();
+        let mut out = Vec::with_capacity(ids.len());
+        for &id in ids {
+            out.push(
+                self.inner
+                    .locomotion(id_u64(id)?)
+                    .map_or(1.0, |l| l.speed_factor),
+            );
+        }
+        Ok(out.into_pyarray(py))
+    }
+
+    /// explain_json(agent) -> str | None: the agent's last decision explained, as JSON
+    /// (`crowdfit fit --explain`'s lines); None unless the fitter was made with
+    /// `explain=True` and the agent has decided.
+    fn explain_json(&self, agent: i64) -> PyResult<Option<String>> {
+        let Some(e) = self.inner.explain(id_u64(agent)?) else {
+            return Ok(None);
+        };
+        let names = std::collections::HashMap::new();
+        crowdfit_pipeline::fit::explanation_json(&self.graph, e, &names)
+            .map(Some)
+            .map_err(err)
+    }
+
+    /// set_weight(action, weight, agent=None): scales an action's score for every agent,
+    /// or for one agent when given.
+    #[pyo3(signature = (action, weight, agent=None))]
+    fn set_weight(&mut self, action: &str, weight: f64, agent: Option<i64>) -> PyResult<()> {
+        match agent {
+            None => self.inner.set_action_weight(action, weight),
+            Some(a) => self.inner.set_agent_weight(id_u64(a)?, action, weight),
+        }
+        .map_err(err)
+    }
+
+    /// The host time of the last call, in seconds (None before the first).
+    #[getter]
+    fn time(&self) -> Option<f64> {
+        self.inner.time()
+    }
+}
+
+fn check_seconds(seconds: f64) -> PyResult<f64> {
+    if seconds > 0.0 && seconds <= 86_400.0 {
+        Ok(seconds)
+    } else {
+        Err(CrowdfitError::new_err(format!(
+            "seconds must be in (0, 86400], got {seconds}"
+        )))
+    }
+}
+
+/// storefront_text(seconds=60.0, seed=1) -> str: crowdfit's built-in store-front scene
+/// (the demo's training scene, tagged by its behaviour model) as annotated CSV text.
+#[pyfunction]
+#[pyo3(signature = (seconds=60.0, seed=1))]
+fn storefront_text(py: Python<'_>, seconds: f64, seed: u64) -> PyResult<String> {
+    let seconds = check_seconds(seconds)?;
+    py.detach(|| {
+        use crowdfit_pipeline::sim::storefront::{StorefrontParams, generate};
+        let p = StorefrontParams {
+            seconds,
+            ..StorefrontParams::default()
+        };
+        let g = generate(&p, seed);
+        text_of(&g.scene, Some(&g.targets))
+    })
+}
+
+/// plaza_text(seconds=60.0, seed=1) -> str: the plaza scene (a 30 m x 5 m square with
+/// stalls, tagged by the plaza's own conventions, `docs/annotators.md`) as annotated CSV.
+#[pyfunction]
+#[pyo3(signature = (seconds=60.0, seed=1))]
+fn plaza_text(py: Python<'_>, seconds: f64, seed: u64) -> PyResult<String> {
+    let seconds = check_seconds(seconds)?;
+    py.detach(|| {
+        use crowdfit_pipeline::sim::plaza::{PlazaParams, generate};
+        let p = PlazaParams {
+            seconds,
+            ..PlazaParams::default()
+        };
+        let g = generate(&p, seed);
+        text_of(&g.scene, Some(&g.targets))
+    })
+}
+
+/// time_rust_advance(graph, dt, ids, positions, seed=1) -> float: seconds the Rust
+/// `Fitter::advance` takes over the frames of `positions` (shape (F, N, 2), agents `ids`
+/// (N,)), the loop entirely in Rust: what `python/bench.py` compares the Python loop with.
+#[pyfunction]
+#[pyo3(signature = (graph, dt, ids, positions, seed=1))]
+fn time_rust_advance<'py>(
+    py: Python<'py>,
+    graph: &Graph,
+    dt: f64,
+    ids: PyReadonlyArray1<'py, i64>,
+    positions: numpy::PyReadonlyArray3<'py, f64>,
+    seed: u64,
+) -> PyResult<f64> {
+    let ids = ids.as_array();
+    let pos = positions.as_array();
+    let (frames, n) = (pos.shape()[0], pos.shape()[1]);
+    if n != ids.len() || pos.shape()[2] != 2 {
+        return Err(CrowdfitError::new_err(format!(
+            "positions must have shape (F, {}, 2), got {:?}",
+            ids.len(),
+            pos.shape()
+        )));
+    }
+    let mut crowd = Vec::with_capacity(frames);
+    for f in 0..frames {
+        let mut frame = Vec::with_capacity(n);
+        for k in 0..n {
+            frame.push(AgentInput {
+                id: id_u64(ids[k])?,
+                pos: DVec2::new(pos[[f, k, 0]], pos[[f, k, 1]]),
+                heading: None,
+            });
+        }
+        crowd.push(frame);
+    }
+    let mut fitter = RtFitter::new(
+        Arc::clone(&graph.inner),
+        FitterParams::default().with_seed(seed),
+    )
+    .map_err(err)?;
+    py.detach(|| {
+        let start = std::time::Instant::now();
+        for frame in &crowd {
+            std::hint::black_box(fitter.advance(dt, frame, &[]).map_err(err)?.tags.len());
+        }
+        Ok(start.elapsed().as_secs_f64())
+    })
+}
+
+/// file_bytes(path) -> bytes: a file's bytes (for Graph.from_bytes round trips).
+#[pyfunction]
+fn file_bytes<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyBytes>> {
+    exists(&path)?;
+    let b = std::fs::read(&path).map_err(err)?;
+    Ok(PyBytes::new(py, &b))
+}
+
+#[pymodule]
+fn _crowdfit(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("CrowdfitError", m.py().get_type::<CrowdfitError>())?;
+    m.add_function(wrap_pyfunction!(read_text, m)?)?;
+    m.add_function(wrap_pyfunction!(write_text, m)?)?;
+    m.add_function(wrap_pyfunction!(preprocess, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_text, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(file_bytes, m)?)?;
+    m.add_function(wrap_pyfunction!(storefront_text, m)?)?;
+    m.add_function(wrap_pyfunction!(plaza_text, m)?)?;
+    m.add_function(wrap_pyfunction!(time_rust_advance, m)?)?;
+    m.add_class::<Graph>()?;
+    m.add_class::<Fitter>()?;
+    m.add_class::<Step>()?;
+    Ok(())
+}

@@ -1,0 +1,248 @@
+"""The crowdfit Python package: every function, DataFrame round trips and bad input.
+
+Run after `pip install ./python`: `python -m pytest python/tests`.
+"""
+
+import os
+import sqlite3
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import crowdfit
+
+
+@pytest.fixture(scope="module")
+def train() -> pd.DataFrame:
+    return crowdfit.storefront(seconds=120, seed=1)
+
+
+@pytest.fixture(scope="module")
+def graph(train, tmp_path_factory) -> crowdfit.Graph:
+    return crowdfit.preprocess(train, tmp_path_factory.mktemp("g"))
+
+
+@pytest.fixture(scope="module")
+def held() -> pd.DataFrame:
+    return crowdfit.storefront(seconds=40, seed=2)
+
+
+def test_storefront_is_a_tagged_table(train):
+    assert list(train.columns[:6]) == ["frame", "id", "kind", "x", "y", "action"]
+    people = train[train.kind == "person"]
+    assert people.id.nunique() > 10
+    assert (train.kind == "poi").any()
+    acting = people[people.action != "none"]
+    assert 0.05 < len(acting) / len(people) < 0.95
+    # The same seed, the same scene; another, another.
+    pd.testing.assert_frame_equal(train, crowdfit.storefront(seconds=120, seed=1))
+    assert not train.equals(crowdfit.storefront(seconds=120, seed=3))
+
+
+@pytest.mark.parametrize("ext", ["csv", "ndjson", "sqlite"])
+def test_write_then_read_round_trips(train, tmp_path, ext):
+    path = tmp_path / f"scene.{ext}"
+    crowdfit.write(train, path)
+    back = crowdfit.read(path)
+    people = train[train.kind == "person"]
+    got = back[back.kind == "person"]
+    assert len(got) == len(people)
+    if ext == "csv":
+        m = people.merge(got, on=["frame", "id"], suffixes=("", "_b"))
+        assert len(m) == len(people)
+        assert np.allclose(m.x, m.x_b, atol=1e-6) and np.allclose(m.y, m.y_b, atol=1e-6)
+        assert (m.action == m.action_b).all()
+        assert set(back[back.kind == "poi"].id) == set(train[train.kind == "poi"].id)
+    else:
+        # The other formats number people; TrajNet++ keeps millimetres.
+        assert np.allclose(np.sort(got.x.to_numpy()), np.sort(people.x.to_numpy()), atol=1e-3)
+
+
+def test_graph_load_bytes_actions_fps_locomotion(graph, tmp_path_factory, train):
+    assert graph.actions[0] == "none"
+    assert "phone" in graph.actions and "talk_left" in graph.actions
+    assert graph.fps == 25.0
+    loco = graph.locomotion("phone")
+    assert set(loco) >= {"speed_factor", "stop_share", "mean_speed_mps", "facing", "frames"}
+    assert 0.0 < loco["speed_factor"] < 2.0 and loco["frames"] > 0
+    d = tmp_path_factory.mktemp("g2")
+    g = crowdfit.preprocess([train], d)
+    path = os.path.join(d, "graph.bin")
+    again = crowdfit.Graph.load(path)
+    from_bytes = crowdfit.Graph.from_bytes(open(path, "rb").read())
+    assert again.actions == from_bytes.actions == g.actions == graph.actions
+    with pytest.raises(crowdfit.CrowdfitError, match="unknown action"):
+        graph.locomotion("juggle")
+
+
+def test_preprocess_takes_paths_and_caches(train, tmp_path):
+    src = tmp_path / "train.csv"
+    crowdfit.write(train, src)
+    out = tmp_path / "g"
+    g = crowdfit.preprocess(str(src), out)
+    first = os.path.getmtime(out / "graph.bin")
+    g2 = crowdfit.preprocess([src], out)
+    assert os.path.getmtime(out / "graph.bin") == first, "an up-to-date graph is not rebuilt"
+    assert g.actions == g2.actions
+
+
+def test_fit_tags_every_row_and_is_deterministic(graph, held):
+    held = held.assign(note=np.arange(len(held)))
+    a = crowdfit.fit(graph, held, seed=4)
+    b = crowdfit.fit(graph, held, seed=4)
+    c = crowdfit.fit(graph, held, seed=5)
+    pd.testing.assert_frame_equal(a, b)
+    assert not a.action.equals(c.action)
+    assert {"frame", "id", "kind", "x", "y", "action", "target", "note"} <= set(a.columns)
+    people = a[a.kind == "person"]
+    assert len(people) == (held.kind == "person").sum()
+    assert set(people.action) <= set(graph.actions)
+    assert (people.action != "none").any()
+    # A talk is aimed at someone present at that frame.
+    talks = people[people.action.str.startswith("talk")]
+    assert (talks.target != "").all()
+    present = set(zip(people.frame, people.id))
+    assert all((f, t) in present for f, t in zip(talks.frame, talks.target))
+    # The carried column came along with its row.
+    m = a.dropna(subset=["note"]).merge(held, on=["frame", "id"], suffixes=("", "_in"))
+    assert (m.note == m.note_in).all() and len(m) > 0
+    for method in ("random", "random-vm", "prior"):
+        r = crowdfit.fit(graph, held, method=method)
+        assert len(r) == len(a)
+
+
+def test_evaluate_gives_the_eval_figures(graph, held, tmp_path):
+    fitted = crowdfit.fit(graph, held, seed=1)
+    e = crowdfit.evaluate(held, fitted)
+    for key in ("tv_distance", "mean_length_error", "thin_air_rate", "instance_ratio", "context_tv"):
+        assert 0.0 <= e[key] < 2.0, (key, e[key])
+    assert e["tv_distance"] > 0 and 0.5 < e["instance_ratio"] < 2.0
+    contexts = {c["frames"]: c for c in e["contexts"]}
+    assert contexts and all(0 <= c["none_truth"] <= 1 for c in contexts.values())
+    assert "phone" in {a["action"] for a in e["truth"]["actions"]}
+    path = tmp_path / "fitted.csv"
+    crowdfit.write(fitted, path)
+    assert crowdfit.evaluate(held, path) == e
+    itself = crowdfit.evaluate(held, held)
+    assert itself["tv_distance"] == 0.0 and itself["context_tv"] == 0.0
+    assert itself["instance_ratio"] == 1.0
+
+
+def ring(n, t):
+    """n agents walking along the sidewalk at 1.2 m/s, in pairs side by side."""
+    ids = np.arange(n, dtype=np.int64) + 100
+    x = (np.arange(n) // 2) * 1.5 + 1.2 * t
+    y = 1.0 + 0.6 * (np.arange(n) % 2)
+    return ids, np.stack([x % 24.0, y], axis=1)
+
+
+def test_fitter_advance_steps_arrays_aligned_with_ids(graph):
+    f = crowdfit.Fitter(graph, seed=3, explain=True)
+    g = crowdfit.Fitter(graph, seed=3)
+    rng = np.random.default_rng(0)
+    seen = set()
+    events = 0
+    for k in range(400):
+        ids, pos = ring(12, k * 0.04)
+        s = f.advance(0.04, ids, pos)
+        # The same crowd in another order gives each agent the same tag.
+        perm = rng.permutation(len(ids))
+        t = g.advance(0.04, ids[perm], pos[perm])
+        assert s.action_ids.shape == (12,) and s.action_ids.dtype == np.uint16
+        assert (t.action_ids == s.action_ids[perm]).all()
+        assert (t.targets == s.targets[perm]).all()
+        assert s.targets.shape == s.target_kinds.shape == (12,)
+        assert ((s.targets == -1) == (s.target_kinds == 0)).all()
+        seen.update(s.actions)
+        events += len(s.events)
+        for agent, action, target, kind in s.events:
+            assert agent in set(ids.tolist()) and action in graph.actions
+            assert kind in ("started", "ended")
+    assert len(seen) > 1 and events > 0
+    assert f.time == pytest.approx(400 * 0.04)
+    loco = f.locomotion(100)
+    assert loco is not None and "speed_factor" in loco
+    assert f.locomotion(99999) is None
+    sf = f.speed_factors(np.array([100, 99999]))
+    assert sf.shape == (2,) and sf[1] == 1.0
+    ex = f.explain(100)
+    assert ex is not None and "candidates" in ex
+    assert g.explain(100) is None
+
+
+def test_set_weight_zero_stops_an_action(graph):
+    f = crowdfit.Fitter(graph, seed=2)
+    f.set_weight("phone", 0.0)
+    for k in range(300):
+        ids, pos = ring(10, k * 0.04)
+        s = f.advance(0.04, ids, pos)
+        assert "phone" not in set(s.actions)
+    f.set_weight("phone", 2.0, agent=100)
+
+
+def test_bad_input_raises_clear_errors(graph, tmp_path):
+    f = crowdfit.Fitter(graph)
+    ids, pos = ring(4, 0.0)
+    with pytest.raises(crowdfit.CrowdfitError, match="shape"):
+        f.advance(0.04, ids, pos[:3])
+    with pytest.raises(crowdfit.CrowdfitError, match="shape"):
+        f.advance(0.04, ids, pos.ravel())
+    bad = pos.copy()
+    bad[1, 0] = np.nan
+    with pytest.raises(crowdfit.CrowdfitError, match="non-finite|finite"):
+        f.advance(0.04, ids, bad)
+    with pytest.raises(crowdfit.CrowdfitError, match="twice"):
+        f.advance(0.04, np.array([1, 1, 2, 3]), pos)
+    with pytest.raises(crowdfit.CrowdfitError, match="negative"):
+        f.advance(0.04, -ids, pos)
+    with pytest.raises(crowdfit.CrowdfitError):
+        f.advance(-1.0, ids, pos)
+    # After the errors the fitter still works.
+    assert f.advance(0.04, ids, pos).action_ids.shape == (4,)
+    with pytest.raises(crowdfit.CrowdfitError, match="unknown action"):
+        f.set_weight("juggle", 1.0)
+    with pytest.raises(crowdfit.CrowdfitError, match="weight"):
+        f.set_weight("phone", -1.0)
+    with pytest.raises(FileNotFoundError, match="no such file"):
+        crowdfit.read(tmp_path / "missing.csv")
+    with pytest.raises(FileNotFoundError):
+        crowdfit.Graph.load(tmp_path / "missing.bin")
+    with pytest.raises(crowdfit.CrowdfitError, match="unknown format"):
+        crowdfit.read(tmp_path, format="xls")
+    with pytest.raises(crowdfit.CrowdfitError, match="lacks the column"):
+        crowdfit.fit(graph, pd.DataFrame({"frame": [0], "id": ["a"]}))
+    with pytest.raises(crowdfit.CrowdfitError, match="unknown method"):
+        crowdfit.Fitter(graph, method="magic")
+    with pytest.raises(crowdfit.CrowdfitError):
+        crowdfit.Graph.from_bytes(b"not a graph")
+    junk = tmp_path / "junk.csv"
+    junk.write_text("frame,id,kind,x,y,action\n0,a,person,zero,1,\n")
+    with pytest.raises(crowdfit.CrowdfitError, match="junk.csv"):
+        crowdfit.read(junk)
+    with pytest.raises(TypeError):
+        crowdfit.fit("graph.bin", pd.DataFrame())
+
+
+def test_pedpy_round_trip(train):
+    pedpy = pytest.importorskip("pedpy")
+    people = train[train.kind == "person"]
+    traj = crowdfit.to_pedpy(train)
+    assert isinstance(traj, pedpy.TrajectoryData)
+    assert len(traj.data) == len(people) and traj.frame_rate == 25.0
+    back = crowdfit.from_pedpy(traj)
+    assert len(back) == len(people) and set(back.action) == {"none"}
+    assert np.allclose(np.sort(back.x.to_numpy()), np.sort(people.x.to_numpy()))
+    speed = pedpy.compute_individual_speed(traj_data=traj, frame_step=5)
+    assert 0.3 < float(speed.speed.mean()) < 2.5
+
+
+def test_jupedsim_sqlite_carries_the_actions(graph, held, tmp_path):
+    fitted = crowdfit.fit(graph, held, seed=1)
+    path = tmp_path / "fitted.sqlite"
+    crowdfit.write(fitted, path)
+    con = sqlite3.connect(path)
+    n = con.execute("select count(*) from crowdfit_actions").fetchone()[0]
+    assert n > 0
+    back = crowdfit.read(path)
+    assert (back.action != "none").any()
