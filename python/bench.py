@@ -9,6 +9,7 @@ entirely in Rust (`_crowdfit.time_rust_advance`); the table gives the median of 
 each and their ratio (target: at most 1.15). docs/results.md, "Python", holds its output.
 """
 
+import os
 import statistics
 import sys
 import tempfile
@@ -16,8 +17,12 @@ import time
 
 import numpy as np
 
-import crowdfit
-from crowdfit import _crowdfit
+# The installed package, not the source folder beside this script.
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path = [p for p in sys.path if os.path.abspath(p or os.curdir) != HERE]
+
+import crowdfit  # noqa: E402
+from crowdfit import _crowdfit  # noqa: E402
 
 
 def crowd(n, frames, dt, seed=7):

@@ -246,3 +246,18 @@ def test_jupedsim_sqlite_carries_the_actions(graph, held, tmp_path):
     assert n > 0
     back = crowdfit.read(path)
     assert (back.action != "none").any()
+
+
+def test_bench_runs_and_prints_its_table():
+    import subprocess
+    import sys
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    bench = os.path.join(here, "..", "bench.py")
+    out = subprocess.run(
+        [sys.executable, bench, "--quick"], capture_output=True, text=True, check=True
+    ).stdout
+    rows = [l for l in out.splitlines() if l.startswith("| 200 |")]
+    assert len(rows) == 1, out
+    ratio = float(rows[0].strip("|").split("|")[-1])
+    assert ratio > 0
