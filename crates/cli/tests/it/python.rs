@@ -75,7 +75,14 @@ fn python_package_passes_its_pytest_suite() {
     );
     let out = run(
         &root,
-        Command::new(&python).args(["-m", "pytest", "-q", "-p", "no:cacheprovider", "python/tests"]),
+        Command::new(&python).args([
+            "-m",
+            "pytest",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+            "python/tests",
+        ]),
         "pytest python/tests",
     );
     println!("{out}");
