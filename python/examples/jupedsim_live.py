@@ -5,7 +5,7 @@ agent's desired speed to its own walking speed times ``fitter.locomotion(agent)`
 factor, so people on the phone or talking walk as the training data says they do.
 JuPedSim writes its own trajectory file; the fitted actions are joined to it and written
 as a JuPedSim SQLite file with the ``crowdfit_actions`` table, which the viewer plays
-(``crowdfit render viewer --input OUT.sqlite --out viewer.html``).
+(``crowdfit render viewer OUT.sqlite --out viewer.html``).
 
     python examples/jupedsim_live.py [GRAPH.bin] [OUT.sqlite] [SECONDS]
 
@@ -161,7 +161,7 @@ def main() -> None:
             f"slowed actions: relative speed {slow.relative_speed.mean():.3f} against "
             f"{rest.relative_speed.mean():.3f} for the others (factor {slow.speed_factor.mean():.3f})"
         )
-    print(f"view it: crowdfit render viewer --input {out} --out viewer.html")
+    print(f"view it: crowdfit render viewer {out} --out viewer.html")
 
 
 if __name__ == "__main__":

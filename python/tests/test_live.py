@@ -3,6 +3,7 @@
 import importlib.util
 import os
 import sqlite3
+import subprocess
 
 import numpy as np
 import pytest
@@ -46,6 +47,15 @@ def test_live_jupedsim_loop_slows_the_agents_by_the_factor(tmp_path):
     assert con.execute("select count(*) from crowdfit_actions").fetchone()[0] > 0
     back = crowdfit.read(out)
     assert (back.action != "none").any()
+    # The viewer plays it (the crowdfit binary, handed over by the Rust test that runs
+    # this suite).
+    exe = os.environ.get("CROWDFIT_BIN")
+    if exe is None:
+        pytest.skip("CROWDFIT_BIN is not set: the viewer check needs the crowdfit binary")
+    html = tmp_path / "live.html"
+    subprocess.run([exe, "-q", "render", "viewer", out, "--out", str(html)], check=True)
+    page = html.read_text()
+    assert "phone" in page and len(page) > 10_000
 
 
 def test_live_loop_is_deterministic(tmp_path):

@@ -75,14 +75,17 @@ fn python_package_passes_its_pytest_suite() {
     );
     let out = run(
         &root,
-        Command::new(&python).args([
-            "-m",
-            "pytest",
-            "-q",
-            "-p",
-            "no:cacheprovider",
-            "python/tests",
-        ]),
+        Command::new(&python)
+            .args([
+                "-m",
+                "pytest",
+                "-q",
+                "-p",
+                "no:cacheprovider",
+                "python/tests",
+            ])
+            // The live loop's viewer check runs the binary.
+            .env("CROWDFIT_BIN", env!("CARGO_BIN_EXE_crowdfit")),
         "pytest python/tests",
     );
     println!("{out}");
