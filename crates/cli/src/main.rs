@@ -20,6 +20,7 @@ mod cmd_render;
 mod cmd_simulate;
 mod cmd_stages;
 mod cmd_tune;
+mod cmd_upgrade;
 mod flags;
 mod progress;
 
@@ -59,6 +60,7 @@ enum Command {
     Calibration(cmd_calibration::Args),
     Bench(cmd_bench::Args),
     Render(cmd_render::Args),
+    Upgrade(cmd_upgrade::Args),
     Completions(CompletionsArgs),
     Man(ManArgs),
 }
@@ -144,6 +146,7 @@ fn main() -> ExitCode {
         Command::Preprocess(a) => cmd_stages::run_preprocess(a),
         Command::Tune(a) => cmd_tune::run(a),
         Command::Fit(a) => cmd_fit::run(a),
+        Command::Upgrade(a) => cmd_upgrade::run(a),
         Command::Eval(a) => cmd_eval::run(a),
         Command::Calibration(a) => cmd_calibration::run(a),
         Command::Bench(a) => cmd_bench::run(a),

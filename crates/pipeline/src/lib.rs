@@ -35,6 +35,7 @@ pub mod stage;
 pub mod stages;
 pub mod summary;
 pub mod tune;
+pub mod upgrade;
 pub mod viewer;
 
 pub use error::{Error, Result, create_dir};

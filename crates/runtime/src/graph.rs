@@ -74,6 +74,19 @@ pub struct Graph {
     pub(crate) sources: Vec<Source>,
     /// Learned durations and start rates.
     pub(crate) timing: Timing,
+    /// [`Graph::digest`], computed once (not stored).
+    #[serde(skip)]
+    pub(crate) digest: DigestCache,
+}
+
+/// A computed-once digest that takes no part in comparing graphs.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct DigestCache(std::sync::OnceLock<crowdfit_artifact::Digest>);
+
+impl PartialEq for DigestCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// The `graph` artifact.
@@ -87,9 +100,14 @@ impl Body for GraphBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFGR",
         name: "graph",
+        // 8: the box trees' leaves store their points side by side (structure of
+        // arrays); the position form of the similarity became the default (a graph keeps
+        // the form it was built with).
         schema_version: 8,
         remake: "crowdfit preprocess TRAIN.csv --out DIR",
     };
+    /// 7 decodes unchanged and is migrated on load ([`Graph::migrate`]).
+    const READS_OLDER: &'static [u32] = &[7];
 }
 
 /// Builds the graph from the stages' outputs: the examples (for the timing model), the
@@ -149,6 +167,7 @@ pub fn build_graph(
         params,
         sources: clusters.sources,
         timing,
+        digest: DigestCache::default(),
     })
 }
 
@@ -223,21 +242,59 @@ impl Graph {
         }
     }
 
-    /// Loads a graph artifact (`crowdfit preprocess` writes `DIR/graph.bin`).
+    /// Loads a graph artifact (`crowdfit preprocess` writes `DIR/graph.bin`). A graph of
+    /// the previous schema version is migrated on load ([`Graph::migrate`]).
     pub fn load(path: &Path) -> Result<Self, Error> {
-        let a: crowdfit_artifact::Artifact<GraphBody> = crowdfit_artifact::read(path)?;
-        a.body.graph.checked(&path.display().to_string())
+        Ok(Self::load_artifact(path)?.0.body.graph)
+    }
+
+    /// [`Graph::load`], returning the whole artifact (migrated) and the schema version
+    /// the file was written with (what `crowdfit upgrade` needs).
+    pub fn load_artifact(
+        path: &Path,
+    ) -> Result<(crowdfit_artifact::Artifact<GraphBody>, u32), Error> {
+        let (mut a, version) = crowdfit_artifact::read_versioned::<GraphBody>(path)?;
+        a.body.graph = a
+            .body
+            .graph
+            .migrate(version)
+            .checked(&path.display().to_string())?;
+        Ok((a, version))
     }
 
     /// Decodes a graph artifact held in memory (a game's packed asset, say): the same
-    /// checks as [`Graph::load`] (header, exact schema version, checksum).
+    /// checks as [`Graph::load`] (header, schema version, checksum), and the same
+    /// migration of the previous schema version.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, Error> {
-        let a: crowdfit_artifact::Artifact<GraphBody> = crowdfit_artifact::decode(
+        let (a, version) = crowdfit_artifact::decode_versioned::<GraphBody>(
             Path::new("<graph bytes>"),
             bytes,
             crowdfit_artifact::DEFAULT_SIZE_LIMIT,
         )?;
-        a.body.graph.checked("<graph bytes>")
+        a.body.graph.migrate(version).checked("<graph bytes>")
+    }
+
+    /// A digest of the graph's content (its encoding): what a fitter snapshot records
+    /// to be restored only onto the same graph. Computed at the first call.
+    pub fn digest(&self) -> crowdfit_artifact::Digest {
+        *self.digest.0.get_or_init(|| {
+            crowdfit_artifact::digest_of(self).expect("a graph that was decoded encodes")
+        })
+    }
+
+    /// A graph decoded from schema `version` brought to the current one. 7 → 8: the
+    /// query's box trees are rebuilt from the representatives, in the new leaf layout
+    /// (the representatives, weights and every parameter are kept, so the migrated graph
+    /// fits exactly as the old runtime fitted the old file).
+    pub fn migrate(mut self, version: u32) -> Self {
+        if version < 8 {
+            for e in &mut self.edges {
+                if let crowdfit_cluster::EdgeScore::Clustered(c) = &mut e.score {
+                    c.index = crowdfit_cluster::EdgeIndex::build(&c.reps);
+                }
+            }
+        }
+        self
     }
 
     /// The graph if its parts agree (every length and index the fitter relies on), else

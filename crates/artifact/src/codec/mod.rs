@@ -7,7 +7,7 @@
 //! | 0 | 4 | magic, one per artifact kind (ASCII) |
 //! | 4 | 2 | header layout version (1) |
 //! | 6 | 2 | codec id (1 = bincode 2.0.1, standard config) |
-//! | 8 | 4 | schema version of the payload (exact match required) |
+//! | 8 | 4 | schema version of the payload (exact match required, or one of the kind's `Body::READS_OLDER`) |
 //! | 12 | 8 | payload length in bytes |
 //! | 20 | 8 | FNV-1a 64 checksum of the payload |
 //! | 28 | 4 | reserved, zero |
@@ -55,6 +55,10 @@ pub struct ArtifactKind {
 pub trait Body: Serialize + DeserializeOwned {
     /// The kind this body is stored as.
     const KIND: ArtifactKind;
+    /// Earlier schema versions whose payloads decode into this type unchanged, for
+    /// [`decode_versioned`]: the caller then migrates what the version changed. Empty (the
+    /// default): only [`ArtifactKind::schema_version`] is read.
+    const READS_OLDER: &'static [u32] = &[];
 }
 
 /// Where an artifact came from: the stage, its parameters and the digests of its inputs.
@@ -205,6 +209,16 @@ fn checked_payload<'a, T: Body>(
     bytes: &'a [u8],
     limit: u64,
 ) -> Result<(Header, &'a [u8]), Error> {
+    checked_payload_of::<T>(path, bytes, limit, &[])
+}
+
+/// [`checked_payload`], accepting also the schema versions in `older`.
+fn checked_payload_of<'a, T: Body>(
+    path: &Path,
+    bytes: &'a [u8],
+    limit: u64,
+    older: &[u32],
+) -> Result<(Header, &'a [u8]), Error> {
     let kind = T::KIND;
     let found_len = bytes.len() as u64;
     if bytes.len() < 4 || bytes[0..4] != kind.magic {
@@ -253,7 +267,7 @@ fn checked_payload<'a, T: Body>(
             remake: kind.remake,
         });
     }
-    if header.schema_version != kind.schema_version {
+    if header.schema_version != kind.schema_version && !older.contains(&header.schema_version) {
         return Err(Error::SchemaVersion {
             path: path.to_path_buf(),
             kind: kind.name,
@@ -303,10 +317,43 @@ fn checked_payload<'a, T: Body>(
     Ok((header, payload))
 }
 
+/// The digest of a value's payload encoding (what identifies, say, the graph a fitter
+/// snapshot was taken against).
+pub fn digest_of<T: Serialize>(value: &T) -> Result<Digest, Error> {
+    let bytes = bincode::serde::encode_to_vec(value, bincode::config::standard()).map_err(|e| {
+        Error::Encode {
+            kind: "value",
+            message: e.to_string(),
+        }
+    })?;
+    Ok(digest_bytes(&bytes))
+}
+
 /// Decodes file bytes; `path` only names the source in errors.
 pub fn decode<T: Body>(path: &Path, bytes: &[u8], limit: u64) -> Result<Artifact<T>, Error> {
-    let kind = T::KIND;
     let (_, payload) = checked_payload::<T>(path, bytes, limit)?;
+    decode_payload(path, payload)
+}
+
+/// [`decode`] that also accepts the earlier schema versions of [`Body::READS_OLDER`];
+/// returns the artifact and the version it was written with, so the caller can migrate.
+pub fn decode_versioned<T: Body>(
+    path: &Path,
+    bytes: &[u8],
+    limit: u64,
+) -> Result<(Artifact<T>, u32), Error> {
+    let (header, payload) = checked_payload_of::<T>(path, bytes, limit, T::READS_OLDER)?;
+    Ok((decode_payload(path, payload)?, header.schema_version))
+}
+
+/// [`read`] through [`decode_versioned`].
+pub fn read_versioned<T: Body>(path: &Path) -> Result<(Artifact<T>, u32), Error> {
+    let bytes = read_bytes_of::<T>(path, DEFAULT_SIZE_LIMIT, T::READS_OLDER)?;
+    decode_versioned(path, &bytes, DEFAULT_SIZE_LIMIT)
+}
+
+fn decode_payload<T: Body>(path: &Path, payload: &[u8]) -> Result<Artifact<T>, Error> {
+    let kind = T::KIND;
     let decode_err = |message: String| Error::Decode {
         path: path.to_path_buf(),
         kind: kind.name,
@@ -342,6 +389,11 @@ pub fn write<T: Body>(path: &Path, artifact: &Artifact<T>) -> Result<Digest, Err
 /// size limit), then exactly its payload and one byte more (so trailing bytes show).
 /// `/dev/zero` or a huge sparse file is refused at its header, never read whole.
 fn read_bytes<T: Body>(path: &Path, limit: u64) -> Result<Vec<u8>, Error> {
+    read_bytes_of::<T>(path, limit, &[])
+}
+
+/// [`read_bytes`], accepting also the schema versions in `older`.
+fn read_bytes_of<T: Body>(path: &Path, limit: u64, older: &[u32]) -> Result<Vec<u8>, Error> {
     use std::io::Read;
     let io = |source| Error::Io {
         path: path.to_path_buf(),
@@ -354,7 +406,7 @@ fn read_bytes<T: Body>(path: &Path, limit: u64) -> Result<Vec<u8>, Error> {
         .read_to_end(&mut bytes)
         .map_err(io)?;
     if bytes.len() == HEADER_LEN {
-        match checked_payload::<T>(path, &bytes, limit) {
+        match checked_payload_of::<T>(path, &bytes, limit, older) {
             Err(Error::Truncated { .. }) | Ok(_) => {}
             Err(e) => return Err(e),
         }

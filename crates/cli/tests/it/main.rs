@@ -1,5 +1,6 @@
 //! End-to-end tests of the `crowdfit` binary.
 
+mod compat;
 mod conventions;
 mod faults;
 mod formats;

@@ -1,0 +1,89 @@
+//! Graphs that survive upgrades (`docs/formats.md`, "Compatibility"): a graph of the
+//! previous schema, made by an earlier crowdfit, loads migrated and fits the bytes that
+//! crowdfit fitted; `crowdfit upgrade` rewrites it in the current schema.
+
+use std::path::PathBuf;
+
+use crate::{crowdfit, scratch, stderr};
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/graphs")
+        .join(name)
+}
+
+fn fit(graph: &std::path::Path, out: &std::path::Path) -> Vec<u8> {
+    let o = crowdfit(&[
+        "-q",
+        "fit",
+        "--graph",
+        graph.to_str().unwrap(),
+        "--input",
+        fixture("held.csv").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--seed",
+        "3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::read(out).unwrap()
+}
+
+#[test]
+fn a_graph_of_the_previous_schema_fits_as_the_crowdfit_that_made_it() {
+    let dir = scratch("compat-v7");
+    let expected = std::fs::read(fixture("fit-v7-seed3.csv")).unwrap();
+    let got = fit(&fixture("tiny-v7.bin"), &dir.join("fit.csv"));
+    assert!(
+        got == expected,
+        "the migrated schema-7 graph fits other tags than d39ee1d did"
+    );
+}
+
+#[test]
+fn upgrade_rewrites_an_old_graph_in_the_current_schema() {
+    let dir = scratch("compat-upgrade");
+    let up = dir.join("up.bin");
+    let o = crowdfit(&[
+        "upgrade",
+        fixture("tiny-v7.bin").to_str().unwrap(),
+        "--out",
+        up.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("from schema 7 to 8"), "{}", stderr(&o));
+    let header = std::fs::read(&up).unwrap();
+    assert_eq!(&header[0..4], b"CFGR");
+    assert_eq!(u32::from_le_bytes(header[8..12].try_into().unwrap()), 8);
+    let expected = std::fs::read(fixture("fit-v7-seed3.csv")).unwrap();
+    assert!(fit(&up, &dir.join("fit.csv")) == expected);
+    // The upgraded file is current: upgrading it again says so.
+    let again = dir.join("again.bin");
+    let o = crowdfit(&[
+        "upgrade",
+        up.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success() && stderr(&o).contains("already schema 8"));
+    // Over itself, or from a file that is no graph: refused, nothing written.
+    let o = crowdfit(&[
+        "upgrade",
+        up.to_str().unwrap(),
+        "--out",
+        up.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let o = crowdfit(&[
+        "upgrade",
+        fixture("held.csv").to_str().unwrap(),
+        "--out",
+        dir.join("bad.bin").to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("held.csv"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("bad.bin").exists());
+}

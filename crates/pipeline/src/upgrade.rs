@@ -1,0 +1,31 @@
+//! `crowdfit upgrade`: a graph artifact of an earlier schema version rewritten in the
+//! current one (`docs/formats.md`, "Compatibility").
+
+use std::path::Path;
+
+use crowdfit_runtime::Graph;
+use crowdfit_runtime::build::GraphBody;
+
+use crate::Result;
+
+/// What an upgrade did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Upgraded {
+    /// The schema version the input was written with.
+    pub from: u32,
+    /// The version written (the current one).
+    pub to: u32,
+}
+
+/// Reads the graph at `input` (any schema version the runtime reads, migrated as
+/// [`Graph::load`] migrates it) and writes it to `out` in the current schema, atomically,
+/// keeping its provenance. `out` may not be `input`.
+pub fn upgrade_graph(input: &Path, out: &Path) -> Result<Upgraded> {
+    crate::inputs::refuse_overwriting(&[input], out)?;
+    let (artifact, from) = Graph::load_artifact(input)?;
+    crowdfit_artifact::write(out, &artifact)?;
+    Ok(Upgraded {
+        from,
+        to: <GraphBody as crowdfit_artifact::Body>::KIND.schema_version,
+    })
+}
