@@ -52,6 +52,20 @@ int main(int argc, char **argv) {
         agents[0] = (CfAgent){1, 1.3 * t, 2.0, 0, 0, 0};
         agents[1] = (CfAgent){2, 1.3 * t, 2.75, 0, 0, 0};
         agents[2] = (CfAgent){3, 20.0 - 1.2 * t, 3.3, 0, 0, 0};
+        if (tick == 600) {
+            /* The player saves: the crowd goes into the save file; loading the game
+               restores it over the same graph, where it stood. */
+            uint8_t *save = NULL;
+            size_t save_len = 0;
+            if (!check(cf_fitter_snapshot(fitter, &save, &save_len), "cf_fitter_snapshot"))
+                return 1;
+            cf_fitter_free(fitter);
+            fitter = NULL;
+            if (!check(cf_fitter_restore(graph, save, save_len, &fitter), "cf_fitter_restore"))
+                return 1;
+            cf_bytes_free(save, save_len);
+            printf("t %6.2f s: saved and restored the crowd (%zu bytes)\n", t, save_len);
+        }
         if (!check(cf_fitter_advance(fitter, dt, agents, 3, &window, 1), "cf_fitter_advance"))
             return 1;
         frames += cf_fitter_frames_run(fitter);

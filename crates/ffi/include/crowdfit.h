@@ -82,6 +82,11 @@ typedef enum CfStatus {
    * An internal error was caught before it crossed the boundary; please report it.
    */
   CF_STATUS_PANIC = 9,
+  /**
+   * The bytes are not a fitter snapshot that can be restored over this graph (another
+   * graph's, truncated, changed, or no snapshot at all).
+   */
+  CF_STATUS_BAD_SNAPSHOT = 10,
 } CfStatus;
 
 /**
@@ -343,6 +348,36 @@ enum CfStatus cf_fitter_new(const struct CfGraph *graph,
  * `fitter` is null or a handle from `cf_fitter_new` not yet freed.
  */
 void cf_fitter_free(struct CfFitter *fitter);
+
+/**
+ * The fitter's whole state (`Fitter::snapshot`, docs/runtime.md "Save and restore") into
+ * a new buffer: `*out` and `*len` receive it; free it with `cf_bytes_free`.
+ *
+ * # Safety
+ * `fitter` is a live handle; `out` and `len` are valid for a write.
+ */
+enum CfStatus cf_fitter_snapshot(const struct CfFitter *fitter, uint8_t **out, size_t *len);
+
+/**
+ * Frees a buffer of `cf_fitter_snapshot` (null: nothing).
+ *
+ * # Safety
+ * `bytes` and `len` are exactly what `cf_fitter_snapshot` returned, not yet freed.
+ */
+void cf_bytes_free(uint8_t *bytes, size_t len);
+
+/**
+ * A fitter restored from `cf_fitter_snapshot`'s bytes over `graph` (the graph the
+ * snapshot was taken against: else `CF_STATUS_BAD_SNAPSHOT`) into `*out`.
+ *
+ * # Safety
+ * `graph` is a live handle; `bytes` points to `len` readable bytes; `out` is valid for a
+ * write.
+ */
+enum CfStatus cf_fitter_restore(const struct CfGraph *graph,
+                                const uint8_t *bytes,
+                                size_t len,
+                                struct CfFitter **out);
 
 /**
  * Advances the host clock by `dt` seconds (≥ 0): runs the graph frames that fall in

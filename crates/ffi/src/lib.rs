@@ -55,6 +55,9 @@ pub enum CfStatus {
     UnknownAgent = 8,
     /// An internal error was caught before it crossed the boundary; please report it.
     Panic = 9,
+    /// The bytes are not a fitter snapshot that can be restored over this graph (another
+    /// graph's, truncated, changed, or no snapshot at all).
+    BadSnapshot = 10,
 }
 
 /// A loaded action graph.
@@ -222,6 +225,7 @@ fn status_of(e: &Error) -> CfStatus {
         Error::Params(_) => CfStatus::BadParameter,
         Error::Input(_) => CfStatus::BadInput,
         Error::Artifact(crowdfit_artifact::Error::Io { .. }) => CfStatus::Io,
+        Error::Snapshot(_) => CfStatus::BadSnapshot,
         _ => CfStatus::BadGraph,
     }
 }
@@ -516,16 +520,8 @@ pub unsafe extern "C" fn cf_fitter_new(
             .with_decide_every(p.decide_every);
         let fitter = Fitter::new(g.graph.clone(), params)
             .map_err(|e| fail(status_of(&e), &message_of(&e)))?;
-        let h = Box::into_raw(Box::new(CfFitter {
-            fitter,
-            tags: Vec::new(),
-            events: Vec::new(),
-            agents: Vec::new(),
-            pois: Vec::new(),
-            frames: 0,
-        }));
         // SAFETY: forwarded from this function's contract.
-        unsafe { put(out, h, "out") }
+        unsafe { put(out, fitter_handle(fitter), "out") }
     })
 }
 
@@ -539,6 +535,86 @@ pub unsafe extern "C" fn cf_fitter_free(fitter: *mut CfFitter) {
         // SAFETY: a live handle made by Box::into_raw, freed once by the caller's contract.
         drop(unsafe { Box::from_raw(fitter) });
     }
+}
+
+fn fitter_handle(fitter: Fitter) -> *mut CfFitter {
+    Box::into_raw(Box::new(CfFitter {
+        fitter,
+        tags: Vec::new(),
+        events: Vec::new(),
+        agents: Vec::new(),
+        pois: Vec::new(),
+        frames: 0,
+    }))
+}
+
+/// The fitter's whole state (`Fitter::snapshot`, docs/runtime.md "Save and restore") into
+/// a new buffer: `*out` and `*len` receive it; free it with `cf_bytes_free`.
+///
+/// # Safety
+/// `fitter` is a live handle; `out` and `len` are valid for a write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_snapshot(
+    fitter: *const CfFitter,
+    out: *mut *mut u8,
+    len: *mut usize,
+) -> CfStatus {
+    guard(|| {
+        need(out, "out")?;
+        need(len, "len")?;
+        // SAFETY: forwarded from this function's contract.
+        let f = unsafe { get(fitter, "fitter") }?;
+        let bytes = f.fitter.snapshot().into_boxed_slice();
+        let n = bytes.len();
+        let p = Box::into_raw(bytes).cast::<u8>();
+        // SAFETY: forwarded from this function's contract.
+        unsafe { put(len, n, "len") }?;
+        // SAFETY: forwarded from this function's contract.
+        unsafe { put(out, p, "out") }
+    })
+}
+
+/// Frees a buffer of `cf_fitter_snapshot` (null: nothing).
+///
+/// # Safety
+/// `bytes` and `len` are exactly what `cf_fitter_snapshot` returned, not yet freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_bytes_free(bytes: *mut u8, len: usize) {
+    if !bytes.is_null() {
+        // SAFETY: a boxed slice of `len` bytes made by `cf_fitter_snapshot`, freed once.
+        drop(unsafe { Box::from_raw(std::ptr::slice_from_raw_parts_mut(bytes, len)) });
+    }
+}
+
+/// A fitter restored from `cf_fitter_snapshot`'s bytes over `graph` (the graph the
+/// snapshot was taken against: else `CF_STATUS_BAD_SNAPSHOT`) into `*out`.
+///
+/// # Safety
+/// `graph` is a live handle; `bytes` points to `len` readable bytes; `out` is valid for a
+/// write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_restore(
+    graph: *const CfGraph,
+    bytes: *const u8,
+    len: usize,
+    out: *mut *mut CfFitter,
+) -> CfStatus {
+    guard(|| {
+        need(out, "out")?;
+        // SAFETY: forwarded from this function's contract.
+        let g = unsafe { get(graph, "graph") }?;
+        // SAFETY: forwarded from this function's contract.
+        let b = unsafe { slice(bytes, len, "bytes") }?;
+        let fitter = Fitter::restore(g.graph.clone(), b).map_err(|e| {
+            let status = match e {
+                Error::Artifact(_) => CfStatus::BadSnapshot,
+                _ => status_of(&e),
+            };
+            fail(status, &message_of(&e))
+        })?;
+        // SAFETY: forwarded from this function's contract.
+        unsafe { put(out, fitter_handle(fitter), "out") }
+    })
 }
 
 enum Clock {

@@ -133,6 +133,7 @@ fn the_c_example_builds_with_gcc_and_runs() {
     );
     println!("{out}");
     assert!(out.contains(" starts ") && out.contains(" ends "), "{out}");
+    assert!(out.contains("saved and restored the crowd"), "{out}");
     assert!(
         out.contains("NaN position: status 4: bad step input: agent 1"),
         "{out}"
@@ -301,5 +302,114 @@ fn bad_calls_return_a_status_and_a_message() {
         cf_fitter_free(f);
         cf_fitter_free(std::ptr::null_mut());
         cf_graph_free(std::ptr::null_mut());
+    }
+}
+
+/// 1,000 frames of a crowd through the C ABI, every frame's tags and events as text;
+/// with `at`, the fitter is snapshotted after that frame, freed, and restored.
+fn abi_run(g: *mut CfGraph, at: Option<i64>) -> String {
+    let crowd = generate(
+        &StorefrontParams {
+            seconds: 40.0,
+            arrivals_per_s: 0.8,
+            ..StorefrontParams::default()
+        },
+        9,
+    );
+    let mut out = String::new();
+    let mut f = std::ptr::null_mut();
+    // SAFETY: live handles and valid buffers throughout.
+    unsafe {
+        assert_eq!(cf_fitter_new(g, std::ptr::null(), &mut f), CfStatus::Ok);
+        for frame in 0..1000i64 {
+            let agents: Vec<CfAgent> = crowd
+                .scene
+                .people
+                .iter()
+                .enumerate()
+                .filter_map(|(i, t)| {
+                    t.index_of(frame).map(|k| CfAgent {
+                        id: i as u64 + 1,
+                        x: t.positions[k].x,
+                        y: t.positions[k].y,
+                        heading_x: 0.0,
+                        heading_y: 0.0,
+                        has_heading: 0,
+                    })
+                })
+                .collect();
+            let st = cf_fitter_step(f, frame, agents.as_ptr(), agents.len(), std::ptr::null(), 0);
+            assert_eq!(st, CfStatus::Ok, "{}", last_error());
+            let (mut nt, mut ne) = (0, 0);
+            let tags = cf_fitter_tags(f, &mut nt);
+            let events = cf_fitter_events(f, &mut ne);
+            let tags = if nt == 0 {
+                &[][..]
+            } else {
+                std::slice::from_raw_parts(tags, nt)
+            };
+            let events = if ne == 0 {
+                &[][..]
+            } else {
+                std::slice::from_raw_parts(events, ne)
+            };
+            out.push_str(&format!("{frame} {tags:?} {events:?}\n"));
+            if at == Some(frame) {
+                let (mut buf, mut len) = (std::ptr::null_mut(), 0);
+                assert_eq!(cf_fitter_snapshot(f, &mut buf, &mut len), CfStatus::Ok);
+                cf_fitter_free(f);
+                let mut r = std::ptr::null_mut();
+                let st = cf_fitter_restore(g, buf, len, &mut r);
+                assert_eq!(st, CfStatus::Ok, "{}", last_error());
+                cf_bytes_free(buf, len);
+                f = r;
+            }
+        }
+        cf_fitter_free(f);
+    }
+    out
+}
+
+#[test]
+fn a_fitter_saved_and_restored_through_the_abi_runs_on_unchanged() {
+    let g = load();
+    let plain = abi_run(g, None);
+    let restored = abi_run(g, Some(500));
+    assert!(plain.contains("CfEvent"), "the run has events");
+    assert!(
+        plain == restored,
+        "tags or events changed across the snapshot"
+    );
+    // SAFETY: live handles and valid buffers; the bad calls are what is tested.
+    unsafe {
+        let mut f = std::ptr::null_mut();
+        assert_eq!(cf_fitter_new(g, std::ptr::null(), &mut f), CfStatus::Ok);
+        let (mut buf, mut len) = (std::ptr::null_mut(), 0);
+        assert_eq!(
+            cf_fitter_snapshot(f, &mut buf, std::ptr::null_mut()),
+            CfStatus::NullArgument
+        );
+        assert_eq!(
+            cf_fitter_snapshot(std::ptr::null(), &mut buf, &mut len),
+            CfStatus::NullArgument
+        );
+        assert_eq!(cf_fitter_snapshot(f, &mut buf, &mut len), CfStatus::Ok);
+        let mut r = std::ptr::null_mut();
+        let junk = [1u8; 64];
+        assert_eq!(
+            cf_fitter_restore(g, junk.as_ptr(), junk.len(), &mut r),
+            CfStatus::BadSnapshot
+        );
+        assert!(last_error().contains("snapshot"), "{}", last_error());
+        assert_eq!(
+            cf_fitter_restore(g, buf, len, std::ptr::null_mut()),
+            CfStatus::NullArgument
+        );
+        assert_eq!(cf_fitter_restore(g, buf, len, &mut r), CfStatus::Ok);
+        cf_bytes_free(buf, len);
+        cf_bytes_free(std::ptr::null_mut(), 0);
+        cf_fitter_free(r);
+        cf_fitter_free(f);
+        cf_graph_free(g);
     }
 }

@@ -46,6 +46,16 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
                 heading: None,
             },
         ];
+        if tick == 600 {
+            // The player saves: the crowd goes into the save file, and loading the game
+            // restores it (over the same graph) where it stood.
+            let save = fitter.snapshot();
+            fitter = Fitter::restore(graph.clone(), &save)?;
+            println!(
+                "t {t:6.2} s: saved and restored the crowd ({} bytes)",
+                save.len()
+            );
+        }
         let step = fitter.advance(dt, &agents, &window)?;
         for e in step.events {
             let target = match e.target {

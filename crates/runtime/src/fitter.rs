@@ -192,6 +192,160 @@ impl Fitter {
         })
     }
 
+    /// The fitter's whole state as a versioned artifact (magic `CFFS`): every agent's
+    /// action, age, history, generator position and weights, the clock, the global and
+    /// pending weights and the parameters. [`Fitter::restore`] over the same graph
+    /// continues exactly where this fitter stands: the same tags and events as if it had
+    /// never stopped. The last decisions' explanations are not kept.
+    pub fn snapshot(&self) -> Vec<u8> {
+        use crate::snapshot::{AgentState, ParamsState, SnapshotBody, TargetState};
+        let states = |v: &[Box<Agent>]| v.iter().map(|a| AgentState::of(a)).collect();
+        let p = &self.policy.params;
+        let s = &self.stats;
+        let body = SnapshotBody {
+            graph: self.graph.digest(),
+            params: ParamsState {
+                seed: p.seed,
+                decide_every: p.decide_every,
+                none_weight: p.none_weight,
+                method: ParamsState::method_of(p.method),
+                explain: p.explain,
+                exhaustive: p.exhaustive,
+            },
+            weights: self.policy.weights.clone(),
+            agents: states(&self.agents),
+            ready: states(&self.ready),
+            joining: states(&self.joining),
+            pois: self.pois.iter().map(|p| (p.id, p.pos)).collect(),
+            tags: self
+                .tags
+                .iter()
+                .map(|(id, t)| (*id, t.action.0, t.target.map(TargetState::of)))
+                .collect(),
+            stats: [
+                s.decisions,
+                s.held_min_len,
+                s.ended_invalid,
+                s.continuation_refused,
+                s.scored,
+            ],
+            pending: self
+                .pending
+                .iter()
+                .map(|(id, w)| (*id, w.clone()))
+                .collect(),
+            tick: self.clock.tick,
+            time: self.clock.time,
+        };
+        crowdfit_artifact::encode(&crowdfit_artifact::Artifact {
+            provenance: crowdfit_artifact::Provenance::new("fitter snapshot"),
+            body,
+        })
+        .expect("a snapshot encodes")
+    }
+
+    /// A fitter restored from [`Fitter::snapshot`]'s bytes over `graph`, which must be the
+    /// graph the snapshot was taken against (else [`Error::Snapshot`]). Bytes that are no
+    /// snapshot, or one no fitter could have made, are refused with what is wrong.
+    pub fn restore(graph: impl Into<Arc<Graph>>, bytes: &[u8]) -> Result<Self, Error> {
+        use crate::snapshot::SnapshotBody;
+        let graph = graph.into();
+        let a: crowdfit_artifact::Artifact<SnapshotBody> = crowdfit_artifact::decode(
+            std::path::Path::new("<snapshot>"),
+            bytes,
+            crowdfit_artifact::DEFAULT_SIZE_LIMIT,
+        )?;
+        let b = a.body;
+        let bad = |m: String| Error::Snapshot(m);
+        if b.graph != graph.digest() {
+            return Err(bad(
+                "it was taken against another graph than this one".to_owned()
+            ));
+        }
+        let method = b
+            .params
+            .method()
+            .ok_or_else(|| bad(format!("unknown method {}", b.params.method)))?;
+        let mut params = FitterParams::default()
+            .with_seed(b.params.seed)
+            .with_decide_every(b.params.decide_every)
+            .with_none_weight(b.params.none_weight)
+            .with_method(method)
+            .with_explain(b.params.explain);
+        params.exhaustive = b.params.exhaustive;
+        let mut f = Self::new(graph, params)?;
+        let n = f.graph.actions.len();
+        if b.weights.len() != n || !b.weights.iter().all(|w| w.is_finite() && *w >= 0.0) {
+            return Err(bad("bad action weights".to_owned()));
+        }
+        f.policy.weights = b.weights;
+        let every = f.decide_every();
+        let history = f.history_len;
+        let agents = |v: &[crate::snapshot::AgentState]| -> Result<Vec<Box<Agent>>, Error> {
+            let mut out = Vec::with_capacity(v.len());
+            for s in v {
+                out.push(Box::new(s.agent(n, history, every).map_err(bad)?));
+            }
+            if !out.windows(2).all(|w| w[0].id < w[1].id) {
+                return Err(bad("agents out of order".to_owned()));
+            }
+            Ok(out)
+        };
+        f.agents = agents(&b.agents)?;
+        f.ready = agents(&b.ready)?;
+        f.joining = agents(&b.joining)?;
+        if !b.pois.iter().all(|(_, p)| p.is_finite()) {
+            return Err(bad("a POI position that is not finite".to_owned()));
+        }
+        f.pois = b
+            .pois
+            .iter()
+            .map(|&(id, pos)| PoiInput { id, pos })
+            .collect();
+        if !b.tags.iter().all(|t| usize::from(t.1) < n) {
+            return Err(bad("a tag of an action the graph does not have".to_owned()));
+        }
+        f.tags = b
+            .tags
+            .iter()
+            .map(|&(id, a, t)| {
+                (
+                    id,
+                    Tag {
+                        action: ActionId(a),
+                        target: t.map(|t| t.id()),
+                    },
+                )
+            })
+            .collect();
+        let [
+            decisions,
+            held_min_len,
+            ended_invalid,
+            continuation_refused,
+            scored,
+        ] = b.stats;
+        f.stats = DecisionStats {
+            decisions,
+            held_min_len,
+            ended_invalid,
+            continuation_refused,
+            scored,
+        };
+        if b.pending.len() > MAX_PENDING_AGENTS || !b.pending.iter().all(|(_, w)| w.len() == n) {
+            return Err(bad("bad pending weights".to_owned()));
+        }
+        f.pending = b.pending.into_iter().collect();
+        if b.time.is_some_and(|t| !t.is_finite()) {
+            return Err(bad("a clock that is not finite".to_owned()));
+        }
+        f.clock = Clock {
+            tick: b.tick,
+            time: b.time,
+        };
+        Ok(f)
+    }
+
     /// The graph this fitter runs over.
     pub fn graph(&self) -> &Graph {
         &self.graph
@@ -483,7 +637,7 @@ impl Fitter {
         }
         let mut outcomes = std::mem::take(&mut self.outcomes);
         {
-            let snap = self.snapshot(k);
+            let snap = self.frame_view(k);
             let due = |a: &Agent| {
                 a.frames_present > u64::from(snap.graph.extract.history_frames)
                     && (k + i64::from(a.phase)).rem_euclid(i64::from(de)) == 0
@@ -638,7 +792,7 @@ impl Fitter {
     }
 
     /// What every decision of a frame reads.
-    fn snapshot(&self, frame: i64) -> Snapshot<'_> {
+    fn frame_view(&self, frame: i64) -> Snapshot<'_> {
         Snapshot::new(&self.graph, &self.policy, &self.agents, &self.pois, frame)
     }
 
@@ -646,7 +800,7 @@ impl Fitter {
     /// `None` for an agent that has not taken part in a graph frame yet.
     pub fn config_of(&self, id: u64) -> Option<Config> {
         let i = self.agents.binary_search_by_key(&id, |a| a.id).ok()?;
-        let snap = self.snapshot(0);
+        let snap = self.frame_view(0);
         let mut s = Scratch::default();
         snap.configure(i, &mut s);
         Some(s.config)

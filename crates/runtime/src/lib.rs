@@ -43,6 +43,7 @@ mod feed;
 mod fitter;
 mod graph;
 mod params;
+mod snapshot;
 mod timing;
 
 pub use agent::{AgentInput, Event, EventKind, PoiInput, Tag, TargetId};
@@ -101,6 +102,9 @@ pub enum Error {
     /// Reading or decoding the artifact failed.
     #[error(transparent)]
     Artifact(#[from] crowdfit_artifact::Error),
+    /// A fitter snapshot that cannot be restored here ([`Fitter::restore`]).
+    #[error("cannot restore the fitter snapshot: {0}")]
+    Snapshot(String),
 }
 
 /// What is wrong with a step's input ([`Error::Input`]).

@@ -3,3 +3,4 @@
 mod fidelity;
 mod property;
 mod provenance;
+mod snapshot;
