@@ -80,6 +80,12 @@ pub struct Args {
     /// agents follow.
     #[arg(long, num_args = 1..)]
     pub examples: Vec<PathBuf>,
+    /// ORCA: close the loop with a behaviour graph (`preprocess` writes DIR/graph.bin).
+    /// Its fitter tags the walkers in the same loop, and each walker's preferred speed
+    /// follows its current action's learned speed factor (people on the phone slow down
+    /// as the training's did). The output then carries the actions and their targets.
+    #[arg(long, value_name = "GRAPH")]
+    pub behaviour: Option<PathBuf>,
     /// Output CSV.
     #[arg(long)]
     pub out: PathBuf,
@@ -117,6 +123,15 @@ pub fn run(a: Args) -> Result<()> {
             kind.name()
         );
     }
+    if kind != Kind::Orca && a.behaviour.is_some() {
+        eprintln!(
+            "warning: --behaviour applies to `orca` only; `{}` ignores it",
+            kind.name()
+        );
+    }
+    if let Some(g) = &a.behaviour {
+        crowdfit_pipeline::inputs::refuse_overwriting(&[g.as_path()], &a.out)?;
+    }
     let o = SimulateOptions {
         seed: a.seed,
         seconds: a.seconds,
@@ -133,6 +148,7 @@ pub fn run(a: Args) -> Result<()> {
         rates: parse_assignments("--rate", &a.rates)?,
         mean_frames: parse_assignments("--mean-frames", &a.mean_frames)?,
         examples: a.examples,
+        behaviour: a.behaviour,
     };
     let (scene, targets) = simulate::simulate(kind, &o)?;
     crowdfit_pipeline::inputs::write_scene(&a.out, &scene, targets.as_deref())?;

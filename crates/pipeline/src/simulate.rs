@@ -72,6 +72,9 @@ pub struct SimulateOptions {
     pub mean_frames: Vec<(String, f64)>,
     /// Example-based: annotated scenes whose people's next steps the agents follow.
     pub examples: Vec<PathBuf>,
+    /// ORCA only: a graph whose fitter runs in the same loop, each walker's preferred
+    /// speed following its current action's learned speed factor (the closed loop).
+    pub behaviour: Option<PathBuf>,
 }
 
 impl Default for SimulateOptions {
@@ -88,6 +91,7 @@ impl Default for SimulateOptions {
             rates: Vec::new(),
             mean_frames: Vec::new(),
             examples: Vec::new(),
+            behaviour: None,
         }
     }
 }
@@ -204,7 +208,14 @@ pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Target
                 agents: o.agents.unwrap_or(d.agents),
                 ..d
             };
-            (crowdfit_sim::orca::generate(&p, o.seed), None)
+            match &o.behaviour {
+                None => (crowdfit_sim::orca::generate(&p, o.seed), None),
+                Some(g) => {
+                    let graph = std::sync::Arc::new(crowdfit_runtime::Graph::load(g)?);
+                    let (scene, targets) = orca_closed_loop(&p, o.seed, graph)?;
+                    (scene, Some(targets))
+                }
+            }
         }
         Kind::ExampleBased => {
             if o.examples.is_empty() {
@@ -234,4 +245,96 @@ pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Target
             )
         }
     })
+}
+
+/// An ORCA crowd with a fitter over `graph` in the same loop: after every ORCA step the
+/// fitter tags the walkers (seed `seed`), and each walker's preferred speed for the next
+/// step becomes its own times its current action's learned speed factor
+/// (`Graph::locomotion`), so people on the phone walk as the training's did. Returns the
+/// scene tagged with the fitted actions, and their targets. Deterministic: the same
+/// inputs give the same crowd at any thread count.
+pub fn orca_closed_loop(
+    p: &OrcaParams,
+    seed: u64,
+    graph: std::sync::Arc<crowdfit_runtime::Graph>,
+) -> Result<(Scene, Targets)> {
+    use std::collections::HashMap;
+
+    use crowdfit_runtime::{AgentInput, Fitter, FitterParams, PoiInput, TargetId};
+
+    if (graph.fps() - p.fps).abs() > 1e-9 {
+        return Err(Error::param(
+            "--fps",
+            format!(
+                "the behaviour graph's rate, {} frames per second",
+                graph.fps()
+            ),
+            p.fps,
+        ));
+    }
+    let pois = p.world.pois();
+    let poi_inputs: Vec<PoiInput> = pois
+        .iter()
+        .enumerate()
+        .map(|(k, q)| PoiInput {
+            id: k as u64,
+            pos: q.pos,
+        })
+        .collect();
+    let mut fitter = Fitter::new(
+        std::sync::Arc::clone(&graph),
+        FitterParams::default().with_seed(seed),
+    )?;
+    // (frame, walker number) -> (action, target) as the fitter tagged it.
+    let mut tags: HashMap<(i64, u64), (u16, Option<TargetId>)> = HashMap::new();
+    let mut agents = Vec::new();
+    let mut failed = None;
+    let mut scene = crowdfit_sim::orca::generate_with(p, seed, |frame, crowd| {
+        if failed.is_some() {
+            return;
+        }
+        agents.clear();
+        agents.extend(crowd.people().map(|(n, pos)| AgentInput {
+            id: n,
+            pos,
+            heading: None,
+        }));
+        let step = match fitter.step(frame, &agents, &poi_inputs) {
+            Ok(s) => s,
+            Err(e) => {
+                failed = Some(e);
+                return;
+            }
+        };
+        for (n, t) in step.tags {
+            tags.insert((frame, *n), (t.action.0, t.target));
+        }
+        for a in &agents {
+            let f = fitter.locomotion(a.id).map_or(1.0, |l| l.speed_factor);
+            crowd.set_speed_factor(a.id, f);
+        }
+    });
+    if let Some(e) = failed {
+        return Err(e.into());
+    }
+    scene.actions = graph.actions().clone();
+    let name_of = |t: TargetId| match t {
+        TargetId::Agent(n) => format!("o{n:04}"),
+        TargetId::Poi(k) => pois
+            .get(k as usize)
+            .map_or_else(String::new, |q| q.id.clone()),
+    };
+    let mut targets = Vec::with_capacity(scene.people.len());
+    for t in &mut scene.people {
+        let n: u64 = t.id.trim_start_matches('o').parse().unwrap_or(0);
+        let mut tt = Vec::with_capacity(t.positions.len());
+        for (k, tag) in t.tags.iter_mut().enumerate() {
+            let frame = t.start_frame + k as i64;
+            let (a, target) = tags.get(&(frame, n)).copied().unwrap_or((0, None));
+            *tag = a;
+            tt.push(target.map(name_of));
+        }
+        targets.push(tt);
+    }
+    Ok((scene, targets))
 }

@@ -77,6 +77,9 @@ struct Walker {
     dir: f64,
     lane_y: f64,
     v0: f64,
+    /// What the host scales its preferred speed by (1: as it would walk; set by
+    /// [`OrcaCrowd::set_speed_factor`], for a behaviour that slows it).
+    factor: f64,
 }
 
 /// A worker's reused lists: cells' items, nearest (distance, index), their agents, the
@@ -129,6 +132,21 @@ impl OrcaCrowd {
     /// of those still there.
     pub fn people(&self) -> impl ExactSizeIterator<Item = (u64, Vec2)> + '_ {
         self.walkers.iter().map(|w| (w.number, w.pos))
+    }
+
+    /// Scales walker `number`'s preferred speed by `factor` (clamped to [0, 2]; not
+    /// finite: 1) from the next step on, until set again: how a behaviour layer closes
+    /// the loop on walking (`crowdfit simulate orca --behaviour`). Nobody of that number:
+    /// nothing.
+    pub fn set_speed_factor(&mut self, number: u64, factor: f64) {
+        let f = if factor.is_finite() {
+            factor.clamp(0.0, 2.0)
+        } else {
+            1.0
+        };
+        if let Ok(k) = self.walkers.binary_search_by_key(&number, |w| w.number) {
+            self.walkers[k].factor = f;
+        }
     }
 
     /// How many are on the sidewalk.
@@ -242,6 +260,7 @@ impl OrcaCrowd {
             dir: c.dir,
             lane_y: c.lane_y,
             v0: c.v0,
+            factor: 1.0,
         }
     }
 
@@ -306,15 +325,17 @@ impl OrcaCrowd {
                             .filter(|&(_, gap)| gap < wall_reach)
                             .map(|(o, _)| Cow::Borrowed(o)),
                     );
-                    let mut pref = Vec2::new(w.dir * w.v0, 0.5 * (w.lane_y - w.pos.y));
-                    if pref.length() > w.v0 {
-                        pref = pref.normalize() * w.v0;
+                    // (× 1.0 unless a behaviour slows the walker: the same bits then.)
+                    let v0 = w.v0 * w.factor;
+                    let mut pref = Vec2::new(w.dir * v0, 0.5 * (w.lane_y - w.pos.y));
+                    if pref.length() > v0 {
+                        pref = pref.normalize_or_zero() * v0;
                     }
                     let v = agents[i].compute_avoiding_velocity(
                         neighbours,
                         walls,
                         f32v(pref),
-                        (MAX_SPEED_FACTOR * w.v0) as f32,
+                        (MAX_SPEED_FACTOR * v0) as f32,
                         dt as f32,
                         &options,
                     );
@@ -329,11 +350,23 @@ impl OrcaCrowd {
 /// Generates the crowd as a scene: tracks `o0001`, `o0002`, … in order of arrival, with
 /// the world's POIs. Nobody is in a group.
 pub fn generate(p: &OrcaParams, seed: u64) -> Scene {
+    generate_with(p, seed, |_, _| {})
+}
+
+/// [`generate`], calling `after_step(frame, crowd)` after every frame's step: a host
+/// reads where everyone is and may change how they walk next
+/// ([`OrcaCrowd::set_speed_factor`]).
+pub fn generate_with(
+    p: &OrcaParams,
+    seed: u64,
+    mut after_step: impl FnMut(i64, &mut OrcaCrowd),
+) -> Scene {
     let frames = (p.seconds * p.fps).round().max(1.0) as i64;
     let mut crowd = OrcaCrowd::new(p, seed);
     let mut tracks: Vec<Track> = Vec::new();
     for f in 0..frames {
         crowd.step();
+        after_step(f, &mut crowd);
         for (n, pos) in crowd.people() {
             let k = (n - 1) as usize;
             if k == tracks.len() {

@@ -87,3 +87,45 @@ fn upgrade_rewrites_an_old_graph_in_the_current_schema() {
     );
     assert!(!dir.join("bad.bin").exists());
 }
+
+#[test]
+fn simulate_orca_with_a_behaviour_graph_writes_actions_the_viewer_plays() {
+    let dir = scratch("closed-loop-cli");
+    let out = dir.join("orca.csv");
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_owned();
+    let o = crowdfit(&[
+        "-q",
+        "simulate",
+        "orca",
+        "--agents",
+        "12",
+        "--seconds",
+        "20",
+        "--behaviour",
+        &s(&fixture("tiny-v8.bin")),
+        "--out",
+        &s(&out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("frame,id,kind,x,y,action,target"), "{}", &text[..60]);
+    let acting = text
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(5).is_some_and(|a| !a.is_empty()))
+        .count();
+    assert!(acting > 100, "{acting} rows with an action");
+    let html = dir.join("orca.html");
+    let o = crowdfit(&["-q", "render", "viewer", &s(&out), "--out", &s(&html)]);
+    assert!(o.status.success() && html.exists(), "{}", stderr(&o));
+    // A behaviour that is no graph: refused, naming it.
+    let o = crowdfit(&[
+        "simulate",
+        "orca",
+        "--behaviour",
+        &s(&fixture("held.csv")),
+        "--out",
+        &s(&dir.join("bad.csv")),
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("held.csv"), "{}", stderr(&o));
+}

@@ -1,5 +1,6 @@
 //! The pipeline library: provenance covers every parameter, and the stages run make-style.
 
+mod closed_loop;
 mod fidelity;
 mod property;
 mod provenance;
