@@ -94,8 +94,9 @@ struct Clock {
     time: Option<f64>,
 }
 
-/// The longest stretch of host time one call catches up on, in seconds: a call later than
-/// this after the last one runs only the graph frames of its last 2 s.
+/// The default of [`FitterParams::max_catch_up_s`]: the longest stretch of host time one
+/// call catches up on, in seconds (a call later than this after the last one runs only the
+/// graph frames of its last 2 s).
 pub const MAX_CATCH_UP_S: f64 = 2.0;
 
 /// At most this many agents not yet joined may have weights waiting for them
@@ -162,6 +163,12 @@ impl Fitter {
     /// A fitter over `graph` (a [`Graph`] or an `Arc<Graph>` shared with other fitters).
     pub fn new(graph: impl Into<Arc<Graph>>, params: FitterParams) -> Result<Self, Error> {
         check_weight("none weight", params.none_weight)?;
+        let c = params.max_catch_up_s;
+        if !(c > 0.0 && c <= 3600.0) {
+            return Err(Error::Params(format!(
+                "max_catch_up_s must be in (0, 3600] seconds, found {c}"
+            )));
+        }
         let graph = graph.into();
         let n = graph.actions.len();
         let history_len =
@@ -211,6 +218,7 @@ impl Fitter {
                 method: ParamsState::method_of(p.method),
                 explain: p.explain,
                 exhaustive: p.exhaustive,
+                max_catch_up_s: p.max_catch_up_s,
             },
             weights: self.policy.weights.clone(),
             agents: states(&self.agents),
@@ -271,7 +279,8 @@ impl Fitter {
             .with_decide_every(b.params.decide_every)
             .with_none_weight(b.params.none_weight)
             .with_method(method)
-            .with_explain(b.params.explain);
+            .with_explain(b.params.explain)
+            .with_max_catch_up(b.params.max_catch_up_s);
         params.exhaustive = b.params.exhaustive;
         let mut f = Self::new(graph, params)?;
         let n = f.graph.actions.len();
@@ -459,8 +468,9 @@ impl Fitter {
     /// last call's and these, so decisions, minimal lengths and histories follow real
     /// time at any tick rate, fixed or variable. A call before the next graph frame only
     /// records the positions (no frame runs; the tags stay). The first call runs the
-    /// frame at `time`. A call more than [`MAX_CATCH_UP_S`] after the last runs only the
-    /// frames of its last [`MAX_CATCH_UP_S`] seconds (a paused game does not replay the
+    /// frame at `time`. A call more than [`FitterParams::max_catch_up_s`] (default
+    /// [`MAX_CATCH_UP_S`]) after the last runs only the frames of its last that many
+    /// seconds (a paused game does not replay the
     /// pause). Errors as [`Fitter::step`], and a time that is not finite.
     pub fn step_at(
         &mut self,
@@ -480,7 +490,7 @@ impl Fitter {
         // The graph frame at `time`; the epsilon keeps k / fps * fps from rounding below k.
         let end = (time * fps + 1e-7).floor() as i64;
         let first = self.clock.tick.map_or(end, |t| t + 1);
-        let catch_up = (MAX_CATCH_UP_S * fps).ceil().max(1.0) as i64;
+        let catch_up = (self.policy.params.max_catch_up_s * fps).ceil().max(1.0) as i64;
         let first = first.max(end - catch_up + 1);
         self.begin(agents, pois, first.min(end))?;
         let prev = self.clock.time;

@@ -44,8 +44,8 @@ impl Default for GraphParams {
 /// A node of the action graph.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Node {
-    /// The node's action id.
-    pub action: u16,
+    /// The node's action.
+    pub action: ActionId,
     /// Examples leaving this node.
     pub examples: u64,
     /// Indices of the out-edges in [`Graph::edges`], the self-edge included.
@@ -139,7 +139,7 @@ pub fn build_graph(
     }
     let mut nodes: Vec<Node> = (0..actions.len() as u16)
         .map(|a| Node {
-            action: a,
+            action: ActionId(a),
             examples: 0,
             out_edges: Vec::new(),
             min_len_frames: params
@@ -339,7 +339,7 @@ impl Graph {
             return bad(format!("{} nodes for {na} actions", self.nodes.len()));
         }
         for (i, node) in self.nodes.iter().enumerate() {
-            if usize::from(node.action) != i
+            if usize::from(node.action.0) != i
                 || node
                     .out_edges
                     .iter()
@@ -480,12 +480,12 @@ impl Graph {
     }
 
     /// The edge from `a` to `b`, if observed.
-    pub fn edge(&self, a: u16, b: u16) -> Option<&ClusteredEdge> {
-        let n = self.nodes.get(a as usize)?;
+    pub fn edge(&self, a: ActionId, b: ActionId) -> Option<&ClusteredEdge> {
+        let n = self.nodes.get(usize::from(a.0))?;
         n.out_edges
             .iter()
             .map(|&i| &self.edges[i as usize])
-            .find(|e| e.to == b)
+            .find(|e| e.to == b.0)
     }
 
     /// Share of training examples per target action (the random baselines draw from it).

@@ -35,6 +35,11 @@ pub struct FitterParams {
     /// Record an explanation of every decision ([`crate::Fitter::explain`],
     /// [`crate::Step::explanations`]). Costs an exhaustive scoring per decision.
     pub explain: bool,
+    /// At most this many seconds of graph frames are run by one call of
+    /// [`crate::Fitter::step_at`] or [`crate::Fitter::advance`] after a long gap (a paused
+    /// game does not replay the pause); like an engine's largest frame delta (bevy's
+    /// `Time<Virtual>::max_delta`). Default [`crate::MAX_CATCH_UP_S`], 2 s.
+    pub max_catch_up_s: f64,
     /// Score with the exhaustive reference instead of the fast query (same results,
     /// slower; for benchmarks): set through [`crate::build::with_exhaustive_query`].
     pub(crate) exhaustive: bool,
@@ -48,12 +53,19 @@ impl Default for FitterParams {
             none_weight: 1.0,
             method: Method::Graph,
             explain: false,
+            max_catch_up_s: crate::MAX_CATCH_UP_S,
             exhaustive: false,
         }
     }
 }
 
 impl FitterParams {
+    /// With at most `seconds` of frames run per call after a long gap (> 0, finite).
+    pub fn with_max_catch_up(mut self, seconds: f64) -> Self {
+        self.max_catch_up_s = seconds;
+        self
+    }
+
     /// With this seed.
     pub fn with_seed(mut self, seed: u64) -> Self {
         self.seed = seed;

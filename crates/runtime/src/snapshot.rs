@@ -49,6 +49,7 @@ pub(crate) struct ParamsState {
     pub method: u8,
     pub explain: bool,
     pub exhaustive: bool,
+    pub max_catch_up_s: f64,
 }
 
 impl ParamsState {

@@ -108,7 +108,11 @@ fn simulate_orca_with_a_behaviour_graph_writes_actions_the_viewer_plays() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&out).unwrap();
-    assert!(text.starts_with("frame,id,kind,x,y,action,target"), "{}", &text[..60]);
+    assert!(
+        text.starts_with("frame,id,kind,x,y,action,target"),
+        "{}",
+        &text[..60]
+    );
     let acting = text
         .lines()
         .skip(1)
@@ -127,5 +131,9 @@ fn simulate_orca_with_a_behaviour_graph_writes_actions_the_viewer_plays() {
         "--out",
         &s(&dir.join("bad.csv")),
     ]);
-    assert!(!o.status.success() && stderr(&o).contains("held.csv"), "{}", stderr(&o));
+    assert!(
+        !o.status.success() && stderr(&o).contains("held.csv"),
+        "{}",
+        stderr(&o)
+    );
 }

@@ -436,6 +436,16 @@ fn a_host_faster_than_the_graph_runs_frames_only_when_due() {
         f64::from(step.frames),
         (crowdfit_runtime::MAX_CATCH_UP_S * fps).ceil()
     );
+    // An engine's own limit: half a second of frames, then refused settings.
+    let p = FitterParams::default().with_max_catch_up(0.5);
+    let mut g = Fitter::new(f.shared_graph().clone(), p).unwrap();
+    g.advance(0.0, &[walker(1, 0.0)], &[]).unwrap();
+    let step = g.advance(60.0, &[walker(1, 1.0)], &[]).unwrap();
+    assert_eq!(f64::from(step.frames), (0.5 * fps).ceil());
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let p = FitterParams::default().with_max_catch_up(bad);
+        assert!(Fitter::new(f.shared_graph().clone(), p).is_err(), "{bad}");
+    }
 }
 
 #[test]

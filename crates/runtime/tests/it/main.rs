@@ -11,6 +11,7 @@ use crowdfit_sim::rules::{RulesParams, generate as rules};
 use crowdfit_sim::storefront::{StorefrontParams, generate};
 use crowdfit_traj::Scene;
 
+mod api;
 mod compat;
 mod host;
 
