@@ -7,8 +7,10 @@ use crowdfit_traj::{NONE, unit_from_bits};
 use rand_chacha::ChaCha8Rng;
 use rand_core::Rng;
 
-use crate::agent::{Scratch, Snapshot, TargetId};
-use crate::explain::{Explanation, explain};
+use crate::agent::{Scratch, Snapshot};
+use crate::explain::explain;
+use crate::explanation::Explanation;
+use crate::inputs::TargetId;
 use crate::params::Policy;
 use crate::timing::{TimingMode, coarse_of};
 use crate::{Graph, Method};

@@ -8,9 +8,10 @@ use crowdfit_traj::{NONE, Vec2};
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
 
-use crate::agent::{Agent, AgentInput, Event, EventKind, PoiInput, Scratch, Snapshot, Tag};
+use crate::agent::{Agent, Scratch, Snapshot};
 use crate::decide::{DecisionStats, Outcome, decide, validate};
-use crate::explain::Explanation;
+use crate::explanation::Explanation;
+use crate::inputs::{AgentInput, Event, EventKind, PoiInput, Tag};
 use crate::params::Policy;
 use crate::{ActionId, Error, FitterParams, Graph, InputError, Locomotion};
 
@@ -93,11 +94,6 @@ struct Clock {
     /// The host time of the last call, in seconds.
     time: Option<f64>,
 }
-
-/// The default of [`FitterParams::max_catch_up_s`]: the longest stretch of host time one
-/// call catches up on, in seconds (a call later than this after the last one runs only the
-/// graph frames of its last 2 s).
-pub const MAX_CATCH_UP_S: f64 = 2.0;
 
 /// At most this many agents not yet joined may have weights waiting for them
 /// ([`Fitter::set_agent_weight`]).
@@ -469,7 +465,7 @@ impl Fitter {
     /// time at any tick rate, fixed or variable. A call before the next graph frame only
     /// records the positions (no frame runs; the tags stay). The first call runs the
     /// frame at `time`. A call more than [`FitterParams::max_catch_up_s`] (default
-    /// [`MAX_CATCH_UP_S`]) after the last runs only the frames of its last that many
+    /// [`crate::MAX_CATCH_UP_S`]) after the last runs only the frames of its last that many
     /// seconds (a paused game does not replay the
     /// pause). Errors as [`Fitter::step`], and a time that is not finite.
     pub fn step_at(

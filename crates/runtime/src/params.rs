@@ -16,6 +16,11 @@ pub enum Method {
     Prior,
 }
 
+/// The default of [`FitterParams::max_catch_up_s`]: the longest stretch of host time one
+/// call catches up on, in seconds (a call later than this after the last one runs only the
+/// graph frames of its last 2 s).
+pub const MAX_CATCH_UP_S: f64 = 2.0;
+
 /// Parameters of a fitter. Start from [`FitterParams::default`] and change what you need
 /// (fields or the `with_*` methods); new parameters may be added in later versions.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,10 +43,10 @@ pub struct FitterParams {
     /// At most this many seconds of graph frames are run by one call of
     /// [`crate::Fitter::step_at`] or [`crate::Fitter::advance`] after a long gap (a paused
     /// game does not replay the pause); like an engine's largest frame delta (bevy's
-    /// `Time<Virtual>::max_delta`). Default [`crate::MAX_CATCH_UP_S`], 2 s.
+    /// `Time<Virtual>::max_delta`). Default [`MAX_CATCH_UP_S`], 2 s.
     pub max_catch_up_s: f64,
     /// Score with the exhaustive reference instead of the fast query (same results,
-    /// slower; for benchmarks): set through [`crate::build::with_exhaustive_query`].
+    /// slower; for benchmarks): set through `build::with_exhaustive_query`.
     pub(crate) exhaustive: bool,
 }
 
@@ -53,7 +58,7 @@ impl Default for FitterParams {
             none_weight: 1.0,
             method: Method::Graph,
             explain: false,
-            max_catch_up_s: crate::MAX_CATCH_UP_S,
+            max_catch_up_s: MAX_CATCH_UP_S,
             exhaustive: false,
         }
     }

@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 
 use crowdfit_artifact::{ArtifactKind, Body, Digest};
 
-use crate::agent::{Agent, TargetId};
+use crate::agent::Agent;
+use crate::inputs::TargetId;
 use crate::{Method, Vec2};
 
 /// The snapshot artifact's body.

@@ -1,0 +1,70 @@
+//! What a host passes in and reads back each call: agents and POIs, tags, targets and
+//! events.
+
+use crowdfit_traj::Vec2;
+
+use crate::ActionId;
+
+/// One agent's input for a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentInput {
+    /// The host's id of the agent (stable across frames).
+    pub id: u64,
+    /// Position in metres, world frame.
+    pub pos: Vec2,
+    /// Heading if the simulator knows it; derived from motion (and held while standing)
+    /// when `None`.
+    pub heading: Option<Vec2>,
+}
+
+/// A point of interest for a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoiInput {
+    /// The host's id of the POI.
+    pub id: u64,
+    /// Position in metres, world frame.
+    pub pos: Vec2,
+}
+
+/// What an action is directed at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TargetId {
+    /// Another agent, by its id.
+    Agent(u64),
+    /// A POI, by its id.
+    Poi(u64),
+}
+
+/// An agent's action tag for a frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Tag {
+    /// The action ([`ActionId::NONE`] for no action); its name is
+    /// [`Graph::action_name`].
+    pub action: ActionId,
+    /// For a directed action (talk, look at a window, ...), whom or what it is directed at.
+    pub target: Option<TargetId>,
+}
+
+/// What happened to an agent's action at a graph frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EventKind {
+    /// The action began (or its target changed: the old one ends, the new one starts).
+    Started,
+    /// The action ended: a decision left it, its validity test failed, or the agent left.
+    Ended,
+}
+
+/// An action starting or ending, so a host can trigger animations without diffing tags.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Event {
+    /// The graph frame it happened at ([`crate::Fitter::frame`]).
+    pub frame: i64,
+    /// The agent.
+    pub agent: u64,
+    /// Started or ended.
+    pub kind: EventKind,
+    /// The action (never [`ActionId::NONE`]).
+    pub action: ActionId,
+    /// Whom or what the action is directed at.
+    pub target: Option<TargetId>,
+}
