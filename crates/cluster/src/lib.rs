@@ -16,6 +16,7 @@
 
 mod boxtree;
 mod cluster;
+mod kernel;
 mod query;
 mod similarity;
 
@@ -24,7 +25,8 @@ pub use cluster::{
     ClusterParams, ClusteredEdge, Clusters, ClustersBody, EdgeScore, NoneMode, Origin, Source,
     Weighting, cluster_edge, cluster_examples, descriptor,
 };
-pub use query::{EdgeIndex, Kernel, Levels, QueryScratch, exhaustive_score, pair_sim};
+pub use kernel::Kernel;
+pub use query::{EdgeIndex, Levels, QueryScratch, exhaustive_score, pair_sim};
 pub use similarity::{
     Prepared, Query, Scoring, SimParams, Topology, d_p, s_pair, sim_reaching, similarity,
 };

@@ -7,35 +7,6 @@ use crate::boxtree::BoxTree;
 use crate::cluster::Clusters;
 use crate::similarity::{Prepared, Query, Scoring, sim_reaching, sim_reaching_with, similarity};
 
-/// κ(s) = clamp((s − floor) / (1 − floor), 0, 1) ^ power: 0 at the similarity floor, 1 at
-/// Sim = 1; a power above 1 favours the closest representatives more.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Kernel {
-    pub floor: f64,
-    pub power: f64,
-}
-
-impl Default for Kernel {
-    fn default() -> Self {
-        Self {
-            floor: 0.8,
-            power: 1.0,
-        }
-    }
-}
-
-impl Kernel {
-    #[inline]
-    pub fn eval(&self, s: f64) -> f64 {
-        let k = ((s - self.floor) / (1.0 - self.floor)).clamp(0.0, 1.0);
-        if self.power == 1.0 {
-            k
-        } else {
-            k.powf(self.power)
-        }
-    }
-}
-
 /// The similarity the score uses: Sim(Q, E), or, when E comes prepared (symmetric mode),
 /// min(Sim(Q, E), Sim(E, Q)), so stimuli of E that Q lacks count too.
 pub fn pair_sim(sc: &Scoring<'_>, q: Query<'_>, e: &Config, pe: Option<&Prepared>) -> f64 {

@@ -23,6 +23,7 @@ pub mod context;
 pub mod demo;
 pub mod eval;
 pub mod fit;
+pub mod format;
 pub mod inputs;
 pub mod lock;
 pub mod matrix;

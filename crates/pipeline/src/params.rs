@@ -11,7 +11,7 @@ use crowdfit_runtime::build::GraphParams;
 use crowdfit_traj::PxToM;
 use serde::{Deserialize, Serialize};
 
-use crate::inputs::Format;
+use crate::format::Format;
 use crate::{Error, Result};
 
 /// A provenance for `stage` whose parameters are every field of `params`, flattened to

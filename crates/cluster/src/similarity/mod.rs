@@ -4,7 +4,7 @@
 use crowdfit_extract::Config;
 use serde::{Deserialize, Serialize};
 
-use crate::query::Kernel;
+use crate::kernel::Kernel;
 
 /// Parameters of Sim(Q, E).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

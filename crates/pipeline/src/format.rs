@@ -1,0 +1,77 @@
+//! The trajectory formats crowdfit reads and writes, and how a file's name suggests one.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+/// Input formats. They serialise (in provenance) by the names `--format` takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Format {
+    /// crowdfit's annotated CSV (`frame,id,kind,x,y,action`)
+    #[serde(rename = "csv")]
+    Csv,
+    /// UCY "Crowds by Example" spline file
+    #[serde(rename = "vsp")]
+    Vsp,
+    /// ETH/EWAP obsmat.txt
+    #[serde(rename = "eth")]
+    Eth,
+    /// a crowdfit scene artifact (`.bin`)
+    #[serde(rename = "scene")]
+    Scene,
+    /// JuPedSim's SQLite trajectory file (`.sqlite`, `.db`)
+    #[serde(rename = "sqlite")]
+    Jupedsim,
+    /// TrajNet++ ndjson (`.ndjson`)
+    #[serde(rename = "ndjson")]
+    Trajnet,
+    /// Vadere's `postvis.traj` (`.traj`)
+    #[serde(rename = "vadere")]
+    Vadere,
+}
+
+impl Format {
+    /// The format a file name suggests.
+    pub fn guess(path: &Path) -> Option<Self> {
+        let name = path.file_name()?.to_string_lossy().to_ascii_lowercase();
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        match ext.as_deref() {
+            Some("csv") => Some(Self::Csv),
+            Some("vsp") => Some(Self::Vsp),
+            Some("bin") => Some(Self::Scene),
+            Some("sqlite" | "sqlite3" | "db") => Some(Self::Jupedsim),
+            Some("ndjson") => Some(Self::Trajnet),
+            Some("traj") => Some(Self::Vadere),
+            _ if name.starts_with("obsmat") => Some(Self::Eth),
+            _ => None,
+        }
+    }
+
+    /// What the format is, for people.
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Csv => "annotated CSV",
+            Self::Vsp => "UCY vsp spline file",
+            Self::Eth => "ETH obsmat file",
+            Self::Scene => "crowdfit scene artifact",
+            Self::Jupedsim => "JuPedSim SQLite trajectory file",
+            Self::Trajnet => "TrajNet++ ndjson",
+            Self::Vadere => "Vadere postvis.traj",
+        }
+    }
+
+    /// The format's name as the command line spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Csv => "csv",
+            Self::Vsp => "vsp",
+            Self::Eth => "eth",
+            Self::Scene => "scene",
+            Self::Jupedsim => "sqlite",
+            Self::Trajnet => "ndjson",
+            Self::Vadere => "vadere",
+        }
+    }
+}
