@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use crowdfit_pipeline::artifact::Artifact;
 use crowdfit_pipeline::maps::MapsBody;
+use crowdfit_pipeline::runtime::build::GraphParts;
 
 /// Draw pictures of artifacts.
 #[derive(Debug, clap::Args)]

@@ -25,6 +25,7 @@ use crowdfit_sim::storefront::StorefrontParams;
 use crowdfit_traj::Scene;
 
 use crate::{Error, Observer, Quiet, Result};
+use crowdfit_runtime::build::GraphParts;
 
 /// What `bench scale` runs.
 #[derive(Debug, Clone, PartialEq)]

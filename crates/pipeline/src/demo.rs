@@ -26,6 +26,7 @@ use crate::stages::preprocess;
 use crate::tune::{TuneGrid, TuneOptions, TuneReport, tune, write_report};
 use crate::viewer::{Panel, viewer_html};
 use crate::{Observer, Quiet, Result, paper};
+use crowdfit_runtime::build::GraphParts;
 
 /// What the demo runs on.
 #[derive(Debug, Clone, PartialEq)]

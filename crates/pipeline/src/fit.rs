@@ -12,6 +12,7 @@ use crowdfit_runtime::{
 use crowdfit_traj::Scene;
 
 use crate::{Error, Observer, Result};
+use crowdfit_runtime::build::GraphParts;
 
 /// Per track and frame, the id of what the fitted action is directed at.
 pub type Targets = Vec<Vec<Option<String>>>;

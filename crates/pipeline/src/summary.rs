@@ -15,6 +15,7 @@ use crowdfit_traj::{Scene, SceneBody};
 use crate::inputs::{Format, load_scene};
 use crate::params::ImportParams;
 use crate::{Error, Result};
+use crowdfit_runtime::build::GraphParts;
 
 /// Examples per transition, as a table.
 pub fn examples(b: &ExamplesBody) -> String {

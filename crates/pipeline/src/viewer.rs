@@ -13,6 +13,7 @@ use serde_json::{Value, json};
 use crate::fit::Targets;
 use crate::inputs::{load_targets, scene_at};
 use crate::{Error, Result};
+use crowdfit_runtime::build::GraphParts;
 
 /// The page; `__DATA__` and `__TITLE__` are filled in.
 const TEMPLATE: &str = include_str!("../assets/viewer.html");

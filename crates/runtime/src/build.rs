@@ -2,7 +2,9 @@
 //! artifact body, the exhaustive reference query, and the decision probabilities for
 //! calibration. The pipeline uses this module; a game never needs to.
 
-use crowdfit_extract::Config;
+use crowdfit_cluster::{ClusterParams, ClusteredEdge, Topology};
+use crowdfit_extract::{Config, ExtractParams};
+use crowdfit_maps::Maps;
 
 pub use crate::graph::{GraphBody, GraphParams, build_graph};
 
@@ -10,6 +12,52 @@ use crate::agent::Scratch;
 use crate::decide::{candidate_scores, probabilities};
 use crate::params::Policy;
 use crate::{FitterParams, Graph};
+
+/// What a graph is made of, in the stage crates' own types: what building, inspecting and
+/// measuring read, and a game does not (`use crowdfit_runtime::build::GraphParts`).
+pub trait GraphParts {
+    /// How examples (and so queries) are built: horizon Δ, history δ, region, heading.
+    fn extract_params(&self) -> &ExtractParams;
+    /// The stimuli and validity maps of every action.
+    fn maps(&self) -> &Maps;
+    /// The similarity, kernel and clustering parameters the edges were built with.
+    fn cluster_params(&self) -> &ClusterParams;
+    /// The topological distances between actions.
+    fn topology(&self) -> &Topology;
+    /// The edges, self-edges included.
+    fn edges(&self) -> &[ClusteredEdge];
+}
+
+impl GraphParts for Graph {
+    fn extract_params(&self) -> &ExtractParams {
+        &self.extract
+    }
+    fn maps(&self) -> &Maps {
+        &self.maps
+    }
+    fn cluster_params(&self) -> &ClusterParams {
+        &self.cluster
+    }
+    fn topology(&self) -> &Topology {
+        &self.topology
+    }
+    fn edges(&self) -> &[ClusteredEdge] {
+        &self.edges
+    }
+}
+
+/// A fitter's inside, in the stage crates' types (for tests and measurement).
+pub trait FitterParts {
+    /// The stimuli configuration agent `id` sees now (as its next query would be built);
+    /// `None` for an agent that has not taken part in a graph frame yet.
+    fn config_of(&self, id: u64) -> Option<Config>;
+}
+
+impl FitterParts for crate::Fitter {
+    fn config_of(&self, id: u64) -> Option<Config> {
+        crate::Fitter::config_of(self, id)
+    }
+}
 
 /// `params` scoring with the exhaustive reference instead of the fast query: the same
 /// results, slower (for benchmarks).

@@ -803,8 +803,9 @@ impl Fitter {
     }
 
     /// The stimuli configuration agent `id` sees now (as its next query would be built);
-    /// `None` for an agent that has not taken part in a graph frame yet.
-    pub fn config_of(&self, id: u64) -> Option<Config> {
+    /// `None` for an agent that has not taken part in a graph frame yet. (A game reads it
+    /// through `build::FitterParts`.)
+    pub(crate) fn config_of(&self, id: u64) -> Option<Config> {
         let i = self.agents.binary_search_by_key(&id, |a| a.id).ok()?;
         let snap = self.frame_view(0);
         let mut s = Scratch::default();

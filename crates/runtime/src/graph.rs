@@ -439,34 +439,9 @@ impl Graph {
         self.fps
     }
 
-    /// How examples (and so queries) are built: horizon Δ, history δ, region, heading.
-    pub fn extract_params(&self) -> &ExtractParams {
-        &self.extract
-    }
-
-    /// The stimuli and validity maps of every action.
-    pub fn maps(&self) -> &Maps {
-        &self.maps
-    }
-
-    /// The similarity, kernel and clustering parameters the edges were built with.
-    pub fn cluster_params(&self) -> &ClusterParams {
-        &self.cluster
-    }
-
-    /// The topological distances between actions.
-    pub fn topology(&self) -> &Topology {
-        &self.topology
-    }
-
     /// The nodes, one per action id.
     pub fn nodes(&self) -> &[Node] {
         &self.nodes
-    }
-
-    /// The edges, self-edges included.
-    pub fn edges(&self) -> &[ClusteredEdge] {
-        &self.edges
     }
 
     /// The build parameters.

@@ -32,6 +32,7 @@ use crate::params::ImportParams;
 use crate::stages::preprocess;
 use crate::tune::{Candidate, TuneOptions, tune, write_report};
 use crate::{Observer, Quiet, Result};
+use crowdfit_runtime::build::GraphParts;
 
 /// Where a row's scenes come from.
 #[derive(Debug, Clone, PartialEq)]

@@ -14,6 +14,7 @@ use crowdfit_runtime::Graph;
 use crowdfit_traj::{NONE, Scene};
 
 use crate::Result;
+use crowdfit_runtime::build::GraphParts;
 
 /// How often one scene's true tags of one action pass the graph's tests.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

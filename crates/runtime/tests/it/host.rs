@@ -10,6 +10,7 @@ use crowdfit_sim::storefront::{StorefrontParams, generate};
 use crowdfit_traj::Scene;
 
 use super::graph;
+use crowdfit_runtime::build::{FitterParts, GraphParts};
 
 /// The agents of `scene` at host time `t` seconds, positions interpolated between frames.
 fn agents_at_time(scene: &Scene, t: f64, out: &mut Vec<AgentInput>) {

@@ -5,6 +5,7 @@ use std::sync::{Arc, OnceLock};
 use crowdfit_cluster::{ClusterParams, cluster_examples};
 use crowdfit_extract::{ExtractParams, extract};
 use crowdfit_maps::{MapParams, Validity, build_maps};
+use crowdfit_runtime::build::{FitterParts, GraphParts};
 use crowdfit_runtime::build::{GraphParams, build_graph};
 use crowdfit_runtime::{ActionId, AgentInput, Fitter, FitterParams, Graph, SceneFeed};
 use crowdfit_sim::rules::{RulesParams, generate as rules};
