@@ -4,4 +4,5 @@ mod closed_loop;
 mod fidelity;
 mod property;
 mod provenance;
+mod query;
 mod snapshot;
