@@ -126,80 +126,24 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
 
     // 1. Scenes and crowds.
     phase("simulating the store-front scenes, a flock and a rule-based crowd");
-    let sf = |seed: u64| {
-        crowdfit_sim::storefront::generate(
-            &StorefrontParams {
-                seconds: c.seconds,
-                ..StorefrontParams::default()
-            },
-            seed,
-        )
-    };
-    let (train, test) = rayon::join(|| sf(c.seed), || sf(c.seed + 1));
-    write_csv(&path("train.csv"), &train.scene, Some(&train.targets))?;
-    write_csv(&path("test.csv"), &test.scene, Some(&test.targets))?;
-    let flock = crowdfit_sim::flock::generate(
-        &FlockParams {
-            seconds: c.crowd_seconds,
-            ..FlockParams::default()
-        },
-        c.seed + 2,
-    );
-    let rules = crowdfit_sim::rules::generate(
-        &RulesParams {
-            seconds: c.crowd_seconds,
-            ..RulesParams::default()
-        },
-        c.seed + 3,
-    );
-    let orca = crowdfit_sim::orca::generate(
-        &OrcaParams {
-            seconds: c.crowd_seconds,
-            ..OrcaParams::default()
-        },
-        c.seed + 5,
-    );
-    let example_based = crowdfit_sim::example_based::generate(
-        &[&train.scene],
-        &ExampleCrowdParams {
-            seconds: c.crowd_seconds,
-            ..ExampleCrowdParams::default()
-        },
-        c.seed + 4,
-    )?;
-    write_csv(&path("example-based.csv"), &example_based, None)?;
-    write_csv(&path("flock.csv"), &flock, None)?;
-    write_csv(&path("rules.csv"), &rules, None)?;
-    write_csv(&path("orca.csv"), &orca, None)?;
+    let Simulated {
+        train,
+        test,
+        flock,
+        rules,
+        orca,
+        example_based,
+    } = simulate_inputs(c, &path)?;
 
-    // 2. Preprocess, with every default.
-    phase("preprocessing the training scene into an action graph");
-    let pre = preprocess(
-        &[path("train.csv")],
-        &PreprocessOptions::default(),
-        &path("graph"),
-        false,
-        obs,
-    )?;
-    let graph = Arc::new(Graph::load(&pre.graph)?);
-    let maps_dir = path("maps");
-    render_maps(graph.maps(), &maps_dir, 1)?;
-    phase("tuning the scoring choices by cross-validation on the training scene");
-    let tune_dir = path("tuned");
-    let tuned = tune(
-        &[path("train.csv")],
-        &TuneOptions {
-            seed: c.seed,
-            grid: c.tune_grid.clone(),
-            ..TuneOptions::default()
-        },
-        &tune_dir,
-        false,
-        obs,
-    )?;
-    write_report(&tuned, &tune_dir)?;
-    let tuned_pre = preprocess(&[path("train.csv")], &tuned.options, &tune_dir, false, obs)?;
-    let tuned_graph = Arc::new(Graph::load(&tuned_pre.graph)?);
+    // 2. Preprocess, with every default, and tuned.
+    let Graphs {
+        pre,
+        graph,
+        maps_dir,
+        tuned,
+        tuned_pre,
+        tuned_graph,
+    } = build_graphs(c, &path, obs, &phase)?;
 
     // 3. Fits.
     phase("fitting: Table 1 methods, the W_none sweep and the crowds");
@@ -285,37 +229,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
     let fitted: Vec<(Scene, Targets)> = fitted.into_iter().map(|(s, t, _)| (s, t)).collect();
     // The viewer: the held-out fit against the truth and random, side by side.
     let viewer = path("viewer.html");
-    {
-        fn panel<'a>(label: &str, name: &str, (s, t): (&'a Scene, &'a Targets)) -> Panel<'a> {
-            Panel {
-                label: label.to_owned(),
-                name: name.to_owned(),
-                scene: s,
-                targets: Some(t),
-            }
-        }
-        let find = |want: &str| {
-            jobs.iter()
-                .zip(&fitted)
-                .find(|(j, _)| matches!(j, Job::Method(n, _) if *n == want))
-                .map(|(_, (s, t))| (s, t))
-        };
-        let mut panels = Vec::new();
-        if let Some(f) = find("graph") {
-            panels.push(panel("action graph", "fit-test-graph.csv", f));
-        }
-        panels.push(panel("truth", "test.csv", (&test.scene, &test.targets)));
-        if let Some(f) = find("random") {
-            panels.push(panel("random", "fit-test-random.csv", f));
-        }
-        let html = viewer_html(
-            "crowdfit demo: the held-out scene, fitted",
-            &panels,
-            Some(&graph),
-            explained.as_deref(),
-        )?;
-        crowdfit_artifact::write_atomic(&viewer, html.as_bytes())?;
-    }
+    write_viewer(&viewer, &jobs, &fitted, &test, &graph, explained.as_deref())?;
     let of = |want: fn(&Job) -> bool| -> Vec<&Scene> {
         jobs.iter()
             .zip(&fitted)
@@ -343,54 +257,17 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         .iter()
         .map(|m| (m.label.clone(), summary(&truth, m, &names)))
         .collect();
-    let per_method = |f: &dyn Fn(&Measured, &str) -> f64| -> Vec<(String, Vec<f64>)> {
-        all.iter()
-            .map(|m| (m.label.clone(), names.iter().map(|n| f(m, n)).collect()))
-            .collect()
-    };
     let plots = vec![
         path("plot_frequency.png"),
         path("plot_length.png"),
         path("plot_wnone.png"),
     ];
-    grouped_bars(
-        &plots[0],
-        "Action frequency per method",
-        "% of action instances",
-        &names,
-        &per_method(&|m, n| 100.0 * m.share(n)),
-    )?;
-    grouped_bars(
-        &plots[1],
-        "Mean action length per method",
-        "frames",
-        &names,
-        &per_method(&|m, n| m.mean_len(n)),
-    )?;
     let wnone: Vec<(f64, u64)> = paper::TABLE2
         .iter()
         .zip(of(|j| matches!(j, Job::WNone(_))))
         .map(|(&(w, _), s)| (w, s.action_stats().total_action_instances()))
         .collect();
-    grouped_bars(
-        &plots[2],
-        "Action instances against W_none",
-        "action instances",
-        &wnone
-            .iter()
-            .map(|(w, _)| format!("W={w}"))
-            .collect::<Vec<_>>(),
-        &[
-            (
-                "crowdfit".to_owned(),
-                wnone.iter().map(|&(_, n)| n as f64).collect(),
-            ),
-            (
-                "paper".to_owned(),
-                paper::TABLE2.iter().map(|&(_, n)| n).collect(),
-            ),
-        ],
-    )?;
+    draw_plots(&plots, &names, &all, &wnone)?;
     let crowd_fits = of(|j| matches!(j, Job::Method("graph", _) | Job::Crowd(_)));
     let crowds: Vec<CrowdRow> = crowds
         .iter()
@@ -418,6 +295,219 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
     r.seconds_taken = start.elapsed().as_secs_f64();
     crowdfit_artifact::write_atomic(&r.report, r.to_markdown().as_bytes())?;
     Ok(r)
+}
+
+/// The demo's three charts: action frequency and mean length per method, and action
+/// instances against W_none beside the paper's.
+fn draw_plots(
+    plots: &[PathBuf],
+    names: &[String],
+    all: &[&Measured],
+    wnone: &[(f64, u64)],
+) -> Result<()> {
+    let per_method = |f: &dyn Fn(&Measured, &str) -> f64| -> Vec<(String, Vec<f64>)> {
+        all.iter()
+            .map(|m| (m.label.clone(), names.iter().map(|n| f(m, n)).collect()))
+            .collect()
+    };
+    grouped_bars(
+        &plots[0],
+        "Action frequency per method",
+        "% of action instances",
+        names,
+        &per_method(&|m, n| 100.0 * m.share(n)),
+    )?;
+    grouped_bars(
+        &plots[1],
+        "Mean action length per method",
+        "frames",
+        names,
+        &per_method(&|m, n| m.mean_len(n)),
+    )?;
+    grouped_bars(
+        &plots[2],
+        "Action instances against W_none",
+        "action instances",
+        &wnone
+            .iter()
+            .map(|(w, _)| format!("W={w}"))
+            .collect::<Vec<_>>(),
+        &[
+            (
+                "crowdfit".to_owned(),
+                wnone.iter().map(|&(_, n)| n as f64).collect(),
+            ),
+            (
+                "paper".to_owned(),
+                paper::TABLE2.iter().map(|&(_, n)| n).collect(),
+            ),
+        ],
+    )?;
+    Ok(())
+}
+
+/// The demo's scenes and crowds (phase 1).
+struct Simulated {
+    train: crowdfit_sim::storefront::Generated,
+    test: crowdfit_sim::storefront::Generated,
+    flock: Scene,
+    rules: Scene,
+    orca: Scene,
+    example_based: Scene,
+}
+
+/// Phase 1: the training and held-out store-front scenes and the crowds of §6.3, each
+/// written as CSV.
+fn simulate_inputs(c: &DemoConfig, path: &dyn Fn(&str) -> PathBuf) -> Result<Simulated> {
+    let sf = |seed: u64| {
+        crowdfit_sim::storefront::generate(
+            &StorefrontParams {
+                seconds: c.seconds,
+                ..StorefrontParams::default()
+            },
+            seed,
+        )
+    };
+    let (train, test) = rayon::join(|| sf(c.seed), || sf(c.seed + 1));
+    write_csv(&path("train.csv"), &train.scene, Some(&train.targets))?;
+    write_csv(&path("test.csv"), &test.scene, Some(&test.targets))?;
+    let flock = crowdfit_sim::flock::generate(
+        &FlockParams {
+            seconds: c.crowd_seconds,
+            ..FlockParams::default()
+        },
+        c.seed + 2,
+    );
+    let rules = crowdfit_sim::rules::generate(
+        &RulesParams {
+            seconds: c.crowd_seconds,
+            ..RulesParams::default()
+        },
+        c.seed + 3,
+    );
+    let orca = crowdfit_sim::orca::generate(
+        &OrcaParams {
+            seconds: c.crowd_seconds,
+            ..OrcaParams::default()
+        },
+        c.seed + 5,
+    );
+    let example_based = crowdfit_sim::example_based::generate(
+        &[&train.scene],
+        &ExampleCrowdParams {
+            seconds: c.crowd_seconds,
+            ..ExampleCrowdParams::default()
+        },
+        c.seed + 4,
+    )?;
+    write_csv(&path("example-based.csv"), &example_based, None)?;
+    write_csv(&path("flock.csv"), &flock, None)?;
+    write_csv(&path("rules.csv"), &rules, None)?;
+    write_csv(&path("orca.csv"), &orca, None)?;
+    Ok(Simulated {
+        train,
+        test,
+        flock,
+        rules,
+        orca,
+        example_based,
+    })
+}
+
+/// The demo's graphs (phase 2).
+struct Graphs {
+    pre: crate::stages::Preprocessed,
+    graph: Arc<Graph>,
+    maps_dir: PathBuf,
+    tuned: TuneReport,
+    tuned_pre: crate::stages::Preprocessed,
+    tuned_graph: Arc<Graph>,
+}
+
+/// Phase 2: the default graph of the training scene (with its map pictures), the tuning
+/// by cross-validation and the tuned graph.
+fn build_graphs(
+    c: &DemoConfig,
+    path: &dyn Fn(&str) -> PathBuf,
+    obs: &dyn Observer,
+    phase: &dyn Fn(&str),
+) -> Result<Graphs> {
+    phase("preprocessing the training scene into an action graph");
+    let pre = preprocess(
+        &[path("train.csv")],
+        &PreprocessOptions::default(),
+        &path("graph"),
+        false,
+        obs,
+    )?;
+    let graph = Arc::new(Graph::load(&pre.graph)?);
+    let maps_dir = path("maps");
+    render_maps(graph.maps(), &maps_dir, 1)?;
+    phase("tuning the scoring choices by cross-validation on the training scene");
+    let tune_dir = path("tuned");
+    let tuned = tune(
+        &[path("train.csv")],
+        &TuneOptions {
+            seed: c.seed,
+            grid: c.tune_grid.clone(),
+            ..TuneOptions::default()
+        },
+        &tune_dir,
+        false,
+        obs,
+    )?;
+    write_report(&tuned, &tune_dir)?;
+    let tuned_pre = preprocess(&[path("train.csv")], &tuned.options, &tune_dir, false, obs)?;
+    let tuned_graph = Arc::new(Graph::load(&tuned_pre.graph)?);
+    Ok(Graphs {
+        pre,
+        graph,
+        maps_dir,
+        tuned,
+        tuned_pre,
+        tuned_graph,
+    })
+}
+
+/// The viewer page: the held-out fit against the truth and random, side by side.
+fn write_viewer(
+    out: &std::path::Path,
+    jobs: &[Job],
+    fitted: &[(Scene, Targets)],
+    test: &crowdfit_sim::storefront::Generated,
+    graph: &Graph,
+    explained: Option<&str>,
+) -> Result<()> {
+    fn panel<'a>(label: &str, name: &str, (s, t): (&'a Scene, &'a Targets)) -> Panel<'a> {
+        Panel {
+            label: label.to_owned(),
+            name: name.to_owned(),
+            scene: s,
+            targets: Some(t),
+        }
+    }
+    let find = |want: &str| {
+        jobs.iter()
+            .zip(fitted)
+            .find(|(j, _)| matches!(j, Job::Method(n, _) if *n == want))
+            .map(|(_, (s, t))| (s, t))
+    };
+    let mut panels = Vec::new();
+    if let Some(f) = find("graph") {
+        panels.push(panel("action graph", "fit-test-graph.csv", f));
+    }
+    panels.push(panel("truth", "test.csv", (&test.scene, &test.targets)));
+    if let Some(f) = find("random") {
+        panels.push(panel("random", "fit-test-random.csv", f));
+    }
+    let html = viewer_html(
+        "crowdfit demo: the held-out scene, fitted",
+        &panels,
+        Some(graph),
+        explained,
+    )?;
+    crowdfit_artifact::write_atomic(out, html.as_bytes())?;
+    Ok(())
 }
 
 /// The §6.3 row of a fitted crowd.
