@@ -207,16 +207,7 @@ fn vadere_postvis_reads_as_tracks() {
 
 /// The Python that has jupedsim and pedpy (`.ci/run` makes target/venv).
 fn python() -> Option<PathBuf> {
-    let p = std::env::var_os("CROWDFIT_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/venv/bin/python")
-        });
-    let ok = Command::new(&p)
-        .args(["-c", "import jupedsim, pedpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    ok.then_some(p)
+    crate::venv_python("jupedsim, pedpy")
 }
 
 fn tool(name: &str) -> PathBuf {

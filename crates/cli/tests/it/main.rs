@@ -81,3 +81,18 @@ pub fn fixture(name: &str) -> PathBuf {
         .join("../../fixtures")
         .join(name)
 }
+
+/// `$CROWDFIT_PYTHON` (else `target/venv/bin/python`, which `.ci/run` makes) when it can
+/// import `modules` (comma separated).
+pub fn venv_python(modules: &str) -> Option<PathBuf> {
+    let p = std::env::var_os("CROWDFIT_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/venv/bin/python")
+        });
+    let ok = std::process::Command::new(&p)
+        .args(["-c", &format!("import {modules}")])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    ok.then_some(p)
+}

@@ -5,18 +5,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The Python that has pytest, jupedsim and pedpy (`.ci/run` makes target/venv).
+/// The Python that has pytest, maturin, jupedsim and pedpy (`.ci/run` makes target/venv).
 fn python() -> Option<PathBuf> {
-    let p = std::env::var_os("CROWDFIT_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/venv/bin/python")
-        });
-    let ok = Command::new(&p)
-        .args(["-c", "import pytest, maturin, jupedsim, pedpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    ok.then_some(p)
+    crate::venv_python("pytest, maturin, jupedsim, pedpy")
 }
 
 /// PATH with the environment's own bin folder first (where pip and maturin are).

@@ -5,12 +5,9 @@
 use std::fmt::Write as _;
 use std::sync::Arc;
 
-use crowdfit_pipeline::Quiet;
-use crowdfit_pipeline::params::PreprocessOptions;
 use crowdfit_pipeline::runtime::Graph;
 use crowdfit_pipeline::sim::orca::OrcaParams;
 use crowdfit_pipeline::simulate::orca_closed_loop;
-use crowdfit_pipeline::stages::preprocess;
 
 /// An annotated corridor where phoning halves the walking speed: a walker enters every
 /// 2 s at 1.1–1.4 m/s and now and then takes a 3–8 s call (a small LCG keeps it plain).
@@ -45,18 +42,7 @@ fn training_csv() -> String {
 
 fn phone_graph() -> Arc<Graph> {
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("closed-loop");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("train.csv"), training_csv()).unwrap();
-    let pre = preprocess(
-        &[dir.join("train.csv")],
-        &PreprocessOptions::default(),
-        &dir.join("g"),
-        false,
-        &Quiet,
-    )
-    .unwrap();
-    Arc::new(Graph::load(&pre.graph).unwrap())
+    crate::graph_of(&dir, |p| std::fs::write(p, training_csv()).unwrap())
 }
 
 #[test]

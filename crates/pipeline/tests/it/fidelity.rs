@@ -7,10 +7,8 @@ use crowdfit_pipeline::Quiet;
 use crowdfit_pipeline::eval::{Measured, actions, summary};
 use crowdfit_pipeline::fit::fit_scene;
 use crowdfit_pipeline::matrix::travel;
-use crowdfit_pipeline::params::PreprocessOptions;
 use crowdfit_pipeline::runtime::{FitterParams, Graph};
 use crowdfit_pipeline::sim::storefront::{StorefrontParams, generate};
-use crowdfit_pipeline::stages::preprocess;
 use crowdfit_pipeline::traj::write_csv;
 
 /// The default graph of `scene` (written with its targets under `dir`).
@@ -19,18 +17,7 @@ fn default_graph(
     scene: &crowdfit_pipeline::traj::Scene,
     targets: &crowdfit_pipeline::fit::Targets,
 ) -> Arc<Graph> {
-    let _ = std::fs::remove_dir_all(dir);
-    std::fs::create_dir_all(dir).unwrap();
-    write_csv(&dir.join("train.csv"), scene, Some(targets)).unwrap();
-    let pre = preprocess(
-        &[dir.join("train.csv")],
-        &PreprocessOptions::default(),
-        &dir.join("g"),
-        false,
-        &Quiet,
-    )
-    .unwrap();
-    Arc::new(Graph::load(&pre.graph).unwrap())
+    crate::graph_of(dir, |p| write_csv(p, scene, Some(targets)).unwrap())
 }
 
 /// Trained on a 20-minute store-front scene and fitted to another seed's, the action

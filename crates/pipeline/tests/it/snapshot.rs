@@ -4,17 +4,12 @@
 
 use std::sync::Arc;
 
-use crowdfit_pipeline::Quiet;
-use crowdfit_pipeline::params::PreprocessOptions;
 use crowdfit_pipeline::runtime::{Error, Fitter, FitterParams, Graph, SceneFeed};
 use crowdfit_pipeline::sim::storefront::{StorefrontParams, generate};
-use crowdfit_pipeline::stages::preprocess;
 use crowdfit_pipeline::traj::write_csv;
 
 fn graph(name: &str, seed: u64) -> Arc<Graph> {
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
     let g = generate(
         &StorefrontParams {
             seconds: 120.0,
@@ -22,16 +17,7 @@ fn graph(name: &str, seed: u64) -> Arc<Graph> {
         },
         seed,
     );
-    write_csv(&dir.join("train.csv"), &g.scene, Some(&g.targets)).unwrap();
-    let pre = preprocess(
-        &[dir.join("train.csv")],
-        &PreprocessOptions::default(),
-        &dir.join("g"),
-        false,
-        &Quiet,
-    )
-    .unwrap();
-    Arc::new(Graph::load(&pre.graph).unwrap())
+    crate::graph_of(&dir, |p| write_csv(p, &g.scene, Some(&g.targets)).unwrap())
 }
 
 /// Every frame's tags and events of 1,000 frames of a crowd, as text; with `at`, the
