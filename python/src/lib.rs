@@ -520,20 +520,32 @@ fn check_seconds(seconds: f64) -> PyResult<f64> {
     }
 }
 
+/// A built-in generator's scene, `seconds` long, as annotated CSV text with its targets.
+fn generated_text(
+    py: Python<'_>,
+    seconds: f64,
+    generate: impl FnOnce(f64) -> (Scene, Vec<Vec<Option<String>>>) + Send,
+) -> PyResult<String> {
+    let seconds = check_seconds(seconds)?;
+    py.detach(|| {
+        let (scene, targets) = generate(seconds);
+        text_of(&scene, Some(&targets))
+    })
+}
+
 /// storefront_text(seconds=60.0, seed=1) -> str: crowdfit's built-in store-front scene
 /// (the demo's training scene, tagged by its behaviour model) as annotated CSV text.
 #[pyfunction]
 #[pyo3(signature = (seconds=60.0, seed=1))]
 fn storefront_text(py: Python<'_>, seconds: f64, seed: u64) -> PyResult<String> {
-    let seconds = check_seconds(seconds)?;
-    py.detach(|| {
-        use crowdfit_pipeline::sim::storefront::{StorefrontParams, generate};
+    use crowdfit_pipeline::sim::storefront::{StorefrontParams, generate};
+    generated_text(py, seconds, |seconds| {
         let p = StorefrontParams {
             seconds,
             ..StorefrontParams::default()
         };
         let g = generate(&p, seed);
-        text_of(&g.scene, Some(&g.targets))
+        (g.scene, g.targets)
     })
 }
 
@@ -542,15 +554,14 @@ fn storefront_text(py: Python<'_>, seconds: f64, seed: u64) -> PyResult<String> 
 #[pyfunction]
 #[pyo3(signature = (seconds=60.0, seed=1))]
 fn plaza_text(py: Python<'_>, seconds: f64, seed: u64) -> PyResult<String> {
-    let seconds = check_seconds(seconds)?;
-    py.detach(|| {
-        use crowdfit_pipeline::sim::plaza::{PlazaParams, generate};
+    use crowdfit_pipeline::sim::plaza::{PlazaParams, generate};
+    generated_text(py, seconds, |seconds| {
         let p = PlazaParams {
             seconds,
             ..PlazaParams::default()
         };
         let g = generate(&p, seed);
-        text_of(&g.scene, Some(&g.targets))
+        (g.scene, g.targets)
     })
 }
 
