@@ -19,6 +19,6 @@ for row in "$@"; do
     --input "$d/test.csv" --out "$o/fit{}.csv" --seed {}
   t2=$(date +%s.%N)
   # Wall seconds of the preprocessing and of the 5 fits (2 at a time).
-  printf 'preprocess %.1f\nfit %.1f\n' "$(echo "$t1 - $t0" | bc)" "$(echo "$t2 - $t1" | bc)" >"$o/time.txt"
+  awk -v a="$t0" -v b="$t1" -v c="$t2" 'BEGIN { printf "preprocess %.1f\nfit %.1f\n", b - a, c - b }' >"$o/time.txt"
   "$bin" eval --truth "$d/test.csv" --fitted "$o"/fit{1,2,3,4,5}.csv --format csv >"$o/eval.csv"
 done
