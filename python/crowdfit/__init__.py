@@ -303,7 +303,10 @@ class Fitter:
         return self._inner.locomotion(int(agent))
 
     def speed_factors(self, ids: Any) -> np.ndarray:
-        """Every agent's current speed factor at once (1 for an agent not present)."""
+        """Every agent's factor on its preferred speed now, at once: its action's learned
+        gait, where an instance of an action that stops people stands (0) with the
+        standing it adds over idling and otherwise walks at the speed that keeps the
+        action's mean (1 while idling or for an agent not present)."""
         return self._inner.speed_factors(np.ascontiguousarray(ids, dtype=np.int64))
 
     def set_weight(self, action: str, weight: float, agent: Optional[int] = None) -> None:

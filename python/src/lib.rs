@@ -460,8 +460,10 @@ impl Fitter {
         }
     }
 
-    /// speed_factors(ids) -> float64 array: each agent's current speed factor (1 for an
-    /// agent not present), for a host that scales every agent's speed each frame.
+    /// speed_factors(ids) -> float64 array: each agent's factor on its preferred speed
+    /// now (`Fitter::speed_factor`: its action's learned gait, 0 for an instance that
+    /// stands; 1 for an agent not present), for a host that scales every agent's speed
+    /// each frame.
     fn speed_factors<'py>(
         &self,
         py: Python<'py>,
@@ -471,9 +473,7 @@ impl Fitter {
         let mut out = Vec::with_capacity(ids.len());
         for &id in ids {
             out.push(
-                self.inner
-                    .locomotion(id_u64(id)?)
-                    .map_or(1.0, |l| l.speed_factor),
+                self.inner.speed_factor(id_u64(id)?).unwrap_or(1.0),
             );
         }
         Ok(out.into_pyarray(py))

@@ -82,8 +82,10 @@ pub struct Args {
     pub examples: Vec<PathBuf>,
     /// ORCA: close the loop with a behaviour graph (`preprocess` writes DIR/graph.bin).
     /// Its fitter tags the walkers in the same loop, and each walker's preferred speed
-    /// follows its current action's learned speed factor (people on the phone slow down
-    /// as the training's did). The output then carries the actions and their targets.
+    /// follows its current action's learned locomotion: an instance stands with the
+    /// standing the action adds over idling, or walks at the speed that keeps the
+    /// action's mean (people on the phone slow down, or stop, as the training's did). The
+    /// output then carries the actions and their targets.
     #[arg(long, value_name = "GRAPH")]
     pub behaviour: Option<PathBuf>,
     /// Output CSV.

@@ -89,8 +89,12 @@ int main(int argc, char **argv) {
     CfLocomotion loco;
     if (!check(cf_fitter_locomotion(fitter, tags[0].agent, &loco), "cf_fitter_locomotion"))
         return 1;
-    printf("after %.1f s: %u graph frames, %u started, %u ended; agent %llu walks at x%.2f\n", t,
-           frames, started, ended, (unsigned long long)tags[0].agent, loco.speed_factor);
+    double speed = 1.0;
+    if (!check(cf_fitter_speed_factor(fitter, tags[0].agent, &speed), "cf_fitter_speed_factor"))
+        return 1;
+    printf("after %.1f s: %u graph frames, %u started, %u ended; agent %llu: its action's mean "
+           "speed x%.2f, its own x%.2f now\n",
+           t, frames, started, ended, (unsigned long long)tags[0].agent, loco.speed_factor, speed);
 
     /* Bad input is refused with a status and a message, and changes nothing. */
     agents[0].x = NAN;

@@ -467,6 +467,16 @@ enum CfStatus cf_fitter_locomotion(const struct CfFitter *fitter,
                                    struct CfLocomotion *out);
 
 /**
+ * The factor on agent `agent`'s preferred speed now, into `*out`: its action's learned
+ * gait, 0 for an instance that stands, 1 while idling (`Fitter::speed_factor`). A host
+ * whose idle walkers never stand multiplies the agent's speed by it every frame.
+ *
+ * # Safety
+ * `fitter` is a live handle; `out` is valid for a write.
+ */
+enum CfStatus cf_fitter_speed_factor(const struct CfFitter *fitter, uint64_t agent, double *out);
+
+/**
  * Scales the weight of `action` for every agent (from the next decision).
  *
  * # Safety

@@ -841,6 +841,32 @@ pub unsafe extern "C" fn cf_fitter_locomotion(
     })
 }
 
+/// The factor on agent `agent`'s preferred speed now, into `*out`: its action's learned
+/// gait, 0 for an instance that stands, 1 while idling (`Fitter::speed_factor`). A host
+/// whose idle walkers never stand multiplies the agent's speed by it every frame.
+///
+/// # Safety
+/// `fitter` is a live handle; `out` is valid for a write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_speed_factor(
+    fitter: *const CfFitter,
+    agent: u64,
+    out: *mut f64,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let h = unsafe { get(fitter, "fitter") }?;
+        let f = h.fitter.speed_factor(agent).ok_or_else(|| {
+            fail(
+                CfStatus::UnknownAgent,
+                &format!("no agent with id {agent} is present"),
+            )
+        })?;
+        // SAFETY: forwarded from this function's contract.
+        unsafe { put(out, f, "out") }
+    })
+}
+
 /// Scales the weight of `action` for every agent (from the next decision).
 ///
 /// # Safety

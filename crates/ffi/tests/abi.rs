@@ -299,6 +299,14 @@ fn bad_calls_return_a_status_and_a_message() {
         let mut l = std::mem::zeroed::<CfLocomotion>();
         assert_eq!(cf_fitter_locomotion(f, 2, &mut l), CfStatus::Ok);
         assert_eq!(l.speed_factor, 1.0);
+        let mut v = f64::NAN;
+        assert_eq!(cf_fitter_speed_factor(f, 2, &mut v), CfStatus::Ok);
+        assert_eq!(v, 1.0, "idling walks at its own speed");
+        assert_eq!(cf_fitter_speed_factor(f, 5, &mut v), CfStatus::UnknownAgent);
+        assert_eq!(
+            cf_fitter_speed_factor(f, 2, std::ptr::null_mut()),
+            CfStatus::NullArgument
+        );
         cf_fitter_free(f);
         cf_fitter_free(std::ptr::null_mut());
         cf_graph_free(std::ptr::null_mut());
@@ -353,7 +361,17 @@ fn abi_run(g: *mut CfGraph, at: Option<i64>) -> String {
             } else {
                 std::slice::from_raw_parts(events, ne)
             };
-            out.push_str(&format!("{frame} {tags:?} {events:?}\n"));
+            // Each agent's speed factor too: a restore keeps each instance's
+            // stand-or-walk draw.
+            let speeds: Vec<f64> = tags
+                .iter()
+                .map(|t| {
+                    let mut v = f64::NAN;
+                    assert_eq!(cf_fitter_speed_factor(f, t.agent, &mut v), CfStatus::Ok);
+                    v
+                })
+                .collect();
+            out.push_str(&format!("{frame} {tags:?} {events:?} {speeds:?}\n"));
             if at == Some(frame) {
                 let (mut buf, mut len) = (std::ptr::null_mut(), 0);
                 assert_eq!(cf_fitter_snapshot(f, &mut buf, &mut len), CfStatus::Ok);

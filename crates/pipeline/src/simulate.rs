@@ -249,8 +249,10 @@ pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Target
 
 /// An ORCA crowd with a fitter over `graph` in the same loop: after every ORCA step the
 /// fitter tags the walkers (seed `seed`), and each walker's preferred speed for the next
-/// step becomes its own times its current action's learned speed factor
-/// (`Graph::locomotion`), so people on the phone walk as the training's did. Returns the
+/// step becomes its own times `Fitter::speed_factor`: its current action's learned gait
+/// (`Graph::gait`), where an instance stands with the standing the action adds over
+/// idling and otherwise walks at the speed that keeps the action's mean, so people on the
+/// phone walk, or stop, as the training's did. Returns the
 /// scene tagged with the fitted actions, and their targets. Deterministic: the same
 /// inputs give the same crowd at any thread count.
 pub fn orca_closed_loop(
@@ -310,7 +312,7 @@ pub fn orca_closed_loop(
             tags.insert((frame, *n), (t.action.0, t.target));
         }
         for a in &agents {
-            let f = fitter.locomotion(a.id).map_or(1.0, |l| l.speed_factor);
+            let f = fitter.speed_factor(a.id).unwrap_or(1.0);
             crowd.set_speed_factor(a.id, f);
         }
     });

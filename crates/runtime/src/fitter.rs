@@ -138,6 +138,10 @@ fn check_input(agents: &mut [AgentInput], pois: &mut [PoiInput]) -> Result<(), I
     Ok(())
 }
 
+/// Salt of the stand-or-walk draws ([`Fitter::speed_factor`]), apart from the agents'
+/// decision streams.
+const STAND_STREAM: u64 = 0x5354_414e_445f_4f52;
+
 fn mix(seed: u64, id: u64) -> u64 {
     let mut z = seed ^ id.wrapping_mul(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -756,11 +760,28 @@ impl Fitter {
     }
 
     /// What agent `id`'s current action does to walking, learned from the training
-    /// tracks ([`Graph::locomotion`]): a host scales its speed by `speed_factor`, stops
-    /// it with probability `stop_share`, turns it toward the tag's target by `facing`.
+    /// tracks ([`Graph::locomotion`]): its mean speed factor, share standing and how
+    /// squarely it faces the tag's target. [`Fitter::speed_factor`] turns the first two
+    /// into this instance's speed.
     pub fn locomotion(&self, id: u64) -> Option<Locomotion> {
         let a = self.find(id)?;
         Some(self.graph.locomotion(ActionId(a.action)))
+    }
+
+    /// The factor on agent `id`'s preferred speed for a host whose idle walkers never
+    /// stand: its current action's [`Graph::gait`], with this instance's draw. An instance
+    /// stands (0) or walks (the gait's walk factor) from its first frame to its last; the
+    /// draw comes from (seed, agent id, the frame the action started), so it is the same
+    /// at any thread count and after a restore. 1 while idling; `None` for an agent not
+    /// present.
+    pub fn speed_factor(&self, id: u64) -> Option<f64> {
+        let a = self.find(id)?;
+        let gait = self.graph.gait(ActionId(a.action));
+        let draw = mix(
+            mix(self.policy.params.seed ^ STAND_STREAM, id),
+            a.since as u64,
+        );
+        Some(gait.speed_factor((draw >> 11) as f64 / (1u64 << 53) as f64))
     }
 
     /// The current tag of an agent.

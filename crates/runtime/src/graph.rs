@@ -13,7 +13,7 @@ use crowdfit_traj::{ActionSet, NONE};
 use serde::{Deserialize, Serialize};
 
 use crate::timing::{Timing, TimingParams};
-use crate::{ActionId, Error};
+use crate::{ActionId, Error, Gait};
 
 /// Parameters of the graph build.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -412,6 +412,13 @@ impl Graph {
                 speed_factor: 1.0,
                 ..Locomotion::default()
             })
+    }
+
+    /// How a host whose idle walkers never stand walks an agent on `action`: the chance
+    /// an instance stands and the speed of one that walks ([`Gait::of`] of this action's
+    /// and idling's [`Graph::locomotion`]).
+    pub fn gait(&self, action: ActionId) -> Gait {
+        Gait::of(&self.locomotion(action), &self.locomotion(ActionId(NONE)))
     }
 
     /// The training videos (name, people's ids) the representatives came from.
