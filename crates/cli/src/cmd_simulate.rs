@@ -19,6 +19,9 @@ pub enum KindArg {
     /// the second annotated family: a plaza with windows and stalls, its own behaviour
     /// model, world and densities (only --seed, --seconds, --agents and --fps apply)
     Plaza,
+    /// an annotated corridor whose actions change walking: phoning halves the speed, half
+    /// the waits stand still (the closed loop's training input; --agents does not apply)
+    Corridor,
     /// one large group walking together (boids)
     Flock,
     /// individuals crossing both ways (social forces)
@@ -33,7 +36,8 @@ pub enum KindArg {
 ///
 /// `storefront` is tagged by the behaviour model of docs/storefront.md, `plaza` by the
 /// plaza convention of docs/annotators.md; both get a `target` column naming whom or what
-/// each action is directed at. `flock`, `rules` and
+/// each action is directed at. `corridor` is tagged too, with actions that slow or stop
+/// their doers (train on it to close the loop: `orca --behaviour`). `flock`, `rules` and
 /// `orca` are untagged crowds to fit behaviours to. All share one world: a sidewalk along +x
 /// with window POIs along its far edge.
 #[derive(Debug, clap::Args)]
@@ -43,7 +47,7 @@ pub struct Args {
     /// Random seed: the same seed gives a byte-identical file.
     #[arg(long, default_value_t = d().seed)]
     pub seed: u64,
-    /// Duration in seconds [default: 300 for storefront, 120 otherwise].
+    /// Duration in seconds [default: 300 for storefront, plaza and corridor, 120 otherwise].
     #[arg(long)]
     pub seconds: Option<f64>,
     /// Number of agents (flock, rules, orca) or most people at once (storefront)
@@ -97,6 +101,7 @@ pub fn run(a: Args) -> Result<()> {
     let kind = match a.kind {
         KindArg::Storefront => Kind::Storefront,
         KindArg::Plaza => Kind::Plaza,
+        KindArg::Corridor => Kind::Corridor,
         KindArg::Flock => Kind::Flock,
         KindArg::Rules => Kind::Rules,
         KindArg::Orca => Kind::Orca,

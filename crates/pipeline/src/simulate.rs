@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use crowdfit_sim::World;
+use crowdfit_sim::corridor::CorridorParams;
 use crowdfit_sim::example_based::ExampleCrowdParams;
 use crowdfit_sim::flock::FlockParams;
 use crowdfit_sim::orca::OrcaParams;
@@ -23,6 +24,9 @@ pub enum Kind {
     /// The second annotated scene family: a plaza with windows and stalls, its own
     /// behaviour model and world (`crowdfit_sim::plaza`).
     Plaza,
+    /// An annotated corridor whose actions change walking (`crowdfit_sim::corridor`):
+    /// the closed loop's training input.
+    Corridor,
     /// One large group walking together (boids).
     Flock,
     /// Individuals crossing both ways (social forces).
@@ -39,6 +43,7 @@ impl Kind {
         match self {
             Kind::Storefront => "storefront",
             Kind::Plaza => "plaza",
+            Kind::Corridor => "corridor",
             Kind::Flock => "flock",
             Kind::Rules => "rules",
             Kind::Orca => "orca",
@@ -176,6 +181,16 @@ pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Target
             };
             let g = crowdfit_sim::plaza::generate(&p, o.seed);
             (g.scene, Some(g.targets))
+        }
+        Kind::Corridor => {
+            let d = CorridorParams::default();
+            let p = CorridorParams {
+                seconds: o.seconds.unwrap_or(d.seconds),
+                fps: o.fps,
+                world,
+                ..d
+            };
+            (crowdfit_sim::corridor::generate(&p, o.seed), None)
         }
         Kind::Flock => {
             let d = FlockParams::default();
@@ -339,4 +354,55 @@ pub fn orca_closed_loop(
         targets.push(tt);
     }
     Ok((scene, targets))
+}
+
+/// How a scene's people walk while doing one action, over each frame's next step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Walking {
+    /// Frames measured (each track's last frame has no next step).
+    pub frames: u64,
+    /// Sum of the speeds, m/s.
+    pub speed_sum: f64,
+    /// Frames under `STANDING_MPS`.
+    pub standing: u64,
+}
+
+impl Walking {
+    /// Mean speed, m/s (0 over no frames).
+    pub fn mean_mps(&self) -> f64 {
+        if self.frames == 0 {
+            0.0
+        } else {
+            self.speed_sum / self.frames as f64
+        }
+    }
+
+    /// Share of the frames standing (0 over no frames).
+    pub fn standing_share(&self) -> f64 {
+        if self.frames == 0 {
+            0.0
+        } else {
+            self.standing as f64 / self.frames as f64
+        }
+    }
+}
+
+/// How `scene`'s people walk on each action, by action name: the speed from each frame
+/// to the next, counted for the action at the frame.
+pub fn walking_by_action(scene: &Scene) -> std::collections::BTreeMap<String, Walking> {
+    let mut by = std::collections::BTreeMap::<String, Walking>::new();
+    for t in &scene.people {
+        for k in 0..t.positions.len().saturating_sub(1) {
+            let v = (t.positions[k + 1] - t.positions[k]).length() * scene.fps;
+            let name = scene.actions.name(t.tags[k]);
+            if !by.contains_key(name) {
+                by.insert(name.to_owned(), Walking::default());
+            }
+            let w = by.get_mut(name).expect("just inserted");
+            w.frames += 1;
+            w.speed_sum += v;
+            w.standing += u64::from(v < crowdfit_runtime::STANDING_MPS);
+        }
+    }
+    by
 }

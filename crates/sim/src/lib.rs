@@ -3,6 +3,8 @@
 //! - [`storefront`]: the built-in annotated scene, a synthetic stand-in for the paper's
 //!   department-store video, tagged by a documented behaviour model that acts as a human
 //!   annotator would (`docs/storefront.md`).
+//! - [`corridor`]: an annotated corridor whose actions change walking (phoning slows,
+//!   half the waits stand), the training input of the closed loop.
 //! - [`flock`]: one large group walking together (Reynolds 1987 boids plus goal seeking).
 //! - [`rules`]: individuals crossing in both directions (Helbing & Molnár 1995 social forces).
 //! - [`orca`]: the same crossing crowd with ORCA collision avoidance (van den Berg et al.
@@ -20,6 +22,7 @@
 
 mod annotate;
 pub mod conventions;
+pub mod corridor;
 #[cfg(feature = "example-based")]
 pub mod example_based;
 pub mod flock;
