@@ -8,9 +8,10 @@
 //! per-second hazard while its stimulus is present, lasts a log-normal duration, and ends
 //! early when its stimulus goes.
 
-use crowdfit_traj::{ActionSet, Grid, HeadingParams, LocalFrame, NONE, Scene, Vec2};
+use crowdfit_traj::{ActionSet, HeadingParams, NONE, Scene, Vec2};
 
 use crate::Rng;
+use crate::tagging::{Target, tag_frames};
 
 /// One action of the behaviour model: when it may start and how long it lasts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -137,13 +138,6 @@ pub mod side {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Target {
-    None,
-    Person(usize),
-    Poi(usize),
-}
-
 #[derive(Debug, Clone, Copy)]
 struct State {
     action: u16,
@@ -189,7 +183,6 @@ pub(crate) fn annotate(
         .iter()
         .map(|t| party.get(t.id.as_str()).copied())
         .collect();
-    let (f0, f1) = scene.frame_range();
     let n = scene.people.len();
     let mut state = vec![
         State {
@@ -202,178 +195,145 @@ pub(crate) fn annotate(
     ];
     let mut looked: Vec<Vec<bool>> = vec![vec![false; scene.pois.len()]; n];
     let mut in_view: Vec<Vec<u32>> = vec![vec![0; scene.pois.len()]; n];
-    let mut tags: Vec<Vec<u16>> = scene.people.iter().map(|t| vec![NONE; t.len()]).collect();
-    let mut targets: Vec<Vec<Option<String>>> =
-        scene.people.iter().map(|t| vec![None; t.len()]).collect();
-    let mut present: Vec<usize> = Vec::new();
-    let mut near = Vec::new();
     let dt = 1.0 / fps;
-    for f in f0..f1 {
-        present.clear();
-        present.extend((0..n).filter(|&i| scene.people[i].index_of(f).is_some()));
-        let pos_of =
-            |i: usize| scene.people[i].positions[(f - scene.people[i].start_frame) as usize];
-        let grid = Grid::new(
-            crowdfit_traj::NEIGHBOUR_CELL_M,
-            present.iter().map(|&i| pos_of(i)),
-        );
-        for &i in &present {
-            let k = (f - scene.people[i].start_frame) as usize;
-            let frame = LocalFrame::new(pos_of(i), headings[i][k]);
-            grid.near(frame.origin, REGION_HALF_Y_M, &mut near);
-            let others: Vec<(usize, Vec2)> = near
+    let mut others: Vec<(usize, Vec2)> = Vec::new();
+    tag_frames(scene, &headings, |scene, v| {
+        let (i, f, frame) = (v.i, v.f, &v.frame);
+        others.clear();
+        others.extend(v.others.iter().copied().filter(|&(_, l)| in_region(l)));
+        let others = &others;
+        let pois: Vec<(usize, Vec2)> = scene
+            .pois
+            .iter()
+            .enumerate()
+            .map(|(pi, poi)| (pi, frame.local_from_world(poi.pos)))
+            .collect();
+        let mates = |test: fn(Vec2) -> bool| -> Option<usize> {
+            others
                 .iter()
-                .map(|&g| present[g as usize])
-                .filter(|&j| j != i)
-                .map(|j| (j, frame.local_from_world(pos_of(j))))
-                .filter(|&(_, l)| in_region(l))
-                .collect();
-            let pois: Vec<(usize, Vec2)> = scene
-                .pois
-                .iter()
-                .enumerate()
-                .map(|(pi, poi)| (pi, frame.local_from_world(poi.pos)))
-                .collect();
-            let mates = |test: fn(Vec2) -> bool| -> Option<usize> {
-                others
-                    .iter()
-                    .filter(|&&(j, l)| {
-                        party_of[j].is_some() && party_of[j] == party_of[i] && test(l)
-                    })
-                    .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
-                    .map(|&(j, _)| j)
-            };
-            for &(pi, l) in &pois {
-                let v = &mut in_view[i][pi];
-                *v = if side::window_left(l) || side::window_right(l) {
-                    *v + 1
-                } else {
-                    0
-                };
-            }
-            let noticed = &in_view[i];
-            let window = |test: fn(Vec2) -> bool, fresh: bool| -> Option<usize> {
-                pois.iter()
-                    .filter(|&&(pi, l)| {
-                        test(l) && noticed[pi] >= p.notice_frames && (!fresh || !looked[i][pi])
-                    })
-                    .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
-                    .map(|&(pi, _)| pi)
-            };
-            let approaching = || -> Option<usize> {
-                others
-                    .iter()
-                    .filter(|&&(j, l)| {
-                        (party_of[j].is_none() || party_of[j] != party_of[i])
-                            && side::behind(l)
-                            && {
-                                let t = &scene.people[j];
-                                let me = &scene.people[i];
-                                match (t.index_of(f - 5), me.index_of(f - 5)) {
-                                    (Some(a), Some(b)) => {
-                                        let before = (t.positions[a] - me.positions[b]).length();
-                                        before - l.length() > 0.3 * 5.0 * dt
-                                    }
-                                    _ => false,
-                                }
-                            }
-                    })
-                    .map(|&(j, _)| j)
-                    .next()
-            };
-            let st = &mut state[i];
-            // 1. Continue or end the current action.
-            if st.action != NONE {
-                let still = match (st.action, st.target) {
-                    (TALK_LEFT, Target::Person(j)) => {
-                        others.iter().any(|&(o, l)| o == j && side::talk_left(l))
-                    }
-                    (TALK_RIGHT, Target::Person(j)) => {
-                        others.iter().any(|&(o, l)| o == j && side::talk_right(l))
-                    }
-                    (LOOK_LEFT | POINT_LEFT, Target::Poi(pi)) => side::window_left(pois[pi].1),
-                    (LOOK_RIGHT | POINT_RIGHT, Target::Poi(pi)) => side::window_right(pois[pi].1),
-                    (LOOK_BACK, Target::Person(j)) => {
-                        others.iter().any(|&(o, l)| o == j && side::behind(l))
-                    }
-                    _ => true,
-                };
-                if still && st.left > 0 {
-                    st.left -= 1;
-                } else {
-                    st.action = NONE;
-                    st.target = Target::None;
-                    st.cooldown = p.cooldown_frames;
-                }
-            }
-            // 2. Maybe start one.
-            if st.action == NONE {
-                if st.cooldown > 0 {
-                    st.cooldown -= 1;
-                } else {
-                    let alone = party_of[i].is_none();
-                    let mut options: Vec<(u16, Rule, Target)> = Vec::new();
-                    if let Some(j) = mates(side::talk_left) {
-                        options.push((TALK_LEFT, p.talk, Target::Person(j)));
-                    }
-                    if let Some(j) = mates(side::talk_right) {
-                        options.push((TALK_RIGHT, p.talk, Target::Person(j)));
-                    }
-                    if let Some(pi) = window(side::window_left, true) {
-                        options.push((LOOK_LEFT, p.look_window, Target::Poi(pi)));
-                    }
-                    if let Some(pi) = window(side::window_right, true) {
-                        options.push((LOOK_RIGHT, p.look_window, Target::Poi(pi)));
-                    }
-                    let with_mate = mates(|l| side::talk_left(l) || side::talk_right(l)).is_some();
-                    if with_mate {
-                        if let Some(pi) = window(side::window_left, false) {
-                            options.push((POINT_LEFT, p.point, Target::Poi(pi)));
-                        }
-                        if let Some(pi) = window(side::window_right, false) {
-                            options.push((POINT_RIGHT, p.point, Target::Poi(pi)));
-                        }
-                    }
-                    if let Some(j) = approaching() {
-                        options.push((LOOK_BACK, p.look_back_approach, Target::Person(j)));
-                    }
-                    options.push((LOOK_BACK, p.look_back_random, Target::None));
-                    if alone {
-                        options.push((PHONE, p.phone, Target::None));
-                        options.push((COMB_HAIR, p.comb_hair, Target::None));
-                        options.push((LOOK_AT_WATCH, p.look_at_watch, Target::None));
-                        options.push((LOOK_DOWN, p.look_down, Target::None));
-                    }
-                    // Competing hazards: at most one start per frame.
-                    let total: f64 = options.iter().map(|o| o.1.rate_per_s).sum();
-                    if rng.chance(1.0 - (-total * dt).exp()) {
-                        let mut pick = rng.f64() * total;
-                        for (a, r, target) in options {
-                            if pick < r.rate_per_s {
-                                st.action = a;
-                                st.target = target;
-                                let d = rng.lognormal_mean(r.mean_frames, r.sigma).round() as u32;
-                                st.left = d.max(p.min_frames) - 1;
-                                if let Target::Poi(pi) = target {
-                                    looked[i][pi] = true;
-                                }
-                                break;
-                            }
-                            pick -= r.rate_per_s;
-                        }
-                    }
-                }
-            }
-            tags[i][k] = st.action;
-            targets[i][k] = match st.target {
-                Target::None => None,
-                Target::Person(j) => Some(scene.people[j].id.clone()),
-                Target::Poi(pi) => Some(scene.pois[pi].id.clone()),
+                .filter(|&&(j, l)| party_of[j].is_some() && party_of[j] == party_of[i] && test(l))
+                .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
+                .map(|&(j, _)| j)
+        };
+        for &(pi, l) in &pois {
+            let v = &mut in_view[i][pi];
+            *v = if side::window_left(l) || side::window_right(l) {
+                *v + 1
+            } else {
+                0
             };
         }
-    }
-    for (t, g) in scene.people.iter_mut().zip(tags) {
-        t.tags = g;
-    }
-    targets
+        let noticed = &in_view[i];
+        let window = |test: fn(Vec2) -> bool, fresh: bool| -> Option<usize> {
+            pois.iter()
+                .filter(|&&(pi, l)| {
+                    test(l) && noticed[pi] >= p.notice_frames && (!fresh || !looked[i][pi])
+                })
+                .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
+                .map(|&(pi, _)| pi)
+        };
+        let approaching = || -> Option<usize> {
+            others
+                .iter()
+                .filter(|&&(j, l)| {
+                    (party_of[j].is_none() || party_of[j] != party_of[i]) && side::behind(l) && {
+                        let t = &scene.people[j];
+                        let me = &scene.people[i];
+                        match (t.index_of(f - 5), me.index_of(f - 5)) {
+                            (Some(a), Some(b)) => {
+                                let before = (t.positions[a] - me.positions[b]).length();
+                                before - l.length() > 0.3 * 5.0 * dt
+                            }
+                            _ => false,
+                        }
+                    }
+                })
+                .map(|&(j, _)| j)
+                .next()
+        };
+        let st = &mut state[i];
+        // 1. Continue or end the current action.
+        if st.action != NONE {
+            let still = match (st.action, st.target) {
+                (TALK_LEFT, Target::Person(j)) => {
+                    others.iter().any(|&(o, l)| o == j && side::talk_left(l))
+                }
+                (TALK_RIGHT, Target::Person(j)) => {
+                    others.iter().any(|&(o, l)| o == j && side::talk_right(l))
+                }
+                (LOOK_LEFT | POINT_LEFT, Target::Poi(pi)) => side::window_left(pois[pi].1),
+                (LOOK_RIGHT | POINT_RIGHT, Target::Poi(pi)) => side::window_right(pois[pi].1),
+                (LOOK_BACK, Target::Person(j)) => {
+                    others.iter().any(|&(o, l)| o == j && side::behind(l))
+                }
+                _ => true,
+            };
+            if still && st.left > 0 {
+                st.left -= 1;
+            } else {
+                st.action = NONE;
+                st.target = Target::None;
+                st.cooldown = p.cooldown_frames;
+            }
+        }
+        // 2. Maybe start one.
+        if st.action == NONE {
+            if st.cooldown > 0 {
+                st.cooldown -= 1;
+            } else {
+                let alone = party_of[i].is_none();
+                let mut options: Vec<(u16, Rule, Target)> = Vec::new();
+                if let Some(j) = mates(side::talk_left) {
+                    options.push((TALK_LEFT, p.talk, Target::Person(j)));
+                }
+                if let Some(j) = mates(side::talk_right) {
+                    options.push((TALK_RIGHT, p.talk, Target::Person(j)));
+                }
+                if let Some(pi) = window(side::window_left, true) {
+                    options.push((LOOK_LEFT, p.look_window, Target::Poi(pi)));
+                }
+                if let Some(pi) = window(side::window_right, true) {
+                    options.push((LOOK_RIGHT, p.look_window, Target::Poi(pi)));
+                }
+                let with_mate = mates(|l| side::talk_left(l) || side::talk_right(l)).is_some();
+                if with_mate {
+                    if let Some(pi) = window(side::window_left, false) {
+                        options.push((POINT_LEFT, p.point, Target::Poi(pi)));
+                    }
+                    if let Some(pi) = window(side::window_right, false) {
+                        options.push((POINT_RIGHT, p.point, Target::Poi(pi)));
+                    }
+                }
+                if let Some(j) = approaching() {
+                    options.push((LOOK_BACK, p.look_back_approach, Target::Person(j)));
+                }
+                options.push((LOOK_BACK, p.look_back_random, Target::None));
+                if alone {
+                    options.push((PHONE, p.phone, Target::None));
+                    options.push((COMB_HAIR, p.comb_hair, Target::None));
+                    options.push((LOOK_AT_WATCH, p.look_at_watch, Target::None));
+                    options.push((LOOK_DOWN, p.look_down, Target::None));
+                }
+                // Competing hazards: at most one start per frame.
+                let total: f64 = options.iter().map(|o| o.1.rate_per_s).sum();
+                if rng.chance(1.0 - (-total * dt).exp()) {
+                    let mut pick = rng.f64() * total;
+                    for (a, r, target) in options {
+                        if pick < r.rate_per_s {
+                            st.action = a;
+                            st.target = target;
+                            let d = rng.lognormal_mean(r.mean_frames, r.sigma).round() as u32;
+                            st.left = d.max(p.min_frames) - 1;
+                            if let Target::Poi(pi) = target {
+                                looked[i][pi] = true;
+                            }
+                            break;
+                        }
+                        pick -= r.rate_per_s;
+                    }
+                }
+            }
+        }
+        (st.action, st.target)
+    })
 }

@@ -17,9 +17,10 @@
 
 use std::collections::HashSet;
 
-use crowdfit_traj::{ActionSet, Grid, HeadingParams, LocalFrame, NONE, Scene, Vec2};
+use crowdfit_traj::{ActionSet, HeadingParams, NONE, Scene, Vec2};
 
 use crate::Rng;
+use crate::tagging::{Target, tag_frames};
 
 /// How long an action lasts, seconds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -243,13 +244,6 @@ fn behind(l: Vec2) -> bool {
     u * u + v * v <= 1.0 && l.y < -0.6 && l.x.abs() < 1.2
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Target {
-    None,
-    Person(usize),
-    Poi(usize),
-}
-
 #[derive(Debug, Clone, Copy)]
 struct State {
     action: u16,
@@ -308,180 +302,146 @@ pub(crate) fn annotate_with(
         };
         n
     ];
-    let mut tags: Vec<Vec<u16>> = scene.people.iter().map(|t| vec![NONE; t.len()]).collect();
-    let mut targets: Vec<Vec<Option<String>>> =
-        scene.people.iter().map(|t| vec![None; t.len()]).collect();
     let mut looked: Vec<HashSet<usize>> = vec![HashSet::new(); n];
     let dt = 1.0 / fps;
-    let mut present: Vec<usize> = Vec::new();
-    let mut near = Vec::new();
-    let at = |i: usize, f: i64| -> Option<Vec2> {
-        let t = &scene.people[i];
-        t.index_of(f).map(|k| t.positions[k])
-    };
-    // Velocity over the last 5 frames (or what the track has).
-    let vel = |i: usize, f: i64| -> Vec2 {
-        let t = &scene.people[i];
-        let Some(k) = t.index_of(f) else {
-            return Vec2::ZERO;
-        };
-        let k0 = k.saturating_sub(5);
-        if k == k0 {
-            return Vec2::ZERO;
-        }
-        (t.positions[k] - t.positions[k0]) * (fps / (k - k0) as f64)
-    };
-    // Only the frames someone is present (sparse frames cost nothing).
-    for f in scene.frames() {
-        present.clear();
-        present.extend((0..n).filter(|&i| scene.people[i].index_of(f).is_some()));
-        let grid = Grid::new(
-            crowdfit_traj::NEIGHBOUR_CELL_M,
-            present.iter().filter_map(|&i| at(i, f)),
-        );
-        for &i in &present {
+    tag_frames(scene, &headings, |scene, view| {
+        let (i, f, frame, others) = (view.i, view.f, &view.frame, view.others);
+        let at = |i: usize, f: i64| -> Option<Vec2> {
             let t = &scene.people[i];
-            let k = (f - t.start_frame) as usize;
-            let frame = LocalFrame::new(t.positions[k], headings[i][k]);
-            grid.near(frame.origin, 3.5, &mut near);
-            let others: Vec<(usize, Vec2)> = near
-                .iter()
-                .map(|&g| present[g as usize])
-                .filter(|&j| j != i)
-                .filter_map(|j| at(j, f).map(|p| (j, frame.local_from_world(p))))
-                .collect();
-            let v_i = vel(i, f);
-            let mate = |j: usize| party_of[i].is_some() && party_of[j] == party_of[i];
-            // Who is abreast now: nearest beside with a similar velocity.
-            let abreast_now = others
-                .iter()
-                .filter(|&&(j, l)| {
-                    (beside(l, -1.0) || beside(l, 1.0)) && (vel(j, f) - v_i).length() < 0.4
-                })
-                .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
-                .map(|&(j, _)| j);
-            let st = &mut state[i];
-            st.abreast = match (st.abreast, abreast_now) {
-                (Some((j, n)), Some(now)) if j == now => Some((j, n + 1)),
-                (_, Some(now)) => Some((now, 1)),
-                _ => None,
+            t.index_of(f).map(|k| t.positions[k])
+        };
+        // Velocity over the last 5 frames (or what the track has).
+        let vel = |i: usize, f: i64| -> Vec2 {
+            let t = &scene.people[i];
+            let Some(k) = t.index_of(f) else {
+                return Vec2::ZERO;
             };
-            let abreast = st.abreast;
-            let partner = |side: f64| -> Option<usize> {
-                match c.talk {
-                    Talk::Groups => others
-                        .iter()
-                        .filter(|&&(j, l)| mate(j) && beside(l, side))
-                        .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
-                        .map(|&(j, _)| j),
-                    Talk::Abreast { after_s } => abreast.and_then(|(j, n)| {
-                        let l = others.iter().find(|o| o.0 == j)?.1;
-                        (n >= frames(after_s) && beside(l, side)).then_some(j)
-                    }),
-                }
-            };
-            let local_poi = |pi: usize| frame.local_from_world(scene.pois[pi].pos);
-            let st = &mut state[i];
-            let still = match (st.action, st.target) {
-                (NONE, _) => false,
-                (a, Target::Person(j)) if a == talk_l || a == talk_r => {
-                    let side = if a == talk_l { -1.0 } else { 1.0 };
-                    others.iter().any(|&(o, l)| o == j && beside(l, side))
-                }
-                (a, Target::Poi(pi)) if a == look_l || a == look_r => {
-                    poi_on(local_poi(pi), if a == look_l { -1.0 } else { 1.0 })
-                }
-                (a, Target::Person(j)) if a == look_back => {
-                    others.iter().any(|&(o, l)| o == j && behind(l))
-                }
-                _ => true,
-            };
-            if st.action != NONE {
-                if still && st.left > 0 {
-                    st.left -= 1;
-                } else {
-                    st.action = NONE;
-                    st.target = Target::None;
-                    st.cooldown = frames(c.cooldown_s);
-                }
+            let k0 = k.saturating_sub(5);
+            if k == k0 {
+                return Vec2::ZERO;
             }
-            if st.action == NONE {
-                if st.cooldown > 0 {
-                    st.cooldown -= 1;
-                } else {
-                    let alone = match c.talk {
-                        Talk::Groups => party_of[i].is_none(),
-                        Talk::Abreast { .. } => abreast_now.is_none(),
-                    };
-                    let mut options: Vec<(u16, Trigger, Target)> = Vec::new();
-                    if let Some(j) = partner(-1.0) {
-                        options.push((talk_l, c.talk_rule, Target::Person(j)));
-                    }
-                    if let Some(j) = partner(1.0) {
-                        options.push((talk_r, c.talk_rule, Target::Person(j)));
-                    }
-                    for (side, a) in [(-1.0, look_l), (1.0, look_r)] {
-                        let poi = (0..scene.pois.len())
-                            .filter(|&pi| !looked[i].contains(&pi) && poi_on(local_poi(pi), side))
-                            .min_by(|&a, &b| {
-                                local_poi(a).length().total_cmp(&local_poi(b).length())
-                            });
-                        if let Some(pi) = poi {
-                            options.push((a, c.look, Target::Poi(pi)));
-                        }
-                    }
-                    let closing = others.iter().find(|&&(j, l)| {
-                        behind(l)
-                            && !mate(j)
-                            && match (at(j, f - 5), at(i, f - 5)) {
-                                (Some(a), Some(b)) => (a - b).length() - l.length() > 0.15,
-                                _ => false,
-                            }
-                    });
-                    if let Some(&(j, _)) = closing {
-                        options.push((look_back, c.look_back, Target::Person(j)));
-                    }
-                    if alone {
-                        options.push((phone, c.phone, Target::None));
-                        options.push((watch, c.look_at_watch, Target::None));
-                        if v_i.length() < 0.6 {
-                            options.push((look_down, c.look_down, Target::None));
-                        }
-                    }
-                    let st = &mut state[i];
-                    let total: f64 = options.iter().map(|o| o.1.rate_per_s).sum();
-                    if total > 0.0 && rng.chance(1.0 - (-total * dt).exp()) {
-                        let mut pick = rng.f64() * total;
-                        for (a, r, target) in options {
-                            if pick < r.rate_per_s {
-                                st.action = a;
-                                st.target = target;
-                                let d = (r.len.draw(rng) * fps).round();
-                                let d = d.clamp(f64::from(frames(c.min_s)), 1e6) as u32;
-                                st.left = d - 1;
-                                if let Target::Poi(pi) = target {
-                                    looked[i].insert(pi);
-                                }
-                                break;
-                            }
-                            pick -= r.rate_per_s;
-                        }
-                    }
-                }
+            (t.positions[k] - t.positions[k0]) * (fps / (k - k0) as f64)
+        };
+        let v_i = vel(i, f);
+        let mate = |j: usize| party_of[i].is_some() && party_of[j] == party_of[i];
+        // Who is abreast now: nearest beside with a similar velocity.
+        let abreast_now = others
+            .iter()
+            .filter(|&&(j, l)| {
+                (beside(l, -1.0) || beside(l, 1.0)) && (vel(j, f) - v_i).length() < 0.4
+            })
+            .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
+            .map(|&(j, _)| j);
+        let st = &mut state[i];
+        st.abreast = match (st.abreast, abreast_now) {
+            (Some((j, n)), Some(now)) if j == now => Some((j, n + 1)),
+            (_, Some(now)) => Some((now, 1)),
+            _ => None,
+        };
+        let abreast = st.abreast;
+        let partner = |side: f64| -> Option<usize> {
+            match c.talk {
+                Talk::Groups => others
+                    .iter()
+                    .filter(|&&(j, l)| mate(j) && beside(l, side))
+                    .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
+                    .map(|&(j, _)| j),
+                Talk::Abreast { after_s } => abreast.and_then(|(j, n)| {
+                    let l = others.iter().find(|o| o.0 == j)?.1;
+                    (n >= frames(after_s) && beside(l, side)).then_some(j)
+                }),
             }
-            let st = &state[i];
-            tags[i][k] = st.action;
-            targets[i][k] = match st.target {
-                Target::None => None,
-                Target::Person(j) => Some(scene.people[j].id.clone()),
-                Target::Poi(pi) => Some(scene.pois[pi].id.clone()),
-            };
+        };
+        let local_poi = |pi: usize| frame.local_from_world(scene.pois[pi].pos);
+        let st = &mut state[i];
+        let still = match (st.action, st.target) {
+            (NONE, _) => false,
+            (a, Target::Person(j)) if a == talk_l || a == talk_r => {
+                let side = if a == talk_l { -1.0 } else { 1.0 };
+                others.iter().any(|&(o, l)| o == j && beside(l, side))
+            }
+            (a, Target::Poi(pi)) if a == look_l || a == look_r => {
+                poi_on(local_poi(pi), if a == look_l { -1.0 } else { 1.0 })
+            }
+            (a, Target::Person(j)) if a == look_back => {
+                others.iter().any(|&(o, l)| o == j && behind(l))
+            }
+            _ => true,
+        };
+        if st.action != NONE {
+            if still && st.left > 0 {
+                st.left -= 1;
+            } else {
+                st.action = NONE;
+                st.target = Target::None;
+                st.cooldown = frames(c.cooldown_s);
+            }
         }
-    }
-    for (t, g) in scene.people.iter_mut().zip(tags) {
-        t.tags = g;
-    }
-    targets
+        if st.action == NONE {
+            if st.cooldown > 0 {
+                st.cooldown -= 1;
+            } else {
+                let alone = match c.talk {
+                    Talk::Groups => party_of[i].is_none(),
+                    Talk::Abreast { .. } => abreast_now.is_none(),
+                };
+                let mut options: Vec<(u16, Trigger, Target)> = Vec::new();
+                if let Some(j) = partner(-1.0) {
+                    options.push((talk_l, c.talk_rule, Target::Person(j)));
+                }
+                if let Some(j) = partner(1.0) {
+                    options.push((talk_r, c.talk_rule, Target::Person(j)));
+                }
+                for (side, a) in [(-1.0, look_l), (1.0, look_r)] {
+                    let poi = (0..scene.pois.len())
+                        .filter(|&pi| !looked[i].contains(&pi) && poi_on(local_poi(pi), side))
+                        .min_by(|&a, &b| local_poi(a).length().total_cmp(&local_poi(b).length()));
+                    if let Some(pi) = poi {
+                        options.push((a, c.look, Target::Poi(pi)));
+                    }
+                }
+                let closing = others.iter().find(|&&(j, l)| {
+                    behind(l)
+                        && !mate(j)
+                        && match (at(j, f - 5), at(i, f - 5)) {
+                            (Some(a), Some(b)) => (a - b).length() - l.length() > 0.15,
+                            _ => false,
+                        }
+                });
+                if let Some(&(j, _)) = closing {
+                    options.push((look_back, c.look_back, Target::Person(j)));
+                }
+                if alone {
+                    options.push((phone, c.phone, Target::None));
+                    options.push((watch, c.look_at_watch, Target::None));
+                    if v_i.length() < 0.6 {
+                        options.push((look_down, c.look_down, Target::None));
+                    }
+                }
+                let st = &mut state[i];
+                let total: f64 = options.iter().map(|o| o.1.rate_per_s).sum();
+                if total > 0.0 && rng.chance(1.0 - (-total * dt).exp()) {
+                    let mut pick = rng.f64() * total;
+                    for (a, r, target) in options {
+                        if pick < r.rate_per_s {
+                            st.action = a;
+                            st.target = target;
+                            let d = (r.len.draw(rng) * fps).round();
+                            let d = d.clamp(f64::from(frames(c.min_s)), 1e6) as u32;
+                            st.left = d - 1;
+                            if let Target::Poi(pi) = target {
+                                looked[i].insert(pi);
+                            }
+                            break;
+                        }
+                        pick -= r.rate_per_s;
+                    }
+                }
+            }
+        }
+        let st = &state[i];
+        (st.action, st.target)
+    })
 }
 
 #[cfg(test)]

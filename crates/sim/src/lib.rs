@@ -32,6 +32,7 @@ mod rng;
 pub mod rules;
 mod steer;
 pub mod storefront;
+mod tagging;
 mod world;
 
 pub use rng::Rng;
