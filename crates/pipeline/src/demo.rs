@@ -99,7 +99,43 @@ pub struct DemoReport {
     pub viewer: PathBuf,
     pub maps_dir: PathBuf,
     pub plots: Vec<PathBuf>,
+    /// The closed loop beside the open one (`crowdfit simulate orca --behaviour`).
+    pub closed_loop: ClosedLoop,
     pub report: PathBuf,
+}
+
+/// How one crowd of the closed-loop comparison walks on the corridor's actions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopRow {
+    pub label: String,
+    /// Mean speed while phoning over the mean speed idling.
+    pub phone_speed: f64,
+    /// Mean speed while waiting over the mean speed idling.
+    pub wait_speed: f64,
+    /// Share of the waiting frames standing.
+    pub wait_standing: f64,
+    /// Share of the idle frames standing.
+    pub idle_standing: f64,
+    /// Frames phoning and waiting.
+    pub action_frames: u64,
+}
+
+/// The closed loop beside the open one: a graph of the built-in corridor (where phoning
+/// halves the speed and half the waits stand), over one ORCA crowd fitted after it walked
+/// and over the same crowd with the fitter in the loop.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosedLoop {
+    /// The corridor's graph.
+    pub graph: PathBuf,
+    /// The graph's learned phone and wait speed factors and the wait's stop chance.
+    pub learned: (f64, f64, f64),
+    /// The corridor's truth, the open loop, the closed loop.
+    pub rows: Vec<LoopRow>,
+    /// The closed loop's crowd, tagged.
+    pub tagged: PathBuf,
+    /// The closed loop, to play in a browser.
+    pub viewer: PathBuf,
+    pub plot: PathBuf,
 }
 
 /// A fit the demo runs.
@@ -268,6 +304,10 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         .map(|(&(w, _), s)| (w, s.action_stats().total_action_instances()))
         .collect();
     draw_plots(&plots, &names, &all, &wnone)?;
+    phase("closing the loop: ORCA walking as a corridor's actions did");
+    let closed_loop = close_the_loop(c, &path, obs)?;
+    let mut plots = plots;
+    plots.push(closed_loop.plot.clone());
     let crowd_fits = of(|j| matches!(j, Job::Method("graph", _) | Job::Crowd(_)));
     let crowds: Vec<CrowdRow> = crowds
         .iter()
@@ -290,6 +330,7 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         viewer,
         maps_dir,
         plots,
+        closed_loop,
         report: path("report.md"),
     };
     r.seconds_taken = start.elapsed().as_secs_f64();
@@ -510,6 +551,123 @@ fn write_viewer(
     Ok(())
 }
 
+/// Phase 5: the closed loop beside the open one. The built-in corridor (its actions change
+/// walking; the store-front's do not, ×0.97–1.07) is preprocessed into a graph; one ORCA
+/// crowd of 30 walkers is fitted with it after it walked, and the same crowd runs with
+/// the fitter in the loop (`simulate::orca_closed_loop`).
+fn close_the_loop(
+    c: &DemoConfig,
+    path: &dyn Fn(&str) -> PathBuf,
+    obs: &dyn Observer,
+) -> Result<ClosedLoop> {
+    use crate::simulate::{orca_closed_loop, walking_by_action};
+    let corridor = crowdfit_sim::corridor::generate(
+        &crowdfit_sim::corridor::CorridorParams::default(),
+        c.seed + 6,
+    );
+    write_csv(&path("corridor.csv"), &corridor, None)?;
+    let pre = preprocess(
+        &[path("corridor.csv")],
+        &PreprocessOptions::default(),
+        &path("corridor"),
+        false,
+        obs,
+    )?;
+    let graph = Arc::new(Graph::load(&pre.graph)?);
+    let p = OrcaParams {
+        seconds: c.crowd_seconds,
+        agents: 30,
+        ..OrcaParams::default()
+    };
+    let seed = c.seed + 5;
+    let walked = crowdfit_sim::orca::generate(&p, seed);
+    let open = fit_scene_explained(
+        Arc::clone(&graph),
+        &walked,
+        FitterParams::default().with_seed(seed),
+        &[],
+        &Quiet,
+        None,
+    )?;
+    write_csv(&path("orca-open-loop.csv"), &open.0, Some(&open.1))?;
+    let closed = orca_closed_loop(&p, seed, Arc::clone(&graph))?;
+    write_csv(&path("orca-closed-loop.csv"), &closed.0, Some(&closed.1))?;
+    let row = |label: &str, s: &Scene| {
+        let by = walking_by_action(s);
+        let get = |a: &str| by.get(a).copied().unwrap_or_default();
+        let (none, phone, wait) = (get("none"), get("phone"), get("wait"));
+        let over = |w: crate::simulate::Walking| {
+            if none.mean_mps() > 0.0 {
+                w.mean_mps() / none.mean_mps()
+            } else {
+                0.0
+            }
+        };
+        LoopRow {
+            label: label.to_owned(),
+            phone_speed: over(phone),
+            wait_speed: over(wait),
+            wait_standing: wait.standing_share(),
+            idle_standing: none.standing_share(),
+            action_frames: phone.frames + wait.frames,
+        }
+    };
+    let rows = vec![
+        row("corridor (training)", &corridor),
+        row("ORCA, open loop", &open.0),
+        row("ORCA, closed loop", &closed.0),
+    ];
+    let id = |a: &str| graph.action_id(a);
+    let (phone, wait) = (id("phone"), id("wait"));
+    let learned = (
+        phone.map_or(1.0, |a| graph.locomotion(a).speed_factor),
+        wait.map_or(1.0, |a| graph.locomotion(a).speed_factor),
+        wait.map_or(0.0, |a| graph.gait(a).stop_chance),
+    );
+    let plot = path("plot_closed_loop.png");
+    grouped_bars(
+        &plot,
+        "Walking on an action, open and closed loop",
+        "speed over idle; share standing",
+        &[
+            "phone: speed over idle".to_owned(),
+            "wait: speed over idle".to_owned(),
+            "wait: share standing".to_owned(),
+        ],
+        &rows
+            .iter()
+            .map(|r| {
+                (
+                    r.label.clone(),
+                    vec![r.phone_speed, r.wait_speed, r.wait_standing],
+                )
+            })
+            .collect::<Vec<_>>(),
+    )?;
+    let viewer = path("viewer-closed-loop.html");
+    let panels = [Panel {
+        label: "ORCA, fitter in the loop".to_owned(),
+        name: "orca-closed-loop.csv".to_owned(),
+        scene: &closed.0,
+        targets: Some(&closed.1),
+    }];
+    let html = viewer_html(
+        "crowdfit demo: the closed loop (ORCA walking as the corridor's actions did)",
+        &panels,
+        Some(&graph),
+        None,
+    )?;
+    crowdfit_artifact::write_atomic(&viewer, html.as_bytes())?;
+    Ok(ClosedLoop {
+        graph: pre.graph,
+        learned,
+        rows,
+        tagged: path("orca-closed-loop.csv"),
+        viewer,
+        plot,
+    })
+}
+
 /// The §6.3 row of a fitted crowd.
 fn crowd_row(label: &str, s: &Scene) -> CrowdRow {
     let st = s.action_stats();
@@ -633,6 +791,7 @@ impl DemoReport {
             paper_crowds.join(", "),
             paper_solo.join(" / ")
         );
+        self.closed_loop_markdown(&mut r);
         let _ = writeln!(
             r,
             "## Watch it\n\nOpen `viewer.html` in a browser: the held-out scene fitted by the action graph, its true tags and the random baseline, side by side; click an agent for its action, its validity region and why its last decision went as it did.\n"
@@ -650,6 +809,39 @@ impl DemoReport {
             let _ = writeln!(r, "![{img}](maps/map_{img}.png)");
         }
         r
+    }
+
+    /// The closed loop's section of `report.md`.
+    fn closed_loop_markdown(&self, r: &mut String) {
+        let l = &self.closed_loop;
+        let _ = writeln!(r, "## The closed loop: actions that change walking\n");
+        let _ = writeln!(
+            r,
+            "The store-front's actions leave walking as it was, so this part trains on the built-in corridor (`corridor.csv`: phoning halves the speed, half of the waits stand still), into `corridor/graph.bin`. It learned phone ×{:.3}, wait ×{:.3} with a stop chance of {:.3}. One ORCA crowd of 30 walkers, {} s, is fitted with that graph after it walked (open loop, `orca-open-loop.csv`) and runs with the fitter in the loop (closed loop, `orca-closed-loop.csv`, as `crowdfit simulate orca --behaviour` does): each walker's preferred speed follows its current action's learned gait.\n",
+            l.learned.0, l.learned.1, l.learned.2, self.config.crowd_seconds
+        );
+        let _ = writeln!(
+            r,
+            "| crowd | phone: speed over idle | wait: speed over idle | wait: standing | idle: standing | frames on an action |\n|---|---:|---:|---:|---:|---:|"
+        );
+        for row in &l.rows {
+            let _ = writeln!(
+                r,
+                "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {} |",
+                row.label,
+                row.phone_speed,
+                row.wait_speed,
+                row.wait_standing,
+                row.idle_standing,
+                row.action_frames
+            );
+        }
+        let _ = writeln!(
+            r,
+            "\nIn the open loop the tags change nothing: phoners and waiters walk on at the crowd's speed. In the closed loop they slow down and stand as the corridor's people did. One run of a small crowd: the test `closed_loop` measures the same over four seeds (`docs/runtime.md`, \"The closed loop\"). Watch it in `{}`.\n\n![closed loop]({})\n",
+            file_name(&l.viewer),
+            file_name(&l.plot)
+        );
     }
 
     /// The summary the command line prints.
@@ -697,6 +889,16 @@ impl DemoReport {
                 row.label, row.talk_pct, row.solo_pct, row.mean_talk_frames
             );
         }
+        for row in &self.closed_loop.rows {
+            let _ = writeln!(
+                s,
+                "  {:<24} phone x{:.2}  wait x{:.2}, standing {:4.1}%",
+                row.label,
+                row.phone_speed,
+                row.wait_speed,
+                100.0 * row.wait_standing
+            );
+        }
         let _ = writeln!(s, "  report:   {}", self.report.display());
         let _ = writeln!(s, "  graph:    {}", self.graph.display());
         let _ = writeln!(s, "  tuned:    {}", self.tuned_graph.display());
@@ -705,6 +907,11 @@ impl DemoReport {
             s,
             "  viewer:   {}  (open it in a browser)",
             self.viewer.display()
+        );
+        let _ = writeln!(
+            s,
+            "  loop:     {}  (the closed loop, in a browser)",
+            self.closed_loop.viewer.display()
         );
         let _ = writeln!(s, "  maps:     {}/", self.maps_dir.display());
         let plots: Vec<String> = self.plots.iter().map(|p| p.display().to_string()).collect();

@@ -199,6 +199,11 @@ fn demo_writes_report_plots_and_artifacts() {
         "maps/map_talk_left_person.png",
         "viewer.html",
         "fit-test-graph.explain.jsonl",
+        "corridor/graph.bin",
+        "orca-open-loop.csv",
+        "orca-closed-loop.csv",
+        "viewer-closed-loop.html",
+        "plot_closed_loop.png",
     ] {
         assert!(dir.join(f).exists(), "{f} missing");
     }
@@ -212,7 +217,28 @@ fn demo_writes_report_plots_and_artifacts() {
     ] {
         assert!(html.contains(label), "viewer.html lacks {label}");
     }
+    // Phoners walk on in the open loop and slow down in the closed one.
+    let phone = |label: &str| -> f64 {
+        let line = text.lines().find(|l| l.trim_start().starts_with(label));
+        let line = line.unwrap_or_else(|| panic!("no {label} line in {text}"));
+        let x = line
+            .split("phone x")
+            .nth(1)
+            .unwrap()
+            .split_whitespace()
+            .next();
+        x.unwrap().parse().unwrap()
+    };
+    let (open, closed) = (phone("ORCA, open loop"), phone("ORCA, closed loop"));
+    assert!(
+        open > 0.9 && closed < 0.75,
+        "open x{open}, closed x{closed}"
+    );
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(
+        report.contains("## The closed loop") && report.contains("| ORCA, closed loop |"),
+        "{report}"
+    );
     assert!(
         report.contains("## Table 1") && report.contains("## Table 2") && report.contains("flock"),
         "{report}"
