@@ -7,7 +7,7 @@ use std::sync::Arc;
 use crowdfit_extract::extract;
 use crowdfit_runtime::build::Calibration;
 use crowdfit_runtime::{
-    Explanation, Fitter, FitterParams, Graph, SceneFeed, TargetId, Verdict, id_of,
+    ActionId, Explanation, Fitter, FitterParams, Graph, SceneFeed, TargetId, Verdict, id_of,
 };
 use crowdfit_traj::Scene;
 
@@ -231,13 +231,13 @@ pub fn calibration(
         if graph.actions().id(ex.actions.name(e.from)) != Some(from_id) {
             continue;
         }
-        let probs = cal.probabilities(from_id, &e.config);
+        let probs = cal.probabilities(ActionId(from_id), &e.config);
         if probs.is_empty() {
             continue;
         }
         n += 1;
-        for &(k, p) in probs {
-            rows.entry(k).or_default().0 += p;
+        for (k, p) in probs {
+            rows.entry(k.0).or_default().0 += p;
         }
         if let Some(t) = graph.actions().id(ex.actions.name(e.to)) {
             rows.entry(t).or_default().1 += 1.0;

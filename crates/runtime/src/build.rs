@@ -11,7 +11,7 @@ pub use crate::graph::{GraphBody, GraphParams, build_graph};
 use crate::agent::Scratch;
 use crate::decide::{candidate_scores, probabilities};
 use crate::params::Policy;
-use crate::{FitterParams, Graph};
+use crate::{ActionId, FitterParams, Graph};
 
 /// What a graph is made of, in the stage crates' own types: what building, inspecting and
 /// measuring read, and a game does not (`use crowdfit_runtime::build::GraphParts`).
@@ -93,14 +93,14 @@ impl<'g> Calibration<'g> {
 
     /// (action, probability) of every candidate of a decision from `from` on `config`
     /// (empty when every score is zero).
-    pub fn probabilities(&mut self, from: u16, config: &Config) -> &[(u16, f64)] {
+    pub fn probabilities(&mut self, from: ActionId, config: &Config) -> Vec<(ActionId, f64)> {
         let s = &mut self.scratch;
         s.config.clone_from(config);
         let every = self.graph.extract.delta_frames;
-        let (_, factor) = candidate_scores(self.graph, &self.policy, &[], from, None, every, s);
-        if !probabilities(&mut s.scores, from, factor) {
+        let (_, factor) = candidate_scores(self.graph, &self.policy, &[], from.0, None, every, s);
+        if !probabilities(&mut s.scores, from.0, factor) {
             s.scores.clear();
         }
-        &s.scores
+        s.scores.iter().map(|&(a, p)| (ActionId(a), p)).collect()
     }
 }

@@ -262,12 +262,12 @@ fn calibration_probabilities_are_a_decision_s_own() {
         let Some(from) = g.actions().id(ex.actions.name(e.from)) else {
             continue;
         };
-        let probs = cal.probabilities(from, &e.config).to_vec();
+        let probs = cal.probabilities(ActionId(from), &e.config);
         // `none` never scores zero, so a decision always has probabilities.
         assert!(!probs.is_empty());
         let sum: f64 = probs.iter().map(|p| p.1).sum();
         assert!((sum - 1.0).abs() < 1e-9, "probabilities sum to {sum}");
-        for &(k, p) in &probs {
+        for &(ActionId(k), p) in &probs {
             assert!(p >= 0.0);
             // The action under way is judged by its keeping test, the others by the
             // start test.
@@ -284,9 +284,9 @@ fn calibration_probabilities_are_a_decision_s_own() {
             .filter(|&k| k != 0 && !g.maps().valid(k, &e.config))
             .count();
         // W_none = 0 takes `none` out unless nothing else is possible.
-        let z = zero_none.probabilities(from, &e.config);
-        if z.iter().any(|&(k, p)| k != 0 && p > 0.0) {
-            assert!(z.iter().all(|&(k, p)| k != 0 || p == 0.0));
+        let z = zero_none.probabilities(ActionId(from), &e.config);
+        if z.iter().any(|&(k, p)| !k.is_none() && p > 0.0) {
+            assert!(z.iter().all(|&(k, p)| !k.is_none() || p == 0.0));
         }
         scored += 1;
     }
