@@ -163,7 +163,8 @@ impl Clusters {
     /// Σ weight × κ(similarity to `q`) over the representatives, by the fast query:
     /// equal, bit for bit, to [`Clusters::exhaustive_score`].
     pub fn score(&self, sc: &Scoring<'_>, q: Query<'_>, scratch: &mut QueryScratch) -> f64 {
-        self.index.score(sc, q, self, scratch)
+        let reps = (&self.reps[..], &self.weights[..], &self.prepared[..]);
+        self.index.score(sc, q, reps, scratch)
     }
 
     /// The same sum by the exhaustive reference: every representative, in order.

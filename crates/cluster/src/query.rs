@@ -4,7 +4,6 @@ use crowdfit_extract::{Config, StimKind};
 use serde::{Deserialize, Serialize};
 
 use crate::boxtree::BoxTree;
-use crate::cluster::Clusters;
 use crate::similarity::{Prepared, Query, Scoring, sim_reaching, sim_reaching_with, similarity};
 
 /// The similarity the score uses: Sim(Q, E), or, when E comes prepared (symmetric mode),
@@ -154,7 +153,8 @@ impl EdgeIndex {
 
     /// Σ weight × κ(Sim(Q, rep)) over the clusters' representatives, equal (bit for bit)
     /// to [`exhaustive_score`] over the same representatives in order (called through
-    /// [`Clusters::score`]).
+    /// [`crate::Clusters::score`], which hands over its representatives, their weights and
+    /// prepared forms).
     ///
     /// Only representatives that can reach the kernel floor are scored. With M_i the best
     /// S of query stimulus i against the representative's stimuli of its type,
@@ -177,11 +177,10 @@ impl EdgeIndex {
         &self,
         sc: &Scoring<'_>,
         query: Query<'_>,
-        clusters: &Clusters,
+        (reps, weights, prepared): (&[Config], &[f64], &[Prepared]),
         scratch: &mut QueryScratch,
     ) -> f64 {
         let (q, pq) = (query.config, query.prepared);
-        let (reps, weights, prepared) = (&clusters.reps, &clusters.weights, &clusters.prepared);
         let kernel = sc.kernel;
         let s = scratch;
         s.begin(reps.len());

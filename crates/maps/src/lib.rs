@@ -16,8 +16,10 @@ mod model;
 
 pub use build::build_maps;
 pub use grid::CellGrid;
-pub use locomotion::{Locomotion, STANDING_MPS, locomotion};
-pub use model::{ActionMaps, Circle, MapParams, Maps, MapsBody, StimuliMap, Validity};
+pub use locomotion::locomotion;
+pub use model::{
+    ActionMaps, Circle, Locomotion, MapParams, Maps, MapsBody, STANDING_MPS, StimuliMap, Validity,
+};
 
 /// Errors of this crate.
 #[derive(Debug, thiserror::Error)]

@@ -3,34 +3,9 @@
 //! squarely they face what it is directed at. A host reads it to slow talkers or stop
 //! phoners (`docs/runtime.md`, "Feedback to locomotion").
 
+use crate::{Locomotion, Maps, STANDING_MPS, Validity};
 use crowdfit_extract::ExamplesBody;
 use crowdfit_traj::NONE;
-use serde::{Deserialize, Serialize};
-
-use crate::{Maps, Validity};
-
-/// Below this speed a person counts as standing, m/s.
-pub const STANDING_MPS: f64 = 0.2;
-
-/// One action's effect on locomotion, measured over the training frames that do it.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct Locomotion {
-    /// Training frames (examples whose subject does the action at t) measured.
-    pub frames: u64,
-    /// Mean speed while doing it, m/s (over the last sample step of each example).
-    pub mean_speed_mps: f64,
-    /// That speed over the mean speed while doing nothing (`none`): below 1, slower.
-    pub speed_factor: f64,
-    /// Share of those frames standing (under [`STANDING_MPS`]).
-    pub stop_share: f64,
-    /// For a directed action: the mean cosine between the heading and the direction to
-    /// its target (1: faces it squarely, 0: side on, −1: back to it). `None` for an
-    /// action without a validity region, or when no frame had its target.
-    pub facing: Option<f64>,
-    /// The same mean cosine toward the stimulus the action's validity test would pick,
-    /// over frames doing nothing: what facing it by chance looks like.
-    pub facing_by_chance: Option<f64>,
-}
 
 #[derive(Default, Clone, Copy)]
 struct Acc {

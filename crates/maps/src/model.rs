@@ -121,6 +121,30 @@ pub struct ActionMaps {
     pub validity: [Option<Vec<Circle>>; 2],
 }
 
+/// Below this speed a person counts as standing, m/s.
+pub const STANDING_MPS: f64 = 0.2;
+
+/// One action's effect on locomotion, measured over the training frames that do it
+/// (`locomotion.rs`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Locomotion {
+    /// Training frames (examples whose subject does the action at t) measured.
+    pub frames: u64,
+    /// Mean speed while doing it, m/s (over the last sample step of each example).
+    pub mean_speed_mps: f64,
+    /// That speed over the mean speed while doing nothing (`none`): below 1, slower.
+    pub speed_factor: f64,
+    /// Share of those frames standing (under [`STANDING_MPS`]).
+    pub stop_share: f64,
+    /// For a directed action: the mean cosine between the heading and the direction to
+    /// its target (1: faces it squarely, 0: side on, −1: back to it). `None` for an
+    /// action without a validity region, or when no frame had its target.
+    pub facing: Option<f64>,
+    /// The same mean cosine toward the stimulus the action's validity test would pick,
+    /// over frames doing nothing: what facing it by chance looks like.
+    pub facing_by_chance: Option<f64>,
+}
+
 /// All maps, by target action id.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Maps {
@@ -130,7 +154,7 @@ pub struct Maps {
     pub actions: ActionSet,
     pub per_action: Vec<ActionMaps>,
     /// Per action id, its effect on walking in the training data.
-    pub locomotion: Vec<crate::Locomotion>,
+    pub locomotion: Vec<Locomotion>,
 }
 
 /// The `maps` artifact.

@@ -1,5 +1,5 @@
-//! The frame loop both rule annotators share (the store-front behaviour model,
-//! [`crate::annotate`], and the conventions, [`crate::conventions`]): every frame someone
+//! The frame loop both rule annotators share (the store-front behaviour model in
+//! `annotate.rs` and the conventions in `conventions.rs`): every frame someone
 //! is present, every person present, in track order, sees the others near them in their
 //! own local frame, and the annotator's rule says what they do and at whom.
 

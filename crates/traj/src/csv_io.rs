@@ -45,21 +45,6 @@ pub fn read_csv(path: &Path, opts: CsvOptions) -> Result<(Scene, ImportReport), 
     read_csv_from(path, input, opts)
 }
 
-/// The bytes as text, or an error naming the line of the first byte that is not UTF-8.
-pub(crate) fn utf8(path: &Path, bytes: Vec<u8>) -> Result<String, Error> {
-    crate::limits::check_lines(path, &bytes)?;
-    String::from_utf8(bytes).map_err(|e| {
-        let at = e.utf8_error().valid_up_to();
-        let bytes = e.as_bytes();
-        let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() as u64 + 1;
-        Error::Malformed {
-            path: path.to_path_buf(),
-            line,
-            message: format!("byte {} is not UTF-8 text", at + 1),
-        }
-    })
-}
-
 struct PersonRow {
     frame: i64,
     pos: Vec2,

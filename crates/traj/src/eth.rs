@@ -40,7 +40,7 @@ pub fn read_eth(path: &Path, opts: EthOptions) -> Result<(Scene, ImportReport), 
         path: path.to_path_buf(),
         source,
     })?;
-    let text = crate::csv_io::utf8(path, bytes)?;
+    let text = crate::limits::utf8(path, bytes)?;
     read_eth_str(path, &text, opts)
 }
 

@@ -10,7 +10,7 @@ pub fn read_groups(path: &Path) -> Result<Vec<Vec<String>>, Error> {
         path: path.to_path_buf(),
         source,
     })?;
-    let text = crate::csv_io::utf8(path, bytes)?;
+    let text = crate::limits::utf8(path, bytes)?;
     Ok(text
         .lines()
         .map(|l| l.split_whitespace().map(str::to_owned).collect::<Vec<_>>())

@@ -41,7 +41,7 @@ pub fn read_trajnet(path: &Path, opts: TrajnetOptions) -> Result<(Scene, ImportR
         path: path.to_path_buf(),
         source,
     })?;
-    let text = crate::csv_io::utf8(path, bytes)?;
+    let text = crate::limits::utf8(path, bytes)?;
     read_trajnet_str(path, &text, opts)
 }
 

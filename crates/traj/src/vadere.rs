@@ -33,7 +33,7 @@ pub fn read_vadere(path: &Path, opts: VadereOptions) -> Result<(Scene, ImportRep
         path: path.to_path_buf(),
         source,
     })?;
-    let text = crate::csv_io::utf8(path, bytes)?;
+    let text = crate::limits::utf8(path, bytes)?;
     read_vadere_str(path, &text, opts)
 }
 

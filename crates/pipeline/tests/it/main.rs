@@ -28,6 +28,7 @@ pub fn graph_of(dir: &Path, write: impl FnOnce(&Path)) -> Arc<Graph> {
 
 mod closed_loop;
 mod fidelity;
+mod modules;
 mod property;
 mod provenance;
 mod query;

@@ -15,7 +15,6 @@ use crowdfit_traj::Scene;
 mod api;
 mod compat;
 mod host;
-mod modules;
 
 pub(crate) fn graph() -> Arc<Graph> {
     static G: OnceLock<Arc<Graph>> = OnceLock::new();
