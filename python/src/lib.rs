@@ -472,9 +472,7 @@ impl Fitter {
         let ids = ids.as_array();
         let mut out = Vec::with_capacity(ids.len());
         for &id in ids {
-            out.push(
-                self.inner.speed_factor(id_u64(id)?).unwrap_or(1.0),
-            );
+            out.push(self.inner.speed_factor(id_u64(id)?).unwrap_or(1.0));
         }
         Ok(out.into_pyarray(py))
     }
