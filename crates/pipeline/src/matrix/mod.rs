@@ -184,7 +184,8 @@ impl Default for MatrixOptions {
 /// The columns:
 /// - `default`: the graph with every default;
 /// - `tuned`: `preprocess --tune` on the training input alone;
-/// - `paper`: the default graph with the paper's decision timing (`--timing paper`);
+/// - `paper`: the paper's method, the default graph but for its decision timing and its
+///   form of the similarity (`--timing paper --alpha paper`);
 /// - `prior`: the training's own start rates and durations, blind to the stimuli;
 /// - `random`, `random-vm`: random actions, without and with the validity maps;
 /// - `every-2delta`: the default graph deciding every 2Δ frames instead of every Δ (half
@@ -402,8 +403,10 @@ fn run_row(
     let inputs = [train_csv];
     let tuned = tune(&inputs, &o.tune, &rd.join("tuned"), false, obs)?;
     write_report(&tuned, &rd.join("tuned"))?;
+    // The paper's method: its decision timing over its form of the similarity.
     let mut paper = o.tune.base.clone();
     paper.graph.timing.mode = TimingMode::Paper;
+    paper.cluster.alpha = crowdfit_cluster::SimParams::paper(1).alpha;
     let load = |p: &Path| -> Result<Arc<Graph>> { Ok(Arc::new(Graph::load(p)?)) };
     let default_graph =
         load(&preprocess(&inputs, &o.tune.base, &rd.join("default"), false, &Quiet)?.graph)?;
