@@ -12,7 +12,7 @@ fn crates() -> Vec<PathBuf> {
     let mut out: Vec<PathBuf> = std::fs::read_dir(root.join("crates"))
         .unwrap()
         .map(|e| e.unwrap().path().join("src"))
-        .filter(|p| p.join("lib.rs").exists())
+        .filter(|p| p.join("lib.rs").exists() || p.join("main.rs").exists())
         .collect();
     out.push(root.join("python/src"));
     out.sort();
@@ -114,19 +114,24 @@ fn deps(
 
 /// The import graph of the crate at `src`: module -> the modules it imports.
 fn import_graph(src: &std::path::Path) -> BTreeMap<String, BTreeSet<String>> {
-    let lib = std::fs::read_to_string(src.join("lib.rs")).unwrap();
+    // The crate root: a library's lib.rs, else a binary's main.rs.
+    let root = ["lib", "main"]
+        .into_iter()
+        .find(|r| src.join(format!("{r}.rs")).exists())
+        .unwrap();
+    let lib = std::fs::read_to_string(src.join(format!("{root}.rs"))).unwrap();
     let files = sources(src);
     let modules: BTreeSet<String> = files
         .iter()
         .map(|(m, _)| m.clone())
-        .filter(|m| m != "lib")
+        .filter(|m| m != root)
         .collect();
     let roots = reexports(&lib);
     let mut graph: BTreeMap<String, BTreeSet<String>> = modules
         .iter()
         .map(|m| (m.clone(), BTreeSet::new()))
         .collect();
-    for (m, f) in files.iter().filter(|(m, _)| m != "lib") {
+    for (m, f) in files.iter().filter(|(m, _)| m != root) {
         let text = std::fs::read_to_string(f).unwrap();
         let d = deps(&text, m, &modules, &roots);
         graph.get_mut(m).unwrap().extend(d);
@@ -137,7 +142,7 @@ fn import_graph(src: &std::path::Path) -> BTreeMap<String, BTreeSet<String>> {
 #[test]
 fn no_two_modules_of_a_crate_import_each_other_directly_or_in_a_loop() {
     let all = crates();
-    assert!(all.len() >= 10, "{all:?}");
+    assert!(all.len() >= 11, "{all:?}");
     let loops: Vec<String> = all
         .iter()
         .filter_map(|src| {
