@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use crate::{crowdfit, scratch, stderr};
+use crate::{crowdfit, scratch, stderr, stdout};
 
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -136,4 +136,60 @@ fn simulate_orca_with_a_behaviour_graph_writes_actions_the_viewer_plays() {
         "{}",
         stderr(&o)
     );
+}
+
+/// The commands of `docs/runtime.md`, "The closed loop": the corridor, its graph, an ORCA
+/// crowd walking by it; the same seed gives the same file.
+#[test]
+fn the_corridor_trains_a_graph_the_closed_loop_walks_by() {
+    let dir = scratch("corridor-cli");
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_owned();
+    let (a, b) = (dir.join("a.csv"), dir.join("b.csv"));
+    for out in [&a, &b] {
+        let o = crowdfit(&[
+            "-q",
+            "simulate",
+            "corridor",
+            "--seconds",
+            "120",
+            "--out",
+            &s(out),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let text = std::fs::read_to_string(&a).unwrap();
+    assert!(
+        text == std::fs::read_to_string(&b).unwrap(),
+        "deterministic"
+    );
+    for action in [",phone", ",wait"] {
+        assert!(text.contains(action), "{action} missing");
+    }
+    let g = dir.join("g");
+    let o = crowdfit(&["-q", "preprocess", &s(&a), "--out", &s(&g)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = crowdfit(&["inspect", &s(&g.join("graph.bin"))]);
+    let table = stdout(&o);
+    let wait = table
+        .lines()
+        .find(|l| l.starts_with("wait"))
+        .unwrap_or_default();
+    assert!(wait.contains('%'), "wait's locomotion: {table}");
+    let loop_csv = dir.join("loop.csv");
+    let o = crowdfit(&[
+        "-q",
+        "simulate",
+        "orca",
+        "--agents",
+        "20",
+        "--seconds",
+        "30",
+        "--behaviour",
+        &s(&g.join("graph.bin")),
+        "--out",
+        &s(&loop_csv),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let tagged = std::fs::read_to_string(&loop_csv).unwrap();
+    assert!(tagged.contains(",phone") || tagged.contains(",wait"));
 }
