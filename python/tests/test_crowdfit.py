@@ -261,3 +261,22 @@ def test_bench_runs_and_prints_its_table():
     assert len(rows) == 1, out
     ratio = float(rows[0].strip("|").split("|")[-1])
     assert ratio > 0
+
+
+def test_the_matplotlib_recipe_draws_its_picture(tmp_path):
+    import subprocess
+    import sys
+
+    pytest.importorskip("matplotlib")
+    here = os.path.dirname(os.path.abspath(__file__))
+    script = os.path.join(here, "..", "examples", "shares.py")
+    out = subprocess.run(
+        [sys.executable, script, "shares.png"],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=tmp_path,
+    ).stdout
+    assert "59 seconds" in out, out
+    with open(tmp_path / "shares.png", "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
