@@ -336,14 +336,14 @@ pub fn orca_closed_loop(
     }
     scene.actions = graph.actions().clone();
     let name_of = |t: TargetId| match t {
-        TargetId::Agent(n) => format!("o{n:04}"),
+        TargetId::Agent(n) => crowdfit_sim::orca::walker_id(n),
         TargetId::Poi(k) => pois
             .get(k as usize)
             .map_or_else(String::new, |q| q.id.clone()),
     };
     let mut targets = Vec::with_capacity(scene.people.len());
     for t in &mut scene.people {
-        let n: u64 = t.id.trim_start_matches('o').parse().unwrap_or(0);
+        let n = crowdfit_sim::orca::walker_number(&t.id).unwrap_or(0);
         let mut tt = Vec::with_capacity(t.positions.len());
         for (k, tag) in t.tags.iter_mut().enumerate() {
             let frame = t.start_frame + k as i64;
@@ -390,19 +390,21 @@ impl Walking {
 /// How `scene`'s people walk on each action, by action name: the speed from each frame
 /// to the next, counted for the action at the frame.
 pub fn walking_by_action(scene: &Scene) -> std::collections::BTreeMap<String, Walking> {
-    let mut by = std::collections::BTreeMap::<String, Walking>::new();
+    let mut by = vec![Walking::default(); scene.actions.len()];
     for t in &scene.people {
-        for k in 0..t.positions.len().saturating_sub(1) {
-            let v = (t.positions[k + 1] - t.positions[k]).length() * scene.fps;
-            let name = scene.actions.name(t.tags[k]);
-            if !by.contains_key(name) {
-                by.insert(name.to_owned(), Walking::default());
-            }
-            let w = by.get_mut(name).expect("just inserted");
+        for (k, step) in t.positions.windows(2).enumerate() {
+            let v = (step[1] - step[0]).length() * scene.fps;
+            let Some(w) = by.get_mut(usize::from(t.tags[k])) else {
+                continue;
+            };
             w.frames += 1;
             w.speed_sum += v;
             w.standing += u64::from(v < crowdfit_runtime::STANDING_MPS);
         }
     }
-    by
+    by.into_iter()
+        .enumerate()
+        .filter(|(_, w)| w.frames > 0)
+        .map(|(a, w)| (scene.actions.name(a as u16).to_owned(), w))
+        .collect()
 }

@@ -353,6 +353,16 @@ pub fn generate(p: &OrcaParams, seed: u64) -> Scene {
     generate_with(p, seed, |_, _| {})
 }
 
+/// The track id of walker `number` in the scene [`generate`] writes (`o0001`, ...).
+pub fn walker_id(number: u64) -> String {
+    format!("o{number:04}")
+}
+
+/// The walker number of a track id [`walker_id`] made.
+pub fn walker_number(id: &str) -> Option<u64> {
+    id.strip_prefix('o')?.parse().ok()
+}
+
 /// [`generate`], calling `after_step(frame, crowd)` after every frame's step: a host
 /// reads where everyone is and may change how they walk next
 /// ([`OrcaCrowd::set_speed_factor`]).
@@ -371,7 +381,7 @@ pub fn generate_with(
             let k = (n - 1) as usize;
             if k == tracks.len() {
                 tracks.push(Track {
-                    id: format!("o{n:04}"),
+                    id: walker_id(n),
                     start_frame: f,
                     positions: Vec::new(),
                     tags: Vec::new(),
