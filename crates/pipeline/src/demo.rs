@@ -817,8 +817,16 @@ impl DemoReport {
         let _ = writeln!(r, "## The closed loop: actions that change walking\n");
         let _ = writeln!(
             r,
-            "The store-front's actions leave walking as it was, so this part trains on the built-in corridor (`corridor.csv`: phoning halves the speed, half of the waits stand still), into `corridor/graph.bin`. It learned phone ×{:.3}, wait ×{:.3} with a stop chance of {:.3}. One ORCA crowd of 30 walkers, {} s, is fitted with that graph after it walked (open loop, `orca-open-loop.csv`) and runs with the fitter in the loop (closed loop, `orca-closed-loop.csv`, as `crowdfit simulate orca --behaviour` does): each walker's preferred speed follows its current action's learned gait.\n",
-            l.learned.0, l.learned.1, l.learned.2, self.config.crowd_seconds
+            "The store-front's actions leave walking as it was, so this part trains on the built-in corridor (`corridor.csv`: phoning halves the speed, half of the waits stand still), into `{}`. It learned phone ×{:.3}, wait ×{:.3} with a stop chance of {:.3}. One ORCA crowd of 30 walkers, {} s, is fitted with that graph after it walked (open loop, `orca-open-loop.csv`) and runs with the fitter in the loop (closed loop, `{}`, as `crowdfit simulate orca --behaviour` does): each walker's preferred speed follows its current action's learned gait.\n",
+            l.graph
+                .strip_prefix(&self.config.out)
+                .unwrap_or(&l.graph)
+                .display(),
+            l.learned.0,
+            l.learned.1,
+            l.learned.2,
+            self.config.crowd_seconds,
+            file_name(&l.tagged)
         );
         let _ = writeln!(
             r,
