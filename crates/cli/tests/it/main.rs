@@ -39,12 +39,39 @@ pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
-/// A fresh scratch folder under the target dir.
-pub fn scratch(name: &str) -> PathBuf {
+/// A fresh scratch folder under the target dir, removed when the test passes (a failed
+/// test keeps it to look at, and so does every test with `CROWDFIT_KEEP_SCRATCH` set).
+/// Kept, the suite's folders come to 1.4 GB, more than CI's disk once had to spare.
+pub fn scratch(name: &str) -> Scratch {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("scratch dir");
-    d
+    Scratch(d)
+}
+
+/// A test's scratch folder: a path, deleted on drop unless the test is failing.
+#[derive(Debug)]
+pub struct Scratch(PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = PathBuf;
+    fn deref(&self) -> &PathBuf {
+        &self.0
+    }
+}
+
+impl AsRef<std::path::Path> for Scratch {
+    fn as_ref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if !std::thread::panicking() && std::env::var_os("CROWDFIT_KEEP_SCRATCH").is_none() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
 }
 
 /// A graph trained on 150 s of the store-front scene (seed 3): `dir/train.csv`

@@ -8,8 +8,9 @@ use crowdfit_pipeline::params::PreprocessOptions;
 use crowdfit_pipeline::runtime::Graph;
 use crowdfit_pipeline::stages::preprocess;
 
-/// A fresh folder `dir` holding `train.csv` (written by `write`) and its default graph in
-/// `dir/g`, loaded.
+/// The default graph of `train.csv` (written by `write` into a fresh folder `dir`),
+/// loaded. The folder goes once the graph is in memory, unless `CROWDFIT_KEEP_SCRATCH` is
+/// set: kept, the suite's folders would take disk that CI may not have.
 pub fn graph_of(dir: &Path, write: impl FnOnce(&Path)) -> Arc<Graph> {
     let _ = std::fs::remove_dir_all(dir);
     std::fs::create_dir_all(dir).unwrap();
@@ -23,7 +24,11 @@ pub fn graph_of(dir: &Path, write: impl FnOnce(&Path)) -> Arc<Graph> {
         &Quiet,
     )
     .unwrap();
-    Arc::new(Graph::load(&pre.graph).unwrap())
+    let graph = Arc::new(Graph::load(&pre.graph).unwrap());
+    if std::env::var_os("CROWDFIT_KEEP_SCRATCH").is_none() {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    graph
 }
 
 mod closed_loop;
