@@ -96,10 +96,25 @@ impl<'a> Snapshot<'a> {
         pois: &'a [PoiInput],
         frame: i64,
     ) -> Self {
-        let grid = Grid::new(
-            NEIGHBOUR_CELL_M,
-            agents.iter().map(|a| *a.pos.back().unwrap_or(&Vec2::ZERO)),
-        );
+        let latest: Vec<Vec2> = agents
+            .iter()
+            .map(|a| *a.pos.back().unwrap_or(&Vec2::ZERO))
+            .collect();
+        Self::at(graph, policy, agents, pois, frame, &latest)
+    }
+
+    /// The snapshot at `frame` of `agents` whose latest positions are `latest` (in the
+    /// same order).
+    pub fn at(
+        graph: &'a Graph,
+        policy: &'a Policy,
+        agents: &'a [Box<Agent>],
+        pois: &'a [PoiInput],
+        frame: i64,
+        latest: &[Vec2],
+    ) -> Self {
+        debug_assert_eq!(agents.len(), latest.len());
+        let grid = Grid::new(NEIGHBOUR_CELL_M, latest.iter().copied());
         Self {
             graph,
             policy,

@@ -51,6 +51,9 @@ pub(crate) struct Outcome {
     pub stats: DecisionStats,
     /// The decision explained, when the fitter records explanations.
     pub explain: Option<Box<Explanation>>,
+    /// Set by the fitter once the agent took the outcome: whether its action or target
+    /// changed (`action` and `target` then hold the ones it had).
+    pub changed: bool,
 }
 
 impl Outcome {
@@ -61,6 +64,7 @@ impl Outcome {
             rng: None,
             stats,
             explain: None,
+            changed: false,
         }
     }
 }
@@ -435,6 +439,7 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
         rng: Some(Box::new(rng)),
         stats,
         explain,
+        changed: false,
     }
 }
 

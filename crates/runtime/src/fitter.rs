@@ -51,6 +51,12 @@ pub struct Fitter {
     spare: Vec<Box<Agent>>,
     /// The last frame's outcomes (reused for the same reason).
     outcomes: Vec<Outcome>,
+    /// Every agent's position at the last graph frame, in `agents`' order: the frame's
+    /// neighbour grid is built from it rather than through every agent's box and ring.
+    latest: Vec<Vec2>,
+    /// Crowds at least this large share the agents' own bookkeeping between threads
+    /// ([`PARALLEL_BOOKKEEPING_AGENTS`]; the tests set it to compare both ways).
+    wide_from: usize,
 }
 
 /// Merges `b` (sorted by id, like `a`) into `a`, through `spare` (left empty, with room),
@@ -196,6 +202,8 @@ impl Fitter {
             ready: Vec::new(),
             spare: Vec::new(),
             outcomes: Vec::new(),
+            latest: Vec::new(),
+            wide_from: PARALLEL_BOOKKEEPING_AGENTS,
         })
     }
 
@@ -624,11 +632,19 @@ impl Fitter {
             );
         }
         let de = self.decide_every();
-        for a in &mut self.agents {
+        // Each agent's own bookkeeping touches only that agent, so large crowds share it
+        // between threads (at 100,000 agents it had been a sixth of the frame, serial).
+        let wide = self.agents.len() >= self.wide_from;
+        let (history_len, heading_params, fps) = (
+            self.history_len,
+            &self.graph.extract.heading,
+            self.graph.fps,
+        );
+        let record = |a: &mut Agent| -> Vec2 {
             let (pos, heading) = a.sample_at(alpha);
             a.pos.push_back(pos);
             a.tags.push_back(a.action);
-            if a.pos.len() > self.history_len {
+            if a.pos.len() > history_len {
                 a.pos.pop_front();
                 a.tags.pop_front();
             }
@@ -637,17 +653,21 @@ impl Fitter {
                 Some(h) => Some(h),
                 // (Read in the ring: making it contiguous moved the whole history of
                 // every agent every frame.)
-                None => self.graph.extract.heading.step_at(
-                    a.pos.len(),
-                    |i| a.pos[i],
-                    self.graph.fps,
-                    a.heading,
-                ),
+                None => heading_params.step_at(a.pos.len(), |i| a.pos[i], fps, a.heading),
             };
-        }
+            pos
+        };
+        map_each(&mut self.agents, wide, record, &mut self.latest);
         let mut outcomes = std::mem::take(&mut self.outcomes);
         {
-            let snap = self.frame_view(k);
+            let snap = Snapshot::at(
+                &self.graph,
+                &self.policy,
+                &self.agents,
+                &self.pois,
+                k,
+                &self.latest,
+            );
             let due = |a: &Agent| {
                 a.frames_present > u64::from(snap.graph.extract.history_frames)
                     && (k + i64::from(a.phase)).rem_euclid(i64::from(de)) == 0
@@ -665,42 +685,53 @@ impl Fitter {
                 || self.agents.iter().filter(|a| due(a)).nth(1).is_some();
             run_all(self.agents.len(), one, parallel, &mut outcomes);
         }
-        for (a, o) in self.agents.iter_mut().zip(outcomes.drain(..)) {
-            self.stats.add(&o.stats);
-            if let Some(rng) = o.rng {
+        // Each agent takes its outcome (threads share it, as above); the outcome keeps
+        // what the agent did before, for the events.
+        let take = |a: &mut Agent, o: &mut Outcome| {
+            if let Some(rng) = o.rng.take() {
                 a.rng = *rng;
-            }
-            if let Some(e) = o.explain {
-                self.explained.push((*e).clone());
-                a.last = Some(e);
-            }
-            if o.action != a.action || o.target != a.target {
-                if a.action != NONE {
-                    self.events.push(Event {
-                        frame: k,
-                        agent: a.id,
-                        kind: EventKind::Ended,
-                        action: ActionId(a.action),
-                        target: a.target,
-                    });
-                }
-                if o.action != NONE {
-                    self.events.push(Event {
-                        frame: k,
-                        agent: a.id,
-                        kind: EventKind::Started,
-                        action: ActionId(o.action),
-                        target: o.target,
-                    });
-                }
             }
             if o.action != a.action {
                 a.since = k;
             }
-            a.action = o.action;
-            a.target = o.target;
+            o.changed = o.action != a.action || o.target != a.target;
+            std::mem::swap(&mut a.action, &mut o.action);
+            std::mem::swap(&mut a.target, &mut o.target);
             if let Some(t) = a.tags.back_mut() {
                 *t = a.action;
+            }
+        };
+        zip_each(&mut self.agents, &mut outcomes, wide, take);
+        // Then, in agent order: the counters, the explanations and the events.
+        for (i, o) in outcomes.drain(..).enumerate() {
+            self.stats.add(&o.stats);
+            if o.explain.is_none() && !o.changed {
+                continue;
+            }
+            let a = &mut self.agents[i];
+            if let Some(e) = o.explain {
+                self.explained.push((*e).clone());
+                a.last = Some(e);
+            }
+            if o.changed {
+                if o.action != NONE {
+                    self.events.push(Event {
+                        frame: k,
+                        agent: a.id,
+                        kind: EventKind::Ended,
+                        action: ActionId(o.action),
+                        target: o.target,
+                    });
+                }
+                if a.action != NONE {
+                    self.events.push(Event {
+                        frame: k,
+                        agent: a.id,
+                        kind: EventKind::Started,
+                        action: ActionId(a.action),
+                        target: a.target,
+                    });
+                }
             }
         }
         self.outcomes = outcomes;
@@ -708,9 +739,7 @@ impl Fitter {
 
     /// The tags of every present agent after a call that ran `frames` graph frames.
     fn finish(&mut self, frames: u32) -> Step<'_> {
-        let mut tags = std::mem::take(&mut self.tags);
-        tags.clear();
-        tags.extend(self.all().map(|a| {
+        let tag_of = |a: &Agent| {
             (
                 a.id,
                 Tag {
@@ -718,7 +747,11 @@ impl Fitter {
                     target: a.target,
                 },
             )
-        }));
+        };
+        let mut tags = std::mem::take(&mut self.tags);
+        let wide = self.agents.len() >= self.wide_from;
+        map_each(&mut self.agents, wide, |a| tag_of(a), &mut tags);
+        tags.extend(self.ready.iter().chain(&self.joining).map(|a| tag_of(a)));
         if !self.joining.is_empty() || !self.ready.is_empty() {
             tags.sort_by_key(|t| t.0);
         }
@@ -808,16 +841,6 @@ impl Fitter {
             })
     }
 
-    /// Every agent present: those that took part in a graph frame, then those waiting
-    /// for their first.
-    fn all(&self) -> impl Iterator<Item = &Agent> {
-        self.agents
-            .iter()
-            .chain(&self.ready)
-            .chain(&self.joining)
-            .map(|a| &**a)
-    }
-
     /// What every decision of a frame reads.
     fn frame_view(&self, frame: i64) -> Snapshot<'_> {
         Snapshot::new(&self.graph, &self.policy, &self.agents, &self.pois, frame)
@@ -842,6 +865,82 @@ impl Fitter {
 
 /// Crowds smaller than this run a frame on one thread unless two decisions are due.
 const SERIAL_BELOW_AGENTS: usize = 256;
+
+/// Crowds this large share the agents' own bookkeeping (recording the frame, taking
+/// the outcomes, the tags) between threads. Measured with `bench scale`: at 100,000
+/// agents it saves time; at 10,000, where the agents fit in the caches, it cost more
+/// than it saved (the agents then move between the cores' caches).
+const PARALLEL_BOOKKEEPING_AGENTS: usize = 50_000;
+
+/// The fewest agents a thread takes of the shared bookkeeping (a handful in the tests,
+/// so that their small crowds are split too).
+const BOOKKEEPING_CHUNK: usize = if cfg!(test) { 4 } else { 1024 };
+
+/// `f` of every agent, in order, into `out` (its room reused); in parallel with the
+/// `parallel` feature when `parallel` says so. `f` touches only its agent, so the result
+/// is the same either way.
+#[cfg(feature = "parallel")]
+fn map_each<T: Send>(
+    agents: &mut [Box<Agent>],
+    parallel: bool,
+    f: impl Fn(&mut Agent) -> T + Sync + Send,
+    out: &mut Vec<T>,
+) {
+    use rayon::prelude::*;
+    if parallel {
+        agents
+            .par_iter_mut()
+            .with_min_len(BOOKKEEPING_CHUNK)
+            .map(|a| f(a))
+            .collect_into_vec(out);
+    } else {
+        out.clear();
+        out.extend(agents.iter_mut().map(|a| f(a)));
+    }
+}
+
+/// `f` of every agent, in order, into `out` (its room reused).
+#[cfg(not(feature = "parallel"))]
+fn map_each<T>(
+    agents: &mut [Box<Agent>],
+    _parallel: bool,
+    f: impl Fn(&mut Agent) -> T,
+    out: &mut Vec<T>,
+) {
+    out.clear();
+    out.extend(agents.iter_mut().map(|a| f(a)));
+}
+
+/// `f` of every agent with its outcome; in parallel as [`map_each`].
+#[cfg(feature = "parallel")]
+fn zip_each(
+    agents: &mut [Box<Agent>],
+    outcomes: &mut [Outcome],
+    parallel: bool,
+    f: impl Fn(&mut Agent, &mut Outcome) + Sync + Send,
+) {
+    use rayon::prelude::*;
+    if parallel {
+        agents
+            .par_iter_mut()
+            .zip(outcomes.par_iter_mut())
+            .with_min_len(BOOKKEEPING_CHUNK)
+            .for_each(|(a, o)| f(a, o));
+    } else {
+        agents.iter_mut().zip(outcomes).for_each(|(a, o)| f(a, o));
+    }
+}
+
+/// `f` of every agent with its outcome.
+#[cfg(not(feature = "parallel"))]
+fn zip_each(
+    agents: &mut [Box<Agent>],
+    outcomes: &mut [Outcome],
+    _parallel: bool,
+    f: impl Fn(&mut Agent, &mut Outcome),
+) {
+    agents.iter_mut().zip(outcomes).for_each(|(a, o)| f(a, o));
+}
 
 /// `one` of every agent 0..n, in order, into `out` (its room reused); in parallel with
 /// the `parallel` feature when `parallel` says so. The result is the same either way.
@@ -878,4 +977,55 @@ fn run_serial(n: usize, one: impl Fn(usize, &mut Scratch) -> Outcome, out: &mut 
     let mut s = Scratch::default();
     out.clear();
     out.extend((0..n).map(|i| one(i, &mut s)));
+}
+
+#[cfg(all(test, feature = "parallel"))]
+mod tests {
+    use super::*;
+    use crate::SceneFeed;
+    use crowdfit_sim::storefront::{StorefrontParams, generate};
+
+    /// Every frame's tags and events of a store-front crowd fitted by the committed tiny
+    /// graph, with the bookkeeping shared from `wide_from` agents on, on `threads`.
+    fn run(wide_from: usize, threads: usize) -> String {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures/graphs/tiny-v8.bin");
+        let graph = Graph::load(&path).unwrap();
+        let crowd = generate(
+            &StorefrontParams {
+                seconds: 60.0,
+                arrivals_per_s: 1.0,
+                ..StorefrontParams::default()
+            },
+            5,
+        );
+        let feed = SceneFeed::new(&crowd.scene);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut f = Fitter::new(graph, FitterParams::default().with_seed(2)).unwrap();
+            f.wide_from = wide_from;
+            let (mut agents, mut out) = (Vec::new(), String::new());
+            for frame in 0..1500 {
+                feed.agents_at(frame, &mut agents);
+                let step = f.step(frame, &agents, &feed.pois).unwrap();
+                out.push_str(&format!("{frame} {:?} {:?}\n", step.tags, step.events));
+            }
+            out
+        })
+    }
+
+    #[test]
+    fn shared_bookkeeping_gives_the_same_tags_and_events_as_serial() {
+        let serial = run(usize::MAX, 1);
+        assert!(serial.contains("Started") && serial.contains("Ended"));
+        for threads in [1, 4] {
+            assert!(
+                run(0, threads) == serial,
+                "shared bookkeeping on {threads} threads differs from the serial"
+            );
+        }
+    }
 }
