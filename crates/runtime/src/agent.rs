@@ -88,23 +88,8 @@ pub(crate) struct Snapshot<'a> {
 }
 
 impl<'a> Snapshot<'a> {
-    /// The snapshot of `agents` at `frame` (their latest positions indexed in a grid).
-    pub fn new(
-        graph: &'a Graph,
-        policy: &'a Policy,
-        agents: &'a [Box<Agent>],
-        pois: &'a [PoiInput],
-        frame: i64,
-    ) -> Self {
-        let latest: Vec<Vec2> = agents
-            .iter()
-            .map(|a| *a.pos.back().unwrap_or(&Vec2::ZERO))
-            .collect();
-        Self::at(graph, policy, agents, pois, frame, &latest)
-    }
-
     /// The snapshot at `frame` of `agents` whose latest positions are `latest` (in the
-    /// same order).
+    /// same order), indexed in a grid.
     pub fn at(
         graph: &'a Graph,
         policy: &'a Policy,

@@ -660,14 +660,7 @@ impl Fitter {
         map_each(&mut self.agents, wide, record, &mut self.latest);
         let mut outcomes = std::mem::take(&mut self.outcomes);
         {
-            let snap = Snapshot::at(
-                &self.graph,
-                &self.policy,
-                &self.agents,
-                &self.pois,
-                k,
-                &self.latest,
-            );
+            let snap = self.frame_view(k, &self.latest);
             let due = |a: &Agent| {
                 a.frames_present > u64::from(snap.graph.extract.history_frames)
                     && (k + i64::from(a.phase)).rem_euclid(i64::from(de)) == 0
@@ -841,9 +834,16 @@ impl Fitter {
             })
     }
 
-    /// What every decision of a frame reads.
-    fn frame_view(&self, frame: i64) -> Snapshot<'_> {
-        Snapshot::new(&self.graph, &self.policy, &self.agents, &self.pois, frame)
+    /// What every decision of a frame reads, the agents' latest positions being `latest`.
+    fn frame_view(&self, frame: i64, latest: &[Vec2]) -> Snapshot<'_> {
+        Snapshot::at(
+            &self.graph,
+            &self.policy,
+            &self.agents,
+            &self.pois,
+            frame,
+            latest,
+        )
     }
 
     /// The stimuli configuration agent `id` sees now (as its next query would be built);
@@ -851,7 +851,12 @@ impl Fitter {
     /// through `build::FitterParts`.)
     pub(crate) fn config_of(&self, id: u64) -> Option<Config> {
         let i = self.agents.binary_search_by_key(&id, |a| a.id).ok()?;
-        let snap = self.frame_view(0);
+        let latest: Vec<Vec2> = self
+            .agents
+            .iter()
+            .map(|a| *a.pos.back().unwrap_or(&Vec2::ZERO))
+            .collect();
+        let snap = self.frame_view(0, &latest);
         let mut s = Scratch::default();
         snap.configure(i, &mut s);
         Some(s.config)
