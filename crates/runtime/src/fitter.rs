@@ -634,7 +634,7 @@ impl Fitter {
         let de = self.decide_every();
         // Each agent's own bookkeeping touches only that agent, so large crowds share it
         // between threads (at 100,000 agents it had been a sixth of the frame, serial).
-        let wide = self.agents.len() >= self.wide_from;
+        let wide = self.shares_bookkeeping();
         let (history_len, heading_params, fps) = (
             self.history_len,
             &self.graph.extract.heading,
@@ -742,7 +742,7 @@ impl Fitter {
             )
         };
         let mut tags = std::mem::take(&mut self.tags);
-        let wide = self.agents.len() >= self.wide_from;
+        let wide = self.shares_bookkeeping();
         map_each(&mut self.agents, wide, |a| tag_of(a), &mut tags);
         tags.extend(self.ready.iter().chain(&self.joining).map(|a| tag_of(a)));
         if !self.joining.is_empty() || !self.ready.is_empty() {
@@ -834,6 +834,11 @@ impl Fitter {
             })
     }
 
+    /// Whether this frame's agents share their own bookkeeping between threads.
+    fn shares_bookkeeping(&self) -> bool {
+        self.agents.len() >= self.wide_from
+    }
+
     /// What every decision of a frame reads, the agents' latest positions being `latest`.
     fn frame_view(&self, frame: i64, latest: &[Vec2]) -> Snapshot<'_> {
         Snapshot::at(
@@ -879,71 +884,49 @@ const PARALLEL_BOOKKEEPING_AGENTS: usize = 50_000;
 
 /// The fewest agents a thread takes of the shared bookkeeping (a handful in the tests,
 /// so that their small crowds are split too).
+#[cfg(feature = "parallel")]
 const BOOKKEEPING_CHUNK: usize = if cfg!(test) { 4 } else { 1024 };
 
 /// `f` of every agent, in order, into `out` (its room reused); in parallel with the
 /// `parallel` feature when `parallel` says so. `f` touches only its agent, so the result
 /// is the same either way.
-#[cfg(feature = "parallel")]
 fn map_each<T: Send>(
     agents: &mut [Box<Agent>],
     parallel: bool,
     f: impl Fn(&mut Agent) -> T + Sync + Send,
     out: &mut Vec<T>,
 ) {
-    use rayon::prelude::*;
+    #[cfg(feature = "parallel")]
     if parallel {
-        agents
+        use rayon::prelude::*;
+        return agents
             .par_iter_mut()
             .with_min_len(BOOKKEEPING_CHUNK)
             .map(|a| f(a))
             .collect_into_vec(out);
-    } else {
-        out.clear();
-        out.extend(agents.iter_mut().map(|a| f(a)));
     }
-}
-
-/// `f` of every agent, in order, into `out` (its room reused).
-#[cfg(not(feature = "parallel"))]
-fn map_each<T>(
-    agents: &mut [Box<Agent>],
-    _parallel: bool,
-    f: impl Fn(&mut Agent) -> T,
-    out: &mut Vec<T>,
-) {
+    let _ = parallel;
     out.clear();
     out.extend(agents.iter_mut().map(|a| f(a)));
 }
 
 /// `f` of every agent with its outcome; in parallel as [`map_each`].
-#[cfg(feature = "parallel")]
 fn zip_each(
     agents: &mut [Box<Agent>],
     outcomes: &mut [Outcome],
     parallel: bool,
     f: impl Fn(&mut Agent, &mut Outcome) + Sync + Send,
 ) {
-    use rayon::prelude::*;
+    #[cfg(feature = "parallel")]
     if parallel {
-        agents
+        use rayon::prelude::*;
+        return agents
             .par_iter_mut()
             .zip(outcomes.par_iter_mut())
             .with_min_len(BOOKKEEPING_CHUNK)
             .for_each(|(a, o)| f(a, o));
-    } else {
-        agents.iter_mut().zip(outcomes).for_each(|(a, o)| f(a, o));
     }
-}
-
-/// `f` of every agent with its outcome.
-#[cfg(not(feature = "parallel"))]
-fn zip_each(
-    agents: &mut [Box<Agent>],
-    outcomes: &mut [Outcome],
-    _parallel: bool,
-    f: impl Fn(&mut Agent, &mut Outcome),
-) {
+    let _ = parallel;
     agents.iter_mut().zip(outcomes).for_each(|(a, o)| f(a, o));
 }
 
