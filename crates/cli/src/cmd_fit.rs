@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use crowdfit_pipeline::fit::fit_scene_explained;
 use crowdfit_pipeline::inputs::scene_at;
 use crowdfit_pipeline::params::parse_assignments;
-use crowdfit_pipeline::runtime::{FitterParams, Graph, Method};
+use crowdfit_pipeline::runtime::{FitterParams, Graph, KernelQuery, Method};
 
 use crate::progress::Progress;
 
@@ -27,6 +27,17 @@ pub enum MethodArg {
     /// baseline: the training's own start rates and durations, with the validity maps,
     /// blind to the stimuli
     Prior,
+}
+
+/// How the kernel evidence is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum KernelArg {
+    /// the fast query on each agent's own configuration (bit-identical to scoring every
+    /// representative)
+    Exact,
+    /// the graph's evidence table: the exact query's scores of a quantised
+    /// configuration, computed once per key (docs/runtime.md, "The evidence table")
+    Table,
 }
 
 /// Fit actions to trajectories with an action graph.
@@ -65,10 +76,19 @@ pub struct Args {
     /// whatever the weights.
     #[arg(long = "weight", value_name = "ACTION=W")]
     pub weights: Vec<String>,
-    /// Decide every this many frames (0: the graph's Δ). Leaving probabilities are scaled
-    /// so action lengths stay those of the data.
+    /// Decide every this many frames (0: the graph's Δ), where decisions run on a clock
+    /// (graphs built with `--timing clocked` or `paper`, the random baselines). Leaving
+    /// probabilities are scaled so action lengths stay those of the data.
     #[arg(long, default_value_t = d().decide_every)]
     pub decide_every: u32,
+    /// Decisions on events (the default timing): evaluate each agent's evidence at least
+    /// every this many seconds, even when nothing it depends on changed.
+    #[arg(long, value_name = "SECONDS", default_value_t = d().refresh_s)]
+    pub refresh: f64,
+    /// How the kernel evidence is computed (default: the evidence table on events, the
+    /// exact query on a clock).
+    #[arg(long, value_enum)]
+    pub kernel: Option<KernelArg>,
     /// How actions are chosen.
     #[arg(long, value_enum, default_value_t = MethodArg::Graph)]
     pub method: MethodArg,
@@ -98,9 +118,16 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(p) = &a.pois {
         crowdfit_pipeline::inputs::attach_pois(&mut scene, p)?;
     }
-    let params = FitterParams::default()
+    if !(a.refresh > 0.0 && a.refresh <= 3600.0) {
+        anyhow::bail!(
+            "--refresh must be in (0, 3600] seconds, found {}",
+            a.refresh
+        );
+    }
+    let mut params = FitterParams::default()
         .with_seed(a.seed)
         .with_decide_every(a.decide_every)
+        .with_refresh(a.refresh)
         .with_none_weight(a.none_weight)
         .with_method(match a.method {
             MethodArg::Graph => Method::Graph,
@@ -108,6 +135,10 @@ pub fn run(a: Args) -> Result<()> {
             MethodArg::RandomVm => Method::RandomValidity,
             MethodArg::Prior => Method::Prior,
         });
+    params.kernel_query = a.kernel.map(|k| match k {
+        KernelArg::Exact => KernelQuery::Exact,
+        KernelArg::Table => KernelQuery::Table,
+    });
     let weights = parse_assignments::<f64>("--weight", &a.weights)?;
     let start = std::time::Instant::now();
     let progress = Progress::default();

@@ -275,16 +275,22 @@ pub struct GraphFlags {
 /// Decision timing modes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TimingArg {
-    /// learned durations and start rates, modulated by the kernel evidence
+    /// learned durations and start rates, modulated by the kernel evidence, decided on
+    /// events: an action's length drawn when it starts, the next start from the current
+    /// hazard, both drawn again when the stimuli change
     Learned,
-    /// the paper's: kernel scores alone; an action continues only while a self-edge
-    /// representative is similar
+    /// the same timing model decided on a clock, every Δ frames (the learned timing of
+    /// graph schema 8 and before)
+    Clocked,
+    /// the paper's: kernel scores alone, every Δ frames; an action continues only while a
+    /// self-edge representative is similar
     Paper,
 }
 
 fn timing_default() -> TimingArg {
     match gr().timing.mode {
         TimingMode::Learned => TimingArg::Learned,
+        TimingMode::Clocked => TimingArg::Clocked,
         TimingMode::Paper => TimingArg::Paper,
     }
 }
@@ -298,6 +304,7 @@ impl GraphFlags {
             timing: TimingParams {
                 mode: match self.timing {
                     TimingArg::Learned => TimingMode::Learned,
+                    TimingArg::Clocked => TimingMode::Clocked,
                     TimingArg::Paper => TimingMode::Paper,
                 },
                 evidence_prior: self.evidence_prior,

@@ -16,8 +16,12 @@ use crowdfit_artifact::{Artifact, Provenance};
 use crowdfit_cluster::{ClusterParams, cluster_examples};
 use crowdfit_extract::{ExtractParams, extract};
 use crowdfit_maps::{MapParams, build_maps};
-use crowdfit_runtime::build::{GraphBody, GraphParams, build_graph, with_exhaustive_query};
-use crowdfit_runtime::{AgentInput, Fitter, FitterParams, Graph, Method, PoiInput, id_of};
+use crowdfit_runtime::build::{
+    GraphBody, GraphParams, build_graph, retimed, with_exhaustive_query,
+};
+use crowdfit_runtime::{
+    AgentInput, Fitter, FitterParams, Graph, Method, PoiInput, TimingMode, id_of,
+};
 use crowdfit_sim::World;
 use crowdfit_sim::orca::{OrcaCrowd, OrcaParams};
 use crowdfit_sim::rules::RulesParams;
@@ -129,6 +133,7 @@ fn reset_peak_rss() {
 }
 
 /// A graph of the bench with what the table says of it.
+#[derive(Clone)]
 struct BenchGraph {
     label: &'static str,
     graph: Arc<Graph>,
@@ -259,6 +264,9 @@ fn live_rep(
             }
             same &= other.tags == tags.as_slice();
         }
+    }
+    if std::env::var_os("CROWDFIT_DEBUG_STATS").is_some() {
+        eprintln!("stats: {:?}", fast.stats());
     }
     rep.decisions = Some(fast.stats().decisions);
     rep.random_s = Some(random_s);
@@ -487,16 +495,16 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
                 name, &g, &crowd, 9, big_frames, ef, reps, &default, obs,
             )?);
         }
-        // What a host can trade: the same crowd deciding half as often (the matrix's
-        // `every-2delta` column measures what that costs in fidelity).
-        let name = format!(
-            "graph {}, {agents} agents, large area, deciding every 2Δ",
-            g.label
-        );
+        // The same timing model decided on a clock, every Δ (the matrix's `clocked`
+        // column): what deciding on events bought.
+        let name = format!("graph {}, {agents} agents, large area, clocked", g.label);
         if agents == 10_000 && wanted(&name) {
-            let sparse = default.with_decide_every(crate::matrix::every_2delta(&g.graph));
+            let clocked = BenchGraph {
+                graph: Arc::new(retimed(&g.graph, TimingMode::Clocked)),
+                ..g.clone()
+            };
             rows.push(live_row(
-                name, &g, &crowd, 9, big_frames, ef, reps, &sparse, obs,
+                name, &clocked, &crowd, 9, big_frames, ef, reps, &default, obs,
             )?);
         }
     }

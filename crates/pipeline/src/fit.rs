@@ -117,6 +117,9 @@ pub fn fit_scene_explained(
             });
         }
     }
+    if std::env::var_os("CROWDFIT_DEBUG_STATS").is_some() {
+        eprintln!("stats: {:?}", fitter.stats());
+    }
     // Keep only the actions used, in canonical order (tracks are already canonical).
     out.canonicalize();
     Ok((out, targets))

@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::Graph;
 use crate::explanation::Explanation;
 use crate::graph::EdgeScratch;
-use crate::inputs::{PoiInput, TargetId};
+use crate::inputs::{Detail, PoiInput, TargetId};
 use crate::params::Policy;
 
 /// One agent as the fitter keeps it.
@@ -28,28 +28,75 @@ pub(crate) struct Agent {
     pub weights: Vec<f64>,
     pub frames_present: u64,
     pub phase: u32,
-    /// The host's latest sample (position, heading) and the one before it, which the
-    /// graph frames between the two calls interpolate.
-    pub host: (Vec2, Option<Vec2>),
-    pub host_prev: Option<(Vec2, Option<Vec2>)>,
     /// The last decision explained (when the fitter records explanations).
     pub last: Option<Box<Explanation>>,
+    /// What the last evaluation scheduled (the learned timing on events).
+    pub plan: Plan,
+    /// The host's level of detail for the agent, and for [`Detail::Reduced`] the graph
+    /// frames between two looks at its stimuli.
+    pub detail: Detail,
+    pub look_every: u32,
+    /// Whether the agent has been evaluated on events since it joined (its first
+    /// evaluation is staggered; later ones are not).
+    pub evaluated: bool,
 }
 
-impl Agent {
-    /// The host's sample interpolated at `alpha` in [0, 1] between the previous call
-    /// (0) and the latest (1): position linearly, heading by normalised linear blend.
-    pub fn sample_at(&self, alpha: f64) -> (Vec2, Option<Vec2>) {
-        let (p1, h1) = self.host;
-        let Some((p0, h0)) = self.host_prev else {
-            return self.host;
-        };
-        let heading = match (h0, h1) {
-            (Some(a), Some(b)) => Some(a.lerp(b, alpha).try_normalize().unwrap_or(b)),
-            (_, b) => b,
-        };
-        (p0.lerp(p1, alpha), heading)
+/// A host sample: position, and heading if the host gives one.
+pub(crate) type Sample = (Vec2, Option<Vec2>);
+
+/// The host's sample interpolated at `alpha` in [0, 1] between the previous call's
+/// (`prev`, 0) and the latest (`latest`, 1): position linearly, heading by normalised
+/// linear blend.
+pub(crate) fn sample_at(latest: Sample, prev: Option<Sample>, alpha: f64) -> Sample {
+    let (p1, h1) = latest;
+    let Some((p0, h0)) = prev else {
+        return latest;
+    };
+    let heading = match (h0, h1) {
+        (Some(a), Some(b)) => Some(a.lerp(b, alpha).try_normalize().unwrap_or(b)),
+        (_, b) => b,
+    };
+    (p0.lerp(p1, alpha), heading)
+}
+
+/// What an evaluation of the learned timing on events leaves an agent with
+/// (`docs/method.md`, "Deciding on events"): when its next change is due, and what it
+/// saw, so that it evaluates again only when that changes.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Plan {
+    /// The graph frame of the next scheduled change: the end of the current action, or
+    /// the start of one from `none` (`i64::MAX`: none).
+    pub due: i64,
+    /// The graph frame by which the evidence is computed again at the latest.
+    pub refresh: i64,
+    /// The stimuli as the evaluation saw them (`None`: never evaluated).
+    pub sig: Option<Sig>,
+    /// The fitter's weights as the evaluation saw them ([`crate::params::Policy::generation`]).
+    pub generation: u64,
+    /// The weighted per-frame rates of the actions the change at `due` draws among.
+    pub dest: Vec<(u16, f64)>,
+}
+
+impl Plan {
+    /// The plan of an agent that has not been evaluated.
+    pub fn new() -> Self {
+        Self {
+            due: i64::MAX,
+            refresh: i64::MIN,
+            sig: None,
+            generation: 0,
+            dest: Vec::new(),
+        }
     }
+}
+
+/// What an evaluation depends on besides the evidence: the coarse configuration and which
+/// constrained actions pass their start test (one bit each; actions beyond 63 share
+/// hashed bits, and a start is checked again before it happens).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Sig {
+    pub coarse: u8,
+    pub valid: u64,
 }
 
 /// An agent's recent history as a trajectory.
@@ -67,6 +114,9 @@ impl Trajectory for History<'_> {
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
     pub config: Config,
+    /// The configuration at t alone (one sample a trajectory): what validity, the keeping
+    /// test and the coarse configuration read.
+    pub light: Config,
     pub included: Vec<usize>,
     /// The other agents near the subject (its candidate stimuli), by index.
     pub near: Vec<u32>,
@@ -82,28 +132,34 @@ pub(crate) struct Snapshot<'a> {
     pub graph: &'a Graph,
     pub policy: &'a Policy,
     pub agents: &'a [Box<Agent>],
+    /// The agents others can see (those that recorded this frame), by index in `agents`,
+    /// ascending: the grid's items.
+    pub members: &'a [u32],
     pub pois: &'a [PoiInput],
     pub grid: Grid,
     pub frame: i64,
 }
 
 impl<'a> Snapshot<'a> {
-    /// The snapshot at `frame` of `agents` whose latest positions are `latest` (in the
-    /// same order), indexed in a grid.
+    /// The snapshot at `frame` of `agents`, of which `members` (ascending indices) are
+    /// seen by others, their latest positions being `latest` (in the same order),
+    /// indexed in a grid.
     pub fn at(
         graph: &'a Graph,
         policy: &'a Policy,
         agents: &'a [Box<Agent>],
+        members: &'a [u32],
         pois: &'a [PoiInput],
         frame: i64,
         latest: &[Vec2],
     ) -> Self {
-        debug_assert_eq!(agents.len(), latest.len());
+        debug_assert_eq!(members.len(), latest.len());
         let grid = Grid::new(NEIGHBOUR_CELL_M, latest.iter().copied());
         Self {
             graph,
             policy,
             agents,
+            members,
             pois,
             grid,
             frame,
@@ -113,11 +169,37 @@ impl<'a> Snapshot<'a> {
     /// Builds agent `i`'s configuration into `s.config`; `s.included` maps stimuli to
     /// candidate indices (agents first, then POIs).
     pub fn configure(&self, i: usize, s: &mut Scratch) {
+        let mut out = std::mem::take(&mut s.config);
+        self.configure_with(i, &self.graph.extract, s, &mut out);
+        s.config = out;
+    }
+
+    /// Builds agent `i`'s configuration at t alone (one sample) into `s.light`: the same
+    /// stimuli, in the same order, as [`Snapshot::configure`].
+    pub fn configure_light(&self, i: usize, s: &mut Scratch) {
+        let p = crowdfit_extract::ExtractParams {
+            history_frames: 0,
+            ..self.graph.extract
+        };
+        let mut out = std::mem::take(&mut s.light);
+        self.configure_with(i, &p, s, &mut out);
+        s.light = out;
+    }
+
+    fn configure_with(
+        &self,
+        i: usize,
+        p: &crowdfit_extract::ExtractParams,
+        s: &mut Scratch,
+        out: &mut Config,
+    ) {
         let a = &self.agents[i];
-        let p = &self.graph.extract;
         let pos = *a.pos.back().unwrap_or(&Vec2::ZERO);
         let frame = LocalFrame::new(pos, a.heading.unwrap_or(Vec2::Y));
         self.grid.near(pos, p.region.bound_m(), &mut s.near);
+        for j in s.near.iter_mut() {
+            *j = self.members[*j as usize];
+        }
         s.near.retain(|&j| j as usize != i);
         let agents = s.near.iter().map(|&j| {
             (
@@ -134,7 +216,7 @@ impl<'a> Snapshot<'a> {
             &frame,
             &History(a),
             agents.chain(pois),
-            &mut s.config,
+            out,
             &mut s.included,
         );
     }

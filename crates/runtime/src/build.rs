@@ -59,6 +59,16 @@ impl FitterParts for crate::Fitter {
     }
 }
 
+/// `graph` with its learned timing decided as `mode` says instead (the same durations,
+/// rates and evidence; for comparing decisions on a clock with decisions on events).
+pub fn retimed(graph: &Graph, mode: crate::TimingMode) -> Graph {
+    let mut g = graph.clone();
+    g.params.timing.mode = mode;
+    g.timing.params.mode = mode;
+    g.digest = Default::default();
+    g
+}
+
 /// `params` scoring with the exhaustive reference instead of the fast query: the same
 /// results, slower (for benchmarks).
 pub fn with_exhaustive_query(mut params: FitterParams) -> FitterParams {
@@ -80,12 +90,7 @@ impl<'g> Calibration<'g> {
     /// Probabilities over `graph` with the fitter parameters `params` (W_none, method).
     pub fn new(graph: &'g Graph, params: FitterParams) -> Self {
         Self {
-            policy: Policy {
-                params,
-                weights: vec![1.0; graph.actions.len()],
-                frequencies: graph.target_frequencies(),
-                graph_none_weight: graph.params.none_weight,
-            },
+            policy: Policy::new(graph, params),
             graph,
             scratch: Scratch::default(),
         }

@@ -7,12 +7,12 @@ use crowdfit_traj::{NONE, unit_from_bits};
 use rand_chacha::ChaCha8Rng;
 use rand_core::Rng;
 
-use crate::agent::{Scratch, Snapshot};
+use crate::agent::{Plan, Scratch, Snapshot};
 use crate::explain::explain;
 use crate::explanation::Explanation;
 use crate::inputs::TargetId;
 use crate::params::Policy;
-use crate::timing::{TimingMode, coarse_of};
+use crate::timing::coarse_of;
 use crate::{Graph, Method};
 
 /// Counters of what the fitter did.
@@ -28,6 +28,16 @@ pub struct DecisionStats {
     pub continuation_refused: u64,
     /// Representatives scored by the fast query.
     pub scored: u64,
+    /// Evaluations on events because the agent's coarse configuration or the actions its
+    /// stimuli allow changed.
+    pub stimuli_changed: u64,
+    /// Evaluations on events because the last was [`crate::FitterParams::refresh_s`] old
+    /// (or the weights changed).
+    pub refreshed: u64,
+    /// Evaluations whose evidence the graph's evidence table held.
+    pub table_hits: u64,
+    /// Evaluations whose evidence the table computed (its exact query ran).
+    pub table_misses: u64,
 }
 
 impl DecisionStats {
@@ -37,6 +47,10 @@ impl DecisionStats {
         self.ended_invalid += o.ended_invalid;
         self.continuation_refused += o.continuation_refused;
         self.scored += o.scored;
+        self.stimuli_changed += o.stimuli_changed;
+        self.refreshed += o.refreshed;
+        self.table_hits += o.table_hits;
+        self.table_misses += o.table_misses;
     }
 }
 
@@ -49,22 +63,31 @@ pub(crate) struct Outcome {
     /// bytes, and every agent has an outcome every frame but few draw.
     pub rng: Option<Box<ChaCha8Rng>>,
     pub stats: DecisionStats,
-    /// The decision explained, when the fitter records explanations.
-    pub explain: Option<Box<Explanation>>,
+    /// The decisions explained, when the fitter records explanations.
+    pub explain: Vec<Explanation>,
     /// Set by the fitter once the agent took the outcome: whether its action or target
     /// changed (`action` and `target` then hold the ones it had).
     pub changed: bool,
+    /// The agent's new plan, when an evaluation on events made one.
+    pub plan: Option<Box<Plan>>,
+    /// Set by the fitter once the agent took the outcome: its plan's next change, and
+    /// whether it has been evaluated.
+    pub due: i64,
+    pub evaluated: bool,
 }
 
 impl Outcome {
-    fn of(action: u16, target: Option<TargetId>, stats: DecisionStats) -> Self {
+    pub(crate) fn of(action: u16, target: Option<TargetId>, stats: DecisionStats) -> Self {
         Self {
             action,
             target,
             rng: None,
             stats,
-            explain: None,
+            explain: Vec::new(),
             changed: false,
+            plan: None,
+            due: i64::MAX,
+            evaluated: false,
         }
     }
 }
@@ -75,7 +98,7 @@ fn checked(snap: &Snapshot<'_>, action: u16) -> bool {
     checked_action(snap.graph, snap.policy, action)
 }
 
-fn checked_action(graph: &Graph, policy: &Policy, action: u16) -> bool {
+pub(crate) fn checked_action(graph: &Graph, policy: &Policy, action: u16) -> bool {
     action != NONE && policy.params.method != Method::Random && graph.maps.constrained(action)
 }
 
@@ -221,7 +244,7 @@ fn kernel_scores(
 fn timed(graph: &Graph, policy: &Policy) -> bool {
     match policy.params.method {
         Method::Prior => true,
-        Method::Graph => graph.timing.params.mode == TimingMode::Learned,
+        Method::Graph => graph.timing.params.mode.learned(),
         Method::Random | Method::RandomValidity => false,
     }
 }
@@ -428,11 +451,11 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
             .target()
             .and_then(|st| snap.target_of(s, st))
     };
-    let explain = snap
-        .policy
-        .params
-        .explain
-        .then(|| Box::new(explain(snap, i, s, chosen, target, u)));
+    let explain = if snap.policy.params.explain {
+        vec![explain(snap, i, s, current, chosen, target, u)]
+    } else {
+        Vec::new()
+    };
     Outcome {
         action: chosen,
         target,
@@ -440,6 +463,9 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
         stats,
         explain,
         changed: false,
+        plan: None,
+        due: i64::MAX,
+        evaluated: false,
     }
 }
 

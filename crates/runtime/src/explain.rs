@@ -17,13 +17,13 @@ pub(crate) fn explain(
     snap: &Snapshot<'_>,
     i: usize,
     s: &Scratch,
+    current: u16,
     chosen: u16,
     target: Option<TargetId>,
     draw: f64,
 ) -> Explanation {
     let g = snap.graph;
     let a = &snap.agents[i];
-    let current = a.action;
     let p = &snap.policy.params;
     let probability = |k: u16| {
         s.scores
@@ -168,5 +168,6 @@ pub(crate) fn explain(
         target,
         draw,
         candidates,
+        due: None,
     }
 }

@@ -25,6 +25,13 @@ pub struct Explanation {
     /// Every out-edge of `from` (and `none`), in edge order; under the timing model every
     /// candidate of the draw, in its order, then the invalid out-edges.
     pub candidates: Vec<Candidate>,
+    /// Under the learned timing on events (`docs/runtime.md`, "Deciding on events"), an
+    /// evaluation schedules the agent's next change instead of drawing an action: `due`
+    /// is the graph frame that change is due at (`i64::MAX`: none is scheduled),
+    /// `chosen` is `from`, `draw` drew the schedule, and the candidates' chances and
+    /// probabilities are per frame. `None` for a draw among the candidates: a decision on
+    /// a clock, or the change an evaluation scheduled.
+    pub due: Option<i64>,
 }
 
 /// A candidate action of a decision.

@@ -77,6 +77,26 @@ pub struct Graph {
     /// [`Graph::digest`], computed once (not stored).
     #[serde(skip)]
     pub(crate) digest: DigestCache,
+    /// The evidence table every fitter of this graph shares (not stored).
+    #[serde(skip)]
+    pub(crate) table: TableCache,
+}
+
+/// The evidence table of a graph: a cache that takes no part in comparing or cloning
+/// graphs (a clone starts empty).
+#[derive(Debug, Default)]
+pub(crate) struct TableCache(pub(crate) crate::memo::Table);
+
+impl Clone for TableCache {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl PartialEq for TableCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// A computed-once digest that takes no part in comparing graphs.
@@ -102,12 +122,14 @@ impl Body for GraphBody {
         name: "graph",
         // 8: the box trees' leaves store their points side by side (structure of
         // arrays); the position form of the similarity became the default (a graph keeps
-        // the form it was built with).
-        schema_version: 8,
+        // the form it was built with). 9: the learned timing decided on events
+        // (`TimingMode::Learned`); the clocked one of 7 and 8 is `TimingMode::Clocked`.
+        schema_version: 9,
         remake: "crowdfit preprocess TRAIN.csv --out DIR",
     };
-    /// 7 decodes unchanged and is migrated on load ([`Graph::migrate`]).
-    const READS_OLDER: &'static [u32] = &[7];
+    /// 7 and 8 decode unchanged (their learned timing is `TimingMode::Clocked`, the same
+    /// encoding) and are migrated on load ([`Graph::migrate`]).
+    const READS_OLDER: &'static [u32] = &[7, 8];
 }
 
 /// Builds the graph from the stages' outputs: the examples (for the timing model), the
@@ -168,6 +190,7 @@ pub fn build_graph(
         sources: clusters.sources,
         timing,
         digest: DigestCache::default(),
+        table: TableCache::default(),
     })
 }
 
@@ -179,6 +202,12 @@ pub(crate) struct EdgeScratch {
     query: QueryScratch,
     /// Representatives scored since the counter was last taken.
     pub scored: u64,
+    key: Vec<i32>,
+    canonical: Config,
+    values: Vec<f64>,
+    /// Lookups of the evidence table that found their key, and that did not.
+    pub hits: u64,
+    pub misses: u64,
 }
 
 impl Graph {
@@ -242,6 +271,87 @@ impl Graph {
         }
     }
 
+    /// [`Graph::edge_scores`] through the graph's evidence table (`memo.rs`): the scores
+    /// of `q`'s key's canonical configuration, computed by the fast query the first time
+    /// any fitter of the graph meets the key. The same edges are scored and left out.
+    pub(crate) fn edge_scores_table(
+        &self,
+        from: u16,
+        q: &Config,
+        s: &mut EdgeScratch,
+        out: &mut Vec<(u16, f64)>,
+    ) {
+        out.clear();
+        let Some(node) = self.nodes.get(from as usize).or_else(|| self.nodes.first()) else {
+            return;
+        };
+        if node.out_edges.len() > 64 {
+            return self.edge_scores(from, q, false, true, s, out);
+        }
+        let mut valid = 0u64;
+        for (b, &ei) in node.out_edges.iter().enumerate() {
+            let k = self.edges[ei as usize].to;
+            let ok = k == NONE
+                || if k == from {
+                    self.maps.keeping(k, q) != crowdfit_maps::Validity::Invalid
+                } else {
+                    self.maps.valid(k, q)
+                };
+            if ok {
+                valid |= 1 << b;
+            }
+        }
+        let p = &self.cluster;
+        let tags = p.sim.beta != 0.0;
+        let quant = crate::memo::Quant::from_env();
+        crate::memo::key_of(&quant, from, valid, tags, q, &mut s.key);
+        let mut values = std::mem::take(&mut s.values);
+        if self.table.0.get(&s.key, &mut values) {
+            s.hits += 1;
+        } else {
+            s.misses += 1;
+            let mut c = std::mem::take(&mut s.canonical);
+            crate::memo::canonical(&quant, &s.key, usize::from(q.n), tags, &mut c);
+            let sc = p.scoring(&self.topology);
+            let uniform = p.weighting == Weighting::Uniform;
+            if uniform {
+                p.weights(&self.maps, NONE, &c, &mut s.weights);
+                s.prepared.reset(&p.sim, &c, &s.weights);
+            }
+            values.clear();
+            for (b, &ei) in node.out_edges.iter().enumerate() {
+                if valid & (1 << b) == 0 {
+                    continue;
+                }
+                let e = &self.edges[ei as usize];
+                values.push(match &e.score {
+                    EdgeScore::Constant(v) => *v,
+                    EdgeScore::Clustered(cl) => {
+                        if !uniform {
+                            p.weights(&self.maps, e.to, &c, &mut s.weights);
+                            s.prepared.reset(&p.sim, &c, &s.weights);
+                        }
+                        let v = cl.score(&sc, Query::new(&c, &s.prepared), &mut s.query);
+                        s.scored += s.query.evaluated as u64;
+                        v
+                    }
+                });
+            }
+            self.table.0.put(&s.key, &values);
+            s.canonical = c;
+        }
+        let mut it = values.iter();
+        for (b, &ei) in node.out_edges.iter().enumerate() {
+            if valid & (1 << b) != 0 {
+                out.push((
+                    self.edges[ei as usize].to,
+                    it.next().copied().unwrap_or(0.0),
+                ));
+            }
+        }
+        s.values = values;
+    }
+
     /// Loads a graph artifact (`crowdfit preprocess` writes `DIR/graph.bin`). A graph of
     /// the previous schema version is migrated on load ([`Graph::migrate`]).
     pub fn load(path: &Path) -> Result<Self, Error> {
@@ -285,7 +395,8 @@ impl Graph {
     /// A graph decoded from schema `version` brought to the current one. 7 → 8: the
     /// query's box trees are rebuilt from the representatives, in the new leaf layout
     /// (the representatives, weights and every parameter are kept, so the migrated graph
-    /// fits exactly as the old runtime fitted the old file).
+    /// fits exactly as the old runtime fitted the old file). 8 → 9 changes nothing: its
+    /// learned timing decodes as `TimingMode::Clocked`, the decision it was made with.
     pub fn migrate(mut self, version: u32) -> Self {
         if version < 8 {
             for e in &mut self.edges {

@@ -17,6 +17,30 @@ pub struct AgentInput {
     pub heading: Option<Vec2>,
 }
 
+/// How much of an agent's behaviour the fitter computes: the host's level of detail for
+/// it ([`crate::Fitter::set_detail`]; `docs/runtime.md`, "Levels of detail"), as an
+/// engine sets a level of detail per entity. It applies under the learned timing on
+/// events (the default); decisions on a clock treat every agent as [`Detail::Full`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Detail {
+    /// Its stimuli are looked at every graph frame: its actions start and end as soon
+    /// as what they depend on changes, and a directed action ends the frame its target
+    /// leaves.
+    #[default]
+    Full,
+    /// Its stimuli are looked at every this many seconds (at least every graph frame;
+    /// at most an hour). Its history is still recorded every frame, it is seen by
+    /// others, and its scheduled starts and ends still happen at their frames.
+    Reduced(f64),
+    /// Its stimuli are not looked at and it is seen by nobody: nothing is recorded for
+    /// it. Its actions go on as if it were fitted, blind to the stimuli: an action ends
+    /// at the length drawn for it, and the next starts at the training's start rates
+    /// over all its frames in `none`, whatever was around. Its tags name no target. When
+    /// it comes back it records a history again, and once that is long enough its
+    /// stimuli are looked at: an action they no longer allow ends then.
+    Off,
+}
+
 /// A point of interest for a frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoiInput {

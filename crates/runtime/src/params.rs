@@ -21,6 +21,23 @@ pub enum Method {
 /// graph frames of its last 2 s).
 pub const MAX_CATCH_UP_S: f64 = 2.0;
 
+/// How a decision's kernel evidence is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KernelQuery {
+    /// The fast query on the agent's own configuration: bit-identical to scoring every
+    /// representative (`docs/matching.md`).
+    Exact,
+    /// The graph's evidence table (`docs/runtime.md`, "The evidence table"): the exact
+    /// query's scores of a quantised configuration, computed once per key and shared by
+    /// every fitter of the graph.
+    Table,
+}
+
+/// The default of [`FitterParams::refresh_s`]: under the learned timing on events, an
+/// agent's evidence is computed again at least this often, in seconds, even when nothing
+/// it depends on changed.
+pub const REFRESH_S: f64 = 2.0;
+
 /// Parameters of a fitter. Start from [`FitterParams::default`] and change what you need
 /// (fields or the `with_*` methods); new parameters may be added in later versions.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,10 +45,18 @@ pub const MAX_CATCH_UP_S: f64 = 2.0;
 pub struct FitterParams {
     /// Seed of every agent's generator (each agent's stream comes from (seed, agent id)).
     pub seed: u64,
-    /// Decide every this many frames (0 = the graph's Δ). Between decisions an action only
-    /// ends when its validity test fails. Deciding every d ≠ Δ frames scales the
+    /// Decide every this many frames (0 = the graph's Δ), when decisions run on a clock:
+    /// the paper's timing, the learned timing of graphs built `--timing clocked` (and of
+    /// graph schema 8 and before), and the random baselines. Between decisions an action
+    /// only ends when its validity test fails. Deciding every d ≠ Δ frames scales the
     /// probability of leaving the current action by d/Δ, so lengths follow the data.
+    /// Under the learned timing on events it only staggers each agent's first
+    /// evaluation.
     pub decide_every: u32,
+    /// Under the learned timing on events (the default): at most this many seconds
+    /// between two evaluations of an agent's evidence, even when nothing it depends on
+    /// changed (default [`REFRESH_S`]; > 0, finite).
+    pub refresh_s: f64,
     /// W_none: multiplies the score of `none` (0 = act whenever anything is possible), on
     /// top of the graph's own W_none (`GraphParams::none_weight`, 1 unless tuned).
     pub none_weight: f64,
@@ -45,6 +70,10 @@ pub struct FitterParams {
     /// game does not replay the pause); like an engine's largest frame delta (bevy's
     /// `Time<Virtual>::max_delta`). Default [`MAX_CATCH_UP_S`], 2 s.
     pub max_catch_up_s: f64,
+    /// How the kernel evidence is computed; `None` (the default): the evidence table
+    /// under the learned timing on events, the exact query on a clock (so graphs of
+    /// schema 8 and before fit as they did).
+    pub kernel_query: Option<KernelQuery>,
     /// Score with the exhaustive reference instead of the fast query (same results,
     /// slower; for benchmarks): set through `build::with_exhaustive_query`.
     pub(crate) exhaustive: bool,
@@ -59,6 +88,8 @@ impl Default for FitterParams {
             method: Method::Graph,
             explain: false,
             max_catch_up_s: MAX_CATCH_UP_S,
+            refresh_s: REFRESH_S,
+            kernel_query: None,
             exhaustive: false,
         }
     }
@@ -68,6 +99,19 @@ impl FitterParams {
     /// With at most `seconds` of frames run per call after a long gap (> 0, finite).
     pub fn with_max_catch_up(mut self, seconds: f64) -> Self {
         self.max_catch_up_s = seconds;
+        self
+    }
+
+    /// With at most `seconds` between two evaluations of an agent under the learned
+    /// timing on events (> 0, finite).
+    pub fn with_refresh(mut self, seconds: f64) -> Self {
+        self.refresh_s = seconds;
+        self
+    }
+
+    /// Computing the kernel evidence this way.
+    pub fn with_kernel_query(mut self, q: KernelQuery) -> Self {
+        self.kernel_query = Some(q);
         self
     }
 
@@ -114,9 +158,33 @@ pub(crate) struct Policy {
     pub frequencies: Vec<f64>,
     /// The graph's own W_none (tuned at preprocessing), which the fitter's multiplies.
     pub graph_none_weight: f64,
+    /// Changes whenever a global weight changes: an agent evaluated under other weights
+    /// evaluates again.
+    pub generation: u64,
+    /// [`FitterParams::refresh_s`] in graph frames (at least 1).
+    pub refresh_frames: i64,
+    /// The actions with a validity region.
+    pub constrained: Vec<u16>,
 }
 
 impl Policy {
+    /// The policy of `params` over `graph`, every global weight 1.
+    pub fn new(graph: &crate::Graph, params: FitterParams) -> Self {
+        let n = graph.actions.len();
+        let refresh_frames = (params.refresh_s * graph.fps).round().clamp(1.0, 1e15) as i64;
+        Self {
+            params,
+            weights: vec![1.0; n],
+            frequencies: graph.target_frequencies(),
+            graph_none_weight: graph.params.none_weight,
+            generation: 0,
+            refresh_frames,
+            constrained: (0..n as u16)
+                .filter(|&k| graph.maps.constrained(k))
+                .collect(),
+        }
+    }
+
     /// The weight of `action` for an agent with per-agent weights `own` (empty: all 1):
     /// global × own × (the graph's W_none × the fitter's W_none, for `none`).
     pub fn weight(&self, own: &[f64], action: u16) -> f64 {

@@ -1,6 +1,8 @@
 //! A running fitter's state as a versioned artifact ([`crate::Fitter::snapshot`],
-//! [`crate::Fitter::restore`]): every agent's action, age, history, generator position
-//! and weights, the clock, the global and pending weights. Explanations are not kept.
+//! [`crate::Fitter::restore`]): every agent's action, age, history, generator position,
+//! weights, level of detail and plan, the clock, the global and pending weights.
+//! Explanations are not kept, nor the graph's evidence table (a cache: its values are
+//! the keys' own).
 
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
@@ -8,9 +10,11 @@ use serde::{Deserialize, Serialize};
 
 use crowdfit_artifact::{ArtifactKind, Body, Digest};
 
-use crate::agent::Agent;
-use crate::inputs::TargetId;
-use crate::{Method, Vec2};
+use crate::agent::{Agent, Plan, Sample, Sig};
+use crate::decide::DecisionStats;
+use crate::fitter::{Clock, Hot, MAX_PENDING_AGENTS, Pending, Stage, look_every};
+use crate::inputs::{Detail, PoiInput, Tag, TargetId};
+use crate::{ActionId, Error, Fitter, FitterParams, Graph, KernelQuery, Method, Vec2};
 
 /// The snapshot artifact's body.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -18,16 +22,17 @@ pub struct SnapshotBody {
     /// Digest of the graph the fitter ran over: a snapshot restores only onto it.
     pub(crate) graph: Digest,
     pub(crate) params: ParamsState,
+    /// How often the global weights changed (the agents' plans record it).
+    pub(crate) generation: u64,
     /// Per action id, the global weight.
     pub(crate) weights: Vec<f64>,
+    /// Every present agent, by id.
     pub(crate) agents: Vec<AgentState>,
-    pub(crate) ready: Vec<AgentState>,
-    pub(crate) joining: Vec<AgentState>,
     pub(crate) pois: Vec<(u64, Vec2)>,
-    pub(crate) tags: Vec<(u64, u16, Option<TargetState>)>,
-    /// decisions, held_min_len, ended_invalid, continuation_refused, scored.
-    pub(crate) stats: [u64; 5],
-    pub(crate) pending: Vec<(u64, Vec<f64>)>,
+    /// decisions, held_min_len, ended_invalid, continuation_refused, scored,
+    /// stimuli_changed, refreshed, table_hits, table_misses.
+    pub(crate) stats: [u64; 9],
+    pub(crate) pending: Vec<(u64, Vec<f64>, Option<DetailState>)>,
     pub(crate) tick: Option<i64>,
     pub(crate) time: Option<f64>,
 }
@@ -36,7 +41,9 @@ impl Body for SnapshotBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFFS",
         name: "fitter snapshot",
-        schema_version: 1,
+        // 2: the agents' plans of the learned timing on events, levels of detail, the
+        // refresh and kernel settings; one list of agents with their stage.
+        schema_version: 2,
         remake: "Fitter::snapshot() of the running fitter",
     };
 }
@@ -51,26 +58,59 @@ pub(crate) struct ParamsState {
     pub explain: bool,
     pub exhaustive: bool,
     pub max_catch_up_s: f64,
+    pub refresh_s: f64,
+    /// 0 the default, 1 exact, 2 the table.
+    pub kernel_query: u8,
 }
 
 impl ParamsState {
-    pub fn method_of(m: Method) -> u8 {
-        match m {
-            Method::Graph => 0,
-            Method::Random => 1,
-            Method::RandomValidity => 2,
-            Method::Prior => 3,
+    fn of(p: &FitterParams) -> Self {
+        Self {
+            seed: p.seed,
+            decide_every: p.decide_every,
+            none_weight: p.none_weight,
+            method: match p.method {
+                Method::Graph => 0,
+                Method::Random => 1,
+                Method::RandomValidity => 2,
+                Method::Prior => 3,
+            },
+            explain: p.explain,
+            exhaustive: p.exhaustive,
+            max_catch_up_s: p.max_catch_up_s,
+            refresh_s: p.refresh_s,
+            kernel_query: match p.kernel_query {
+                None => 0,
+                Some(KernelQuery::Exact) => 1,
+                Some(KernelQuery::Table) => 2,
+            },
         }
     }
 
-    pub fn method(&self) -> Option<Method> {
-        Some(match self.method {
+    fn params(&self) -> Result<FitterParams, String> {
+        let method = match self.method {
             0 => Method::Graph,
             1 => Method::Random,
             2 => Method::RandomValidity,
             3 => Method::Prior,
-            _ => return None,
-        })
+            m => return Err(format!("unknown method {m}")),
+        };
+        let mut p = FitterParams::default()
+            .with_seed(self.seed)
+            .with_decide_every(self.decide_every)
+            .with_none_weight(self.none_weight)
+            .with_method(method)
+            .with_explain(self.explain)
+            .with_max_catch_up(self.max_catch_up_s)
+            .with_refresh(self.refresh_s);
+        p.exhaustive = self.exhaustive;
+        p.kernel_query = match self.kernel_query {
+            0 => None,
+            1 => Some(KernelQuery::Exact),
+            2 => Some(KernelQuery::Table),
+            k => return Err(format!("unknown kernel query {k}")),
+        };
+        Ok(p)
     }
 }
 
@@ -92,6 +132,29 @@ impl TargetState {
         match self {
             Self::Agent(a) => TargetId::Agent(a),
             Self::Poi(p) => TargetId::Poi(p),
+        }
+    }
+}
+
+/// A level of detail: 0 full, 1 reduced (with its seconds), 2 off.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub(crate) struct DetailState(u8, f64);
+
+impl DetailState {
+    fn of(d: Detail) -> Self {
+        match d {
+            Detail::Full => Self(0, 0.0),
+            Detail::Reduced(s) => Self(1, s),
+            Detail::Off => Self(2, 0.0),
+        }
+    }
+
+    fn detail(self) -> Result<Detail, String> {
+        match self {
+            Self(0, _) => Ok(Detail::Full),
+            Self(1, s) if s > 0.0 && s <= 3600.0 => Ok(Detail::Reduced(s)),
+            Self(2, _) => Ok(Detail::Off),
+            Self(k, s) => Err(format!("a level of detail {k} ({s} s) that does not exist")),
         }
     }
 }
@@ -124,43 +187,110 @@ impl RngState {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct AgentState {
     id: u64,
+    /// 0 joining, 1 ready, 2 active.
+    stage: u8,
     pos: Vec<Vec2>,
     tags: Vec<u16>,
     heading: Option<Vec2>,
     action: u16,
     since: i64,
     target: Option<TargetState>,
+    /// The tag the fitter last reported.
+    tag: (u16, Option<TargetState>),
     rng: RngState,
     weights: Vec<f64>,
     frames_present: u64,
     phase: u32,
-    host: (Vec2, Option<Vec2>),
-    host_prev: Option<(Vec2, Option<Vec2>)>,
+    host: Sample,
+    host_prev: Option<Sample>,
+    plan: PlanState,
+    detail: DetailState,
+    evaluated: bool,
+}
+
+/// An agent's [`Plan`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct PlanState {
+    due: i64,
+    refresh: i64,
+    sig: Option<(u8, u64)>,
+    generation: u64,
+    dest: Vec<(u16, f64)>,
+}
+
+impl PlanState {
+    fn of(p: &Plan) -> Self {
+        Self {
+            due: p.due,
+            refresh: p.refresh,
+            sig: p.sig.map(|s| (s.coarse, s.valid)),
+            generation: p.generation,
+            dest: p.dest.clone(),
+        }
+    }
+
+    fn plan(&self, actions: usize) -> Result<Plan, String> {
+        if !self
+            .dest
+            .iter()
+            .all(|&(k, w)| usize::from(k) < actions && w.is_finite() && w >= 0.0)
+        {
+            return Err("a plan with an action the graph does not have or a bad rate".into());
+        }
+        if self
+            .sig
+            .is_some_and(|(c, _)| usize::from(c) >= crate::timing::COARSE)
+        {
+            return Err("a plan with a coarse configuration that does not exist".into());
+        }
+        Ok(Plan {
+            due: self.due,
+            refresh: self.refresh,
+            sig: self.sig.map(|(coarse, valid)| Sig { coarse, valid }),
+            generation: self.generation,
+            dest: self.dest.clone(),
+        })
+    }
 }
 
 impl AgentState {
-    pub fn of(a: &Agent) -> Self {
+    fn of(a: &Agent, h: &Hot, t: &Tag) -> Self {
         Self {
             id: a.id,
+            stage: match h.stage {
+                Stage::Joining => 0,
+                Stage::Ready => 1,
+                Stage::Active => 2,
+            },
             pos: a.pos.iter().copied().collect(),
             tags: a.tags.iter().copied().collect(),
             heading: a.heading,
             action: a.action,
             since: a.since,
             target: a.target.map(TargetState::of),
+            tag: (t.action.0, t.target.map(TargetState::of)),
             rng: RngState::of(&a.rng),
             weights: a.weights.clone(),
             frames_present: a.frames_present,
             phase: a.phase,
-            host: a.host,
-            host_prev: a.host_prev,
+            host: h.host,
+            host_prev: h.host_prev,
+            plan: PlanState::of(&a.plan),
+            detail: DetailState::of(a.detail),
+            evaluated: a.evaluated,
         }
     }
 
-    /// The agent, if the state is one a fitter over `actions` actions, keeping
+    /// The agent, if the state is one a fitter over `actions` actions at `fps`, keeping
     /// `history` samples and deciding every `every` frames, could have made; else what is
     /// wrong.
-    pub fn agent(&self, actions: usize, history: usize, every: u32) -> Result<Agent, String> {
+    fn agent(
+        &self,
+        actions: usize,
+        history: usize,
+        every: u32,
+        fps: f64,
+    ) -> Result<(Box<Agent>, Hot, Tag), String> {
         let id = self.id;
         if self.pos.len() != self.tags.len() || self.pos.len() > history + 1 {
             return Err(format!(
@@ -169,7 +299,10 @@ impl AgentState {
             ));
         }
         let action_ok = |a: u16| usize::from(a) < actions;
-        if !action_ok(self.action) || !self.tags.iter().all(|&t| action_ok(t)) {
+        if !action_ok(self.action)
+            || !action_ok(self.tag.0)
+            || !self.tags.iter().all(|&t| action_ok(t))
+        {
             return Err(format!("agent {id}: an action the graph does not have"));
         }
         if !(self.weights.is_empty() || self.weights.len() == actions)
@@ -181,7 +314,7 @@ impl AgentState {
             return Err(format!("agent {id}: phase {} of {every}", self.phase));
         }
         let finite = |v: &Vec2| v.is_finite();
-        let host_ok = |(p, h): &(Vec2, Option<Vec2>)| finite(p) && h.as_ref().is_none_or(finite);
+        let host_ok = |(p, h): &Sample| finite(p) && h.as_ref().is_none_or(finite);
         if !self.pos.iter().all(finite)
             || !self.heading.as_ref().is_none_or(finite)
             || !host_ok(&self.host)
@@ -189,7 +322,21 @@ impl AgentState {
         {
             return Err(format!("agent {id}: a position that is not finite"));
         }
-        Ok(Agent {
+        let stage = match self.stage {
+            0 => Stage::Joining,
+            1 => Stage::Ready,
+            2 => Stage::Active,
+            s => return Err(format!("agent {id}: stage {s}")),
+        };
+        let detail = self
+            .detail
+            .detail()
+            .map_err(|e| format!("agent {id}: {e}"))?;
+        let plan = self
+            .plan
+            .plan(actions)
+            .map_err(|e| format!("agent {id}: {e}"))?;
+        let a = Agent {
             id,
             pos: self.pos.iter().copied().collect(),
             tags: self.tags.iter().copied().collect(),
@@ -201,9 +348,162 @@ impl AgentState {
             weights: self.weights.clone(),
             frames_present: self.frames_present,
             phase: self.phase,
+            last: None,
+            detail,
+            look_every: look_every(detail, fps).map_err(|e| format!("agent {id}: {e}"))?,
+            evaluated: self.evaluated,
+            plan,
+        };
+        let h = Hot {
+            id,
             host: self.host,
             host_prev: self.host_prev,
-            last: None,
+            stage,
+            off: detail == Detail::Off,
+            due: a.plan.due,
+            evaluated: a.evaluated,
+        };
+        let t = Tag {
+            action: ActionId(self.tag.0),
+            target: self.tag.1.map(TargetState::id),
+        };
+        Ok((Box::new(a), h, t))
+    }
+}
+
+impl Fitter {
+    /// The fitter's whole state as a versioned artifact (magic `CFFS`): every agent's
+    /// action, age, history, generator position, weights, level of detail and schedule,
+    /// the clock, the global and pending weights and the parameters.
+    /// [`Fitter::restore`] over the same graph continues exactly where this fitter
+    /// stands: the same tags and events as if it had never stopped. The last decisions'
+    /// explanations are not kept.
+    pub fn snapshot(&self) -> Vec<u8> {
+        let s = &self.stats;
+        let body = SnapshotBody {
+            graph: self.graph.digest(),
+            params: ParamsState::of(&self.policy.params),
+            generation: self.policy.generation,
+            weights: self.policy.weights.clone(),
+            agents: self
+                .agents
+                .iter()
+                .zip(&self.hot)
+                .zip(&self.tags)
+                .map(|((a, h), t)| AgentState::of(a, h, &t.1))
+                .collect(),
+            pois: self.pois.iter().map(|p| (p.id, p.pos)).collect(),
+            stats: [
+                s.decisions,
+                s.held_min_len,
+                s.ended_invalid,
+                s.continuation_refused,
+                s.scored,
+                s.stimuli_changed,
+                s.refreshed,
+                s.table_hits,
+                s.table_misses,
+            ],
+            pending: self
+                .pending
+                .iter()
+                .map(|(id, p)| (*id, p.weights.clone(), p.detail.map(DetailState::of)))
+                .collect(),
+            tick: self.clock.tick,
+            time: self.clock.time,
+        };
+        crowdfit_artifact::encode(&crowdfit_artifact::Artifact {
+            provenance: crowdfit_artifact::Provenance::new("fitter snapshot"),
+            body,
         })
+        .expect("a snapshot encodes")
+    }
+
+    /// A fitter restored from [`Fitter::snapshot`]'s bytes over `graph`, which must be the
+    /// graph the snapshot was taken against (else [`Error::Snapshot`]). Bytes that are no
+    /// snapshot, or one no fitter could have made, are refused with what is wrong.
+    pub fn restore(graph: impl Into<std::sync::Arc<Graph>>, bytes: &[u8]) -> Result<Self, Error> {
+        let graph = graph.into();
+        let a: crowdfit_artifact::Artifact<SnapshotBody> = crowdfit_artifact::decode(
+            std::path::Path::new("<snapshot>"),
+            bytes,
+            crowdfit_artifact::DEFAULT_SIZE_LIMIT,
+        )?;
+        let b = a.body;
+        let bad = |m: String| Error::Snapshot(m);
+        if b.graph != graph.digest() {
+            return Err(bad(
+                "it was taken against another graph than this one".to_owned()
+            ));
+        }
+        let params = b.params.params().map_err(bad)?;
+        let mut f = Self::new(graph, params)?;
+        f.policy.generation = b.generation;
+        let n = f.graph.actions.len();
+        if b.weights.len() != n || !b.weights.iter().all(|w| w.is_finite() && *w >= 0.0) {
+            return Err(bad("bad action weights".to_owned()));
+        }
+        f.policy.weights = b.weights;
+        let (every, history, fps) = (f.decide_every(), f.history_len, f.graph.fps);
+        for s in &b.agents {
+            let (a, h, t) = s.agent(n, history, every, fps).map_err(bad)?;
+            f.tags.push((a.id, t));
+            f.agents.push(a);
+            f.hot.push(h);
+        }
+        if !f.hot.windows(2).all(|w| w[0].id < w[1].id) {
+            return Err(bad("agents out of order".to_owned()));
+        }
+        f.waiting = f.hot.iter().filter(|h| h.stage != Stage::Active).count();
+        if !b.pois.iter().all(|(_, p)| p.is_finite()) {
+            return Err(bad("a POI position that is not finite".to_owned()));
+        }
+        f.pois = b
+            .pois
+            .iter()
+            .map(|&(id, pos)| PoiInput { id, pos })
+            .collect();
+        let [
+            decisions,
+            held_min_len,
+            ended_invalid,
+            continuation_refused,
+            scored,
+            stimuli_changed,
+            refreshed,
+            table_hits,
+            table_misses,
+        ] = b.stats;
+        f.stats = DecisionStats {
+            decisions,
+            held_min_len,
+            ended_invalid,
+            continuation_refused,
+            scored,
+            stimuli_changed,
+            refreshed,
+            table_hits,
+            table_misses,
+        };
+        if b.pending.len() > MAX_PENDING_AGENTS
+            || !b
+                .pending
+                .iter()
+                .all(|(_, w, _)| w.is_empty() || w.len() == n)
+        {
+            return Err(bad("bad pending weights".to_owned()));
+        }
+        for (id, weights, detail) in b.pending {
+            let detail = detail.map(DetailState::detail).transpose().map_err(bad)?;
+            f.pending.insert(id, Pending { weights, detail });
+        }
+        if b.time.is_some_and(|t| !t.is_finite()) {
+            return Err(bad("a clock that is not finite".to_owned()));
+        }
+        f.clock = Clock {
+            tick: b.tick,
+            time: b.time,
+        };
+        Ok(f)
     }
 }

@@ -24,13 +24,22 @@ use crowdfit_maps::Maps;
 use crowdfit_traj::NONE;
 use serde::{Deserialize, Serialize};
 
-/// How a decision weighs when and for how long.
+/// How a decision weighs when and for how long, and when an agent decides.
+///
+/// (The order is the encoding: graphs of schema 8 and before stored `Clocked` as their
+/// learned timing, and keep fitting as they did.)
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum TimingMode {
-    /// The paper's: the kernel scores of the out-edges alone; an action continues only
-    /// while a representative of its self-edge is similar.
+    /// The paper's: the kernel scores of the out-edges alone, every Δ frames; an action
+    /// continues only while a representative of its self-edge is similar.
     Paper,
-    /// Learned durations and start rates, modulated by the kernel evidence.
+    /// Learned durations and start rates, modulated by the kernel evidence, decided on a
+    /// clock (every Δ frames, staggered): the learned timing of graph schemas 7 and 8.
+    Clocked,
+    /// Learned durations and start rates, modulated by the kernel evidence, decided on
+    /// events (`docs/method.md`, "Deciding on events"): an action's length is drawn when
+    /// it starts, the time to the next start from the current hazard, and both are
+    /// drawn again only when what they depend on changes.
     Learned,
 }
 
@@ -39,8 +48,14 @@ impl TimingMode {
     pub fn name(self) -> &'static str {
         match self {
             Self::Paper => "paper",
+            Self::Clocked => "clocked",
             Self::Learned => "learned",
         }
+    }
+
+    /// Whether decisions use the learned timing model (clocked or on events).
+    pub fn learned(self) -> bool {
+        self != Self::Paper
     }
 }
 
@@ -323,6 +338,169 @@ impl Timing {
     pub fn can_switch(&self, from: u16, to: u16) -> bool {
         self.switch_rate(from, None, to) > 0.0
     }
+
+    /// The per-frame rate of switching from `from` to `to` over every frame in `from`,
+    /// whether `to` was valid there or not: what an agent whose stimuli are not known
+    /// (its detail off) starts at.
+    pub fn blind_rate(&self, from: u16, to: u16) -> f64 {
+        let n = self.n();
+        let (j, k) = (usize::from(from), usize::from(to));
+        if j >= n || k >= n || j == k {
+            return 0.0;
+        }
+        let (mut frames, mut events) = (0.0, 0.0);
+        for c in 0..COARSE {
+            // Every frame in `from` counts where `from` itself is valid: all of them.
+            frames += self.horizon[(j * COARSE + c) * n + j].exposed;
+            events += self.switches[(j * COARSE + c) * n + k].events;
+        }
+        if frames > 0.0 {
+            (events / frames).min(1.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// The length in frames of an instance of `action` that is `age` frames old, drawn
+    /// by `v` in (0, 1] from its learned durations with the chance of ending tilted
+    /// window by window: over each `window` frames, the learned chance of ending `l1`
+    /// becomes `tilted(l1)` (the evidence and the weights, as a decision every `window`
+    /// frames on a clock would weigh them), spread over the window's frames in
+    /// proportion to the learned hazard. The smallest ℓ ≥ max(age, 1) whose chance of
+    /// lasting longer, given `age` reached, is at most `v`. Without learned durations
+    /// the per-frame hazard is `fallback`. `None` when it never ends by itself.
+    pub fn draw_length(
+        &self,
+        action: u16,
+        age: u64,
+        window: f64,
+        tilted: impl Fn(f64) -> f64,
+        fallback: f64,
+        v: f64,
+    ) -> Option<u64> {
+        let first = age.max(1);
+        let window = window.max(1.0);
+        // S at whole or fractional frames, and where its table ends (beyond: a constant
+        // per-frame hazard).
+        let table = self
+            .survival
+            .get(usize::from(action))
+            .filter(|(s, _)| !s.is_empty());
+        let (last, tail) = match table {
+            Some((s, tail)) => ((s.len() - 1) as f64, *tail),
+            None => (0.0, fallback.clamp(0.0, 1.0)),
+        };
+        let surv = |x: f64| -> f64 {
+            match table {
+                Some(_) => self.survive(action, x).unwrap_or(0.0),
+                None => (1.0 - tail).powf(x.max(0.0)),
+            }
+        };
+        // The multiplier of the hazard over a window whose learned chance is l1.
+        let multiplier = |l1: f64| -> f64 {
+            let tw = tilted(l1).clamp(0.0, 1.0);
+            if tw >= 1.0 {
+                f64::INFINITY
+            } else if l1 > 0.0 && l1 < 1.0 {
+                (1.0 - tw).ln() / (1.0 - l1).ln()
+            } else if l1 <= 0.0 {
+                // No learned chance in the window: the tilt's ratio at small chances.
+                let e = 1e-9;
+                tilted(e) / e
+            } else {
+                // Certain to end within the window: the tilt decides alone.
+                if tw > 0.0 { f64::INFINITY } else { 0.0 }
+            }
+        };
+        // Survival given `age` reached, from the frame before it.
+        let mut lo = age as f64 - 1.0;
+        let mut sw = 1.0;
+        let s_lo0 = if age == 0 { 1.0 } else { surv(lo) };
+        if s_lo0 <= 0.0 {
+            return Some(first);
+        }
+        let mut s_lo = s_lo0;
+        for _ in 0..(1 << 16) {
+            if lo >= last {
+                // A constant hazard from here: the same multiplier in every window.
+                let l1 = 1.0 - (1.0 - tail).powf(window);
+                let m = multiplier(l1);
+                if m.is_infinite() {
+                    return Some((lo.floor() as u64 + 1).max(first));
+                }
+                if m <= 0.0 || tail <= 0.0 {
+                    return None;
+                }
+                if tail >= 1.0 {
+                    return Some((lo.floor() as u64 + 1).max(first));
+                }
+                // sw · (1 − tail)^((ℓ − lo)·m) ≤ v.
+                let steps = ((v / sw).ln() / (m * (1.0 - tail).ln())).ceil().max(1.0);
+                let end = lo + steps;
+                return (end.is_finite() && end < MAX_FRAMES as f64)
+                    .then(|| (end.round() as u64).max(first));
+            }
+            let hi = (lo + window).min(last.max(lo + 1.0));
+            let s_hi = surv(hi);
+            let l1 = if s_lo > 0.0 { 1.0 - s_hi / s_lo } else { 1.0 };
+            // The window's chance is defined over Δ frames; a shorter last window scales
+            // its learned chance alike.
+            let m = multiplier(1.0 - (1.0 - l1).powf(window / (hi - lo)));
+            let at = |x: f64| -> f64 {
+                if m.is_infinite() {
+                    0.0
+                } else if s_lo > 0.0 {
+                    sw * (surv(x) / s_lo).clamp(0.0, 1.0).powf(m)
+                } else {
+                    0.0
+                }
+            };
+            let end_sw = at(hi);
+            if end_sw <= v {
+                // In this window: the first whole frame whose survival is at most v.
+                let mut l = (lo.floor() as u64 + 1).max(first);
+                while (l as f64) < hi && at(l as f64) > v {
+                    l += 1;
+                }
+                return Some(l);
+            }
+            sw = end_sw;
+            lo = hi;
+            s_lo = s_hi;
+        }
+        None
+    }
+
+    /// The chance that `action`, `age` frames old, ends within the next `window` frames
+    /// by its learned durations (`fallback`: the per-frame hazard without them).
+    pub fn window_leave(&self, action: u16, age: u64, window: f64, fallback: f64) -> f64 {
+        let age = age as f64;
+        match (
+            self.survive(action, age),
+            self.survive(action, age + window),
+        ) {
+            (Some(lo), Some(hi)) if lo > 0.0 => (1.0 - hi / lo).clamp(0.0, 1.0),
+            (Some(_), Some(_)) => 1.0,
+            _ => 1.0 - (1.0 - fallback.clamp(0.0, 1.0)).powf(window),
+        }
+    }
+}
+
+/// Frames beyond which a drawn waiting time or length counts as never (2^40, over 1,300
+/// years at 25 fps).
+pub const MAX_FRAMES: u64 = 1 << 40;
+
+/// Whole frames f ≥ 0 before an event that happens at each frame with chance `p`, drawn
+/// by `v` in (0, 1]: P(f ≥ k) = (1 − p)^k. `None` when it never happens (p ≤ 0).
+pub fn frames_until(p: f64, v: f64) -> Option<u64> {
+    if p >= 1.0 {
+        return Some(0);
+    }
+    if p.is_nan() || p <= 0.0 {
+        return None;
+    }
+    let f = (v.ln() / (-p).ln_1p()).floor();
+    (f.is_finite() && f < MAX_FRAMES as f64).then(|| f.max(0.0) as u64)
 }
 
 /// (survival per whole frame, tail hazard) of lengths with their event flags (false:

@@ -30,7 +30,7 @@ fn fit(graph: &std::path::Path, out: &std::path::Path) -> Vec<u8> {
 }
 
 #[test]
-fn a_graph_of_the_previous_schema_fits_as_the_crowdfit_that_made_it() {
+fn graphs_of_the_previous_schemas_fit_as_the_crowdfits_that_made_them() {
     let dir = scratch("compat-v7");
     let expected = std::fs::read(fixture("fit-v7-seed3.csv")).unwrap();
     let got = fit(&fixture("tiny-v7.bin"), &dir.join("fit.csv"));
@@ -38,6 +38,16 @@ fn a_graph_of_the_previous_schema_fits_as_the_crowdfit_that_made_it() {
         got == expected,
         "the migrated schema-7 graph fits other tags than d39ee1d did"
     );
+    // Schema 8 (31df734, the same training) fitted the same bytes with its clocked
+    // learned timing.
+    let got = fit(&fixture("tiny-v8.bin"), &dir.join("fit8.csv"));
+    assert!(
+        got == expected,
+        "the migrated schema-8 graph fits other tags than 31df734 did"
+    );
+    // Today's graph of the same training decides on events: other tags.
+    let today = fit(&fixture("tiny-v9.bin"), &dir.join("fit9.csv"));
+    assert!(today != expected);
 }
 
 #[test]
@@ -51,10 +61,10 @@ fn upgrade_rewrites_an_old_graph_in_the_current_schema() {
         up.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("from schema 7 to 8"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("from schema 7 to 9"), "{}", stderr(&o));
     let header = std::fs::read(&up).unwrap();
     assert_eq!(&header[0..4], b"CFGR");
-    assert_eq!(u32::from_le_bytes(header[8..12].try_into().unwrap()), 8);
+    assert_eq!(u32::from_le_bytes(header[8..12].try_into().unwrap()), 9);
     let expected = std::fs::read(fixture("fit-v7-seed3.csv")).unwrap();
     assert!(fit(&up, &dir.join("fit.csv")) == expected);
     // The upgraded file is current: upgrading it again says so.
@@ -65,7 +75,7 @@ fn upgrade_rewrites_an_old_graph_in_the_current_schema() {
         "--out",
         again.to_str().unwrap(),
     ]);
-    assert!(o.status.success() && stderr(&o).contains("already schema 8"));
+    assert!(o.status.success() && stderr(&o).contains("already schema 9"));
     // Over itself, or from a file that is no graph: refused, nothing written.
     let o = crowdfit(&[
         "upgrade",

@@ -19,7 +19,7 @@ pub use travel::{Pass, Travel, travel};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crowdfit_runtime::{FitterParams, Graph, Method, TimingMode};
+use crowdfit_runtime::{FitterParams, Graph, KernelQuery, Method, TimingMode};
 use crowdfit_sim::plaza::PlazaParams;
 use crowdfit_sim::storefront::StorefrontParams;
 use crowdfit_traj::{Scene, write_csv};
@@ -32,7 +32,6 @@ use crate::params::ImportParams;
 use crate::stages::preprocess;
 use crate::tune::{Candidate, TuneOptions, tune, write_report};
 use crate::{Observer, Quiet, Result};
-use crowdfit_runtime::build::GraphParts;
 
 /// Where a row's scenes come from.
 #[derive(Debug, Clone, PartialEq)]
@@ -188,23 +187,20 @@ impl Default for MatrixOptions {
 ///   form of the similarity (`--timing paper --alpha paper`);
 /// - `prior`: the training's own start rates and durations, blind to the stimuli;
 /// - `random`, `random-vm`: random actions, without and with the validity maps;
-/// - `every-2delta`: the default graph deciding every 2Δ frames instead of every Δ (half
-///   the decisions: what a host can trade for cost).
-pub const COLUMNS: [&str; 7] = [
+/// - `clocked`: the default graph's timing model decided on a clock, every Δ frames, with
+///   the exact query (`--timing clocked`: the default of graph schema 8 and before);
+/// - `exact`: the default graph on events with the exact query instead of the evidence
+///   table (`fit --kernel exact`).
+pub const COLUMNS: [&str; 8] = [
     "default",
     "tuned",
     "paper",
     "prior",
     "random",
     "random-vm",
-    "every-2delta",
+    "clocked",
+    "exact",
 ];
-
-/// The decision interval of the `every-2delta` column (and of `bench scale`'s row of
-/// the same trade): twice the graph's Δ.
-pub(crate) fn every_2delta(g: &Graph) -> u32 {
-    2 * g.extract_params().delta_frames
-}
 
 /// One column's figures, one per fitter seed.
 #[derive(Debug, Clone)]
@@ -413,20 +409,26 @@ fn run_row(
     let tuned_graph =
         load(&preprocess(&inputs, &tuned.options, &rd.join("tuned"), false, &Quiet)?.graph)?;
     let paper_graph = load(&preprocess(&inputs, &paper, &rd.join("paper"), false, &Quiet)?.graph)?;
+    // The same timing model on a clock.
+    let mut clocked = o.tune.base.clone();
+    clocked.graph.timing.mode = TimingMode::Clocked;
+    let clocked_graph =
+        load(&preprocess(&inputs, &clocked, &rd.join("clocked"), false, &Quiet)?.graph)?;
     let truth = Measured::of("truth", &test.0, Some(&test.1));
     let travel = travel(&default_graph, &train.0, &test.0)?;
     // One fit per column: the array's length makes the compiler hold them equal.
-    let fits: [(Arc<Graph>, Method, u32); COLUMNS.len()] = [
-        (default_graph.clone(), Method::Graph, 0),
-        (tuned_graph, Method::Graph, 0),
-        (paper_graph, Method::Graph, 0),
-        (default_graph.clone(), Method::Prior, 0),
-        (default_graph.clone(), Method::Random, 0),
-        (default_graph.clone(), Method::RandomValidity, 0),
+    let fits: [(Arc<Graph>, Method, Option<KernelQuery>); COLUMNS.len()] = [
+        (default_graph.clone(), Method::Graph, None),
+        (tuned_graph, Method::Graph, None),
+        (paper_graph, Method::Graph, None),
+        (default_graph.clone(), Method::Prior, None),
+        (default_graph.clone(), Method::Random, None),
+        (default_graph.clone(), Method::RandomValidity, None),
+        (clocked_graph, Method::Graph, None),
         (
             default_graph.clone(),
             Method::Graph,
-            every_2delta(&default_graph),
+            Some(KernelQuery::Exact),
         ),
     ];
     let jobs: Vec<(usize, usize)> = (0..COLUMNS.len())
@@ -436,17 +438,12 @@ fn run_row(
     let measured: Vec<Measured> = jobs
         .par_iter()
         .map(|&(c, k)| {
-            let (g, m, de) = &fits[c];
-            let (s, t) = fit_scene(
-                g.clone(),
-                &test.0,
-                FitterParams::default()
-                    .with_seed(o.fit_seeds[k])
-                    .with_method(*m)
-                    .with_decide_every(*de),
-                &[],
-                &Quiet,
-            )?;
+            let (g, m, kq) = &fits[c];
+            let mut params = FitterParams::default()
+                .with_seed(o.fit_seeds[k])
+                .with_method(*m);
+            params.kernel_query = *kq;
+            let (s, t) = fit_scene(g.clone(), &test.0, params, &[], &Quiet)?;
             if k == 0 {
                 write_csv(&rd.join(format!("fit-{}.csv", COLUMNS[c])), &s, Some(&t))?;
             }

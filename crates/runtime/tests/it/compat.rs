@@ -1,12 +1,12 @@
-//! The graph of today's schema, committed (`fixtures/graphs/tiny-v8.bin`): it still loads,
+//! The graph of today's schema, committed (`fixtures/graphs/tiny-v9.bin`): it still loads,
 //! and decoding and re-encoding it gives its bytes back, so a change to any type inside a
 //! graph without a schema bump fails here (`fixtures/graphs/README.md`).
 
 use std::path::PathBuf;
 
 use crowdfit_artifact::{Artifact, Body, DEFAULT_SIZE_LIMIT, decode, encode};
-use crowdfit_runtime::Graph;
 use crowdfit_runtime::build::GraphBody;
+use crowdfit_runtime::{Graph, TimingMode};
 
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -39,24 +39,29 @@ fn todays_graph_fixture_loads_and_its_bytes_round_trip() {
 }
 
 #[test]
-fn the_previous_schema_loads_migrated_and_older_or_newer_ones_are_refused() {
-    let old = std::fs::read(fixture("tiny-v7.bin")).unwrap();
-    let g = Graph::from_bytes(&old).expect("schema 7 is read and migrated");
-    let now = Graph::from_bytes(&std::fs::read(fixture("tiny-v8.bin")).unwrap()).unwrap();
-    assert_eq!(g.actions(), now.actions());
-    // The migrated graph is the one an upgrade writes: it re-encodes in the current schema
-    // and loads again without migrating.
-    let bytes = encode(&Artifact {
-        provenance: crowdfit_artifact::Provenance::new("graph"),
-        body: GraphBody { graph: g },
-    })
-    .unwrap();
-    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 8);
-    assert!(Graph::from_bytes(&bytes).is_ok());
-    for v in [6u32, 9] {
-        let mut b = old.clone();
-        b[8..12].copy_from_slice(&v.to_le_bytes());
-        let e = Graph::from_bytes(&b).unwrap_err().to_string();
-        assert!(e.contains("schema version"), "{v}: {e}");
+fn the_previous_schemas_load_migrated_and_older_or_newer_ones_are_refused() {
+    let now = Graph::from_bytes(&std::fs::read(fixture("tiny-v9.bin")).unwrap()).unwrap();
+    assert_eq!(now.params().timing.mode, TimingMode::Learned);
+    for old_version in [7u32, 8] {
+        let old = std::fs::read(fixture(&format!("tiny-v{old_version}.bin"))).unwrap();
+        let g = Graph::from_bytes(&old).expect("schemas 7 and 8 are read and migrated");
+        assert_eq!(g.actions(), now.actions());
+        // Their learned timing is the one they were made with: decided on a clock.
+        assert_eq!(g.params().timing.mode, TimingMode::Clocked);
+        // The migrated graph is the one an upgrade writes: it re-encodes in the current
+        // schema and loads again without migrating.
+        let bytes = encode(&Artifact {
+            provenance: crowdfit_artifact::Provenance::new("graph"),
+            body: GraphBody { graph: g },
+        })
+        .unwrap();
+        assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 9);
+        assert!(Graph::from_bytes(&bytes).is_ok());
+        for v in [6u32, 10] {
+            let mut b = old.clone();
+            b[8..12].copy_from_slice(&v.to_le_bytes());
+            let e = Graph::from_bytes(&b).unwrap_err().to_string();
+            assert!(e.contains("schema version"), "{v}: {e}");
+        }
     }
 }

@@ -221,7 +221,18 @@ fn step_at_on_graph_frames_is_step() {
         assert_eq!(sb.frames, 1);
         assert_eq!(ta, sb.tags, "frame {fr}");
     }
-    assert_eq!(a.stats(), b.stats());
+    assert_eq!(decided(a.stats()), decided(b.stats()));
+}
+
+/// The counters of what the fitters decided (not of what the graph's shared evidence
+/// table already held, which depends on who asked first).
+fn decided(s: &crowdfit_runtime::DecisionStats) -> [u64; 4] {
+    [
+        s.decisions,
+        s.held_min_len,
+        s.ended_invalid,
+        s.continuation_refused,
+    ]
 }
 
 #[test]
@@ -364,7 +375,7 @@ fn bad_input_is_a_typed_error_and_changes_nothing() {
         let got = hit.step(fr, &input, &feed.pois).unwrap().tags.to_vec();
         assert_eq!(want, got, "frame {fr}");
     }
-    assert_eq!(clean.stats(), hit.stats());
+    assert_eq!(decided(clean.stats()), decided(hit.stats()));
     assert!(refused > 100);
 }
 
@@ -493,6 +504,7 @@ fn explanations_account_for_every_decision() {
     let mut input = Vec::new();
     let (f0, f1) = s.frame_range();
     let (mut decisions, mut with_evidence) = (0, 0);
+    let (mut evaluations, mut changes) = (0, 0);
     let src = &g.sources()[0];
     for fr in f0..f1 {
         feed.agents_at(fr, &mut input);
@@ -505,17 +517,25 @@ fn explanations_account_for_every_decision() {
             assert_eq!(e.frame, fr);
             let total: f64 = e.candidates.iter().map(|c| c.probability).sum();
             assert!((total - 1.0).abs() < 1e-9, "{e:?}");
-            // The draw lands in the chosen action's share.
-            let mut acc = 0.0;
-            let mut drawn = None;
-            for c in e.candidates.iter().filter(|c| c.probability > 0.0) {
-                acc += c.probability;
-                if e.draw < acc {
-                    drawn = Some(c.action);
-                    break;
+            if let Some(due) = e.due {
+                // An evaluation on events schedules the next change; it draws nothing.
+                assert_eq!(e.chosen, e.from, "{e:?}");
+                assert!(due >= fr, "{e:?}");
+                evaluations += 1;
+            } else {
+                // The draw lands in the chosen action's share.
+                let mut acc = 0.0;
+                let mut drawn = None;
+                for c in e.candidates.iter().filter(|c| c.probability > 0.0) {
+                    acc += c.probability;
+                    if e.draw < acc {
+                        drawn = Some(c.action);
+                        break;
+                    }
                 }
+                assert_eq!(drawn.unwrap_or(e.chosen), e.chosen, "{e:?}");
+                changes += 1;
             }
-            assert_eq!(drawn.unwrap_or(e.chosen), e.chosen, "{e:?}");
             let weighted: f64 = e
                 .candidates
                 .iter()
@@ -524,7 +544,9 @@ fn explanations_account_for_every_decision() {
                     // The timing model's chance, or the paper's score; `none` scores at
                     // least a tiny floor (docs/runtime.md, step 5).
                     let v = c.chance.unwrap_or(c.score);
-                    if c.action.is_none() && v <= 0.0 {
+                    // (Where `none` is a candidate: a change on events draws only
+                    // among the actions it changes to.)
+                    if c.action.is_none() && v <= 0.0 && c.probability > 0.0 {
                         1e-6 * c.weight
                     } else {
                         v * c.weight
@@ -554,9 +576,11 @@ fn explanations_account_for_every_decision() {
             assert_eq!(told.explain(e.agent).map(|x| x.frame), Some(fr));
         }
     }
-    assert_eq!(plain.stats(), told.stats());
+    assert_eq!(decided(plain.stats()), decided(told.stats()));
     assert_eq!(decisions, told.stats().decisions);
     assert!(with_evidence > decisions, "{with_evidence} {decisions}");
+    // Both kinds were explained: evaluations that scheduled, and the changes they drew.
+    assert!(evaluations > 100 && changes > 20, "{evaluations} {changes}");
 }
 
 #[test]
