@@ -20,7 +20,8 @@ use crowdfit_runtime::build::{
     GraphBody, GraphParams, build_graph, retimed, with_exhaustive_query,
 };
 use crowdfit_runtime::{
-    AgentInput, Fitter, FitterParams, Graph, Method, PoiInput, TimingMode, id_of,
+    AgentInput, Detail, Fitter, FitterParams, Graph, KernelQuery, Method, PoiInput, TimingMode,
+    Vec2, id_of,
 };
 use crowdfit_sim::World;
 use crowdfit_sim::orca::{OrcaCrowd, OrcaParams};
@@ -99,8 +100,13 @@ struct Rep {
     agent_frames: u64,
     /// The slowest fitter frame, ms (`None`: the file row).
     max_frame_ms: Option<f64>,
-    /// The exhaustive reference over the first frames: (fast s, exhaustive s, same tags).
-    exhaustive: Option<(f64, f64, bool)>,
+    /// Over the first frames: (the fitter's s, the exact query's s, the exhaustive
+    /// reference's s, whether the exact query's tags are the reference's).
+    exhaustive: Option<(f64, f64, f64, bool)>,
+    /// Seconds in the fitter over the second half of the frames.
+    late_fit_s: f64,
+    /// The share of evaluations whose evidence the graph's table held.
+    table_hits: Option<f64>,
 }
 
 struct Row {
@@ -188,11 +194,62 @@ fn encode_graph(g: &Graph) -> Result<Vec<u8>> {
     })?)
 }
 
+/// A host's levels of detail as Unreal Mass sets them: by distance from a camera at the
+/// world's centre, re-sorted every second, the nearest agents at full detail, the next
+/// ones reduced to a look every 0.5 s and then every 1 s, the rest off.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DetailMix {
+    pub full: usize,
+    pub half_s: usize,
+    pub one_s: usize,
+}
+
+impl DetailMix {
+    /// Mass's default LOD tick rates: 100 full, 200 at 0.5 s, 300 at 1 s, the rest off.
+    pub const MASS: DetailMix = DetailMix {
+        full: 100,
+        half_s: 200,
+        one_s: 300,
+    };
+
+    /// The level of the agent `rank`-th nearest the camera.
+    fn level(&self, rank: usize) -> Detail {
+        if rank < self.full {
+            Detail::Full
+        } else if rank < self.full + self.half_s {
+            Detail::Reduced(0.5)
+        } else if rank < self.full + self.half_s + self.one_s {
+            Detail::Reduced(1.0)
+        } else {
+            Detail::Off
+        }
+    }
+
+    /// Sets every agent of `input` to its level by distance from `camera`, where it
+    /// changed (the host's own work: not timed as the fitter's).
+    fn apply(&self, fitter: &mut Fitter, input: &[AgentInput], camera: Vec2) -> Result<()> {
+        let mut order: Vec<(f64, u64)> = input
+            .iter()
+            .map(|a| ((a.pos - camera).length_squared(), a.id))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (rank, &(_, id)) in order.iter().enumerate() {
+            let d = self.level(rank);
+            if fitter.detail(id) != Some(d) {
+                fitter.set_detail(id, d)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Steps an ORCA crowd of `crowd`, a fitter and a fitter of the validity-checked random
-/// baseline on it for `frames` frames; with
-/// `exhaustive_frames`, also a fitter using the exhaustive query, until that many
-/// frames after the agents first decide (before, nobody has the history to decide, so
-/// both cost alike), and times both over those frames.
+/// baseline on it for `frames` frames; with `exhaustive_frames`, also a fitter with the
+/// exact query and one with the exhaustive reference, until that many frames after the
+/// agents first decide (before, nobody has the history to decide, so all cost alike),
+/// and times them over those frames. With `mix`, the fitter's agents get a host's levels
+/// of detail (and the random baseline, which decides on a clock, is not run).
+#[allow(clippy::too_many_arguments)]
 fn live_rep(
     g: &BenchGraph,
     crowd: &OrcaParams,
@@ -200,23 +257,33 @@ fn live_rep(
     frames: usize,
     exhaustive_frames: usize,
     params: &FitterParams,
+    mix: Option<DetailMix>,
 ) -> Result<Rep> {
-    let mut fast = Fitter::new(g.graph.clone(), params.clone())?;
+    // A graph of its own, so that every repetition starts with an empty evidence table
+    // (a graph clone's table starts empty), as a game that just loaded its graph does.
+    let graph = Arc::new((*g.graph).clone());
+    let mut fast = Fitter::new(graph, params.clone())?;
+    let exact_params = params.clone().with_kernel_query(KernelQuery::Exact);
     let mut reference = if exhaustive_frames > 0 {
-        Some(Fitter::new(
-            g.graph.clone(),
-            with_exhaustive_query(params.clone()),
-        )?)
+        Some((
+            Fitter::new(g.graph.clone(), exact_params.clone())?,
+            Fitter::new(g.graph.clone(), with_exhaustive_query(exact_params))?,
+        ))
     } else {
         None
     };
     // Everything but the query: the floor under any faster query.
-    let mut random = Fitter::new(
-        g.graph.clone(),
-        params.clone().with_method(Method::RandomValidity),
-    )?;
+    let mut random = if mix.is_none() {
+        Some(Fitter::new(
+            g.graph.clone(),
+            params.clone().with_method(Method::RandomValidity),
+        )?)
+    } else {
+        None
+    };
     let mut random_s = 0.0;
     let mut orca = OrcaCrowd::new(crowd, seed);
+    let camera = Vec2::new(crowd.world.length_m / 2.0, crowd.world.width_m / 2.0);
     let pois: Vec<PoiInput> = crowd
         .world
         .pois()
@@ -229,7 +296,7 @@ fn live_rep(
     let mut input: Vec<AgentInput> = Vec::new();
     let mut rep = Rep::default();
     let mut max_ms: f64 = 0.0;
-    let (mut fast_first, mut ex_s, mut same) = (0.0, 0.0, true);
+    let (mut fast_first, mut exact_s, mut ex_s, mut same) = (0.0, 0.0, 0.0, true);
     let mut tags = Vec::new();
     // Agents decide once they have a full history.
     let warm = g.graph.extract_params().history_frames as usize + 1;
@@ -245,33 +312,48 @@ fn live_rep(
             heading: None,
         }));
         rep.agent_frames += input.len() as u64;
+        if let Some(m) = &mix
+            && fr % 25 == 0
+        {
+            // (Before the first step the agents are not present: their levels wait.)
+            m.apply(&mut fast, &input, camera)?;
+        }
         let t = Instant::now();
         let step = fast.step(fr as i64, &input, &pois)?;
         let dt = t.elapsed().as_secs_f64();
         rep.fit_s += dt;
+        if fr >= frames / 2 {
+            rep.late_fit_s += dt;
+        }
         max_ms = max_ms.max(dt * 1e3);
-        let t = Instant::now();
-        random.step(fr as i64, &input, &pois)?;
-        random_s += t.elapsed().as_secs_f64();
-        if let Some(r) = reference.as_mut().filter(|_| fr < timed.end) {
+        if let Some(r) = random.as_mut() {
+            let t = Instant::now();
+            r.step(fr as i64, &input, &pois)?;
+            random_s += t.elapsed().as_secs_f64();
+        }
+        if let Some((x, r)) = reference.as_mut().filter(|_| fr < timed.end) {
             tags.clear();
             tags.extend_from_slice(step.tags);
+            let t = Instant::now();
+            let exact = x.step(fr as i64, &input, &pois)?.tags.to_vec();
+            let et = t.elapsed().as_secs_f64();
             let t = Instant::now();
             let other = r.step(fr as i64, &input, &pois)?;
             if timed.contains(&fr) {
                 fast_first += dt;
+                exact_s += et;
                 ex_s += t.elapsed().as_secs_f64();
             }
-            same &= other.tags == tags.as_slice();
+            same &= other.tags == exact.as_slice();
         }
     }
-    if std::env::var_os("CROWDFIT_DEBUG_STATS").is_some() {
-        eprintln!("stats: {:?}", fast.stats());
-    }
-    rep.decisions = Some(fast.stats().decisions);
-    rep.random_s = Some(random_s);
+    let st = fast.stats();
+    rep.decisions = Some(st.decisions);
+    let lookups = st.table_hits + st.table_misses;
+    rep.table_hits = (lookups > 0).then(|| st.table_hits as f64 / lookups as f64);
+    rep.random_s = random.map(|_| random_s);
     rep.max_frame_ms = Some(max_ms);
-    rep.exhaustive = reference.map(|_| (fast_first, ex_s, same));
+    rep.exhaustive = reference.map(|_| (fast_first, exact_s, ex_s, same));
     Ok(rep)
 }
 
@@ -287,6 +369,7 @@ fn live_row(
     exhaustive_frames: usize,
     reps: usize,
     params: &FitterParams,
+    mix: Option<DetailMix>,
     obs: &dyn Observer,
 ) -> Result<Row> {
     obs.note(&format!("bench scale: {name}"));
@@ -295,7 +378,7 @@ fn live_row(
     for k in 0..reps {
         // The reference runs once: it is slow and its ratio moves little.
         let ef = if k == 0 { exhaustive_frames } else { 0 };
-        out.push(live_rep(g, crowd, seed, frames, ef, params)?);
+        out.push(live_rep(g, crowd, seed, frames, ef, params, mix)?);
     }
     Ok(Row {
         name,
@@ -435,6 +518,7 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
             ex_frames,
             reps,
             &FitterParams::default(),
+            None,
             obs,
         )?);
     }
@@ -457,6 +541,7 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
             if agents == 40 { ex_frames } else { 0 },
             reps,
             &FitterParams::default(),
+            None,
             obs,
         )?);
     }
@@ -492,7 +577,27 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
         let default = FitterParams::default();
         if wanted(&name) {
             rows.push(live_row(
-                name, &g, &crowd, 9, big_frames, ef, reps, &default, obs,
+                name, &g, &crowd, 9, big_frames, ef, reps, &default, None, obs,
+            )?);
+        }
+        // A host's levels of detail, as Unreal Mass sets them by default.
+        let name = format!(
+            "graph {}, {agents} agents, large area, Mass detail (100 full, 200 at 0.5 s, \
+             300 at 1 s, the rest off)",
+            g.label
+        );
+        if agents == 100_000 && wanted(&name) {
+            rows.push(live_row(
+                name,
+                &g,
+                &crowd,
+                9,
+                big_frames,
+                0,
+                reps,
+                &default,
+                Some(DetailMix::MASS),
+                obs,
             )?);
         }
         // The same timing model decided on a clock, every Δ (the matrix's `clocked`
@@ -504,7 +609,7 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
                 ..g.clone()
             };
             rows.push(live_row(
-                name, &clocked, &crowd, 9, big_frames, ef, reps, &default, obs,
+                name, &clocked, &crowd, 9, big_frames, ef, reps, &default, None, obs,
             )?);
         }
     }
@@ -528,6 +633,7 @@ pub fn scale(o: &ScaleOptions, obs: &dyn Observer) -> Result<ScaleReport> {
                 if agents == 40 { 100 } else { 0 },
                 reps,
                 &FitterParams::default(),
+                None,
                 obs,
             )?);
         }
@@ -551,19 +657,24 @@ fn report(prep: &[Prep], rows: &[Row], reps: usize) -> ScaleReport {
         out,
         "each row: median of {reps} runs, range in brackets; fit / ORCA is the fitter's time \
          over ORCA's for the same agents and frames, stepped interleaved; random-vm / ORCA the \
-         same for the validity-checked random baseline, which does all the fitter does but \
-         the query"
+         same for the validity-checked random baseline, on a clock (what the fitter cost \
+         without the query before decisions on events); decisions are evaluations and \
+         changes on events; late frame ms is the mean over the second half of the frames; \
+         table hits the share of evaluations whose evidence the graph's table held (every \
+         run starts with an empty table); exact / fit and exhaustive / exact are the exact \
+         query's time over the fitter's, and the exhaustive reference's over the exact \
+         query's, over the first frames of decisions"
     );
     let _ = writeln!(
         out,
-        "| run | examples | agents | frames | fit s | fit / ORCA | random-vm / ORCA | decisions/s | agent-frames/s | mean frame ms | max frame ms | graph MB | peak RSS MB | exhaustive / fast |"
+        "| run | examples | agents | frames | fit s | fit / ORCA | random-vm / ORCA | decisions/s | agent-frames/s | mean frame ms | late frame ms | max frame ms | graph MB | peak RSS MB | table hits | exact / fit | exhaustive / exact |"
     );
     let _ = writeln!(
         out,
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
     let mut csv = String::from(
-        "run,examples,agents,frames,reps,fit_s,fit_s_min,fit_s_max,orca_s,fit_per_orca,fit_per_orca_min,fit_per_orca_max,decisions_per_s,agent_frames_per_s,mean_frame_ms,max_frame_ms,graph_mb,peak_rss_mb,exhaustive_ratio,exhaustive_same_tags,random_vm_per_orca\n",
+        "run,examples,agents,frames,reps,fit_s,fit_s_min,fit_s_max,orca_s,fit_per_orca,fit_per_orca_min,fit_per_orca_max,decisions_per_s,agent_frames_per_s,mean_frame_ms,max_frame_ms,graph_mb,peak_rss_mb,exhaustive_ratio,exhaustive_same_tags,random_vm_per_orca,late_frame_ms,table_hits,exact_per_fit\n",
     );
     for r in rows {
         let of = |f: &dyn Fn(&Rep) -> Option<f64>| -> Option<Spread> {
@@ -577,16 +688,19 @@ fn report(prep: &[Prep], rows: &[Row], reps: usize) -> ScaleReport {
         let ds = of(&|x| x.decisions.map(|d| d as f64 / x.fit_s.max(1e-12)));
         let af = of(&|x| Some(x.agent_frames as f64 / x.fit_s.max(1e-12)));
         let mean = of(&|x| Some(x.fit_s * 1e3 / r.frames as f64));
+        let late = of(&|x| Some(x.late_fit_s * 1e3 / (r.frames - r.frames / 2).max(1) as f64));
+        let hits = of(&|x| x.table_hits);
         let max = r
             .reps
             .iter()
             .filter_map(|x| x.max_frame_ms)
             .reduce(f64::max);
+        // (exhaustive / exact, same tags, exact / fit)
         let ex = r
             .reps
             .iter()
             .find_map(|x| x.exhaustive)
-            .map(|(f, e, same)| (e / f.max(1e-12), same));
+            .map(|(f, x, e, same)| (e / x.max(1e-12), same, x / f.max(1e-12)));
         let cell = |s: Option<Spread>, d: usize| {
             s.map_or(String::new(), |s| {
                 format!("{:.d$} [{:.d$}–{:.d$}]", s.median, s.lo, s.hi)
@@ -596,7 +710,7 @@ fn report(prep: &[Prep], rows: &[Row], reps: usize) -> ScaleReport {
             |s: Option<Spread>, d: usize| s.map_or(String::new(), |s| format!("{:.d$}", s.median));
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.0} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.0} | {} | {} | {} |",
             r.name,
             r.examples,
             r.agents,
@@ -607,10 +721,13 @@ fn report(prep: &[Prep], rows: &[Row], reps: usize) -> ScaleReport {
             plain(ds, 0),
             plain(af, 0),
             plain(mean, 2),
+            plain(late, 2),
             max.map_or(String::new(), |m| format!("{m:.1}")),
             r.graph_mb,
             r.peak_rss_mb,
-            ex.map_or(String::new(), |(x, same)| format!(
+            hits.map_or(String::new(), |h| format!("{:.0}%", 100.0 * h.median)),
+            ex.map_or(String::new(), |e| format!("{:.1}", e.2)),
+            ex.map_or(String::new(), |(x, same, _)| format!(
                 "{x:.1}{}",
                 if same { "" } else { " (tags differ)" }
             )),
@@ -634,6 +751,9 @@ fn report(prep: &[Prep], rows: &[Row], reps: usize) -> ScaleReport {
             num(ex.map(|e| e.0), 2),
             ex.map_or(String::new(), |e| e.1.to_string()),
             num(random.map(|s| s.median), 4),
+            num(late.map(|s| s.median), 4),
+            num(hits.map(|s| s.median), 4),
+            num(ex.map(|e| e.2), 2),
         ];
         let _ = writeln!(
             csv,

@@ -303,7 +303,7 @@ impl Graph {
         }
         let p = &self.cluster;
         let tags = p.sim.beta != 0.0;
-        let quant = crate::memo::Quant::from_env();
+        let quant = crate::memo::Quant::DEFAULT;
         crate::memo::key_of(&quant, from, valid, tags, q, &mut s.key);
         let mut values = std::mem::take(&mut s.values);
         if self.table.0.get(&s.key, &mut values) {

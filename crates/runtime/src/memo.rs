@@ -30,34 +30,15 @@ pub(crate) struct Quant {
 }
 
 impl Quant {
-    /// The table's resolution.
+    /// The table's resolution: sectors of 45°, rings doubling from 0.4 m, and motion in
+    /// cells of 0.5 m over the history (about 1 m/s). Chosen on matrix rows against the
+    /// exact query (`docs/results.md`, "The evidence table").
     pub const DEFAULT: Quant = Quant {
-        angle_rad: std::f64::consts::PI / 12.0,
-        dist_ratio: 1.25,
-        near_m: 0.3,
-        motion_m: 0.2,
+        angle_rad: std::f64::consts::PI / 4.0,
+        dist_ratio: 2.0,
+        near_m: 0.4,
+        motion_m: 0.5,
     };
-}
-
-impl Quant {
-    /// Temporary: CROWDFIT_QUANT="angle_deg,ratio,near_m,motion_m".
-    pub fn from_env() -> Quant {
-        static Q: std::sync::OnceLock<Quant> = std::sync::OnceLock::new();
-        *Q.get_or_init(|| {
-            std::env::var("CROWDFIT_QUANT")
-                .ok()
-                .and_then(|v| {
-                    let x: Vec<f64> = v.split(',').filter_map(|t| t.parse().ok()).collect();
-                    (x.len() == 4).then(|| Quant {
-                        angle_rad: x[0].to_radians(),
-                        dist_ratio: x[1],
-                        near_m: x[2],
-                        motion_m: x[3],
-                    })
-                })
-                .unwrap_or(Quant::DEFAULT)
-        })
-    }
 }
 
 /// The cell of `v` in cells of `size` centred on 0, 2·size, …
