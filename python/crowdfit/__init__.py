@@ -245,17 +245,23 @@ class Step:
 class Fitter:
     """The live fitter: feed agents' positions every frame, read their action tags.
 
-    ``Fitter(graph, seed=1, method="graph", explain=False)``. Deterministic: the same
-    graph, seed and calls give the same tags.
+    ``Fitter(graph, seed=1, method="graph", explain=False, refresh_s=2.0)``.
+    Deterministic: the same graph, seed and calls give the same tags. ``refresh_s``: on
+    events (the default timing), the most seconds between two evaluations of an agent.
     """
 
     def __init__(
-        self, graph: Graph, seed: int = 1, method: str = "graph", explain: bool = False
+        self,
+        graph: Graph,
+        seed: int = 1,
+        method: str = "graph",
+        explain: bool = False,
+        refresh_s: float = 2.0,
     ) -> None:
         if not isinstance(graph, Graph):
             raise TypeError(f"expected a crowdfit.Graph, got {type(graph).__name__}")
         self.graph = graph
-        self._inner = _crowdfit.Fitter(graph, seed, method, explain)
+        self._inner = _crowdfit.Fitter(graph, seed, method, explain, float(refresh_s))
         self._names = np.asarray(graph.actions, dtype=object)
 
     def advance(
@@ -313,6 +319,17 @@ class Fitter:
         """Scales ``action``'s score for every agent, or for ``agent`` alone. Validity
         holds whatever the weights."""
         self._inner.set_weight(action, float(weight), None if agent is None else int(agent))
+
+    def set_detail(self, ids: Any, level: str, every_s: float = 1.0) -> None:
+        """The host's level of detail for these agents (an id or an array of ids):
+        ``"full"`` (stimuli looked at every graph frame), ``"reduced"`` (every
+        ``every_s`` seconds) or ``"off"`` (nothing looked at or recorded: its actions go
+        on blind, at their learned lengths and start rates, until it comes back). Agents
+        not seen yet get it at their first step (docs/runtime.md, "Levels of detail")."""
+        ids = np.atleast_1d(np.ascontiguousarray(ids, dtype=np.int64))
+        if ids.ndim != 1:
+            raise CrowdfitError(f"ids must have shape (N,), got {ids.shape}")
+        self._inner.set_detail(ids, str(level), float(every_s))
 
     @property
     def time(self) -> Optional[float]:

@@ -32,7 +32,12 @@ class Step:
 
 class Fitter:
     def __init__(
-        self, graph: Graph, seed: int = 1, method: str = "graph", explain: bool = False
+        self,
+        graph: Graph,
+        seed: int = 1,
+        method: str = "graph",
+        explain: bool = False,
+        refresh_s: float = 2.0,
     ) -> None: ...
     def advance(
         self,
@@ -46,6 +51,7 @@ class Fitter:
     def speed_factors(self, ids: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]: ...
     def explain_json(self, agent: int) -> Optional[str]: ...
     def set_weight(self, action: str, weight: float, agent: Optional[int] = None) -> None: ...
+    def set_detail(self, ids: npt.NDArray[np.int64], level: str, every_s: float = 1.0) -> None: ...
     @property
     def time(self) -> Optional[float]: ...
 

@@ -14,8 +14,8 @@ use crowdfit_pipeline::eval::{Measured, ReportFormat, report};
 use crowdfit_pipeline::inputs::{Format, load_scene, load_targets, write_scene};
 use crowdfit_pipeline::params::{ImportParams, PreprocessOptions};
 use crowdfit_pipeline::runtime::{
-    AgentInput, EventKind, Fitter as RtFitter, FitterParams, Graph as RtGraph, Method, PoiInput,
-    TargetId,
+    AgentInput, Detail, EventKind, Fitter as RtFitter, FitterParams, Graph as RtGraph, Method,
+    PoiInput, TargetId,
 };
 use crowdfit_pipeline::traj::{CsvOptions, Scene, read_csv_str, read_targets_str};
 use crowdfit_pipeline::{Quiet, stages, tune};
@@ -335,12 +335,19 @@ fn id_u64(id: i64) -> PyResult<u64> {
 #[pymethods]
 impl Fitter {
     #[new]
-    #[pyo3(signature = (graph, seed=1, method="graph", explain=false))]
-    fn new(graph: &Graph, seed: u64, method: &str, explain: bool) -> PyResult<Self> {
+    #[pyo3(signature = (graph, seed=1, method="graph", explain=false, refresh_s=2.0))]
+    fn new(
+        graph: &Graph,
+        seed: u64,
+        method: &str,
+        explain: bool,
+        refresh_s: f64,
+    ) -> PyResult<Self> {
         let params = FitterParams::default()
             .with_seed(seed)
             .with_method(method_of(method)?)
-            .with_explain(explain);
+            .with_explain(explain)
+            .with_refresh(refresh_s);
         let inner = RtFitter::new(Arc::clone(&graph.inner), params).map_err(err)?;
         Ok(Self {
             inner,
@@ -499,6 +506,32 @@ impl Fitter {
             Some(a) => self.inner.set_agent_weight(id_u64(a)?, action, weight),
         }
         .map_err(err)
+    }
+
+    /// set_detail(ids, level, every_s=1.0): the host's level of detail for these agents
+    /// ("full", "reduced" with `every_s` seconds between looks, or "off"); agents not
+    /// seen yet get it at their first step.
+    #[pyo3(signature = (ids, level, every_s=1.0))]
+    fn set_detail(
+        &mut self,
+        ids: PyReadonlyArray1<'_, i64>,
+        level: &str,
+        every_s: f64,
+    ) -> PyResult<()> {
+        let detail = match level {
+            "full" => Detail::Full,
+            "reduced" => Detail::Reduced(every_s),
+            "off" => Detail::Off,
+            l => {
+                return Err(CrowdfitError::new_err(format!(
+                    "unknown level of detail {l:?} (full, reduced, off)"
+                )));
+            }
+        };
+        for &id in ids.as_slice()? {
+            self.inner.set_detail(id_u64(id)?, detail).map_err(err)?;
+        }
+        Ok(())
     }
 
     /// The host time of the last call, in seconds (None before the first).

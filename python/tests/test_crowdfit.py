@@ -181,6 +181,36 @@ def test_set_weight_zero_stops_an_action(graph):
     f.set_weight("phone", 2.0, agent=100)
 
 
+def test_set_detail_off_keeps_tags_going_and_refuses_bad_levels(graph):
+    f = crowdfit.Fitter(graph, seed=4, refresh_s=1.0)
+    g = crowdfit.Fitter(graph, seed=4, refresh_s=1.0)
+    ids, _ = ring(12, 0.0)
+    # Half the crowd off for 20 s, then back; the other half reduced to a look a second.
+    g.set_detail(ids[::2], "reduced", 1.0)
+    acting_off = 0
+    for k in range(1000):
+        if k == 250:
+            g.set_detail(ids[1::2], "off")
+        if k == 750:
+            g.set_detail(ids[1::2], "full")
+        ids, pos = ring(12, k * 0.04)
+        s = f.advance(0.04, ids, pos)
+        t = g.advance(0.04, ids, pos)
+        assert t.action_ids.shape == s.action_ids.shape
+        if 300 <= k < 750:
+            off = t.action_ids[1::2]
+            acting_off += int((off != 0).sum())
+            # An agent off names no target.
+            assert (t.target_kinds[1::2] == 0).all()
+    assert acting_off > 0, "actions go on while off"
+    with pytest.raises(crowdfit.CrowdfitError, match="level of detail"):
+        g.set_detail(ids[:1], "sometimes")
+    with pytest.raises(crowdfit.CrowdfitError, match="reduced"):
+        g.set_detail(ids[:1], "reduced", -1.0)
+    with pytest.raises(crowdfit.CrowdfitError, match="refresh"):
+        crowdfit.Fitter(graph, refresh_s=0.0)
+
+
 def test_bad_input_raises_clear_errors(graph, tmp_path):
     f = crowdfit.Fitter(graph)
     ids, pos = ring(4, 0.0)

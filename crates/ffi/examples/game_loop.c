@@ -25,8 +25,8 @@ int main(int argc, char **argv) {
         fprintf(stderr, "usage: game_loop GRAPH.bin\n");
         return 2;
     }
-    if (cf_abi_version() != 1) {
-        fprintf(stderr, "built against ABI 1, library has %u\n", cf_abi_version());
+    if (cf_abi_version() != 2) {
+        fprintf(stderr, "built against ABI 2, library has %u\n", cf_abi_version());
         return 1;
     }
     CfGraph *graph = NULL;
@@ -52,6 +52,14 @@ int main(int argc, char **argv) {
         agents[0] = (CfAgent){1, 1.3 * t, 2.0, 0, 0, 0};
         agents[1] = (CfAgent){2, 1.3 * t, 2.75, 0, 0, 0};
         agents[2] = (CfAgent){3, 20.0 - 1.2 * t, 3.3, 0, 0, 0};
+        if (tick == 300 || tick == 500) {
+            /* The stranger walks off screen and back: off, it costs almost nothing and its
+               actions go on as if fitted; back, it looks at its stimuli again. */
+            unsigned level = tick == 300 ? CF_DETAIL_OFF : CF_DETAIL_FULL;
+            if (!check(cf_fitter_set_detail(fitter, 3, level, 0.0), "cf_fitter_set_detail"))
+                return 1;
+            printf("t %6.2f s: agent 3 %s\n", t, tick == 300 ? "off screen" : "back on screen");
+        }
         if (tick == 600) {
             /* The player saves: the crowd goes into the save file; loading the game
                restores it over the same graph, where it stood. */
@@ -108,6 +116,9 @@ int main(int argc, char **argv) {
     s = cf_fitter_set_action_weight(fitter, "dance", 2.0);
     printf("unknown action: status %d: %s\n", (int)s, cf_last_error());
     if (s != CF_STATUS_UNKNOWN_ACTION) return 1;
+    s = cf_fitter_set_detail(fitter, 1, CF_DETAIL_REDUCED, -1.0);
+    printf("bad detail: status %d: %s\n", (int)s, cf_last_error());
+    if (s != CF_STATUS_BAD_PARAMETER) return 1;
     s = cf_fitter_advance(NULL, 0.016, agents, 3, NULL, 0);
     printf("null fitter: status %d: %s\n", (int)s, cf_last_error());
     if (s != CF_STATUS_NULL_ARGUMENT) return 1;

@@ -9,8 +9,27 @@
 
 /**
  * The version of this ABI: it changes whenever a signature or a struct layout does.
+ * 2: `CfParams::refresh_s`, and levels of detail (`cf_fitter_set_detail`).
  */
-#define CF_ABI_VERSION 1
+#define CF_ABI_VERSION 2
+
+/**
+ * Levels of detail (`cf_fitter_set_detail`; `docs/runtime.md`, "Levels of detail"):
+ * stimuli looked at every graph frame.
+ */
+#define CF_DETAIL_FULL 0
+
+/**
+ * Stimuli looked at every `every_s` seconds; the history is still recorded, the agent
+ * is seen by others, and its scheduled starts and ends happen at their frames.
+ */
+#define CF_DETAIL_REDUCED 1
+
+/**
+ * Stimuli not looked at and the agent seen by nobody: its actions go on blind at their
+ * learned lengths and start rates, naming no target, until it comes back.
+ */
+#define CF_DETAIL_OFF 2
 
 /**
  * What an action is directed at: nothing, an agent or a POI.
@@ -116,9 +135,15 @@ typedef struct CfParams {
    */
   double none_weight;
   /**
-   * Decide every this many graph frames (0: the graph's horizon).
+   * Decide every this many graph frames (0: the graph's horizon), where decisions run
+   * on a clock (graphs built `--timing clocked` or `paper`, the random baselines).
    */
   uint32_t decide_every;
+  /**
+   * Decisions on events (the default timing): at most this many seconds between two
+   * evaluations of an agent's evidence (default 2).
+   */
+  double refresh_s;
 } CfParams;
 
 /**
@@ -327,7 +352,8 @@ const char *cf_graph_action_name(const struct CfGraph *graph, uint32_t action);
 enum CfStatus cf_graph_action_id(const struct CfGraph *graph, const char *name, uint32_t *out);
 
 /**
- * The default parameters (seed 1, W_none 1, deciding every horizon).
+ * The default parameters (seed 1, W_none 1, deciding every horizon on a clock, a
+ * refresh every 2 s on events).
  */
 struct CfParams cf_params_default(void);
 
@@ -507,6 +533,21 @@ enum CfStatus cf_fitter_set_agent_weight(struct CfFitter *fitter,
  * `fitter` is a live handle; `dropped` is null or valid for a write.
  */
 enum CfStatus cf_fitter_clear_pending_weights(struct CfFitter *fitter, uint64_t *dropped);
+
+/**
+ * Sets agent `agent`'s level of detail (`CF_DETAIL_FULL`, `CF_DETAIL_REDUCED` with
+ * `every_s` seconds between looks, in (0, 3600], or `CF_DETAIL_OFF`; `every_s` is read
+ * only for the reduced level). It takes effect at the next graph frame; for an agent not
+ * seen yet it applies from its first step. An unknown level or a bad `every_s` is
+ * `CF_STATUS_BAD_PARAMETER`.
+ *
+ * # Safety
+ * `fitter` is a live handle.
+ */
+enum CfStatus cf_fitter_set_detail(struct CfFitter *fitter,
+                                   uint64_t agent,
+                                   uint32_t level,
+                                   double every_s);
 
 /**
  * Sets W_none (from the next decision).

@@ -24,11 +24,23 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 
 use crowdfit_runtime::{
-    AgentInput, Error, EventKind, Fitter, FitterParams, Graph, PoiInput, Step, Tag, TargetId, Vec2,
+    AgentInput, Detail, Error, EventKind, Fitter, FitterParams, Graph, PoiInput, Step, Tag,
+    TargetId, Vec2,
 };
 
 /// The version of this ABI: it changes whenever a signature or a struct layout does.
-pub const CF_ABI_VERSION: u32 = 1;
+/// 2: `CfParams::refresh_s`, and levels of detail (`cf_fitter_set_detail`).
+pub const CF_ABI_VERSION: u32 = 2;
+
+/// Levels of detail (`cf_fitter_set_detail`; `docs/runtime.md`, "Levels of detail"):
+/// stimuli looked at every graph frame.
+pub const CF_DETAIL_FULL: u32 = 0;
+/// Stimuli looked at every `every_s` seconds; the history is still recorded, the agent
+/// is seen by others, and its scheduled starts and ends happen at their frames.
+pub const CF_DETAIL_REDUCED: u32 = 1;
+/// Stimuli not looked at and the agent seen by nobody: its actions go on blind at their
+/// learned lengths and start rates, naming no target, until it comes back.
+pub const CF_DETAIL_OFF: u32 = 2;
 
 /// What a call returns.
 #[repr(C)]
@@ -185,8 +197,12 @@ pub struct CfParams {
     pub seed: u64,
     /// W_none: scales the score of `none` (higher: fewer actions).
     pub none_weight: f64,
-    /// Decide every this many graph frames (0: the graph's horizon).
+    /// Decide every this many graph frames (0: the graph's horizon), where decisions run
+    /// on a clock (graphs built `--timing clocked` or `paper`, the random baselines).
     pub decide_every: u32,
+    /// Decisions on events (the default timing): at most this many seconds between two
+    /// evaluations of an agent's evidence (default 2).
+    pub refresh_s: f64,
 }
 
 thread_local! {
@@ -485,7 +501,8 @@ pub unsafe extern "C" fn cf_graph_action_id(
     })
 }
 
-/// The default parameters (seed 1, W_none 1, deciding every horizon).
+/// The default parameters (seed 1, W_none 1, deciding every horizon on a clock, a
+/// refresh every 2 s on events).
 #[unsafe(no_mangle)]
 pub extern "C" fn cf_params_default() -> CfParams {
     let d = FitterParams::default();
@@ -493,6 +510,7 @@ pub extern "C" fn cf_params_default() -> CfParams {
         seed: d.seed,
         none_weight: d.none_weight,
         decide_every: d.decide_every,
+        refresh_s: d.refresh_s,
     }
 }
 
@@ -517,7 +535,8 @@ pub unsafe extern "C" fn cf_fitter_new(
         let params = FitterParams::default()
             .with_seed(p.seed)
             .with_none_weight(p.none_weight)
-            .with_decide_every(p.decide_every);
+            .with_decide_every(p.decide_every)
+            .with_refresh(p.refresh_s);
         let fitter = Fitter::new(g.graph.clone(), params)
             .map_err(|e| fail(status_of(&e), &message_of(&e)))?;
         // SAFETY: forwarded from this function's contract.
@@ -927,6 +946,39 @@ pub unsafe extern "C" fn cf_fitter_clear_pending_weights(
             unsafe { put(dropped, n, "dropped") }?;
         }
         Ok(())
+    })
+}
+
+/// Sets agent `agent`'s level of detail (`CF_DETAIL_FULL`, `CF_DETAIL_REDUCED` with
+/// `every_s` seconds between looks, in (0, 3600], or `CF_DETAIL_OFF`; `every_s` is read
+/// only for the reduced level). It takes effect at the next graph frame; for an agent not
+/// seen yet it applies from its first step. An unknown level or a bad `every_s` is
+/// `CF_STATUS_BAD_PARAMETER`.
+///
+/// # Safety
+/// `fitter` is a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_set_detail(
+    fitter: *mut CfFitter,
+    agent: u64,
+    level: u32,
+    every_s: f64,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let h = unsafe { get_mut(fitter, "fitter") }?;
+        let detail = match level {
+            CF_DETAIL_FULL => Detail::Full,
+            CF_DETAIL_REDUCED => Detail::Reduced(every_s),
+            CF_DETAIL_OFF => Detail::Off,
+            l => {
+                return Err(fail(
+                    CfStatus::BadParameter,
+                    &format!("level of detail {l} (0 full, 1 reduced, 2 off)"),
+                ));
+            }
+        };
+        check(h.fitter.set_detail(agent, detail))
     })
 }
 

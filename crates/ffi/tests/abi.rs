@@ -134,6 +134,8 @@ fn the_c_example_builds_with_gcc_and_runs() {
     println!("{out}");
     assert!(out.contains(" starts ") && out.contains(" ends "), "{out}");
     assert!(out.contains("saved and restored the crowd"), "{out}");
+    assert!(out.contains("agent 3 off screen") && out.contains("agent 3 back on screen"));
+    assert!(out.contains("bad detail: status 6"), "{out}");
     assert!(
         out.contains("NaN position: status 4: bad step input: agent 1"),
         "{out}"
@@ -346,6 +348,16 @@ fn abi_run(g: *mut CfGraph, at: Option<i64>) -> String {
                     })
                 })
                 .collect();
+            // Levels of detail as a host sets them: every fourth agent off for a while,
+            // every fourth reduced to a look every 0.5 s.
+            for a in &agents {
+                let (level, every) = match a.id % 4 {
+                    0 if (200..600).contains(&frame) => (CF_DETAIL_OFF, 0.0),
+                    1 => (CF_DETAIL_REDUCED, 0.5),
+                    _ => (CF_DETAIL_FULL, 0.0),
+                };
+                assert_eq!(cf_fitter_set_detail(f, a.id, level, every), CfStatus::Ok);
+            }
             let st = cf_fitter_step(f, frame, agents.as_ptr(), agents.len(), std::ptr::null(), 0);
             assert_eq!(st, CfStatus::Ok, "{}", last_error());
             let (mut nt, mut ne) = (0, 0);

@@ -14,6 +14,7 @@ use crowdfit_traj::Scene;
 
 mod api;
 mod compat;
+mod detail;
 mod host;
 
 pub(crate) fn graph() -> Arc<Graph> {
