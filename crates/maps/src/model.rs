@@ -204,7 +204,26 @@ impl Maps {
     /// True when `cfg` passes `action`'s validity test: for each stimulus type with a
     /// required region, some stimulus of that type (at t) is inside it.
     pub fn valid(&self, action: u16, cfg: &Config) -> bool {
-        self.validity(action, cfg) != Validity::Invalid
+        self.passes(action, cfg, false)
+    }
+
+    /// Whether `action`'s test passes on `cfg` (its keeping test with `keep`): what
+    /// [`Maps::validity`] or [`Maps::keeping`] say, without finding the stimulus it is
+    /// directed at.
+    pub fn passes(&self, action: u16, cfg: &Config, keep: bool) -> bool {
+        let Some(am) = self.per_action.get(action as usize) else {
+            return true;
+        };
+        StimKind::ALL.iter().all(|&kind| {
+            am.validity[kind.index()].as_ref().is_none_or(|circles| {
+                (0..cfg.stimuli()).any(|i| {
+                    cfg.kinds[i] == kind && {
+                        let p = cfg.stim_at_t(i);
+                        circles.iter().any(|c| c.holds(p, keep))
+                    }
+                })
+            })
+        })
     }
 
     /// `action`'s validity test on `cfg`, naming the stimulus the action is directed at:

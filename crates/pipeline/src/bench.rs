@@ -312,12 +312,6 @@ fn live_rep(
             heading: None,
         }));
         rep.agent_frames += input.len() as u64;
-        if let Some(m) = &mix
-            && fr % 25 == 0
-        {
-            // (Before the first step the agents are not present: their levels wait.)
-            m.apply(&mut fast, &input, camera)?;
-        }
         let t = Instant::now();
         let step = fast.step(fr as i64, &input, &pois)?;
         let dt = t.elapsed().as_secs_f64();
@@ -345,6 +339,13 @@ fn live_rep(
                 ex_s += t.elapsed().as_secs_f64();
             }
             same &= other.tags == exact.as_slice();
+        }
+        if let Some(m) = &mix
+            && fr % 25 == 0
+        {
+            // Once a second, after the step (the agents are present then): the levels
+            // take effect from the next frame.
+            m.apply(&mut fast, &input, camera)?;
         }
     }
     let st = fast.stats();

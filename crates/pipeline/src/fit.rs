@@ -180,6 +180,8 @@ pub fn explanation_json(
         "chosen": graph.action_name(e.chosen),
         "target": target(e.target),
         "draw": e.draw,
+        "kind": if e.due.is_some() { "schedule" } else { "draw" },
+        "due_frame": e.due.filter(|&d| d != i64::MAX),
         "candidates": candidates,
     });
     serde_json::to_string(&v).map_err(|e| Error::param("explain", "JSON", e))

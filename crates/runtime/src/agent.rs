@@ -115,7 +115,7 @@ impl Trajectory for History<'_> {
 pub(crate) struct Scratch {
     pub config: Config,
     /// The configuration at t alone (one sample a trajectory): what validity, the keeping
-    /// test and the coarse configuration read.
+    /// test and the coarse configuration read (its stimuli's tags are not filled in).
     pub light: Config,
     pub included: Vec<usize>,
     /// The other agents near the subject (its candidate stimuli), by index.
@@ -137,6 +137,8 @@ pub(crate) struct Snapshot<'a> {
     pub members: &'a [u32],
     pub pois: &'a [PoiInput],
     pub grid: Grid,
+    /// The members' positions at the frame, by grid item.
+    pub latest: &'a [Vec2],
     pub frame: i64,
 }
 
@@ -151,7 +153,7 @@ impl<'a> Snapshot<'a> {
         members: &'a [u32],
         pois: &'a [PoiInput],
         frame: i64,
-        latest: &[Vec2],
+        latest: &'a [Vec2],
     ) -> Self {
         debug_assert_eq!(members.len(), latest.len());
         let grid = Grid::new(NEIGHBOUR_CELL_M, latest.iter().copied());
@@ -162,6 +164,7 @@ impl<'a> Snapshot<'a> {
             members,
             pois,
             grid,
+            latest,
             frame,
         }
     }
@@ -174,16 +177,73 @@ impl<'a> Snapshot<'a> {
         s.config = out;
     }
 
+    /// Builds agent `i`'s configuration with the first and the last sample of each
+    /// trajectory only into `s.config` (what the evidence table's key reads), or the
+    /// whole configuration when there is one sample.
+    pub fn configure_ends(&self, i: usize, s: &mut Scratch) {
+        let p = &self.graph.extract;
+        let span = (p.samples() as u32).saturating_sub(1) * p.stride_frames.max(1);
+        if span == 0 {
+            return self.configure(i, s);
+        }
+        let ends = crowdfit_extract::ExtractParams {
+            history_frames: span,
+            stride_frames: span,
+            ..*p
+        };
+        let mut out = std::mem::take(&mut s.config);
+        self.configure_with(i, &ends, s, &mut out);
+        s.config = out;
+    }
+
     /// Builds agent `i`'s configuration at t alone (one sample) into `s.light`: the same
     /// stimuli, in the same order, as [`Snapshot::configure`].
     pub fn configure_light(&self, i: usize, s: &mut Scratch) {
-        let p = crowdfit_extract::ExtractParams {
-            history_frames: 0,
-            ..self.graph.extract
-        };
-        let mut out = std::mem::take(&mut s.light);
-        self.configure_with(i, &p, s, &mut out);
-        s.light = out;
+        // The same stimuli as `configure_with` finds, from the frame's latest positions
+        // (side by side) rather than through every neighbour's history.
+        let a = &self.agents[i];
+        let p = &self.graph.extract;
+        let pos = *a.pos.back().unwrap_or(&Vec2::ZERO);
+        let frame = LocalFrame::new(pos, a.heading.unwrap_or(Vec2::Y));
+        self.grid.near(pos, p.region.bound_m(), &mut s.near);
+        let out = &mut s.light;
+        out.n = 1;
+        out.kinds.clear();
+        out.pos.clear();
+        out.tags.clear();
+        out.pos.push([0.0, 0.0]);
+        out.tags.push(a.action);
+        s.included.clear();
+        let mut k = 0;
+        s.near.retain(|&item| {
+            let j = self.members[item as usize];
+            if j as usize == i {
+                return false;
+            }
+            let l = frame.local_from_world(self.latest[item as usize]);
+            if p.region.contains(l) {
+                out.kinds.push(StimKind::Person);
+                out.pos.push([l.x, l.y]);
+                // (No test reads a stimulus' tag: looking it up would touch every
+                // neighbour's state.)
+                out.tags.push(crowdfit_traj::NONE);
+                s.included.push(k);
+            }
+            k += 1;
+            true
+        });
+        for j in s.near.iter_mut() {
+            *j = self.members[*j as usize];
+        }
+        for (q, poi) in self.pois.iter().enumerate() {
+            let l = frame.local_from_world(poi.pos);
+            if p.region.contains(l) {
+                out.kinds.push(StimKind::Poi);
+                out.pos.push([l.x, l.y]);
+                out.tags.push(crowdfit_traj::NONE);
+                s.included.push(s.near.len() + q);
+            }
+        }
     }
 
     fn configure_with(

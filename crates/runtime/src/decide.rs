@@ -4,7 +4,6 @@
 use crowdfit_extract::Config;
 use crowdfit_maps::Validity;
 use crowdfit_traj::{NONE, unit_from_bits};
-use rand_chacha::ChaCha8Rng;
 use rand_core::Rng;
 
 use crate::agent::{Plan, Scratch, Snapshot};
@@ -59,10 +58,12 @@ impl DecisionStats {
 pub(crate) struct Outcome {
     pub action: u16,
     pub target: Option<TargetId>,
-    /// The agent's generator after a draw (None: untouched). Boxed: a generator is 300
-    /// bytes, and every agent has an outcome every frame but few draw.
-    pub rng: Option<Box<ChaCha8Rng>>,
-    pub stats: DecisionStats,
+    /// The agent's generator's word position after a draw (None: untouched): a generator
+    /// is 300 bytes, and every agent has an outcome every frame but few draw.
+    pub rng: Option<u128>,
+    /// What the outcome counted (boxed: most frames of most agents count nothing, and a
+    /// frame writes an outcome per agent).
+    pub stats: Option<Box<DecisionStats>>,
     /// The decisions explained, when the fitter records explanations.
     pub explain: Vec<Explanation>,
     /// Set by the fitter once the agent took the outcome: whether its action or target
@@ -76,13 +77,18 @@ pub(crate) struct Outcome {
     pub evaluated: bool,
 }
 
+/// `s` boxed, unless it counts nothing.
+pub(crate) fn boxed(s: DecisionStats) -> Option<Box<DecisionStats>> {
+    (s != DecisionStats::default()).then(|| Box::new(s))
+}
+
 impl Outcome {
     pub(crate) fn of(action: u16, target: Option<TargetId>, stats: DecisionStats) -> Self {
         Self {
             action,
             target,
             rng: None,
-            stats,
+            stats: boxed(stats),
             explain: Vec::new(),
             changed: false,
             plan: None,
@@ -422,7 +428,7 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
         // Too young to end, unless it became invalid.
         let mut o = validate_configured(snap, i, s);
         if o.action == current {
-            o.stats.held_min_len = 1;
+            o.stats.get_or_insert_default().held_min_len = 1;
         }
         return o;
     }
@@ -459,8 +465,8 @@ pub(crate) fn decide(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32)
     Outcome {
         action: chosen,
         target,
-        rng: Some(Box::new(rng)),
-        stats,
+        rng: Some(rng.get_word_pos()),
+        stats: boxed(stats),
         explain,
         changed: false,
         plan: None,

@@ -50,14 +50,14 @@ fn signature(snap: &Snapshot<'_>, s: &Scratch) -> Sig {
 /// An agent's generator, drawn from lazily: the outcome carries it back once used.
 struct Draws<'a> {
     base: &'a ChaCha8Rng,
-    rng: Option<Box<ChaCha8Rng>>,
+    rng: Option<ChaCha8Rng>,
 }
 
 impl Draws<'_> {
     /// A uniform draw in [0, 1).
     fn unit(&mut self) -> f64 {
         let base = self.base;
-        let r = self.rng.get_or_insert_with(|| Box::new(base.clone()));
+        let r = self.rng.get_or_insert_with(|| base.clone());
         unit_from_bits(r.next_u64())
     }
 }
@@ -83,6 +83,7 @@ fn evaluate(
     let policy = snap.policy;
     let p = &policy.params;
     let t = &g.timing;
+    let rt = &policy.rates;
     let own = &snap.agents[i].weights;
     let frame = snap.frame;
     stats.decisions += 1;
@@ -90,12 +91,18 @@ fn evaluate(
     // at the training's rates over all frames.
     let blind = sig.is_none();
     let evidence = p.method == Method::Graph && !blind;
-    if !blind {
-        snap.configure(i, s);
+    let exact = p.kernel_query == Some(crate::KernelQuery::Exact) || p.exhaustive;
+    if evidence {
+        if exact || p.explain {
+            snap.configure(i, s);
+        } else {
+            // The evidence table reads each trajectory's first and last samples only.
+            snap.configure_ends(i, s);
+        }
     }
     s.raw.clear();
     if evidence {
-        if p.kernel_query == Some(crate::KernelQuery::Exact) || p.exhaustive {
+        if exact {
             g.edge_scores(
                 current,
                 &s.config,
@@ -117,7 +124,7 @@ fn evaluate(
     let score = |k: u16| raw.iter().find(|r| r.0 == k).map_or(0.0, |r| r.1);
     let ratio = |k: u16| {
         if evidence {
-            t.evidence_ratio(score(k), total, t.horizon_share(current, key, k))
+            t.evidence_ratio(score(k), total, rt.horizon_share(current, key, k))
         } else {
             1.0
         }
@@ -125,17 +132,17 @@ fn evaluate(
     // The valid destinations and their per-frame rates, before the weights.
     let mut dest: Vec<(u16, f64)> = Vec::new();
     for k in 0..g.actions.len() as u16 {
-        if k == current || !t.can_switch(current, k) {
+        if k == current || !rt.can_switch(current, k) {
             continue;
         }
         if blind {
-            dest.push((k, t.blind_rate(current, k)));
+            dest.push((k, rt.blind_rate(current, k)));
             continue;
         }
-        if k != NONE && !g.maps.valid(k, &s.config) {
+        if k != NONE && !g.maps.valid(k, &s.light) {
             continue;
         }
-        dest.push((k, t.switch_rate(current, key, k) * ratio(k)));
+        dest.push((k, rt.switch_rate(current, key, k) * ratio(k)));
     }
     let rates: f64 = dest.iter().map(|x| x.1).sum();
     s.chances.clone_from(&dest);
@@ -163,7 +170,7 @@ fn evaluate(
         crate::timing::frames_until(tilted / delta, v)
             .map_or(i64::MAX, |f| frame + i64::from(fresh) + f as i64)
     } else {
-        let base = 1.0 - t.horizon_share(current, key, current);
+        let base = 1.0 - rt.horizon_share(current, key, current);
         let leave = if evidence {
             t.evidence_ratio(total - score(current), total, base)
         } else {
@@ -499,8 +506,8 @@ pub(crate) fn step(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32) -
     Outcome {
         action,
         target,
-        rng: draws.rng,
-        stats,
+        rng: draws.rng.map(|r| r.get_word_pos()),
+        stats: crate::decide::boxed(stats),
         explain: told.out,
         changed: false,
         plan: plan.map(Box::new),
@@ -530,10 +537,9 @@ pub(crate) fn step_blind(snap: &Snapshot<'_>, i: usize, s: &mut Scratch) -> Outc
     }
     let current = plan.as_ref().unwrap_or(&a.plan);
     if frame >= current.due {
-        let dest = current.dest.clone();
         let u = draws.unit();
         stats.decisions += 1;
-        let next = destination(snap, i, &dest, u, s);
+        let next = destination(snap, i, &current.dest, u, s);
         let (from, fresh) = if next == action {
             (a.since, false)
         } else {
@@ -546,8 +552,8 @@ pub(crate) fn step_blind(snap: &Snapshot<'_>, i: usize, s: &mut Scratch) -> Outc
     Outcome {
         action,
         target: None,
-        rng: draws.rng,
-        stats,
+        rng: draws.rng.map(|r| r.get_word_pos()),
+        stats: crate::decide::boxed(stats),
         explain: Vec::new(),
         changed: false,
         plan: plan.map(Box::new),

@@ -30,6 +30,8 @@ pub struct Fitter {
     /// What every frame reads or writes of each agent, side by side in `agents`' order,
     /// so that a frame touches an agent's box only when it records or decides for it.
     pub(crate) hot: Vec<Hot>,
+    /// The host's samples of each agent, in `agents`' order.
+    pub(crate) hosts: Vec<Host>,
     /// Every present agent's tag, in `agents`' order (what [`Step::tags`] returns).
     pub(crate) tags: Vec<(u64, Tag)>,
     /// Agents that have not taken part in a graph frame yet.
@@ -73,10 +75,6 @@ pub(crate) enum Stage {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Hot {
     pub id: u64,
-    /// The host's latest sample and the one before it, which the graph frames between
-    /// the two calls interpolate.
-    pub host: Sample,
-    pub host_prev: Option<Sample>,
     pub stage: Stage,
     /// Its detail is [`Detail::Off`] (under the learned timing on events).
     pub off: bool,
@@ -84,6 +82,15 @@ pub(crate) struct Hot {
     /// it has been evaluated at all.
     pub due: i64,
     pub evaluated: bool,
+}
+
+/// The host's latest sample of an agent and the one before it, which the graph frames
+/// between the two calls interpolate (`None` for an agent off, whose samples are not
+/// kept, until its next).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Host {
+    pub latest: Option<Sample>,
+    pub prev: Option<Sample>,
 }
 
 /// What waits for an agent that has not joined yet.
@@ -125,22 +132,44 @@ pub struct Step<'a> {
     pub explanations: &'a [Explanation],
 }
 
-/// Sorts a call's agents and POIs by id and checks them.
-pub(crate) fn check_input(
-    agents: &mut [AgentInput],
-    pois: &mut [PoiInput],
-) -> Result<(), InputError> {
-    for a in agents.iter() {
+/// Checks a call's agents, in id order: `agents` itself when it is sorted, else `copy`
+/// (filled and sorted here). One pass over a sorted list.
+pub(crate) fn checked_agents<'a>(
+    agents: &'a [AgentInput],
+    copy: &'a mut Vec<AgentInput>,
+) -> Result<&'a [AgentInput], InputError> {
+    let mut sorted = true;
+    let mut twice = None;
+    let mut last: Option<u64> = None;
+    for a in agents {
         if !a.pos.is_finite() || a.heading.is_some_and(|h| !h.is_finite()) {
             return Err(InputError::NonFiniteAgent(a.id));
         }
+        if let Some(l) = last {
+            if a.id == l {
+                twice.get_or_insert(a.id);
+            }
+            sorted &= a.id > l;
+        }
+        last = Some(a.id);
     }
-    if !agents.is_sorted_by_key(|a| a.id) {
-        agents.sort_by_key(|a| a.id);
+    if let Some(id) = twice {
+        return Err(InputError::DuplicateAgent(id));
     }
-    if let Some(w) = agents.windows(2).find(|w| w[0].id == w[1].id) {
+    if sorted {
+        return Ok(agents);
+    }
+    copy.clear();
+    copy.extend_from_slice(agents);
+    copy.sort_by_key(|a| a.id);
+    if let Some(w) = copy.windows(2).find(|w| w[0].id == w[1].id) {
         return Err(InputError::DuplicateAgent(w[0].id));
     }
+    Ok(copy)
+}
+
+/// Sorts a call's POIs by id and checks them.
+pub(crate) fn check_pois(pois: &mut [PoiInput]) -> Result<(), InputError> {
     if let Some(p) = pois.iter().find(|p| !p.pos.is_finite()) {
         return Err(InputError::NonFinitePoi(p.id));
     }
@@ -213,6 +242,7 @@ impl Fitter {
             graph,
             agents: Vec::new(),
             hot: Vec::new(),
+            hosts: Vec::new(),
             tags: Vec::new(),
             waiting: 0,
             pois: Vec::new(),
@@ -356,9 +386,10 @@ impl Fitter {
             a.frames_present = 0;
         }
         if was_off && !off {
-            // Evaluated afresh once its history is long enough.
+            // Evaluated afresh once its history is long enough, from its next sample on.
             a.plan.sig = None;
             a.plan.refresh = i64::MIN;
+            self.hosts[i] = Host::default();
         }
         self.hot[i].off = off;
         self.hot[i].due = a.plan.due;

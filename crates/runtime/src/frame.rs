@@ -10,7 +10,9 @@ use rand_core::SeedableRng;
 
 use crate::agent::{Agent, Plan, Scratch, Snapshot, sample_at};
 use crate::decide::{Outcome, decide, validate};
-use crate::fitter::{Hot, SERIAL_BELOW_AGENTS, Stage, check_input, look_every, mix};
+use crate::fitter::{
+    Host, Hot, SERIAL_BELOW_AGENTS, Stage, check_pois, checked_agents, look_every, mix,
+};
 use crate::inputs::{AgentInput, Detail, Event, EventKind, PoiInput, Tag};
 use crate::{ActionId, Error, Fitter};
 
@@ -23,15 +25,16 @@ impl Fitter {
         pois: &[PoiInput],
         frame: i64,
     ) -> Result<(), Error> {
-        let mut input = std::mem::take(&mut self.input);
-        input.clear();
-        input.extend_from_slice(agents);
+        let mut copy = std::mem::take(&mut self.input);
         let mut sorted_pois = pois.to_vec();
-        let checked = check_input(&mut input, &mut sorted_pois);
-        if let Err(e) = checked {
-            self.input = input;
-            return Err(e.into());
-        }
+        let checked = checked_agents(agents, &mut copy);
+        let input = match checked.and_then(|a| check_pois(&mut sorted_pois).map(|()| a)) {
+            Ok(a) => a,
+            Err(e) => {
+                self.input = copy;
+                return Err(e.into());
+            }
+        };
         self.pois = sorted_pois;
         self.events.clear();
         self.explained.clear();
@@ -45,14 +48,18 @@ impl Fitter {
         let same =
             input.len() == self.hot.len() && input.iter().zip(&self.hot).all(|(i, h)| i.id == h.id);
         if same {
-            for (inp, h) in input.iter().zip(self.hot.iter_mut()) {
-                h.host_prev = Some(h.host);
-                h.host = sample(inp);
+            // An agent off records nothing: its samples are not kept (on events).
+            let skip_off = self.on_events();
+            for ((inp, h), host) in input.iter().zip(&self.hot).zip(self.hosts.iter_mut()) {
+                if !(skip_off && h.off) {
+                    host.prev = host.latest;
+                    host.latest = Some(sample(inp));
+                }
             }
         } else {
-            self.rejoin(&input, frame, sample);
+            self.rejoin(input, frame, sample);
         }
-        self.input = input;
+        self.input = copy;
         Ok(())
     }
 
@@ -65,35 +72,48 @@ impl Fitter {
         sample: impl Fn(&AgentInput) -> crate::agent::Sample,
     ) {
         let de = self.decide_every();
+        let skip_off = self.on_events();
         let old_agents = std::mem::take(&mut self.agents);
         let old_hot = std::mem::take(&mut self.hot);
+        let old_hosts = std::mem::take(&mut self.hosts);
         let old_tags = std::mem::take(&mut self.tags);
         self.agents.reserve(input.len());
         self.hot.reserve(input.len());
+        self.hosts.reserve(input.len());
         self.tags.reserve(input.len());
-        let mut old = old_agents.into_iter().zip(old_hot).zip(old_tags).peekable();
+        let mut old = old_agents
+            .into_iter()
+            .zip(old_hot)
+            .zip(old_hosts)
+            .zip(old_tags)
+            .peekable();
         for inp in input {
-            while let Some(((gone, _), _)) = old.next_if(|((_, h), _)| h.id < inp.id) {
+            while let Some((((gone, _), _), _)) = old.next_if(|(((_, h), _), _)| h.id < inp.id) {
                 self.left(&gone, frame);
             }
-            match old.next_if(|((_, h), _)| h.id == inp.id) {
-                Some(((a, mut h), t)) => {
-                    h.host_prev = Some(h.host);
-                    h.host = sample(inp);
+            match old.next_if(|(((_, h), _), _)| h.id == inp.id) {
+                Some((((a, h), mut host), t)) => {
+                    if !(skip_off && h.off) {
+                        host.prev = host.latest;
+                        host.latest = Some(sample(inp));
+                    }
                     self.agents.push(a);
                     self.hot.push(h);
+                    self.hosts.push(host);
                     self.tags.push(t);
                 }
                 None => {
                     let a = self.fresh(inp.id, de);
                     self.hot.push(Hot {
                         id: inp.id,
-                        host: sample(inp),
-                        host_prev: None,
                         stage: Stage::Joining,
                         off: a.detail == Detail::Off,
                         due: a.plan.due,
                         evaluated: false,
+                    });
+                    self.hosts.push(Host {
+                        latest: Some(sample(inp)),
+                        prev: None,
                     });
                     self.tags.push((
                         inp.id,
@@ -106,7 +126,7 @@ impl Fitter {
                 }
             }
         }
-        for ((gone, _), _) in old {
+        for (((gone, _), _), _) in old {
             self.left(&gone, frame);
         }
         self.waiting = self.hot.iter().filter(|h| h.stage != Stage::Active).count();
@@ -188,8 +208,12 @@ impl Fitter {
             &self.graph.extract.heading,
             self.graph.fps,
         );
-        let record = |(a, h): (&mut Agent, &Hot)| -> Vec2 {
-            let (pos, heading) = sample_at(h.host, h.host_prev, alpha);
+        let record = |(a, h): (&mut Agent, &Host)| -> Vec2 {
+            let (pos, heading) = match h.latest {
+                Some(latest) => sample_at(latest, h.prev, alpha),
+                // (Never: a member has a sample.)
+                None => (*a.pos.back().unwrap_or(&Vec2::ZERO), None),
+            };
             a.pos.push_back(pos);
             a.tags.push_back(a.action);
             if a.pos.len() > history_len {
@@ -206,7 +230,7 @@ impl Fitter {
             pos
         };
         map_each(
-            picked(&mut self.agents, &self.hot, &members),
+            picked(&mut self.agents, &self.hosts, &members),
             wide,
             record,
             &mut self.latest,
@@ -255,8 +279,8 @@ impl Fitter {
         // Each agent takes its outcome (threads share it, as above); the outcome keeps
         // what the agent did before, for the events.
         let take = |(a, o): (&mut Agent, &mut Outcome)| {
-            if let Some(rng) = o.rng.take() {
-                a.rng = *rng;
+            if let Some(w) = o.rng.take() {
+                a.rng.set_word_pos(w);
             }
             if let Some(p) = o.plan.take() {
                 a.plan = *p;
@@ -274,7 +298,7 @@ impl Fitter {
             o.due = a.plan.due;
             o.evaluated = a.evaluated;
         };
-        let refs = picked(&mut self.agents, &self.hot, &work)
+        let refs = picked(&mut self.agents, &self.hosts, &work)
             .into_iter()
             .map(|(a, _)| a)
             .collect();
@@ -282,7 +306,9 @@ impl Fitter {
         // Then, in agent order: the counters, the explanations, the events and the tags.
         for (j, o) in outcomes.drain(..).enumerate() {
             let i = work[j] as usize;
-            self.stats.add(&o.stats);
+            if let Some(st) = &o.stats {
+                self.stats.add(st);
+            }
             let h = &mut self.hot[i];
             h.due = o.due;
             h.evaluated = o.evaluated;
@@ -335,23 +361,22 @@ impl Fitter {
     }
 }
 
-/// The agents at `indices` (ascending) with their hot parts, as one list of references
-/// (the boxes of the others are not touched).
+/// The agents at `indices` (ascending) with their host samples, as one list of
+/// references (the boxes of the others are not touched).
 fn picked<'a>(
     agents: &'a mut [Box<Agent>],
-    hot: &'a [Hot],
+    hot: &'a [Host],
     indices: &[u32],
-) -> Vec<(&'a mut Agent, &'a Hot)> {
-    if indices.len() == agents.len() {
-        return agents.iter_mut().map(|a| &mut **a).zip(hot).collect();
-    }
+) -> Vec<(&'a mut Agent, &'a Host)> {
     let mut out = Vec::with_capacity(indices.len());
-    let mut want = indices.iter().peekable();
-    for (i, (a, h)) in agents.iter_mut().zip(hot).enumerate() {
-        if want.peek().is_some_and(|&&w| w as usize == i) {
-            want.next();
+    let mut it = agents.iter_mut().zip(hot);
+    let mut next = 0usize;
+    for &i in indices {
+        // (`nth` on these iterators skips without visiting.)
+        if let Some((a, h)) = it.nth(i as usize - next) {
             out.push((&mut **a, h));
         }
+        next = i as usize + 1;
     }
     out
 }

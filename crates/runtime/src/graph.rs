@@ -311,7 +311,7 @@ impl Graph {
         } else {
             s.misses += 1;
             let mut c = std::mem::take(&mut s.canonical);
-            crate::memo::canonical(&quant, &s.key, usize::from(q.n), tags, &mut c);
+            crate::memo::canonical(&quant, &s.key, self.extract.samples(), tags, &mut c);
             let sc = p.scoring(&self.topology);
             let uniform = p.weighting == Weighting::Uniform;
             if uniform {

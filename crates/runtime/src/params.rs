@@ -165,6 +165,8 @@ pub(crate) struct Policy {
     pub refresh_frames: i64,
     /// The actions with a validity region.
     pub constrained: Vec<u16>,
+    /// The graph's timing rates, looked up once.
+    pub rates: crate::timing::Rates,
 }
 
 impl Policy {
@@ -182,6 +184,7 @@ impl Policy {
             constrained: (0..n as u16)
                 .filter(|&k| graph.maps.constrained(k))
                 .collect(),
+            rates: crate::timing::Rates::of(&graph.timing),
         }
     }
 

@@ -12,7 +12,7 @@ use crowdfit_artifact::{ArtifactKind, Body, Digest};
 
 use crate::agent::{Agent, Plan, Sample, Sig};
 use crate::decide::DecisionStats;
-use crate::fitter::{Clock, Hot, MAX_PENDING_AGENTS, Pending, Stage, look_every};
+use crate::fitter::{Clock, Host, Hot, MAX_PENDING_AGENTS, Pending, Stage, look_every};
 use crate::inputs::{Detail, PoiInput, Tag, TargetId};
 use crate::{ActionId, Error, Fitter, FitterParams, Graph, KernelQuery, Method, Vec2};
 
@@ -201,7 +201,7 @@ pub(crate) struct AgentState {
     weights: Vec<f64>,
     frames_present: u64,
     phase: u32,
-    host: Sample,
+    host: Option<Sample>,
     host_prev: Option<Sample>,
     plan: PlanState,
     detail: DetailState,
@@ -254,7 +254,7 @@ impl PlanState {
 }
 
 impl AgentState {
-    fn of(a: &Agent, h: &Hot, t: &Tag) -> Self {
+    fn of(a: &Agent, h: &Hot, host: &Host, t: &Tag) -> Self {
         Self {
             id: a.id,
             stage: match h.stage {
@@ -273,8 +273,8 @@ impl AgentState {
             weights: a.weights.clone(),
             frames_present: a.frames_present,
             phase: a.phase,
-            host: h.host,
-            host_prev: h.host_prev,
+            host: host.latest,
+            host_prev: host.prev,
             plan: PlanState::of(&a.plan),
             detail: DetailState::of(a.detail),
             evaluated: a.evaluated,
@@ -290,7 +290,7 @@ impl AgentState {
         history: usize,
         every: u32,
         fps: f64,
-    ) -> Result<(Box<Agent>, Hot, Tag), String> {
+    ) -> Result<(Box<Agent>, Hot, Host, Tag), String> {
         let id = self.id;
         if self.pos.len() != self.tags.len() || self.pos.len() > history + 1 {
             return Err(format!(
@@ -317,7 +317,7 @@ impl AgentState {
         let host_ok = |(p, h): &Sample| finite(p) && h.as_ref().is_none_or(finite);
         if !self.pos.iter().all(finite)
             || !self.heading.as_ref().is_none_or(finite)
-            || !host_ok(&self.host)
+            || !self.host.as_ref().is_none_or(host_ok)
             || !self.host_prev.as_ref().is_none_or(host_ok)
         {
             return Err(format!("agent {id}: a position that is not finite"));
@@ -354,10 +354,12 @@ impl AgentState {
             evaluated: self.evaluated,
             plan,
         };
+        let host = Host {
+            latest: self.host,
+            prev: self.host_prev,
+        };
         let h = Hot {
             id,
-            host: self.host,
-            host_prev: self.host_prev,
             stage,
             off: detail == Detail::Off,
             due: a.plan.due,
@@ -367,7 +369,7 @@ impl AgentState {
             action: ActionId(self.tag.0),
             target: self.tag.1.map(TargetState::id),
         };
-        Ok((Box::new(a), h, t))
+        Ok((Box::new(a), h, host, t))
     }
 }
 
@@ -389,8 +391,9 @@ impl Fitter {
                 .agents
                 .iter()
                 .zip(&self.hot)
+                .zip(&self.hosts)
                 .zip(&self.tags)
-                .map(|((a, h), t)| AgentState::of(a, h, &t.1))
+                .map(|(((a, h), host), t)| AgentState::of(a, h, host, &t.1))
                 .collect(),
             pois: self.pois.iter().map(|p| (p.id, p.pos)).collect(),
             stats: [
@@ -446,10 +449,11 @@ impl Fitter {
         f.policy.weights = b.weights;
         let (every, history, fps) = (f.decide_every(), f.history_len, f.graph.fps);
         for s in &b.agents {
-            let (a, h, t) = s.agent(n, history, every, fps).map_err(bad)?;
+            let (a, h, host, t) = s.agent(n, history, every, fps).map_err(bad)?;
             f.tags.push((a.id, t));
             f.agents.push(a);
             f.hot.push(h);
+            f.hosts.push(host);
         }
         if !f.hot.windows(2).all(|w| w[0].id < w[1].id) {
             return Err(bad("agents out of order".to_owned()));

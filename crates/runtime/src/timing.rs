@@ -486,6 +486,78 @@ impl Timing {
     }
 }
 
+/// The timing model's rates, looked up once for every (from, coarse configuration or
+/// none, to): what evaluations on events read many times a frame. The values are
+/// [`Timing`]'s own, bit for bit.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Rates {
+    n: usize,
+    switch: Vec<f64>,
+    horizon: Vec<f64>,
+    blind: Vec<f64>,
+    can: Vec<bool>,
+}
+
+impl Rates {
+    pub fn of(t: &Timing) -> Self {
+        let n = t.n();
+        let keys = COARSE + 1;
+        let key = |c: usize| (c < COARSE).then_some(c);
+        let mut r = Self {
+            n,
+            switch: Vec::with_capacity(n * keys * n),
+            horizon: Vec::with_capacity(n * keys * n),
+            blind: Vec::with_capacity(n * n),
+            can: Vec::with_capacity(n * n),
+        };
+        for j in 0..n as u16 {
+            for c in 0..keys {
+                for k in 0..n as u16 {
+                    r.switch.push(t.switch_rate(j, key(c), k));
+                    r.horizon.push(t.horizon_share(j, key(c), k));
+                }
+            }
+            for k in 0..n as u16 {
+                r.blind.push(t.blind_rate(j, k));
+                r.can.push(t.can_switch(j, k));
+            }
+        }
+        r
+    }
+
+    fn at(&self, from: u16, key: Option<usize>, to: u16) -> Option<usize> {
+        let (j, k) = (usize::from(from), usize::from(to));
+        (j < self.n && k < self.n)
+            .then(|| (j * (COARSE + 1) + key.map_or(COARSE, |c| c.min(COARSE - 1))) * self.n + k)
+    }
+
+    /// [`Timing::switch_rate`].
+    pub fn switch_rate(&self, from: u16, key: Option<usize>, to: u16) -> f64 {
+        self.at(from, key, to).map_or(0.0, |i| self.switch[i])
+    }
+
+    /// [`Timing::horizon_share`].
+    pub fn horizon_share(&self, from: u16, key: Option<usize>, to: u16) -> f64 {
+        self.at(from, key, to).map_or(0.0, |i| self.horizon[i])
+    }
+
+    /// [`Timing::blind_rate`].
+    pub fn blind_rate(&self, from: u16, to: u16) -> f64 {
+        let (j, k) = (usize::from(from), usize::from(to));
+        if j < self.n && k < self.n {
+            self.blind[j * self.n + k]
+        } else {
+            0.0
+        }
+    }
+
+    /// [`Timing::can_switch`].
+    pub fn can_switch(&self, from: u16, to: u16) -> bool {
+        let (j, k) = (usize::from(from), usize::from(to));
+        j < self.n && k < self.n && self.can[j * self.n + k]
+    }
+}
+
 /// Frames beyond which a drawn waiting time or length counts as never (2^40, over 1,300
 /// years at 25 fps).
 pub const MAX_FRAMES: u64 = 1 << 40;

@@ -518,6 +518,7 @@ fn fit_explain_writes_one_json_line_per_decision() {
     let text = std::fs::read_to_string(p("why.jsonl")).unwrap();
     let mut decisions = 0;
     let mut cited = 0;
+    let mut schedules = 0;
     for line in text.lines() {
         let v: serde_json::Value = serde_json::from_str(line).unwrap();
         decisions += 1;
@@ -529,12 +530,25 @@ fn fit_explain_writes_one_json_line_per_decision() {
             .sum();
         assert!((total - 1.0).abs() < 1e-9, "{line}");
         let chosen = v["chosen"].as_str().unwrap();
-        assert!(
-            cands
-                .iter()
-                .any(|c| c["action"] == chosen && c["probability"].as_f64() > Some(0.0)),
-            "{line}"
-        );
+        if v["kind"] == "schedule" {
+            // An evaluation on events schedules the next change, due at or after now.
+            assert_eq!(v["chosen"], v["from"], "{line}");
+            let frame = v["frame"].as_i64().unwrap();
+            assert!(
+                v["due_frame"].is_null() || v["due_frame"].as_i64() >= Some(frame),
+                "{line}"
+            );
+            schedules += 1;
+        } else {
+            assert_eq!(v["kind"], "draw", "{line}");
+            assert!(v["due_frame"].is_null(), "{line}");
+            assert!(
+                cands
+                    .iter()
+                    .any(|c| c["action"] == chosen && c["probability"].as_f64() > Some(0.0)),
+                "{line}"
+            );
+        }
         for c in cands {
             for e in c["evidence"].as_array().unwrap() {
                 assert_eq!(e["source"], "train");
@@ -543,4 +557,8 @@ fn fit_explain_writes_one_json_line_per_decision() {
         }
     }
     assert!(decisions > 100 && cited > decisions, "{decisions} {cited}");
+    assert!(
+        schedules > 0 && schedules < decisions,
+        "{schedules} of {decisions}"
+    );
 }
