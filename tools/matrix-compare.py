@@ -1,29 +1,85 @@
 #!/usr/bin/env python3
-"""Two fidelity matrices' matrix.csv side by side, row by row, for the default, paper and
-prior columns: mean ± sd over the fitter seeds, marked (better) / (worse) where the means
-differ by more than 2 standard errors of the difference.
+"""Two fidelity matrices' matrix.csv side by side, row by row: mean ± sd over the fitter
+seeds of every figure the fidelity rule judges, marked (better) / (worse) where the means
+differ by more than 2 standard errors of the difference (docs/results.md).
 
-usage: tools/matrix-compare.py BEFORE/matrix.csv AFTER/matrix.csv
+usage: tools/matrix-compare.py BEFORE/matrix.csv AFTER/matrix.csv [COLUMN[=AFTER_COLUMN] ...]
+
+Columns default to default, paper and prior, each compared with the same column after;
+`default=clocked` compares BEFORE's default with AFTER's clocked column (the same
+decision, to check it is unchanged), `clocked=default` the other way round. The last line
+counts the (better) and (worse) marks of each comparison.
 """
-import csv, statistics as st, math, sys
+import csv
+import math
+import statistics as st
+import sys
+
+FIGURES = [
+    ("context_tv", "context TV", "%.3f"),
+    ("worst_none_gap_points", "worst none gap", "%.1f"),
+    ("tv_distance", "TV", "%.3f"),
+    ("mean_length_error", "mean length err", "%.3f"),
+    ("longest_length_error", "longest action's length err", "%.3f"),
+    ("thin_air_rate", "thin-air", "%.3f"),
+    ("instance_ratio", "instances fitted/true", "%.2f"),
+]
+
+
 def load(p):
-    d={}
+    d = {}
     for r in csv.DictReader(open(p)):
-        d.setdefault((r['row'],r['column']),[]).append(r)
+        d.setdefault((r["row"], r["column"]), []).append(r)
     return d
-a=load(sys.argv[1]); b=load(sys.argv[2])
-def ms(rs,k):
-    v=[float(r[k]) for r in rs]; return st.mean(v), st.stdev(v)
-print("| row | column | context TV before | after | worst none gap before | after | TV before | after | length err before | after |")
-print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
-for (row,col) in a:
-    if col not in ('default','prior','paper'): continue
-    if (row,col) not in b: continue
-    cells=[]
-    for k in ('context_tv','worst_none_gap_points','tv_distance','mean_length_error'):
-        m0,s0=ms(a[(row,col)],k); m1,s1=ms(b[(row,col)],k)
-        se=math.sqrt(s0**2/len(a[(row,col)])+s1**2/len(b[(row,col)]))
-        mark='' if abs(m1-m0)<=2*se else (' (better)' if m1<m0 else ' (worse)')
-        f='%.1f' if 'gap' in k else '%.3f'
-        cells.append((f%m0)+' ± '+(f%s0)); cells.append((f%m1)+' ± '+(f%s1)+mark)
-    print('| %s | %s | %s |'%(row,col,' | '.join(cells)))
+
+
+def ms(rs, k):
+    v = [float(r[k]) for r in rs]
+    return st.mean(v), (st.stdev(v) if len(v) > 1 else 0.0)
+
+
+def main():
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    a, b = load(sys.argv[1]), load(sys.argv[2])
+    pairs = [tuple((c + "=" + c).split("=")[:2]) for c in sys.argv[3:]] or [
+        ("default", "default"),
+        ("paper", "paper"),
+        ("prior", "prior"),
+    ]
+    head = " | ".join(f"{name} before | after" for _, name, _ in FIGURES)
+    print(f"| row | column | {head} |")
+    print("|---|---|" + "---:|---:|" * len(FIGURES))
+    tally = {}
+    rows = []
+    for row, _ in a:
+        if row not in rows:
+            rows.append(row)
+    for row in rows:
+        for ca, cb in pairs:
+            if (row, ca) not in a or (row, cb) not in b:
+                continue
+            ra, rb = a[(row, ca)], b[(row, cb)]
+            cells = []
+            for k, _, f in FIGURES:
+                m0, s0 = ms(ra, k)
+                m1, s1 = ms(rb, k)
+                se = math.sqrt(s0**2 / len(ra) + s1**2 / len(rb))
+                if k == "instance_ratio":
+                    better = abs(m1 - 1) < abs(m0 - 1)
+                else:
+                    better = m1 < m0
+                mark = ""
+                if abs(m1 - m0) > 2 * se:
+                    mark = " (better)" if better else " (worse)"
+                    t = tally.setdefault(f"{ca}→{cb}", [0, 0])
+                    t[0 if better else 1] += 1
+                cells.append((f % m0) + " ± " + (f % s0))
+                cells.append((f % m1) + " ± " + (f % s1) + mark)
+            label = ca if ca == cb else f"{ca} → {cb}"
+            print(f"| {row} | {label} | {' | '.join(cells)} |")
+    for k, (better, worse) in tally.items():
+        print(f"\n{k}: {better} figures better, {worse} worse beyond 2 SE")
+
+
+main()

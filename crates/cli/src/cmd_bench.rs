@@ -21,13 +21,15 @@ pub enum What {
     /// Rows: graphs from about 5k, 25k, 50k and 500k examples (the last: ten store-front
     /// videos pooled) with 6 to 40 agents and turnover for 3000 frames; the densest case
     /// through the code path of `crowdfit fit` (files in and out); 1,000, 10,000 and
-    /// 100,000 agents in a large area, and the 10,000 deciding every 2Δ. Every live row
-    /// steps an ORCA crowd (dodgy_2d) and the fitter on it, interleaved, and reports the
-    /// fitter's time over ORCA's, the same for the validity-checked random baseline
-    /// (everything but the query), decisions and agent-frames per second, mean and worst
-    /// frame, peak memory, graph size and the exhaustive reference's time over the fast
-    /// query's (and whether their tags agree). Each row is the median of --reps runs, with
-    /// the range.
+    /// 100,000 agents in a large area, the 10,000 decided on a clock, and the 100,000 with
+    /// Unreal Mass's levels of detail (100 full, 200 at 0.5 s, 300 at 1 s, the rest off).
+    /// Every live row steps an ORCA crowd (dodgy_2d) and the fitter on it, interleaved,
+    /// and reports the fitter's time over ORCA's, the same for the validity-checked
+    /// random baseline, decisions and agent-frames per second, mean, late and worst
+    /// frame, peak memory, graph size, the evidence table's hits, and over the first
+    /// frames the exact query's time over the fitter's and the exhaustive reference's
+    /// over the exact query's (and whether their tags agree). Each row is the median of
+    /// --reps runs, with the range; every run starts with an empty evidence table.
     Scale {
         /// A CI-sized run (under a minute): the 5k graph, 250 frames, 1,000 agents at most.
         #[arg(long)]

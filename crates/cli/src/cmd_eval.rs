@@ -51,8 +51,9 @@ pub struct Args {
     /// Instead of comparing files, run the fidelity matrix into this folder: train → test
     /// pairs from independent sources (store-front and plaza scenes, real UCY and ETH
     /// videos tagged by two rule annotators), each fitted with the default graph, the
-    /// tuned graph, the paper's timing, the prior baseline, the random baselines and
-    /// deciding every 2Δ, with every fitter seed; writes matrix.md (means ± standard
+    /// tuned graph, the paper's timing, the prior baseline, the random baselines, the
+    /// same timing model decided on a clock, and on events with the exact query instead
+    /// of the evidence table, with every fitter seed; writes matrix.md (means ± standard
     /// deviations, the context table, the targets each row misses), matrix.csv (a line
     /// per seed) and plots (docs/results.md).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["truth", "fitted"])]

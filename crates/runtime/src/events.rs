@@ -86,6 +86,7 @@ fn evaluate(
     let rt = &policy.rates;
     let own = &snap.agents[i].weights;
     let frame = snap.frame;
+    let phase = snap.agents[i].phase;
     stats.decisions += 1;
     // Blind (`sig` None, the agent off): no stimuli, no evidence, every action possible
     // at the training's rates over all frames.
@@ -164,11 +165,19 @@ fn evaluate(
         s.chances.push((NONE, 1.0 - start));
         none_floor(&mut s.chances, policy.weight(own, NONE));
         let tilted = tilt(&s.chances, |k| policy.weight(own, k), NONE);
-        // Per frame: a start that does not happen waits a frame (as one on a clock
-        // waits for the next decision), so the starts per frame of `none` stay the
-        // training's.
-        crate::timing::frames_until(tilted / delta, v)
-            .map_or(i64::MAX, |f| frame + i64::from(fresh) + f as i64)
+        // The start is drawn as a clock draws it: at the agent's decision frames (every
+        // Δ, at its phase), each with that chance; the number of decisions until it is
+        // geometric, so it is drawn at once. (Per frame at tilted/Δ the starts fell
+        // short of the clock's by 6–10% and lost fidelity on 6 of the 8 matrix rows;
+        // `docs/results.md`, "Deciding on events".)
+        let d = delta as i64;
+        let mut first = frame + i64::from(fresh);
+        let r = (first + i64::from(phase)).rem_euclid(d);
+        if r != 0 {
+            first += d - r;
+        }
+        crate::timing::frames_until(tilted, v)
+            .map_or(i64::MAX, |k| first.saturating_add((k as i64).saturating_mul(d)))
     } else {
         let base = 1.0 - rt.horizon_share(current, key, current);
         let leave = if evidence {
@@ -561,3 +570,4 @@ pub(crate) fn step_blind(snap: &Snapshot<'_>, i: usize, s: &mut Scratch) -> Outc
         evaluated: false,
     }
 }
+

@@ -30,14 +30,15 @@ pub(crate) struct Quant {
 }
 
 impl Quant {
-    /// The table's resolution: sectors of 45°, rings doubling from 0.4 m, and motion in
-    /// cells of 0.5 m over the history (about 1 m/s). Chosen on matrix rows against the
-    /// exact query (`docs/results.md`, "The evidence table").
+    /// The table's resolution: sectors of 30°, rings growing by half from 0.3 m, and
+    /// motion in cells of 0.35 m over the history (about 0.7 m/s). Chosen on matrix rows
+    /// against the exact query, for the densest (students003), where coarser cells lost
+    /// TV beyond 2 standard errors (`docs/results.md`, "The evidence table").
     pub const DEFAULT: Quant = Quant {
-        angle_rad: std::f64::consts::PI / 4.0,
-        dist_ratio: 2.0,
-        near_m: 0.4,
-        motion_m: 0.5,
+        angle_rad: std::f64::consts::PI / 6.0,
+        dist_ratio: 1.5,
+        near_m: 0.3,
+        motion_m: 0.35,
     };
 }
 
