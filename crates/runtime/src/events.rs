@@ -23,29 +23,6 @@ use crate::agent::{Plan, Scratch, Sig, Snapshot};
 use crate::decide::{DecisionStats, Outcome, checked_action};
 use crate::explain::explain;
 use crate::inputs::TargetId;
-use crate::timing::coarse_of;
-
-/// The stimuli signature of agent `i`'s light configuration (`s.light`).
-fn signature(snap: &Snapshot<'_>, s: &Scratch) -> Sig {
-    let g = snap.graph;
-    let coarse = if snap.policy.params.method == Method::Graph {
-        coarse_of(&s.light, &g.maps) as u8
-    } else {
-        0
-    };
-    let mut valid = 0u64;
-    for &k in &snap.policy.constrained {
-        if g.maps.valid(k, &s.light) {
-            valid ^= if k < 64 {
-                1u64 << k
-            } else {
-                // Hashed: a start is tested again before it happens.
-                (u64::from(k).wrapping_mul(0x9E37_79B9_7F4A_7C15)) | (1 << 63)
-            };
-        }
-    }
-    Sig { coarse, valid }
-}
 
 /// An agent's generator, drawn from lazily: the outcome carries it back once used.
 struct Draws<'a> {
@@ -176,8 +153,9 @@ fn evaluate(
         if r != 0 {
             first += d - r;
         }
-        crate::timing::frames_until(tilted, v)
-            .map_or(i64::MAX, |k| first.saturating_add((k as i64).saturating_mul(d)))
+        crate::timing::frames_until(tilted, v).map_or(i64::MAX, |k| {
+            first.saturating_add((k as i64).saturating_mul(d))
+        })
     } else {
         let base = 1.0 - rt.horizon_share(current, key, current);
         let leave = if evidence {
@@ -376,7 +354,10 @@ pub(crate) fn step(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32) -
         return Outcome::of(a.action, a.target, stats);
     }
     snap.configure_light(i, s);
-    let sig = signature(snap, s);
+    let sig = snap
+        .policy
+        .checker
+        .signature(&s.light, snap.policy.params.method == Method::Graph);
     let mut draws = Draws {
         base: &a.rng,
         rng: None,
@@ -570,4 +551,3 @@ pub(crate) fn step_blind(snap: &Snapshot<'_>, i: usize, s: &mut Scratch) -> Outc
         evaluated: false,
     }
 }
-

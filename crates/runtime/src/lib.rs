@@ -49,6 +49,7 @@ mod gait;
 mod graph;
 mod ids;
 mod inputs;
+mod look;
 mod memo;
 mod params;
 mod snapshot;

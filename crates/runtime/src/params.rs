@@ -163,10 +163,10 @@ pub(crate) struct Policy {
     pub generation: u64,
     /// [`FitterParams::refresh_s`] in graph frames (at least 1).
     pub refresh_frames: i64,
-    /// The actions with a validity region.
-    pub constrained: Vec<u16>,
     /// The graph's timing rates, looked up once.
     pub rates: crate::timing::Rates,
+    /// The constrained actions' start circles, for the look on events.
+    pub checker: crate::look::Checker,
 }
 
 impl Policy {
@@ -174,6 +174,9 @@ impl Policy {
     pub fn new(graph: &crate::Graph, params: FitterParams) -> Self {
         let n = graph.actions.len();
         let refresh_frames = (params.refresh_s * graph.fps).round().clamp(1.0, 1e15) as i64;
+        let constrained: Vec<u16> = (0..n as u16)
+            .filter(|&k| graph.maps.constrained(k))
+            .collect();
         Self {
             params,
             weights: vec![1.0; n],
@@ -181,9 +184,7 @@ impl Policy {
             graph_none_weight: graph.params.none_weight,
             generation: 0,
             refresh_frames,
-            constrained: (0..n as u16)
-                .filter(|&k| graph.maps.constrained(k))
-                .collect(),
+            checker: crate::look::Checker::of(&graph.maps, &constrained),
             rates: crate::timing::Rates::of(&graph.timing),
         }
     }
