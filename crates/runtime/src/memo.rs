@@ -183,11 +183,14 @@ pub(crate) fn canonical(q: &Quant, key: &[i32], n: usize, tags: bool, out: &mut 
 const SHARD_ENTRIES: usize = 1 << 14;
 const SHARDS: usize = 16;
 
+/// One shard: quantised key → the edge scores of its canonical configuration.
+type Shard = Mutex<HashMap<Box<[i32]>, Box<[f64]>>>;
+
 /// The table: key → the edge scores of its canonical configuration, shared by every
 /// fitter of a graph.
 #[derive(Default)]
 pub(crate) struct Table {
-    shards: [Mutex<HashMap<Box<[i32]>, Box<[f64]>>>; SHARDS],
+    shards: [Shard; SHARDS],
 }
 
 impl std::fmt::Debug for Table {
