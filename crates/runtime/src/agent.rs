@@ -11,6 +11,7 @@ use crate::Graph;
 use crate::explanation::Explanation;
 use crate::graph::EdgeScratch;
 use crate::inputs::{Detail, PoiInput, TargetId};
+use crate::look::Sig;
 use crate::params::Policy;
 
 /// One agent as the fitter keeps it.
@@ -88,15 +89,6 @@ impl Plan {
             dest: Vec::new(),
         }
     }
-}
-
-/// What an evaluation depends on besides the evidence: the coarse configuration and which
-/// constrained actions pass their start test (one bit each; actions beyond 63 share
-/// hashed bits, and a start is checked again before it happens).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct Sig {
-    pub coarse: u8,
-    pub valid: u64,
 }
 
 /// An agent's recent history as a trajectory.

@@ -19,10 +19,11 @@ use rand_chacha::ChaCha8Rng;
 use rand_core::Rng;
 
 use crate::Method;
-use crate::agent::{Plan, Scratch, Sig, Snapshot};
+use crate::agent::{Plan, Scratch, Snapshot};
 use crate::decide::{DecisionStats, Outcome, checked_action};
 use crate::explain::explain;
 use crate::inputs::TargetId;
+use crate::look::Sig;
 
 /// An agent's generator, drawn from lazily: the outcome carries it back once used.
 struct Draws<'a> {

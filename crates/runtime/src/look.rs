@@ -8,7 +8,14 @@ use crowdfit_extract::{Config, StimKind};
 use crowdfit_maps::Maps;
 use crowdfit_traj::Vec2;
 
-use crate::agent::Sig;
+/// What an evaluation depends on besides the evidence: the coarse configuration and which
+/// constrained actions pass their start test (one bit each; actions beyond 63 share
+/// hashed bits, and a start is checked again before it happens).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Sig {
+    pub coarse: u8,
+    pub valid: u64,
+}
 
 /// One constrained action's start circles of one stimulus kind, with a disc that holds
 /// them all.

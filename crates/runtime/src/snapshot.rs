@@ -10,10 +10,11 @@ use serde::{Deserialize, Serialize};
 
 use crowdfit_artifact::{ArtifactKind, Body, Digest};
 
-use crate::agent::{Agent, Plan, Sample, Sig};
+use crate::agent::{Agent, Plan, Sample};
 use crate::decide::DecisionStats;
 use crate::fitter::{Clock, Host, Hot, MAX_PENDING_AGENTS, Pending, Stage, look_every};
 use crate::inputs::{Detail, PoiInput, Tag, TargetId};
+use crate::look::Sig;
 use crate::{ActionId, Error, Fitter, FitterParams, Graph, KernelQuery, Method, Vec2};
 
 /// The snapshot artifact's body.
