@@ -345,13 +345,24 @@ pub(crate) fn step(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32) -
         // Not evaluated yet (staggered as a clock's first decisions are).
         return Outcome::of(a.action, a.target, stats);
     }
-    let looks = a.look_every.max(1);
+    // A changed stimulus is taken in at the agent's next decision frame (every Δ at its
+    // phase), where a clock would take it in and where starts are drawn anyway; between
+    // them only an action with a keeping test looks, to end the frame its stimulus
+    // leaves. Reduced detail looks less often still.
+    let delta = g.extract.delta_frames.max(1);
+    let kept = checked_action(g, snap.policy, a.action);
+    let on_lattice = (frame + i64::from(a.phase)).rem_euclid(i64::from(delta)) == 0;
+    let looks = if kept {
+        a.look_every.max(1)
+    } else {
+        a.look_every.max(delta)
+    };
     if looks > 1
         && a.plan.sig.is_some()
         && frame < a.plan.due
         && (frame + i64::from(a.phase)).rem_euclid(i64::from(looks)) != 0
     {
-        // Reduced detail: between looks only a change due happens.
+        // Between looks only a change due happens.
         return Outcome::of(a.action, a.target, stats);
     }
     snap.configure_light(i, s);
@@ -401,7 +412,11 @@ pub(crate) fn step(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32) -
     // 2. An evaluation when what the last one saw changed.
     if plan.is_none() {
         let p = &a.plan;
-        if p.sig != Some(sig) || frame >= p.refresh || p.generation != snap.policy.generation {
+        // (An agent that looks less than every frame settles at each look.)
+        let settle = looks > 1 || on_lattice || p.sig.is_none();
+        if (settle && (p.sig != Some(sig) || frame >= p.refresh))
+            || p.generation != snap.policy.generation
+        {
             if p.sig.is_some() && p.sig != Some(sig) {
                 stats.stimuli_changed += 1;
             } else if p.sig.is_some() {
