@@ -10,7 +10,8 @@
 //!   per frame of `none` are the training's.
 //! - Both are drawn again only when the coarse configuration, the valid actions or the
 //!   weights change, and at least every `refresh` frames; the kernel evidence is computed
-//!   at those evaluations only. Proportional hazards make the redraw exact: the remaining
+//!   at those evaluations only. An agent at `none` takes its stimuli in at its decision
+//!   frames only (every Δ at its phase), where its starts are drawn. Proportional hazards make the redraw exact: the remaining
 //!   length is drawn conditional on the age reached.
 
 use crowdfit_maps::Validity;
@@ -345,17 +346,18 @@ pub(crate) fn step(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32) -
         // Not evaluated yet (staggered as a clock's first decisions are).
         return Outcome::of(a.action, a.target, stats);
     }
-    // A changed stimulus is taken in at the agent's next decision frame (every Δ at its
-    // phase), where a clock would take it in and where starts are drawn anyway; between
-    // them only an action with a keeping test looks, to end the frame its stimulus
-    // leaves. Reduced detail looks less often still.
+    // From `none`, a changed stimulus is taken in at the agent's next decision frame
+    // (every Δ at its phase), where a clock would take it in and where starts are drawn
+    // anyway, and it looks only there. An action under way looks every frame (its
+    // keeping test, and its length drawn again when its stimuli change). Reduced detail
+    // looks less often still.
     let delta = g.extract.delta_frames.max(1);
-    let kept = checked_action(g, snap.policy, a.action);
-    let on_lattice = (frame + i64::from(a.phase)).rem_euclid(i64::from(delta)) == 0;
-    let looks = if kept {
-        a.look_every.max(1)
-    } else {
+    let waiting = a.action == NONE;
+    let on_lattice = !waiting || (frame + i64::from(a.phase)).rem_euclid(i64::from(delta)) == 0;
+    let looks = if waiting {
         a.look_every.max(delta)
+    } else {
+        a.look_every.max(1)
     };
     if looks > 1
         && a.plan.sig.is_some()
