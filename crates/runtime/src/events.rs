@@ -10,7 +10,8 @@
 //!   per frame of `none` are the training's.
 //! - Both are drawn again only when the coarse configuration, the valid actions or the
 //!   weights change, and at least every `refresh` frames; the kernel evidence is computed
-//!   at those evaluations only. Proportional hazards make the redraw exact: the remaining
+//!   at those evaluations only. An agent at `none` takes its stimuli in at its decision
+//!   frames only (every Δ at its phase), where its starts are drawn. Proportional hazards make the redraw exact: the remaining
 //!   length is drawn conditional on the age reached.
 
 use crowdfit_maps::Validity;
@@ -345,13 +346,25 @@ pub(crate) fn step(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32) -
         // Not evaluated yet (staggered as a clock's first decisions are).
         return Outcome::of(a.action, a.target, stats);
     }
-    let looks = a.look_every.max(1);
+    // From `none`, a changed stimulus is taken in at the agent's next decision frame
+    // (every Δ at its phase), where a clock would take it in and where starts are drawn
+    // anyway, and it looks only there. An action under way looks every frame (its
+    // keeping test, and its length drawn again when its stimuli change). Reduced detail
+    // looks less often still.
+    let delta = g.extract.delta_frames.max(1);
+    let waiting = a.action == NONE;
+    let on_lattice = !waiting || (frame + i64::from(a.phase)).rem_euclid(i64::from(delta)) == 0;
+    let looks = if waiting {
+        a.look_every.max(delta)
+    } else {
+        a.look_every.max(1)
+    };
     if looks > 1
         && a.plan.sig.is_some()
         && frame < a.plan.due
         && (frame + i64::from(a.phase)).rem_euclid(i64::from(looks)) != 0
     {
-        // Reduced detail: between looks only a change due happens.
+        // Between looks only a change due happens.
         return Outcome::of(a.action, a.target, stats);
     }
     snap.configure_light(i, s);
@@ -401,7 +414,11 @@ pub(crate) fn step(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32) -
     // 2. An evaluation when what the last one saw changed.
     if plan.is_none() {
         let p = &a.plan;
-        if p.sig != Some(sig) || frame >= p.refresh || p.generation != snap.policy.generation {
+        // (An agent that looks less than every frame settles at each look.)
+        let settle = looks > 1 || on_lattice || p.sig.is_none();
+        if (settle && (p.sig != Some(sig) || frame >= p.refresh))
+            || p.generation != snap.policy.generation
+        {
             if p.sig.is_some() && p.sig != Some(sig) {
                 stats.stimuli_changed += 1;
             } else if p.sig.is_some() {
