@@ -148,7 +148,7 @@ fn evaluate(
         // Δ, at its phase), each with that chance; the number of decisions until it is
         // geometric, so it is drawn at once. (Per frame at tilted/Δ the starts fell
         // short of the clock's by 6–10% and lost fidelity on 6 of the 8 matrix rows;
-        // `docs/results.md`, "Deciding on events".)
+        // `docs/results.md`, "Deciding on events and levels of detail".)
         let d = delta as i64;
         let mut first = frame + i64::from(fresh);
         let r = (first + i64::from(phase)).rem_euclid(d);
