@@ -11,8 +11,9 @@
 //! - Both are drawn again only when the coarse configuration, the valid actions or the
 //!   weights change, and at least every `refresh` frames; the kernel evidence is computed
 //!   at those evaluations only. An agent at `none` takes its stimuli in at its decision
-//!   frames only (every Δ at its phase), where its starts are drawn. Proportional hazards make the redraw exact: the remaining
-//!   length is drawn conditional on the age reached.
+//!   frames only (every Δ at its phase), where its starts are drawn. Proportional
+//!   hazards make the redraw exact: the remaining length is drawn conditional on the age
+//!   reached.
 
 use crowdfit_maps::Validity;
 use crowdfit_traj::{NONE, unit_from_bits};
@@ -351,11 +352,8 @@ pub(crate) fn step(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32) -
     // anyway, and it looks only there. An action under way looks every frame (its
     // keeping test, and its length drawn again when its stimuli change). Reduced detail
     // looks less often still.
-    let delta = g.extract.delta_frames.max(1);
-    let waiting = a.action == NONE;
-    let on_lattice = !waiting || (frame + i64::from(a.phase)).rem_euclid(i64::from(delta)) == 0;
-    let looks = if waiting {
-        a.look_every.max(delta)
+    let looks = if a.action == NONE {
+        a.look_every.max(g.extract.delta_frames.max(1))
     } else {
         a.look_every.max(1)
     };
@@ -414,11 +412,7 @@ pub(crate) fn step(snap: &Snapshot<'_>, i: usize, s: &mut Scratch, every: u32) -
     // 2. An evaluation when what the last one saw changed.
     if plan.is_none() {
         let p = &a.plan;
-        // (An agent that looks less than every frame settles at each look.)
-        let settle = looks > 1 || on_lattice || p.sig.is_none();
-        if (settle && (p.sig != Some(sig) || frame >= p.refresh))
-            || p.generation != snap.policy.generation
-        {
+        if p.sig != Some(sig) || frame >= p.refresh || p.generation != snap.policy.generation {
             if p.sig.is_some() && p.sig != Some(sig) {
                 stats.stimuli_changed += 1;
             } else if p.sig.is_some() {

@@ -137,8 +137,7 @@ impl Checker {
             }
         }
         let coarse = if coarse_key {
-            let companion = people > 0 && companion;
-            ((people.min(2) * 2 + usize::from(poi)) * 2 + usize::from(companion)) as u8
+            crate::timing::coarse_code(people, poi, people > 0 && companion) as u8
         } else {
             0
         };

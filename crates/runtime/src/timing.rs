@@ -120,6 +120,12 @@ pub fn coarse_of(c: &Config, maps: &Maps) -> usize {
                     })
                 })
         });
+    coarse_code(people, poi, companion)
+}
+
+/// The coarse configuration's index from its parts: people (0, 1, 2+), a POI, and a
+/// companion (a person inside a start circle of some action).
+pub(crate) fn coarse_code(people: usize, poi: bool, companion: bool) -> usize {
     (people.min(2) * 2 + usize::from(poi)) * 2 + usize::from(companion)
 }
 
