@@ -18,9 +18,9 @@ mod fsio;
 
 pub use codec::{
     ARTIFACT_KINDS, Artifact, ArtifactKind, Body, CODEC_BINCODE2_STANDARD, DEFAULT_SIZE_LIMIT,
-    HEADER_LAYOUT_VERSION, HEADER_LEN, Header, Provenance, decode, decode_versioned, digest_of,
-    encode, read, read_header, read_provenance, read_versioned, read_with_limit, with_header,
-    write,
+    HEADER_LAYOUT_VERSION, HEADER_LEN, Header, Provenance, decode, decode_upgrading,
+    decode_versioned, digest_of, encode, read, read_header, read_provenance, read_upgrading,
+    read_versioned, read_with_limit, with_header, write,
 };
 pub use digest::{Digest, digest_bytes, digest_file};
 pub use error::Error;

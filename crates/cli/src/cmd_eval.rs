@@ -42,6 +42,11 @@ pub struct Args {
     /// Fitted files (one column group each), e.g. one per method.
     #[arg(long, required_unless_present = "matrix", num_args = 1..)]
     pub fitted: Vec<PathBuf>,
+    /// The people's groups (one group per line, ids separated by spaces), for the truth
+    /// and every fitted file: whom the talk is toward is judged by them. Default: the
+    /// truth's own (a CSV's `group` column), for the fitted files too.
+    #[arg(long, value_name = "FILE")]
+    pub groups: Option<PathBuf>,
     /// Column labels for the fitted files [default: their file stems].
     #[arg(long, value_delimiter = ',')]
     pub labels: Vec<String>,
@@ -116,11 +121,12 @@ pub fn run(a: Args) -> Result<()> {
             .unwrap_or_default()
     };
     let p = ImportParams::default();
-    let (truth_m, truth_ids) = measure("truth", truth, &p)?;
+    let (truth_m, truth_ids, truth_groups) =
+        measure("truth", truth, &p, Groups::File(a.groups.as_deref()))?;
     let mut fitted = Vec::new();
     for (i, f) in a.fitted.iter().enumerate() {
         let name = a.labels.get(i).cloned().unwrap_or_else(|| label(f));
-        let (m, ids) = measure(&name, f, &p)?;
+        let (m, ids, _) = measure(&name, f, &p, Groups::Of(&truth_groups))?;
         let shared = ids.intersection(&truth_ids).count();
         if shared * 2 < truth_ids.len().max(ids.len()) {
             eprintln!(
@@ -149,9 +155,31 @@ fn measure(
     label: &str,
     path: &std::path::Path,
     p: &ImportParams,
-) -> Result<(Measured, std::collections::BTreeSet<String>)> {
-    let scene = load_scene(path, p, None)?.scene;
+    groups: Groups<'_>,
+) -> Result<(
+    Measured,
+    std::collections::BTreeSet<String>,
+    Vec<Vec<String>>,
+)> {
+    let mut scene = load_scene(path, p, None)?.scene;
+    match groups {
+        Groups::File(Some(g)) => {
+            crowdfit_pipeline::inputs::attach_group_file(&mut scene, g)?;
+        }
+        Groups::File(None) => {}
+        Groups::Of(g) => scene.groups = g.to_vec(),
+    }
     let targets = load_targets(path, &scene)?;
     let ids = scene.people.iter().map(|t| t.id.clone()).collect();
-    Ok((Measured::of(label, &scene, targets.as_ref()), ids))
+    Ok((
+        Measured::of(label, &scene, targets.as_ref()),
+        ids,
+        scene.groups.clone(),
+    ))
+}
+
+/// Whose groups a file is judged by: a group file's (or its own), or the truth's.
+enum Groups<'a> {
+    File(Option<&'a std::path::Path>),
+    Of(&'a [Vec<String>]),
 }

@@ -66,6 +66,15 @@ pub struct Args {
     /// POIs to add to the input, a CSV file with columns `id,x,y` (metres).
     #[arg(long, value_name = "FILE")]
     pub pois: Option<PathBuf>,
+    /// Groups of the input's people, one group per line, ids separated by spaces (the
+    /// ETH/UCY format; replaces a CSV's `group` column). Members of a group are each
+    /// other's companions; people in no group get companions inferred from how they walk,
+    /// unless --no-infer-companions (docs/method.md, "Companions").
+    #[arg(long, value_name = "FILE")]
+    pub groups: Option<PathBuf>,
+    /// Do not infer companions for people in no group.
+    #[arg(long)]
+    pub no_infer_companions: bool,
     /// Seed of every agent's generator.
     #[arg(long, default_value_t = d().seed)]
     pub seed: u64,
@@ -108,6 +117,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let mut read = vec![a.input.as_path(), a.graph.as_path()];
     read.extend(a.pois.as_deref());
+    read.extend(a.groups.as_deref());
     crowdfit_pipeline::inputs::refuse_overwriting(&read, &a.out)?;
     let graph = Arc::new(Graph::load(&a.graph)?);
     let fps = a.fps.unwrap_or(graph.fps());
@@ -117,6 +127,17 @@ pub fn run(a: Args) -> Result<()> {
     let mut scene = scene_at(&a.input, fps)?;
     if let Some(p) = &a.pois {
         crowdfit_pipeline::inputs::attach_pois(&mut scene, p)?;
+    }
+    if let Some(g) = &a.groups {
+        let unknown = crowdfit_pipeline::inputs::attach_group_file(&mut scene, g)?;
+        if unknown > 0 {
+            eprintln!(
+                "warning: {} names {} that no track of {} has",
+                g.display(),
+                crowdfit_pipeline::count(unknown as usize, "id", "ids"),
+                a.input.display()
+            );
+        }
     }
     if !(a.refresh > 0.0 && a.refresh <= 3600.0) {
         anyhow::bail!(
@@ -135,6 +156,9 @@ pub fn run(a: Args) -> Result<()> {
             MethodArg::RandomVm => Method::RandomValidity,
             MethodArg::Prior => Method::Prior,
         });
+    if a.no_infer_companions {
+        params = params.with_infer_companions(None);
+    }
     params.kernel_query = a.kernel.map(|k| match k {
         KernelArg::Exact => KernelQuery::Exact,
         KernelArg::Table => KernelQuery::Table,

@@ -153,6 +153,12 @@ pub struct PreprocessArgs {
     /// Output folder for every artifact.
     #[arg(long)]
     pub out: PathBuf,
+    /// Groups of an input's people, one group per line, ids separated by spaces (the
+    /// ETH/UCY format); repeat it, the first for the first input and so on (a CSV's
+    /// `group` column does the same). With groups the graph learns companions, people
+    /// in one's own group, as a stimulus type of their own (docs/method.md, "Companions").
+    #[arg(long, value_name = "FILE")]
+    pub groups: Vec<PathBuf>,
     #[command(flatten)]
     pub flags: PreprocessFlags,
     /// Recompute every stage.
@@ -184,7 +190,7 @@ pub fn run_preprocess(a: PreprocessArgs) -> Result<()> {
         );
         o = r.options;
     }
-    let done = stages::preprocess(&a.inputs, &o, &a.out, a.force, &obs)?;
+    let done = stages::preprocess_grouped(&a.inputs, &a.groups, &o, &a.out, a.force, &obs)?;
     print!("{}", summary::graph(&Graph::load(&done.graph)?));
     if done.recomputed {
         crate::say!(

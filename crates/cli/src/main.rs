@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 mod cmd_annotate;
 mod cmd_bench;
 mod cmd_calibration;
+mod cmd_companions;
 mod cmd_demo;
 mod cmd_eval;
 mod cmd_fit;
@@ -61,6 +62,7 @@ enum Command {
     Bench(cmd_bench::Args),
     Render(cmd_render::Args),
     Upgrade(cmd_upgrade::Args),
+    Companions(cmd_companions::Args),
     Completions(CompletionsArgs),
     Man(ManArgs),
 }
@@ -147,6 +149,7 @@ fn main() -> ExitCode {
         Command::Tune(a) => cmd_tune::run(a),
         Command::Fit(a) => cmd_fit::run(a),
         Command::Upgrade(a) => cmd_upgrade::run(a),
+        Command::Companions(a) => cmd_companions::run(a),
         Command::Eval(a) => cmd_eval::run(a),
         Command::Calibration(a) => cmd_calibration::run(a),
         Command::Bench(a) => cmd_bench::run(a),

@@ -247,7 +247,8 @@ impl Body for ClustersBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFCL",
         name: "clusters",
-        schema_version: 8,
+        // 9: the query's index has a tree per stimulus type, companions' included.
+        schema_version: 9,
         remake: "crowdfit cluster examples.bin --maps maps.bin --out clusters.bin",
     };
 }
@@ -259,8 +260,8 @@ impl ClustersBody {
     }
 }
 
-/// The clustering descriptor: the subject's oldest sample, the nearest person and the
-/// nearest POI at t (far sentinels when absent). A per-item jitter keeps coordinates
+/// The clustering descriptor: the subject's oldest sample, the nearest person (companion
+/// or not) and the nearest POI at t (far sentinels when absent). A per-item jitter keeps coordinates
 /// distinct, as kiddo's mutable tree cannot split more than a bucket of equal values.
 pub fn descriptor(c: &Config, jitter: f64) -> [f64; 6] {
     let s0 = c.traj_pos(0)[0];
@@ -269,9 +270,10 @@ pub fn descriptor(c: &Config, jitter: f64) -> [f64; 6] {
     for (i, k) in c.kinds.iter().enumerate() {
         let p = c.stim_at_t(i);
         let d = p.length();
-        if d < best[k.index()] {
-            best[k.index()] = d;
-            near[k.index()] = [p.x, p.y];
+        let slot = usize::from(!k.is_person());
+        if d < best[slot] {
+            best[slot] = d;
+            near[slot] = [p.x, p.y];
         }
     }
     [

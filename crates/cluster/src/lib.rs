@@ -17,6 +17,7 @@
 mod boxtree;
 mod cluster;
 mod kernel;
+pub mod legacy;
 mod query;
 mod similarity;
 

@@ -118,7 +118,7 @@ impl QueryScratch {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct EdgeIndex {
     subject: BoxTree,
-    stimuli: [BoxTree; 2],
+    stimuli: [BoxTree; StimKind::COUNT],
 }
 
 impl EdgeIndex {
@@ -129,9 +129,9 @@ impl EdgeIndex {
         };
         let dims = 2 * n;
         let (mut sp, mut st, mut si) = (Vec::new(), Vec::new(), Vec::new());
-        let mut kp = [Vec::new(), Vec::new()];
-        let mut kt = [Vec::new(), Vec::new()];
-        let mut ki = [Vec::new(), Vec::new()];
+        let mut kp: [Vec<f64>; StimKind::COUNT] = Default::default();
+        let mut kt: [Vec<u16>; StimKind::COUNT] = Default::default();
+        let mut ki: [Vec<u32>; StimKind::COUNT] = Default::default();
         for (r, c) in reps.iter().enumerate() {
             sp.extend(c.traj_pos(0).iter().flatten());
             st.extend_from_slice(c.traj_tags(0));
@@ -144,10 +144,7 @@ impl EdgeIndex {
         }
         Self {
             subject: BoxTree::build(dims, &sp, &st, &si),
-            stimuli: [
-                BoxTree::build(dims, &kp[0], &kt[0], &ki[0]),
-                BoxTree::build(dims, &kp[1], &kt[1], &ki[1]),
-            ],
+            stimuli: std::array::from_fn(|k| BoxTree::build(dims, &kp[k], &kt[k], &ki[k])),
         }
     }
 
@@ -306,7 +303,7 @@ impl EdgeIndex {
             s.level_buf = levels;
         }
         s.candidates.sort_unstable();
-        let mut present = [false; 2];
+        let mut present = [false; StimKind::COUNT];
         for k in &q.kinds {
             present[k.index()] = true;
         }

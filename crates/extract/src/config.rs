@@ -5,15 +5,24 @@
 use crowdfit_traj::{HeadingParams, LocalFrame, Vec2};
 use serde::{Deserialize, Serialize};
 
-/// Stimulus types. People are never matched to POIs.
+/// Stimulus types. People are never matched to POIs, and companions (people in the
+/// subject's own group) never to strangers: a companion is a stimulus type of its own, so
+/// the maps, the similarity and the timing model learn from the data how the two differ.
+/// A scene without groups has no companions: all its people are `Person`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum StimKind {
+    /// A person not in the subject's group (or any person, where groups are unknown).
     Person = 0,
     Poi = 1,
+    /// A person in the subject's own group.
+    Companion = 2,
 }
 
 impl StimKind {
-    pub const ALL: [StimKind; 2] = [StimKind::Person, StimKind::Poi];
+    /// Every type, in index order.
+    pub const ALL: [StimKind; 3] = [StimKind::Person, StimKind::Poi, StimKind::Companion];
+    /// Number of types: the length of per-type arrays.
+    pub const COUNT: usize = 3;
 
     pub fn index(self) -> usize {
         self as usize
@@ -23,6 +32,21 @@ impl StimKind {
         match self {
             StimKind::Person => "person",
             StimKind::Poi => "poi",
+            StimKind::Companion => "companion",
+        }
+    }
+
+    /// True for people, companions or not.
+    pub fn is_person(self) -> bool {
+        self != StimKind::Poi
+    }
+
+    /// The type for a graph that learned no companions: a companion is a person.
+    pub fn folded(self, companions: bool) -> StimKind {
+        if !companions && self == StimKind::Companion {
+            StimKind::Person
+        } else {
+            self
         }
     }
 }

@@ -63,7 +63,8 @@ impl Body for ExamplesBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFEX",
         name: "examples",
-        schema_version: 3,
+        // 4: people in the subject's group are `StimKind::Companion`.
+        schema_version: 4,
         remake: "crowdfit extract SCENE --out examples.bin",
     };
 }
@@ -180,6 +181,13 @@ fn extract_scene(
         .iter()
         .map(|t| p.heading.track(&t.positions, scene.fps))
         .collect();
+    // Each track's group (the scene's groups), for the companion type.
+    let group_index = scene.group_index();
+    let group_of: Vec<Option<usize>> = scene
+        .people
+        .iter()
+        .map(|t| group_index.get(t.id.as_str()).copied())
+        .collect();
     // Who is present at each frame someone is (sparse frames cost nothing), and a grid
     // over them. A track's frames are consecutive entries of `frames`.
     let frames = scene.frames();
@@ -221,8 +229,13 @@ fn extract_scene(
             .filter(|&o| o != ti)
             .map(|o| {
                 let tr = &scene.people[o];
+                let companion = group_of[ti].is_some() && group_of[ti] == group_of[o];
                 (
-                    StimKind::Person,
+                    if companion {
+                        StimKind::Companion
+                    } else {
+                        StimKind::Person
+                    },
                     Candidate::Person(Recorded {
                         track: tr,
                         tags: &tags[o],

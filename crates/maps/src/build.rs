@@ -31,19 +31,19 @@ pub fn build_maps(ex: &ExamplesBody, p: &MapParams) -> Result<Maps, Error> {
     // Positions at t of each example's stimuli, by kind: by the action it leads to
     // (`to`, for the maps and start regions) and by the action under way (`from`, for the
     // keeping radii).
-    let mut by_action: Vec<[Vec<Vec<Vec2>>; 2]> =
-        (0..n_actions).map(|_| [Vec::new(), Vec::new()]).collect();
-    let mut doing: Vec<[Vec<Vec<Vec2>>; 2]> =
-        (0..n_actions).map(|_| [Vec::new(), Vec::new()]).collect();
+    type PerKind = [Vec<Vec<Vec2>>; StimKind::COUNT];
+    let mut by_action: Vec<PerKind> = (0..n_actions).map(|_| Default::default()).collect();
+    let mut doing: Vec<PerKind> = (0..n_actions).map(|_| Default::default()).collect();
     for e in &ex.examples {
-        let mut lists = [Vec::new(), Vec::new()];
+        let mut lists: [Vec<Vec2>; StimKind::COUNT] = Default::default();
         for (i, k) in e.config.kinds.iter().enumerate() {
             lists[k.index()].push(e.config.stim_at_t(i));
         }
         for (slot, a) in [(&mut doing, e.from), (&mut by_action, e.to)] {
             if let Some(slot) = slot.get_mut(a as usize) {
-                slot[0].push(lists[0].clone());
-                slot[1].push(lists[1].clone());
+                for k in StimKind::ALL {
+                    slot[k.index()].push(lists[k.index()].clone());
+                }
             }
         }
     }

@@ -1,6 +1,6 @@
 //! Stimuli maps and validity maps (paper §4.2-4.3).
 //!
-//! Per target action and stimulus type (person, POI): a density grid over the region of
+//! Per target action and stimulus type (person, POI, companion): a density grid over the region of
 //! influence, Gaussian-filtered, giving each stimulus of a configuration its influence
 //! weight ([`Maps::weights`]); and a validity map, the set of smallest circles that hold a
 //! stimulus of that type in at least the threshold share of the examples leading to the
@@ -11,6 +11,7 @@
 
 mod build;
 mod grid;
+pub mod legacy;
 mod locomotion;
 mod model;
 

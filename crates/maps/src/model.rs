@@ -114,11 +114,11 @@ pub struct ActionMaps {
     pub examples: u64,
     /// Per stimulus type (index = `StimKind::index`): share of those examples with at least
     /// one stimulus of that type.
-    pub share_with_kind: [f64; 2],
+    pub share_with_kind: [f64; StimKind::COUNT],
     /// Per stimulus type: the stimuli map (empty when the action has no examples).
-    pub stimuli: [StimuliMap; 2],
+    pub stimuli: [StimuliMap; StimKind::COUNT],
     /// Per stimulus type: the required region, or `None` for no constraint.
-    pub validity: [Option<Vec<Circle>>; 2],
+    pub validity: [Option<Vec<Circle>>; StimKind::COUNT],
 }
 
 /// Below this speed a person counts as standing, m/s.
@@ -167,7 +167,8 @@ impl Body for MapsBody {
     const KIND: ArtifactKind = ArtifactKind {
         magic: *b"CFMP",
         name: "maps",
-        schema_version: 3,
+        // 4: a third stimulus type, companions (`StimKind::Companion`).
+        schema_version: 4,
         remake: "crowdfit maps examples.bin --out maps.bin",
     };
 }

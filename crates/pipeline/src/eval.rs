@@ -7,6 +7,7 @@ use crowdfit_traj::{ActionStats, HeadingParams, LocalFrame, NONE, Scene, Vec2};
 
 use crate::context::{CONTEXT_KEYS, CONTEXTS, ContextFrames, ContextSummary, context_summary};
 use crate::fit::Targets;
+use crate::whom::Whom;
 
 /// Per-file measurements.
 #[derive(Debug, Clone)]
@@ -18,6 +19,8 @@ pub struct Measured {
     pub thin_air_frames: u64,
     /// Person-frames per stimulus context and action (`crate::context`).
     pub contexts: ContextFrames,
+    /// Whom the talk is toward (`crate::whom`), by the scene's groups.
+    pub whom: Whom,
 }
 
 impl Measured {
@@ -31,6 +34,7 @@ impl Measured {
             directed_frames,
             thin_air_frames,
             contexts: ContextFrames::of(s),
+            whom: Whom::of(s, targets),
         }
     }
 
@@ -86,6 +90,7 @@ impl Measured {
             directed_frames,
             thin_air_frames,
             contexts: ContextFrames::pooled(parts.iter().map(|m| &m.contexts)),
+            whom: parts.iter().fold(Whom::default(), |a, m| a.plus(&m.whom)),
         }
     }
 
@@ -296,6 +301,7 @@ pub fn report(
                 );
             }
             context_table(&mut s, truth, fitted, &sums);
+            whom_table(&mut s, &all);
             let measured: Vec<&String> = names
                 .iter()
                 .filter(|n| truth.instances(n) >= MIN_INSTANCES_FOR_LENGTH)
@@ -322,7 +328,7 @@ pub fn report(
             // truth on each of its rows (empty for the truth itself).
             let _ = writeln!(
                 s,
-                "file,action,share_pct,mean_len_frames,instances,tv_distance,mean_length_error,thin_air_rate,instance_ratio,context_tv{}",
+                "file,action,share_pct,mean_len_frames,instances,tv_distance,mean_length_error,thin_air_rate,instance_ratio,context_tv{},talk_frames,own_group_talk_pct,no_group_talk_pct,reciprocity_pct",
                 CONTEXT_KEYS
                     .iter()
                     .map(|k| format!(",frames_{k},none_{k}_pct"))
@@ -350,10 +356,18 @@ pub fn report(
                         )
                     })
                     .collect();
+                let pct = |x: Option<f64>| x.map_or(String::new(), |v| format!("{:.3}", 100.0 * v));
+                let whom = format!(
+                    ",{},{},{},{}",
+                    m.whom.talk_frames,
+                    pct(m.whom.own_share()),
+                    pct(m.whom.no_group_share()),
+                    pct(m.whom.reciprocity())
+                );
                 for n in &names {
                     let _ = writeln!(
                         s,
-                        "{},{},{:.3},{:.3},{},{scores}{contexts}",
+                        "{},{},{:.3},{:.3},{},{scores}{contexts}{whom}",
                         csv_field(&m.label),
                         csv_field(n),
                         100.0 * m.share(n),
@@ -396,6 +410,33 @@ pub fn report(
         }
     }
     Ok(s)
+}
+
+/// The markdown table of *whom*: per file, its talk frames, the shares toward the
+/// talker's own group and by people in no group (by the truth's groups), and how often
+/// the talked-to person talks back. Left out when nobody talks.
+fn whom_table(s: &mut String, all: &[&Measured]) {
+    if all.iter().all(|m| m.whom.talk_frames == 0) {
+        return;
+    }
+    let pct = |x: Option<f64>| x.map_or("-".to_owned(), |v| format!("{:.1}", 100.0 * v));
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "| whom | talk frames | toward own group % | by people in no group % | answered % |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|");
+    for m in all {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            m.label,
+            m.whom.talk_frames,
+            pct(m.whom.own_share()),
+            pct(m.whom.no_group_share()),
+            pct(m.whom.reciprocity())
+        );
+    }
 }
 
 /// The markdown table of *when*: per stimulus context, its frames, the truth's `none`
@@ -445,6 +486,9 @@ pub struct Summary {
     pub length_errors: Vec<(String, f64)>,
     /// Per-frame action shares within stimulus contexts, against the truth's.
     pub context: ContextSummary,
+    /// Whom the fitted talk is toward.
+    #[serde(default)]
+    pub whom: Whom,
 }
 
 /// Actions with fewer true instances have no length error (their mean is noise).
@@ -495,6 +539,7 @@ pub fn summary(truth: &Measured, fitted: &Measured, names: &[String]) -> Summary
         },
         length_errors,
         context: context_summary(&truth.contexts, &fitted.contexts),
+        whom: fitted.whom,
     }
 }
 

@@ -75,6 +75,12 @@ pub fn fit_scene_explained(
             ));
         }
     }
+    // The scene's groups: each member's group is its group's index.
+    for (g, members) in scene.groups.iter().enumerate() {
+        for m in members {
+            fitter.set_group(id_of(m), Some(g as u64));
+        }
+    }
     let feed = SceneFeed::centred(scene, &fitter.graph().extract_params().heading);
     let index: HashMap<u64, usize> = feed
         .ids

@@ -204,6 +204,14 @@ fn load_stream(
     })
 }
 
+/// Attaches the groups of group file `path` to `scene` (replacing those it had); returns
+/// how many of its ids name no track. Errors name the file.
+pub fn attach_group_file(scene: &mut Scene, path: &Path) -> Result<u64> {
+    let mut report = ImportReport::default();
+    attach_groups(scene, &read_groups(path)?, &mut report);
+    Ok(report.unknown_group_ids)
+}
+
 /// Reads just the scene of `path` at `fps` (format from the name).
 pub fn scene_at(path: &Path, fps: f64) -> Result<Scene> {
     let p = ImportParams {

@@ -38,6 +38,7 @@ pub mod summary;
 pub mod tune;
 pub mod upgrade;
 pub mod viewer;
+pub mod whom;
 
 pub use error::{Error, Result, create_dir};
 pub use observe::{Observer, Quiet};

@@ -197,6 +197,26 @@ pub fn preprocess(
     force: bool,
     obs: &dyn Observer,
 ) -> Result<Preprocessed> {
+    preprocess_grouped(inputs, &[], o, dir, force, obs)
+}
+
+/// [`preprocess`] with group files: the i-th of `groups` holds the groups of the i-th
+/// input (replacing a CSV's `group` column); inputs past the last have their own.
+pub fn preprocess_grouped(
+    inputs: &[PathBuf],
+    groups: &[PathBuf],
+    o: &PreprocessOptions,
+    dir: &Path,
+    force: bool,
+    obs: &dyn Observer,
+) -> Result<Preprocessed> {
+    if groups.len() > inputs.len() {
+        return Err(Error::param(
+            "--groups",
+            format!("at most one group file per input ({})", inputs.len()),
+            format!("{} group files", groups.len()),
+        ));
+    }
     crate::create_dir(dir)?;
     let _lock = crate::lock::DirLock::acquire(dir)?;
     let mut scenes = Vec::new();
@@ -218,10 +238,11 @@ pub fn preprocess(
         // The import's provenance needs the input's digest only.
         let format = resolve_format(input, &read)?;
         let digest = crowdfit_artifact::digest_file(input)?;
-        let prov = import_provenance(input, &read, format, digest, None)?;
+        let group_file = groups.get(i).map(PathBuf::as_path);
+        let prov = import_provenance(input, &read, format, digest, group_file)?;
         let done = stage::run::<SceneBody>("import", &out, prov, force, obs, || {
             obs.message(&format!("reading {}", input.display()));
-            let loaded = load_scene(input, &read, None)?;
+            let loaded = load_scene(input, &read, group_file)?;
             Ok(SceneBody {
                 scene: loaded.scene,
                 report: loaded.report,

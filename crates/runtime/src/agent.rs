@@ -40,6 +40,10 @@ pub(crate) struct Agent {
     /// Whether the agent has been evaluated on events since it joined (its first
     /// evaluation is staggered; later ones are not).
     pub evaluated: bool,
+    /// The host's group of the agent ([`crate::Fitter::set_group`]).
+    pub group: Option<u64>,
+    /// Its companion detector's clocks, by the other agent's id (sorted).
+    pub pairs: Vec<(u64, crowdfit_traj::PairClock)>,
 }
 
 /// A host sample: position, and heading if the host gives one.
@@ -135,6 +139,30 @@ pub(crate) struct Snapshot<'a> {
 }
 
 impl<'a> Snapshot<'a> {
+    /// The stimulus type agent `j` is to agent `i`: a companion when both are in one
+    /// group and the graph learned companions, else a person.
+    /// An agent in a host's group has its group's members as companions; one in none,
+    /// those the detector found (when it runs).
+    fn kind_of(&self, i: usize, j: usize) -> StimKind {
+        if !self.graph.companions {
+            return StimKind::Person;
+        }
+        let (a, b) = (&self.agents[i], &self.agents[j]);
+        let companion = match (a.group, &self.policy.detector) {
+            (Some(g), _) => b.group == Some(g),
+            (None, Some(d)) => a
+                .pairs
+                .binary_search_by_key(&b.id, |p| p.0)
+                .is_ok_and(|x| a.pairs[x].1.companions(d.need)),
+            (None, None) => false,
+        };
+        if companion {
+            StimKind::Companion
+        } else {
+            StimKind::Person
+        }
+    }
+
     /// The snapshot at `frame` of `agents`, of which `members` (ascending indices) are
     /// seen by others, their latest positions being `latest` (in the same order),
     /// indexed in a grid.
@@ -214,7 +242,7 @@ impl<'a> Snapshot<'a> {
             }
             let l = frame.local_from_world(self.latest[item as usize]);
             if p.region.contains(l) {
-                out.kinds.push(StimKind::Person);
+                out.kinds.push(self.kind_of(i, j as usize));
                 out.pos.push([l.x, l.y]);
                 // (No test reads a stimulus' tag: looking it up would touch every
                 // neighbour's state.)
@@ -255,7 +283,7 @@ impl<'a> Snapshot<'a> {
         s.near.retain(|&j| j as usize != i);
         let agents = s.near.iter().map(|&j| {
             (
-                StimKind::Person,
+                self.kind_of(i, j as usize),
                 Candidate::Person(History(&self.agents[j as usize])),
             )
         });

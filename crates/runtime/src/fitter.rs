@@ -45,6 +45,8 @@ pub struct Fitter {
     /// Weights and levels of detail set for agents not seen yet, applied at their first
     /// step.
     pub(crate) pending: BTreeMap<u64, Pending>,
+    /// The host's groups, by agent id ([`Fitter::set_group`]).
+    pub(crate) groups: BTreeMap<u64, u64>,
     pub(crate) clock: Clock,
     /// The last call's agents, sorted (kept for its buffer).
     pub(crate) input: Vec<AgentInput>,
@@ -251,6 +253,7 @@ impl Fitter {
             stats: DecisionStats::default(),
             history_len,
             pending: BTreeMap::new(),
+            groups: BTreeMap::new(),
             clock: Clock::default(),
             input: Vec::new(),
             members: Vec::new(),
@@ -364,6 +367,33 @@ impl Fitter {
             None => self.pending_for(id)?.detail = Some(detail),
         }
         Ok(())
+    }
+
+    /// Puts agent `id` in group `group` (`None`: in none), from the next graph frame on.
+    /// People of one group are each other's companions: where the graph's training knew
+    /// groups ([`Graph::companions`]), a companion is a stimulus type of its own, so an
+    /// agent talks with its companions as the training's people did, and with strangers
+    /// as they did. A group belongs to the id, present or not, until it is set again;
+    /// groups are numbers of the host's choosing.
+    pub fn set_group(&mut self, id: u64, group: Option<u64>) {
+        match group {
+            Some(g) => self.groups.insert(id, g),
+            None => self.groups.remove(&id),
+        };
+        if let Some(i) = self.index_of(id) {
+            let a = &mut self.agents[i];
+            if a.group != group {
+                a.group = group;
+                // What it saw was seen with other companions.
+                a.plan.sig = None;
+                a.plan.refresh = i64::MIN;
+            }
+        }
+    }
+
+    /// Agent `id`'s group ([`Fitter::set_group`]).
+    pub fn group(&self, id: u64) -> Option<u64> {
+        self.groups.get(&id).copied()
     }
 
     /// Agent `id`'s level of detail (`None` for an agent not present).

@@ -74,6 +74,10 @@ pub struct Graph {
     pub(crate) sources: Vec<Source>,
     /// Learned durations and start rates.
     pub(crate) timing: Timing,
+    /// Whether the training knew groups: some example had a companion (not stored; set
+    /// when the graph is built or loaded). Without, a host's companions are people.
+    #[serde(skip)]
+    pub(crate) companions: bool,
     /// [`Graph::digest`], computed once (not stored).
     #[serde(skip)]
     pub(crate) digest: DigestCache,
@@ -124,12 +128,62 @@ impl Body for GraphBody {
         // arrays); the position form of the similarity became the default (a graph keeps
         // the form it was built with). 9: the learned timing decided on events
         // (`TimingMode::Learned`); the clocked one of 7 and 8 is `TimingMode::Clocked`.
-        schema_version: 9,
+        // 10: companions, a third stimulus type (maps and query index per type).
+        schema_version: 10,
         remake: "crowdfit preprocess TRAIN.csv --out DIR",
     };
-    /// 7 and 8 decode unchanged (their learned timing is `TimingMode::Clocked`, the same
-    /// encoding) and are migrated on load ([`Graph::migrate`]).
-    const READS_OLDER: &'static [u32] = &[7, 8];
+    /// 8 and 9 decode in their own layout ([`GraphV9`]) and are migrated on load
+    /// ([`Graph::migrate`]).
+    const READS_OLDER: &'static [u32] = &[8, 9];
+}
+
+/// A graph of schema 8 or 9: two stimulus types, before companions.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub(crate) struct GraphV9 {
+    actions: ActionSet,
+    extract: ExtractParams,
+    fps: f64,
+    maps: crowdfit_maps::legacy::MapsV3,
+    cluster: ClusterParams,
+    topology: Topology,
+    nodes: Vec<Node>,
+    edges: Vec<crowdfit_cluster::legacy::ClusteredEdgeV8>,
+    params: GraphParams,
+    sources: Vec<Source>,
+    timing: Timing,
+}
+
+/// The `graph` artifact of schema 8 or 9.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub(crate) struct GraphBodyV9 {
+    graph: GraphV9,
+}
+
+impl GraphBodyV9 {
+    /// The graph in the current layout: the companion type empty in the maps, and the
+    /// query index rebuilt from the representatives (kept, with their weights and every
+    /// parameter, so the graph fits as the old runtime fitted it).
+    pub(crate) fn current(self) -> GraphBody {
+        let g = self.graph;
+        GraphBody {
+            graph: Graph {
+                actions: g.actions,
+                extract: g.extract,
+                fps: g.fps,
+                maps: g.maps.current(),
+                cluster: g.cluster,
+                topology: g.topology,
+                nodes: g.nodes,
+                edges: g.edges.into_iter().map(|e| e.current()).collect(),
+                params: g.params,
+                sources: g.sources,
+                timing: g.timing,
+                companions: false,
+                digest: DigestCache::default(),
+                table: TableCache::default(),
+            },
+        }
+    }
 }
 
 /// Builds the graph from the stages' outputs: the examples (for the timing model), the
@@ -189,9 +243,11 @@ pub fn build_graph(
         params,
         sources: clusters.sources,
         timing,
+        companions: false,
         digest: DigestCache::default(),
         table: TableCache::default(),
-    })
+    }
+    .with_companions())
 }
 
 /// Reusable buffers of [`Graph::edge_scores`].
@@ -363,7 +419,10 @@ impl Graph {
     pub fn load_artifact(
         path: &Path,
     ) -> Result<(crowdfit_artifact::Artifact<GraphBody>, u32), Error> {
-        let (mut a, version) = crowdfit_artifact::read_versioned::<GraphBody>(path)?;
+        let (mut a, version) =
+            crowdfit_artifact::read_upgrading::<GraphBody, GraphBodyV9>(path, |old, _| {
+                old.current()
+            })?;
         a.body.graph = a
             .body
             .graph
@@ -376,10 +435,11 @@ impl Graph {
     /// checks as [`Graph::load`] (header, schema version, checksum), and the same
     /// migration of the previous schema version.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, Error> {
-        let (a, version) = crowdfit_artifact::decode_versioned::<GraphBody>(
+        let (a, version) = crowdfit_artifact::decode_upgrading::<GraphBody, GraphBodyV9>(
             Path::new("<graph bytes>"),
             bytes,
             crowdfit_artifact::DEFAULT_SIZE_LIMIT,
+            |old, _| old.current(),
         )?;
         a.body.graph.migrate(version).checked("<graph bytes>")
     }
@@ -392,20 +452,35 @@ impl Graph {
         })
     }
 
-    /// A graph decoded from schema `version` brought to the current one. 7 → 8: the
-    /// query's box trees are rebuilt from the representatives, in the new leaf layout
-    /// (the representatives, weights and every parameter are kept, so the migrated graph
-    /// fits exactly as the old runtime fitted the old file). 8 → 9 changes nothing: its
-    /// learned timing decodes as `TimingMode::Clocked`, the decision it was made with.
-    pub fn migrate(mut self, version: u32) -> Self {
-        if version < 8 {
-            for e in &mut self.edges {
-                if let crowdfit_cluster::EdgeScore::Clustered(c) = &mut e.score {
-                    c.index = crowdfit_cluster::EdgeIndex::build(&c.reps);
-                }
-            }
-        }
+    /// A graph decoded from schema `version` brought to the current one. 8 and 9 decode
+    /// in their own layout and come up as they are read: the companion type is empty, and
+    /// the query's box trees are rebuilt from the representatives (the representatives,
+    /// weights and every parameter are kept, so the migrated graph fits exactly as the
+    /// old runtime fitted the old file). A learned timing of 8 decodes as
+    /// `TimingMode::Clocked`, the decision it was made with.
+    pub fn migrate(self, version: u32) -> Self {
+        // 8 and 9 were brought to the current layout as they were decoded
+        // (`GraphBodyV9::current`); nothing else changed.
+        let _ = version;
+        self.with_companions()
+    }
+
+    /// The graph with [`Graph::companions`] set from its maps.
+    fn with_companions(mut self) -> Self {
+        let c = crowdfit_extract::StimKind::Companion.index();
+        self.companions = self
+            .maps
+            .per_action
+            .iter()
+            .any(|a| a.share_with_kind[c] > 0.0);
         self
+    }
+
+    /// Whether the training knew groups (some example had a companion in its region): a
+    /// host's groups ([`crate::Fitter::set_group`]) then make companions a stimulus type
+    /// of their own; otherwise companions count as people, as the training saw them.
+    pub fn companions(&self) -> bool {
+        self.companions
     }
 
     /// The graph if its parts agree (every length and index the fitter relies on), else

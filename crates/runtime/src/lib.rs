@@ -37,6 +37,7 @@
 
 mod agent;
 pub mod build;
+mod companions;
 mod decide;
 mod error;
 mod events;
@@ -57,7 +58,7 @@ mod timing;
 
 pub use crowdfit_cluster::Source;
 pub use crowdfit_maps::{Locomotion, STANDING_MPS};
-pub use crowdfit_traj::{ActionSet, Vec2};
+pub use crowdfit_traj::{ActionSet, DetectorParams, Vec2};
 pub use decide::DecisionStats;
 pub use error::{Error, InputError};
 pub use explanation::{Candidate, EVIDENCE, Evidence, Explanation, Verdict};

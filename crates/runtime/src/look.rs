@@ -32,7 +32,7 @@ struct Region {
 pub(crate) struct Checker {
     regions: Vec<Region>,
     /// Per constrained action (in `actions`' order): its kinds with a region, as bits
-    /// (1 person, 2 POI).
+    /// (1 person, 2 POI, 4 companion).
     needs: Vec<(u16, u8)>,
 }
 
@@ -87,9 +87,10 @@ impl Checker {
         let (mut people, mut poi) = (0usize, false);
         for i in 0..cfg.stimuli() {
             let kind = cfg.kinds[i];
-            match kind {
-                StimKind::Person => people += 1,
-                StimKind::Poi => poi = true,
+            if kind.is_person() {
+                people += 1;
+            } else {
+                poi = true;
             }
             let p = cfg.stim_at_t(i);
             for (r, reg) in self.regions.iter().enumerate() {
@@ -121,7 +122,7 @@ impl Checker {
                     continue;
                 }
                 let h = hit_at(r);
-                if kind == StimKind::Person && h {
+                if kind.is_person() && h {
                     companion = true;
                 }
                 ok &= h;

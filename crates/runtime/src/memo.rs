@@ -151,11 +151,10 @@ pub(crate) fn canonical(q: &Quant, key: &[i32], n: usize, tags: bool, out: &mut 
     };
     line(out, [0.0, 0.0], subject_motion, subject_tag);
     for s in key[i..].chunks_exact(6) {
-        let kind = if s[0] == StimKind::Poi as i32 {
-            StimKind::Poi
-        } else {
-            StimKind::Person
-        };
+        let kind = StimKind::ALL
+            .into_iter()
+            .find(|k| *k as i32 == s[0])
+            .unwrap_or(StimKind::Person);
         let (d, a) = if s[1] == 0 {
             (0.5 * q.near_m, 0.0)
         } else {

@@ -74,6 +74,11 @@ pub struct FitterParams {
     /// under the learned timing on events, the exact query on a clock (so graphs of
     /// schema 8 and before fit as they did).
     pub kernel_query: Option<KernelQuery>,
+    /// Companions inferred from motion for agents the host put in no group
+    /// ([`crate::Fitter::set_group`]), with these parameters; `None`: never inferred (an
+    /// agent without a group then has no companions). Only graphs whose training knew
+    /// groups use companions ([`crate::Graph::companions`]).
+    pub infer_companions: Option<crowdfit_traj::DetectorParams>,
     /// Score with the exhaustive reference instead of the fast query (same results,
     /// slower; for benchmarks): set through `build::with_exhaustive_query`.
     pub(crate) exhaustive: bool,
@@ -90,6 +95,7 @@ impl Default for FitterParams {
             max_catch_up_s: MAX_CATCH_UP_S,
             refresh_s: REFRESH_S,
             kernel_query: None,
+            infer_companions: Some(crowdfit_traj::DetectorParams::default()),
             exhaustive: false,
         }
     }
@@ -106,6 +112,12 @@ impl FitterParams {
     /// timing on events (> 0, finite).
     pub fn with_refresh(mut self, seconds: f64) -> Self {
         self.refresh_s = seconds;
+        self
+    }
+
+    /// Inferring companions with `p` for agents in no group (`None`: never).
+    pub fn with_infer_companions(mut self, p: Option<crowdfit_traj::DetectorParams>) -> Self {
+        self.infer_companions = p;
         self
     }
 
@@ -167,6 +179,9 @@ pub(crate) struct Policy {
     pub rates: crate::timing::Rates,
     /// The constrained actions' start circles, for the look on events.
     pub checker: crate::look::Checker,
+    /// The companion detector, where the graph uses companions and the parameters infer
+    /// them.
+    pub detector: Option<crate::companions::Detector>,
 }
 
 impl Policy {
@@ -177,6 +192,10 @@ impl Policy {
         let constrained: Vec<u16> = (0..n as u16)
             .filter(|&k| graph.maps.constrained(k))
             .collect();
+        let detector = params
+            .infer_companions
+            .filter(|_| graph.companions)
+            .map(|p| crate::companions::Detector::of(p, graph.fps));
         Self {
             params,
             weights: vec![1.0; n],
@@ -185,6 +204,7 @@ impl Policy {
             generation: 0,
             refresh_frames,
             checker: crate::look::Checker::of(&graph.maps, &constrained),
+            detector,
             rates: crate::timing::Rates::of(&graph.timing),
         }
     }

@@ -36,6 +36,8 @@ pub struct SnapshotBody {
     pub(crate) pending: Vec<(u64, Vec<f64>, Option<DetailState>)>,
     pub(crate) tick: Option<i64>,
     pub(crate) time: Option<f64>,
+    /// The host's groups, by agent id.
+    pub(crate) groups: Vec<(u64, u64)>,
 }
 
 impl Body for SnapshotBody {
@@ -43,8 +45,9 @@ impl Body for SnapshotBody {
         magic: *b"CFFS",
         name: "fitter snapshot",
         // 2: the agents' plans of the learned timing on events, levels of detail, the
-        // refresh and kernel settings; one list of agents with their stage.
-        schema_version: 2,
+        // refresh and kernel settings; one list of agents with their stage. 3: the host's
+        // groups.
+        schema_version: 3,
         remake: "Fitter::snapshot() of the running fitter",
     };
 }
@@ -62,6 +65,7 @@ pub(crate) struct ParamsState {
     pub refresh_s: f64,
     /// 0 the default, 1 exact, 2 the table.
     pub kernel_query: u8,
+    pub infer_companions: Option<crowdfit_traj::DetectorParams>,
 }
 
 impl ParamsState {
@@ -85,6 +89,7 @@ impl ParamsState {
                 Some(KernelQuery::Exact) => 1,
                 Some(KernelQuery::Table) => 2,
             },
+            infer_companions: p.infer_companions,
         }
     }
 
@@ -111,6 +116,10 @@ impl ParamsState {
             2 => Some(KernelQuery::Table),
             k => return Err(format!("unknown kernel query {k}")),
         };
+        if let Some(d) = &self.infer_companions {
+            d.validate()?;
+        }
+        p.infer_companions = self.infer_companions;
         Ok(p)
     }
 }
@@ -207,6 +216,8 @@ pub(crate) struct AgentState {
     plan: PlanState,
     detail: DetailState,
     evaluated: bool,
+    /// The companion detector's clocks (other agent's id, frames), sorted by id.
+    pairs: Vec<(u64, u32)>,
 }
 
 /// An agent's [`Plan`].
@@ -279,6 +290,7 @@ impl AgentState {
             plan: PlanState::of(&a.plan),
             detail: DetailState::of(a.detail),
             evaluated: a.evaluated,
+            pairs: a.pairs.iter().map(|(id, c)| (*id, c.0)).collect(),
         }
     }
 
@@ -298,6 +310,9 @@ impl AgentState {
                 "agent {id}: a history of {} samples",
                 self.pos.len()
             ));
+        }
+        if !self.pairs.windows(2).all(|w| w[0].0 < w[1].0) {
+            return Err(format!("agent {id}: companion clocks out of order"));
         }
         let action_ok = |a: u16| usize::from(a) < actions;
         if !action_ok(self.action)
@@ -354,6 +369,13 @@ impl AgentState {
             look_every: look_every(detail, fps).map_err(|e| format!("agent {id}: {e}"))?,
             evaluated: self.evaluated,
             plan,
+            // Set from the snapshot's groups once every agent is read.
+            group: None,
+            pairs: self
+                .pairs
+                .iter()
+                .map(|&(id, c)| (id, crowdfit_traj::PairClock(c)))
+                .collect(),
         };
         let host = Host {
             latest: self.host,
@@ -415,6 +437,7 @@ impl Fitter {
                 .collect(),
             tick: self.clock.tick,
             time: self.clock.time,
+            groups: self.groups.iter().map(|(id, g)| (*id, *g)).collect(),
         };
         crowdfit_artifact::encode(&crowdfit_artifact::Artifact {
             provenance: crowdfit_artifact::Provenance::new("fitter snapshot"),
@@ -501,6 +524,10 @@ impl Fitter {
         for (id, weights, detail) in b.pending {
             let detail = detail.map(DetailState::detail).transpose().map_err(bad)?;
             f.pending.insert(id, Pending { weights, detail });
+        }
+        f.groups = b.groups.into_iter().collect();
+        for a in &mut f.agents {
+            a.group = f.groups.get(&a.id).copied();
         }
         if b.time.is_some_and(|t| !t.is_finite()) {
             return Err(bad("a clock that is not finite".to_owned()));

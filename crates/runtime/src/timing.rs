@@ -100,25 +100,27 @@ impl TimingParams {
     }
 }
 
-/// Coarse configurations: people in the region (0, 1, 2 or more) × a POI there or not ×
-/// a companion or not (a person inside the start region of an action that needs one, as
-/// the validity maps learned it: someone to talk to).
+/// Coarse configurations: people in the region (0, 1, 2 or more, companions or not) × a
+/// POI there or not × a companion or not (a person inside the start region of an action
+/// that needs one, as the validity maps learned it: someone to talk to; with groups, the
+/// maps say whether that must be a member of one's group).
 pub const COARSE: usize = 12;
 
 /// The coarse configuration of `c`.
 pub fn coarse_of(c: &Config, maps: &Maps) -> usize {
-    let people = c.kinds.iter().filter(|k| **k == StimKind::Person).count();
+    let people = c.kinds.iter().filter(|k| k.is_person()).count();
     let poi = c.kinds.contains(&StimKind::Poi);
     let companion = people > 0
         && maps.per_action.iter().any(|am| {
-            am.validity[StimKind::Person.index()]
-                .as_ref()
-                .is_some_and(|circles| {
-                    (0..c.stimuli()).any(|i| {
-                        c.kinds[i] == StimKind::Person
-                            && circles.iter().any(|cl| cl.contains(c.stim_at_t(i)))
+            StimKind::ALL.iter().any(|&kind| {
+                kind.is_person()
+                    && am.validity[kind.index()].as_ref().is_some_and(|circles| {
+                        (0..c.stimuli()).any(|i| {
+                            c.kinds[i] == kind
+                                && circles.iter().any(|cl| cl.contains(c.stim_at_t(i)))
+                        })
                     })
-                })
+            })
         });
     coarse_code(people, poi, companion)
 }

@@ -2,7 +2,9 @@
 //!
 //! See `docs/formats.md`. `id` is a string, `kind` is `person` or `poi` (a POI has one
 //! row; its frame is ignored), `x,y` are metres, `action` an action name with the empty
-//! string meaning `none`. Extra columns are ignored on read. Rows may come in any order.
+//! string meaning `none`. An optional `group` column names the group a person walks in
+//! (the same name on every row of that person, empty for none). Other extra columns are
+//! ignored on read. Rows may come in any order.
 
 use std::collections::BTreeMap;
 use std::collections::btree_map::Entry;
@@ -100,6 +102,9 @@ fn read_csv_from<R: std::io::Read>(
             })?;
     }
     let width = col.iter().max().map_or(0, |m| m + 1);
+    let group_col = headers.iter().position(|h| h == "group");
+    // Per group name, its members; per person, the group it named and on which line.
+    let mut group_of: BTreeMap<String, (String, u64)> = BTreeMap::new();
 
     let mut actions = ActionSet::new();
     let mut people: BTreeMap<String, Vec<PersonRow>> = BTreeMap::new();
@@ -156,6 +161,26 @@ fn read_csv_from<R: std::io::Read>(
                         )
                     })?;
                 let tag = actions.intern(field(5));
+                let group = group_col.and_then(|c| record.get(c)).unwrap_or("");
+                match group_of.entry(id.to_owned()) {
+                    Entry::Vacant(v) => {
+                        v.insert((group.to_owned(), line));
+                    }
+                    Entry::Occupied(o) => {
+                        if o.get().0 != group {
+                            return Err(Error::Malformed {
+                                path: p(),
+                                line,
+                                message: format!(
+                                    "person {id} is in group {:?} here but in {:?} on line {}: a person walks in one group",
+                                    group,
+                                    o.get().0,
+                                    o.get().1
+                                ),
+                            });
+                        }
+                    }
+                }
                 people.entry(id.to_owned()).or_default().push(PersonRow {
                     frame,
                     pos: Vec2::new(x, y),
@@ -238,6 +263,22 @@ fn read_csv_from<R: std::io::Read>(
         .into_iter()
         .map(|(id, (pos, _))| Poi { id, pos })
         .collect();
+    // The group column, by the tracks (and pieces) of each named group's members.
+    let mut named: BTreeMap<&str, Vec<String>> = BTreeMap::new();
+    for t in &scene.people {
+        // A piece `ID~k` the reader split off is in its row id's group.
+        let mut base = t.id.as_str();
+        while !group_of.contains_key(base) {
+            match base.rsplit_once('~') {
+                Some((b, _)) => base = b,
+                None => break,
+            }
+        }
+        if let Some((g, _)) = group_of.get(base).filter(|(g, _)| !g.is_empty()) {
+            named.entry(g.as_str()).or_default().push(t.id.clone());
+        }
+    }
+    scene.groups = named.into_values().filter(|m| m.len() >= 2).collect();
     scene.canonicalize();
     Ok((scene, report))
 }
@@ -258,6 +299,13 @@ pub fn write_csv_string(
     if targets.is_some() {
         header.push("target");
     }
+    // Groups as a column, named g1, g2, … in the scene's (canonical) group order.
+    let groups = scene.group_index();
+    let group_names: Vec<String> = (1..=scene.groups.len()).map(|g| format!("g{g}")).collect();
+    let with_groups = !scene.groups.is_empty();
+    if with_groups {
+        header.push("group");
+    }
     w.write_record(&header).map_err(|e| enc(&e))?;
     let first = scene.frame_range().0.to_string();
     for poi in &scene.pois {
@@ -270,6 +318,9 @@ pub fn write_csv_string(
             String::new(),
         ];
         if targets.is_some() {
+            row.push(String::new());
+        }
+        if with_groups {
             row.push(String::new());
         }
         w.write_record(&row).map_err(|e| enc(&e))?;
@@ -299,6 +350,13 @@ pub fn write_csv_string(
                     .and_then(|v| v.get(i))
                     .and_then(|o| o.as_deref())
                     .unwrap_or(""),
+            );
+        }
+        if with_groups {
+            row.push(
+                groups
+                    .get(t.id.as_str())
+                    .map_or("", |&g| group_names[g].as_str()),
             );
         }
         w.write_record(&row).map_err(|e| enc(&e))?;

@@ -12,6 +12,7 @@
 //! This crate must not know about examples, maps, graphs or any later stage.
 
 mod actions;
+pub mod companions;
 mod error;
 pub mod grid;
 pub mod heading;
@@ -39,6 +40,7 @@ mod vadere;
 mod vsp;
 
 pub use actions::{ActionSet, NONE, PAPER_ACTIONS};
+pub use companions::{DetectorParams, PairClock, PairScore};
 pub use error::Error;
 pub use grid::{Grid, NEIGHBOUR_CELL_M};
 pub use heading::{HeadingParams, LocalFrame};

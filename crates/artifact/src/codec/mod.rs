@@ -352,7 +352,48 @@ pub fn read_versioned<T: Body>(path: &Path) -> Result<(Artifact<T>, u32), Error>
     decode_versioned(path, &bytes, DEFAULT_SIZE_LIMIT)
 }
 
+/// [`decode_versioned`] for a kind whose older versions have another layout: a payload of
+/// a version in [`Body::READS_OLDER`] decodes as `Artifact<O>` (the old layout) and
+/// `upgrade` brings its body up to `T`; the current version decodes as `T`.
+pub fn decode_upgrading<T: Body, O: DeserializeOwned>(
+    path: &Path,
+    bytes: &[u8],
+    limit: u64,
+    upgrade: impl FnOnce(O, u32) -> T,
+) -> Result<(Artifact<T>, u32), Error> {
+    let (header, payload) = checked_payload_of::<T>(path, bytes, limit, T::READS_OLDER)?;
+    let version = header.schema_version;
+    if version == T::KIND.schema_version {
+        return Ok((decode_payload(path, payload)?, version));
+    }
+    let old: Artifact<O> = decode_payload_as::<T, O>(path, payload)?;
+    Ok((
+        Artifact {
+            provenance: old.provenance,
+            body: upgrade(old.body, version),
+        },
+        version,
+    ))
+}
+
+/// [`read`] through [`decode_upgrading`].
+pub fn read_upgrading<T: Body, O: DeserializeOwned>(
+    path: &Path,
+    upgrade: impl FnOnce(O, u32) -> T,
+) -> Result<(Artifact<T>, u32), Error> {
+    let bytes = read_bytes_of::<T>(path, DEFAULT_SIZE_LIMIT, T::READS_OLDER)?;
+    decode_upgrading(path, &bytes, DEFAULT_SIZE_LIMIT, upgrade)
+}
+
 fn decode_payload<T: Body>(path: &Path, payload: &[u8]) -> Result<Artifact<T>, Error> {
+    decode_payload_as::<T, T>(path, payload)
+}
+
+/// Decodes a payload of kind `T` as `Artifact<O>` (`O` is `T`, or an older layout of it).
+fn decode_payload_as<T: Body, O: DeserializeOwned>(
+    path: &Path,
+    payload: &[u8],
+) -> Result<Artifact<O>, Error> {
     let kind = T::KIND;
     let decode_err = |message: String| Error::Decode {
         path: path.to_path_buf(),
@@ -360,7 +401,7 @@ fn decode_payload<T: Body>(path: &Path, payload: &[u8]) -> Result<Artifact<T>, E
         message,
         remake: kind.remake,
     };
-    let (artifact, used): (Artifact<T>, usize) =
+    let (artifact, used): (Artifact<O>, usize) =
         bincode::serde::decode_from_slice(payload, bincode_config())
             .map_err(|e| decode_err(e.to_string()))?;
     if used != payload.len() {
