@@ -54,7 +54,7 @@ def _to_text(df: pd.DataFrame) -> str:
     if missing:
         raise CrowdfitError(
             f"the DataFrame lacks the column(s) {', '.join(missing)}; "
-            "crowdfit needs frame, id, x, y (and optionally kind, action, target)"
+            "crowdfit needs frame, id, x, y (and optionally kind, action, target, group)"
         )
     out = pd.DataFrame(
         {
@@ -75,6 +75,8 @@ def _to_text(df: pd.DataFrame) -> str:
             raise CrowdfitError(f"column {c} must be numeric, found {out[c].dtype}")
     if "target" in df.columns:
         out["target"] = df["target"].fillna("").astype(str)
+    if "group" in df.columns:
+        out["group"] = df["group"].fillna("").astype(str)
     return out.to_csv(index=False)
 
 
@@ -82,7 +84,7 @@ def _from_text(text: str) -> pd.DataFrame:
     """Annotated CSV text as a DataFrame (action "none" for no action)."""
     df = pd.read_csv(
         io.StringIO(text),
-        dtype={"id": str, "kind": str, "action": str, "target": str},
+        dtype={"id": str, "kind": str, "action": str, "target": str, "group": str},
         keep_default_na=False,
     )
     df["action"] = df["action"].replace("", "none")
@@ -330,6 +332,17 @@ class Fitter:
         if ids.ndim != 1:
             raise CrowdfitError(f"ids must have shape (N,), got {ids.shape}")
         self._inner.set_detail(ids, str(level), float(every_s))
+
+    def set_group(self, ids: Any, group: Optional[int]) -> None:
+        """Puts these agents (an id or an array of ids) in one group, a number of the
+        host's choosing (``None``: in none). Members of a group are each other's
+        companions: where the graph's training knew groups, agents talk with companions
+        as its people did. Agents in no group get companions inferred from how they walk
+        (docs/runtime.md, "Groups and companions")."""
+        ids = np.atleast_1d(np.ascontiguousarray(ids, dtype=np.int64))
+        if ids.ndim != 1:
+            raise CrowdfitError(f"ids must have shape (N,), got {ids.shape}")
+        self._inner.set_group(ids, None if group is None else int(group))
 
     @property
     def time(self) -> Optional[float]:

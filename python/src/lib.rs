@@ -534,6 +534,18 @@ impl Fitter {
         Ok(())
     }
 
+    /// set_group(ids, group): puts these agents in one group (a number of the host's
+    /// choosing; None: in none). Members of a group are each other's companions; agents in
+    /// no group get companions inferred from how they walk.
+    #[pyo3(signature = (ids, group))]
+    fn set_group(&mut self, ids: PyReadonlyArray1<'_, i64>, group: Option<i64>) -> PyResult<()> {
+        let group = group.map(id_u64).transpose()?;
+        for &id in ids.as_slice()? {
+            self.inner.set_group(id_u64(id)?, group);
+        }
+        Ok(())
+    }
+
     /// The host time of the last call, in seconds (None before the first).
     #[getter]
     fn time(&self) -> Option<f64> {

@@ -211,6 +211,28 @@ def test_set_detail_off_keeps_tags_going_and_refuses_bad_levels(graph):
         crowdfit.Fitter(graph, refresh_s=0.0)
 
 
+def test_set_group_makes_companions_and_talk_goes_to_them(graph, train):
+    # The training's parties come through as its group column, so the graph learned
+    # companions; the pairs of the ring are groups, and every talk is toward the partner.
+    assert "group" in train.columns and (train.group != "").any()
+    f = crowdfit.Fitter(graph, seed=5)
+    ids, _ = ring(12, 0.0)
+    for k in range(0, 12, 2):
+        f.set_group(ids[k : k + 2], k)
+    talk = 0
+    for k in range(1500):
+        ids, pos = ring(12, k * 0.04)
+        s = f.advance(0.04, ids, pos)
+        for a, t, kind, name in zip(ids, s.targets, s.target_kinds, s.actions):
+            if name.startswith("talk"):
+                talk += 1
+                assert kind == 1 and t == (a ^ 1), (a, t, kind, name)
+    assert talk > 0
+    f.set_group(ids[:2], None)
+    with pytest.raises(crowdfit.CrowdfitError):
+        f.set_group(np.array([-1]), 3)
+
+
 def test_bad_input_raises_clear_errors(graph, tmp_path):
     f = crowdfit.Fitter(graph)
     ids, pos = ring(4, 0.0)

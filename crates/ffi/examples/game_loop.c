@@ -39,7 +39,10 @@ int main(int argc, char **argv) {
     if (!check(cf_fitter_new(graph, &params, &fitter), "cf_fitter_new")) return 1;
     /* The fitter keeps its own share of the graph; names stay valid while `graph` lives. */
 
-    /* Two friends walking east side by side, a stranger walking west, a shop window. */
+    /* Two friends walking east side by side, a stranger walking west, a shop window.
+       The friends are one group: each other's companions, whom they may talk with. */
+    if (!check(cf_fitter_set_group(fitter, 1, 7), "cf_fitter_set_group")) return 1;
+    if (!check(cf_fitter_set_group(fitter, 2, 7), "cf_fitter_set_group")) return 1;
     CfPoi window = {100, 10.0, 4.0};
     CfAgent agents[3];
     double t = 0.0;

@@ -57,6 +57,11 @@
 #define CF_EVENT_ENDED 2
 
 /**
+ * `group` for [`cf_fitter_set_group`]: in no group.
+ */
+#define CF_NO_GROUP UINT64_MAX
+
+/**
  * What a call returns.
  */
 typedef enum CfStatus {
@@ -548,6 +553,19 @@ enum CfStatus cf_fitter_set_detail(struct CfFitter *fitter,
                                    uint64_t agent,
                                    uint32_t level,
                                    double every_s);
+
+/**
+ * Puts agent `agent` in group `group` (a number of the host's choosing;
+ * `CF_NO_GROUP`: in none), from the next graph frame on, present or not. People of one
+ * group are each other's companions: where the graph's training knew groups, an agent
+ * talks with companions as the training's people did, and with strangers as they did.
+ * Agents in no group get companions inferred from how they walk (`docs/runtime.md`,
+ * "Groups and companions").
+ *
+ * # Safety
+ * `fitter` is a live handle.
+ */
+enum CfStatus cf_fitter_set_group(struct CfFitter *fitter, uint64_t agent, uint64_t group);
 
 /**
  * Sets W_none (from the next decision).

@@ -982,6 +982,33 @@ pub unsafe extern "C" fn cf_fitter_set_detail(
     })
 }
 
+/// `group` for [`cf_fitter_set_group`]: in no group.
+pub const CF_NO_GROUP: u64 = u64::MAX;
+
+/// Puts agent `agent` in group `group` (a number of the host's choosing;
+/// `CF_NO_GROUP`: in none), from the next graph frame on, present or not. People of one
+/// group are each other's companions: where the graph's training knew groups, an agent
+/// talks with companions as the training's people did, and with strangers as they did.
+/// Agents in no group get companions inferred from how they walk (`docs/runtime.md`,
+/// "Groups and companions").
+///
+/// # Safety
+/// `fitter` is a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cf_fitter_set_group(
+    fitter: *mut CfFitter,
+    agent: u64,
+    group: u64,
+) -> CfStatus {
+    guard(|| {
+        // SAFETY: forwarded from this function's contract.
+        let h = unsafe { get_mut(fitter, "fitter") }?;
+        h.fitter
+            .set_group(agent, (group != CF_NO_GROUP).then_some(group));
+        Ok(())
+    })
+}
+
 /// Sets W_none (from the next decision).
 ///
 /// # Safety

@@ -331,6 +331,24 @@ fn abi_run(g: *mut CfGraph, at: Option<i64>) -> String {
     // SAFETY: live handles and valid buffers throughout.
     unsafe {
         assert_eq!(cf_fitter_new(g, std::ptr::null(), &mut f), CfStatus::Ok);
+        // The host knows every other group (agent ids are track indices + 1); the
+        // others' companions are inferred. A restore keeps both.
+        let index: std::collections::HashMap<&str, u64> = crowd
+            .scene
+            .people
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (t.id.as_str(), i as u64 + 1))
+            .collect();
+        for (g, members) in crowd.scene.groups.iter().enumerate().step_by(2) {
+            for m in members {
+                assert_eq!(
+                    cf_fitter_set_group(f, index[m.as_str()], g as u64),
+                    CfStatus::Ok
+                );
+            }
+        }
+        assert_eq!(cf_fitter_set_group(f, 1, CF_NO_GROUP), CfStatus::Ok);
         for frame in 0..1000i64 {
             let agents: Vec<CfAgent> = crowd
                 .scene

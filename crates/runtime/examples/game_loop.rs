@@ -21,6 +21,9 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
     let graph = Arc::new(Graph::from_bytes(&std::fs::read(&path)?)?);
     let mut fitter = Fitter::new(graph.clone(), FitterParams::default().with_seed(7))?;
     // Two friends walking east side by side, a stranger walking west, a shop window.
+    // The friends are one group: each other's companions, whom they may talk with.
+    fitter.set_group(1, Some(7));
+    fitter.set_group(2, Some(7));
     let window = [PoiInput {
         id: 100,
         pos: Vec2::new(10.0, 4.0),

@@ -31,23 +31,22 @@ fn fit(graph: &std::path::Path, out: &std::path::Path) -> Vec<u8> {
 
 #[test]
 fn graphs_of_the_previous_schemas_fit_as_the_crowdfits_that_made_them() {
-    let dir = scratch("compat-v7");
+    let dir = scratch("compat-v8");
+    // Schema 8 (31df734) fitted the bytes schema 7 (d39ee1d) fitted, with its clocked
+    // learned timing; schema 9 (2f7557d) decided on events.
     let expected = std::fs::read(fixture("fit-v7-seed3.csv")).unwrap();
-    let got = fit(&fixture("tiny-v7.bin"), &dir.join("fit.csv"));
-    assert!(
-        got == expected,
-        "the migrated schema-7 graph fits other tags than d39ee1d did"
-    );
-    // Schema 8 (31df734, the same training) fitted the same bytes with its clocked
-    // learned timing.
     let got = fit(&fixture("tiny-v8.bin"), &dir.join("fit8.csv"));
     assert!(
         got == expected,
         "the migrated schema-8 graph fits other tags than 31df734 did"
     );
-    // Today's graph of the same training decides on events: other tags.
-    let today = fit(&fixture("tiny-v9.bin"), &dir.join("fit9.csv"));
-    assert!(today != expected);
+    let expected9 = std::fs::read(fixture("fit-v9-seed3.csv")).unwrap();
+    let got = fit(&fixture("tiny-v9.bin"), &dir.join("fit9.csv"));
+    assert!(
+        got == expected9,
+        "the migrated schema-9 graph fits other tags than 2f7557d did"
+    );
+    assert!(expected9 != expected);
 }
 
 #[test]
@@ -56,15 +55,15 @@ fn upgrade_rewrites_an_old_graph_in_the_current_schema() {
     let up = dir.join("up.bin");
     let o = crowdfit(&[
         "upgrade",
-        fixture("tiny-v7.bin").to_str().unwrap(),
+        fixture("tiny-v8.bin").to_str().unwrap(),
         "--out",
         up.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("from schema 7 to 9"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("from schema 8 to 10"), "{}", stderr(&o));
     let header = std::fs::read(&up).unwrap();
     assert_eq!(&header[0..4], b"CFGR");
-    assert_eq!(u32::from_le_bytes(header[8..12].try_into().unwrap()), 9);
+    assert_eq!(u32::from_le_bytes(header[8..12].try_into().unwrap()), 10);
     let expected = std::fs::read(fixture("fit-v7-seed3.csv")).unwrap();
     assert!(fit(&up, &dir.join("fit.csv")) == expected);
     // The upgraded file is current: upgrading it again says so.
@@ -75,7 +74,7 @@ fn upgrade_rewrites_an_old_graph_in_the_current_schema() {
         "--out",
         again.to_str().unwrap(),
     ]);
-    assert!(o.status.success() && stderr(&o).contains("already schema 9"));
+    assert!(o.status.success() && stderr(&o).contains("already schema 10"));
     // Over itself, or from a file that is no graph: refused, nothing written.
     let o = crowdfit(&[
         "upgrade",

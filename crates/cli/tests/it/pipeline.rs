@@ -103,7 +103,7 @@ fn preprocess_is_make_style_and_fit_is_deterministic() {
     let three = fit(&p("shuffled.csv"), &p("fit3.csv"), "2");
     assert_eq!(one, three, "row order changed the output");
     let out = String::from_utf8(one).unwrap();
-    assert!(out.starts_with("frame,id,kind,x,y,action,target\n"));
+    assert!(out.starts_with("frame,id,kind,x,y,action,target"));
     // The fitted file evaluates against itself with zero distance.
     let o = crowdfit(&[
         "eval",
@@ -120,16 +120,30 @@ fn preprocess_is_make_style_and_fit_is_deterministic() {
     assert_eq!(text.matches("file,action").count(), 1, "{text}");
     let fit2: Vec<&str> = text.lines().filter(|l| l.starts_with("fit2,")).collect();
     assert!(!fit2.is_empty(), "{text}");
-    // TV, length error, thin air, instance ratio and context TV of a copy.
+    // TV, length error, instance ratio and context TV of a copy; its thin air is the
+    // fitted file's own, the same on every row.
+    let cells = |l: &str| l.split(',').map(str::to_owned).collect::<Vec<_>>();
+    let thin = cells(fit2[0])[7].clone();
+    assert!(thin.parse::<f64>().is_ok(), "{text}");
     assert!(
-        fit2.iter()
-            .all(|l| l.contains(",0.000000,0.000000,0.000000,1.000000,0.000000,")),
+        fit2.iter().all(|l| {
+            let c = cells(l);
+            c[5] == "0.000000"
+                && c[6] == "0.000000"
+                && c[7] == thin
+                && c[8] == "1.000000"
+                && c[9] == "0.000000"
+        }),
         "{text}"
     );
+    // The truth's rows have no scores against itself.
+    let truth: Vec<&str> = text.lines().filter(|l| l.starts_with("truth,")).collect();
     assert!(
-        text.lines()
-            .filter(|l| l.starts_with("fit1,"))
-            .all(|l| l.contains(",,,,,,"))
+        !truth.is_empty()
+            && truth
+                .iter()
+                .all(|l| cells(l)[5..10].iter().all(String::is_empty)),
+        "{text}"
     );
 }
 

@@ -1,4 +1,4 @@
-//! The graph of today's schema, committed (`fixtures/graphs/tiny-v9.bin`): it still loads,
+//! The graph of today's schema, committed (`fixtures/graphs/tiny-v10.bin`): it still loads,
 //! and decoding and re-encoding it gives its bytes back, so a change to any type inside a
 //! graph without a schema bump fails here (`fixtures/graphs/README.md`).
 
@@ -40,14 +40,16 @@ fn todays_graph_fixture_loads_and_its_bytes_round_trip() {
 
 #[test]
 fn the_previous_schemas_load_migrated_and_older_or_newer_ones_are_refused() {
-    let now = Graph::from_bytes(&std::fs::read(fixture("tiny-v9.bin")).unwrap()).unwrap();
+    let now = Graph::from_bytes(&std::fs::read(fixture("tiny-v10.bin")).unwrap()).unwrap();
     assert_eq!(now.params().timing.mode, TimingMode::Learned);
-    for old_version in [7u32, 8] {
+    for (old_version, mode) in [(8u32, TimingMode::Clocked), (9, TimingMode::Learned)] {
         let old = std::fs::read(fixture(&format!("tiny-v{old_version}.bin"))).unwrap();
-        let g = Graph::from_bytes(&old).expect("schemas 7 and 8 are read and migrated");
+        let g = Graph::from_bytes(&old).expect("schemas 8 and 9 are read and migrated");
         assert_eq!(g.actions(), now.actions());
-        // Their learned timing is the one they were made with: decided on a clock.
-        assert_eq!(g.params().timing.mode, TimingMode::Clocked);
+        // Their learned timing is the one they were made with (8: on a clock); their
+        // training had no groups.
+        assert_eq!(g.params().timing.mode, mode);
+        assert!(!g.companions());
         // The migrated graph is the one an upgrade writes: it re-encodes in the current
         // schema and loads again without migrating.
         let bytes = encode(&Artifact {
@@ -55,13 +57,21 @@ fn the_previous_schemas_load_migrated_and_older_or_newer_ones_are_refused() {
             body: GraphBody { graph: g },
         })
         .unwrap();
-        assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 9);
+        assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 10);
         assert!(Graph::from_bytes(&bytes).is_ok());
-        for v in [6u32, 10] {
+        for v in [7u32, 11] {
             let mut b = old.clone();
             b[8..12].copy_from_slice(&v.to_le_bytes());
             let e = Graph::from_bytes(&b).unwrap_err().to_string();
             assert!(e.contains("schema version"), "{v}: {e}");
         }
     }
+    // Schema 7 is two behind the one before: refused, naming what remakes it.
+    let e = Graph::from_bytes(&std::fs::read(fixture("tiny-v7.bin")).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("schema version 7") && e.contains("preprocess"),
+        "{e}"
+    );
 }

@@ -15,6 +15,7 @@ use crowdfit_traj::Scene;
 mod api;
 mod compat;
 mod detail;
+mod groups;
 mod host;
 
 pub(crate) fn graph() -> Arc<Graph> {
