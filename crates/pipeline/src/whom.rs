@@ -127,6 +127,42 @@ impl Whom {
     }
 }
 
+/// Groups inferred from motion ([`crowdfit_traj::companions::infer_pairs`]): the
+/// connected components of the companion pairs, by track id, each sorted, in canonical
+/// order.
+pub fn inferred_groups(s: &Scene, p: &crowdfit_traj::DetectorParams) -> Vec<Vec<String>> {
+    let pairs = crowdfit_traj::companions::infer_pairs(s, p);
+    let mut parent: Vec<usize> = (0..s.people.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for &(a, b) in &pairs {
+        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+        if ra != rb {
+            parent[ra.max(rb)] = ra.min(rb);
+        }
+    }
+    let mut by_root: BTreeMap<usize, Vec<String>> = BTreeMap::new();
+    for i in 0..s.people.len() {
+        let r = root(&mut parent, i);
+        by_root.entry(r).or_default().push(s.people[i].id.clone());
+    }
+    let mut out: Vec<Vec<String>> = by_root
+        .into_values()
+        .filter(|g| g.len() >= 2)
+        .map(|mut g| {
+            g.sort();
+            g
+        })
+        .collect();
+    out.sort();
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -174,40 +210,4 @@ mod tests {
         s.groups.clear();
         assert_eq!(Whom::of(&s, Some(&targets)).own_share(), None);
     }
-}
-
-/// Groups inferred from motion ([`crowdfit_traj::companions::infer_pairs`]): the
-/// connected components of the companion pairs, by track id, each sorted, in canonical
-/// order.
-pub fn inferred_groups(s: &Scene, p: &crowdfit_traj::DetectorParams) -> Vec<Vec<String>> {
-    let pairs = crowdfit_traj::companions::infer_pairs(s, p);
-    let mut parent: Vec<usize> = (0..s.people.len()).collect();
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
-    for &(a, b) in &pairs {
-        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
-        if ra != rb {
-            parent[ra.max(rb)] = ra.min(rb);
-        }
-    }
-    let mut by_root: BTreeMap<usize, Vec<String>> = BTreeMap::new();
-    for i in 0..s.people.len() {
-        let r = root(&mut parent, i);
-        by_root.entry(r).or_default().push(s.people[i].id.clone());
-    }
-    let mut out: Vec<Vec<String>> = by_root
-        .into_values()
-        .filter(|g| g.len() >= 2)
-        .map(|mut g| {
-            g.sort();
-            g
-        })
-        .collect();
-    out.sort();
-    out
 }

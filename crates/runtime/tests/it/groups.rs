@@ -61,10 +61,11 @@ fn talk(groups_given: bool, infer: bool) -> (u64, u64) {
                 continue;
             }
             frames += 1;
-            if let Some(TargetId::Agent(o)) = t.target {
-                if group_of.get(id).is_some() && group_of.get(id) == group_of.get(&o) {
-                    own += 1;
-                }
+            if let Some(TargetId::Agent(o)) = t.target
+                && group_of.contains_key(id)
+                && group_of.get(id) == group_of.get(&o)
+            {
+                own += 1;
             }
         }
     }
