@@ -34,6 +34,12 @@ pub struct Args {
     /// Companions after this long together, seconds.
     #[arg(long, default_value_t = DetectorParams::default().together_s)]
     pub together_s: f64,
+    /// Velocities are measured over this many seconds.
+    #[arg(long, default_value_t = DetectorParams::default().velocity_s)]
+    pub velocity_s: f64,
+    /// Below this speed, m/s, a person stands: a pair's clock then holds.
+    #[arg(long, default_value_t = DetectorParams::default().moving_mps)]
+    pub moving_mps: f64,
     /// Frames per second of a CSV input.
     #[arg(long, default_value_t = 25.0)]
     pub fps: f64,
@@ -49,6 +55,8 @@ pub fn run(a: Args) -> Result<()> {
         near_m: a.near_m,
         speed_diff_mps: a.speed_diff_mps,
         together_s: a.together_s,
+        velocity_s: a.velocity_s,
+        moving_mps: a.moving_mps,
         ..DetectorParams::default()
     };
     p.validate().map_err(anyhow::Error::msg)?;

@@ -17,6 +17,8 @@ pub struct Measured {
     /// Directed frames (talk, point, look left/right) and those with nothing there.
     pub directed_frames: u64,
     pub thin_air_frames: u64,
+    /// The same per directed action: (name, directed frames, thin-air frames).
+    pub thin_by_action: Vec<(String, u64, u64)>,
     /// Person-frames per stimulus context and action (`crate::context`).
     pub contexts: ContextFrames,
     /// Whom the talk is toward (`crate::whom`), by the scene's groups.
@@ -27,12 +29,15 @@ impl Measured {
     /// Measures `s`; `targets` (per track and frame, what each action is directed at, as
     /// the `target` column holds it) make the thin-air test check the named target.
     pub fn of(label: &str, s: &Scene, targets: Option<&Targets>) -> Self {
-        let (directed_frames, thin_air_frames) = thin_air(s, targets);
+        let thin_by_action = thin_air_by_action(s, targets);
+        let directed_frames = thin_by_action.iter().map(|x| x.1).sum();
+        let thin_air_frames = thin_by_action.iter().map(|x| x.2).sum();
         Self {
             label: label.to_owned(),
             stats: s.action_stats(),
             directed_frames,
             thin_air_frames,
+            thin_by_action,
             contexts: ContextFrames::of(s),
             whom: Whom::of(s, targets),
         }
@@ -71,6 +76,7 @@ impl Measured {
         let mut instances = vec![0u64; actions.len()];
         let mut frames = vec![0u64; actions.len()];
         let (mut directed_frames, mut thin_air_frames) = (0, 0);
+        let mut thin_by_action: Vec<(String, u64, u64)> = Vec::new();
         for m in parts {
             for (i, n) in m.stats.actions.names().iter().enumerate() {
                 let j = actions.intern(n) as usize;
@@ -79,6 +85,18 @@ impl Measured {
             }
             directed_frames += m.directed_frames;
             thin_air_frames += m.thin_air_frames;
+            for (n, d, t) in &m.thin_by_action {
+                match thin_by_action
+                    .iter_mut()
+                    .find(|x: &&mut (String, u64, u64)| &x.0 == n)
+                {
+                    Some(x) => {
+                        x.1 += d;
+                        x.2 += t;
+                    }
+                    None => thin_by_action.push((n.clone(), *d, *t)),
+                }
+            }
         }
         Self {
             label: label.to_owned(),
@@ -89,6 +107,7 @@ impl Measured {
             },
             directed_frames,
             thin_air_frames,
+            thin_by_action,
             contexts: ContextFrames::pooled(parts.iter().map(|m| &m.contexts)),
             whom: parts.iter().fold(Whom::default(), |a, m| a.plus(&m.whom)),
         }
@@ -124,13 +143,13 @@ fn needs(name: &str) -> Option<(bool, f64)> {
     }
 }
 
-/// The talking region on one side: |x| in [0.2, 1.75], |y| <= 1.5 (a person there can be
+/// The talking region on one side: |x| in [0.2, 2.5], |y| <= 1.75 (a person there can be
 /// talked to); the viewing region for POIs: the region of influence on that side.
 fn on_side(l: Vec2, side: f64, person: bool) -> bool {
     let sx = l.x * side;
     let in_ellipse = (l.x / 1.75).powi(2) + (l.y / 3.5).powi(2) <= 1.0;
     if person {
-        (0.2..=1.75).contains(&sx) && l.y.abs() <= 1.5
+        (0.2..=2.5).contains(&sx) && l.y.abs() <= 1.75
     } else {
         in_ellipse && sx > 0.2
     }
@@ -142,6 +161,14 @@ fn on_side(l: Vec2, side: f64, person: bool) -> bool {
 /// with the centred heading of the recorded path ([`HeadingParams::centred_track`]), not
 /// the fitter's causal heading nor its validity maps, so the test is independent of both.
 pub fn thin_air(s: &Scene, targets: Option<&Targets>) -> (u64, u64) {
+    thin_air_by_action(s, targets)
+        .iter()
+        .fold((0, 0), |(d, t), x| (d + x.1, t + x.2))
+}
+
+/// [`thin_air`] per directed action: (name, directed frames, thin-air frames), in action
+/// id order, for the actions with directed frames.
+pub fn thin_air_by_action(s: &Scene, targets: Option<&Targets>) -> Vec<(String, u64, u64)> {
     let hp = HeadingParams::default();
     let need: Vec<Option<(bool, f64)>> = (0..s.actions.len() as u16)
         .map(|a| needs(s.actions.name(a)))
@@ -160,7 +187,8 @@ pub fn thin_air(s: &Scene, targets: Option<&Targets>) -> (u64, u64) {
             o.index_of(f).map(|j| o.positions[j])
         })
     };
-    let (mut directed, mut thin) = (0, 0);
+    let mut directed = vec![0u64; s.actions.len()];
+    let mut thin = vec![0u64; s.actions.len()];
     for (ti, t) in s.people.iter().enumerate() {
         let heads = hp.centred_track(&t.positions, s.fps);
         for (k, &tag) in t.tags.iter().enumerate() {
@@ -170,7 +198,7 @@ pub fn thin_air(s: &Scene, targets: Option<&Targets>) -> (u64, u64) {
             let Some((person, side)) = need[tag as usize] else {
                 continue;
             };
-            directed += 1;
+            directed[tag as usize] += 1;
             let f = t.start_frame + k as i64;
             let frame = LocalFrame::new(t.positions[k], heads[k]);
             let named = targets
@@ -198,11 +226,14 @@ pub fn thin_air(s: &Scene, targets: Option<&Targets>) -> (u64, u64) {
                     .any(|p| on_side(frame.local_from_world(p.pos), side, false)),
             };
             if !found {
-                thin += 1;
+                thin[tag as usize] += 1;
             }
         }
     }
-    (directed, thin)
+    (0..s.actions.len())
+        .filter(|&a| directed[a] > 0)
+        .map(|a| (s.actions.name(a as u16).to_owned(), directed[a], thin[a]))
+        .collect()
 }
 
 /// The actions of a table: the truth's, then any only the fitted have, paper order first.
@@ -480,6 +511,11 @@ pub struct Summary {
     /// Mean of `length_errors`.
     pub mean_length_error: f64,
     pub thin_air_rate: f64,
+    /// The fitted thin-air rate over the truth's, on the actions the truth directs (at
+    /// most half of its frames of the action are thin air; an action the truth never
+    /// does counts as directed), at least 0: the thin air a fit adds.
+    #[serde(default)]
+    pub thin_air_excess: f64,
     pub instance_ratio: f64,
     /// Per action with at least [`MIN_INSTANCES_FOR_LENGTH`] true instances: |fitted mean
     /// length − true| / true (1 when the fitted file never does the action).
@@ -532,6 +568,7 @@ pub fn summary(truth: &Measured, fitted: &Measured, names: &[String]) -> Summary
         tv_distance: tv,
         mean_length_error: mle,
         thin_air_rate: fitted.thin_air_rate(),
+        thin_air_excess: thin_air_excess(truth, fitted),
         instance_ratio: if ti == 0 {
             0.0
         } else {
@@ -541,6 +578,26 @@ pub fn summary(truth: &Measured, fitted: &Measured, names: &[String]) -> Summary
         context: context_summary(&truth.contexts, &fitted.contexts),
         whom: fitted.whom,
     }
+}
+
+/// [`Summary::thin_air_excess`].
+fn thin_air_excess(truth: &Measured, fitted: &Measured) -> f64 {
+    let directed = |name: &str| {
+        truth
+            .thin_by_action
+            .iter()
+            .find(|x| x.0 == name)
+            .is_none_or(|x| 2 * x.2 <= x.1)
+    };
+    let rate = |m: &Measured| {
+        let (d, t) = m
+            .thin_by_action
+            .iter()
+            .filter(|x| directed(&x.0))
+            .fold((0u64, 0u64), |(d, t), x| (d + x.1, t + x.2));
+        if d == 0 { 0.0 } else { t as f64 / d as f64 }
+    };
+    (rate(fitted) - rate(truth)).max(0.0)
 }
 
 #[cfg(test)]

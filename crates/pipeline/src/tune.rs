@@ -275,7 +275,7 @@ pub fn objective(s: &Summary) -> f64 {
     s.tv_distance / TV_SCALE
         + s.context.tv / CONTEXT_SCALE
         + s.mean_length_error / LENGTH_SCALE
-        + s.thin_air_rate / THIN_AIR_SCALE
+        + s.thin_air_excess / THIN_AIR_SCALE
         + s.instance_ratio.max(1e-3).ln().abs() / RATIO_SCALE
 }
 

@@ -4,33 +4,10 @@
 //! for a while are each other's companions ([`crowdfit_traj::companions`], the same rule
 //! `crowdfit companions` measures against human groups).
 
-use crowdfit_traj::{DetectorParams, PairClock, Vec2};
+use crowdfit_traj::{PairClock, Vec2};
 
 use crate::agent::{Agent, Snapshot};
-
-/// The detector of a fitter, in graph frames.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Detector {
-    pub p: DetectorParams,
-    /// Graph frames between two looks.
-    pub every: u32,
-    /// Frames together that make companions.
-    pub need: u32,
-    /// Frames velocities are measured over.
-    pub window: usize,
-}
-
-impl Detector {
-    /// The detector of `p` at `fps`.
-    pub fn of(p: DetectorParams, fps: f64) -> Self {
-        Self {
-            p,
-            every: p.every_frames(fps),
-            need: p.need_frames(fps),
-            window: p.velocity_frames(fps),
-        }
-    }
-}
+use crate::params::Detector;
 
 /// An agent's velocity over the last `w` frames of its history (zero without one).
 fn velocity(a: &Agent, w: usize, fps: f64) -> Vec2 {

@@ -181,7 +181,7 @@ pub(crate) struct Policy {
     pub checker: crate::look::Checker,
     /// The companion detector, where the graph uses companions and the parameters infer
     /// them.
-    pub detector: Option<crate::companions::Detector>,
+    pub detector: Option<Detector>,
 }
 
 impl Policy {
@@ -195,7 +195,7 @@ impl Policy {
         let detector = params
             .infer_companions
             .filter(|_| graph.companions)
-            .map(|p| crate::companions::Detector::of(p, graph.fps));
+            .map(|p| Detector::of(p, graph.fps));
         Self {
             params,
             weights: vec![1.0; n],
@@ -220,5 +220,29 @@ impl Policy {
             1.0
         };
         g * own * none
+    }
+}
+
+/// The detector of a fitter, in graph frames.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Detector {
+    pub p: crowdfit_traj::DetectorParams,
+    /// Graph frames between two looks.
+    pub every: u32,
+    /// Frames together that make companions.
+    pub need: u32,
+    /// Frames velocities are measured over.
+    pub window: usize,
+}
+
+impl Detector {
+    /// The detector of `p` at `fps`.
+    pub fn of(p: crowdfit_traj::DetectorParams, fps: f64) -> Self {
+        Self {
+            p,
+            every: p.every_frames(fps),
+            need: p.need_frames(fps),
+            window: p.velocity_frames(fps),
+        }
     }
 }

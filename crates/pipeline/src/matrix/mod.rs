@@ -190,8 +190,10 @@ impl Default for MatrixOptions {
 /// - `clocked`: the default graph's timing model decided on a clock, every Δ frames, with
 ///   the exact query (`--timing clocked`: the default of graph schema 8 and before);
 /// - `exact`: the default graph on events with the exact query instead of the evidence
-///   table (`fit --kernel exact`).
-pub const COLUMNS: [&str; 8] = [
+///   table (`fit --kernel exact`);
+/// - `inferred`: the default graph fitted without the test scene's groups, its
+///   companions inferred from motion (the same as `default` on a row without groups).
+pub const COLUMNS: [&str; 9] = [
     "default",
     "tuned",
     "paper",
@@ -200,6 +202,7 @@ pub const COLUMNS: [&str; 8] = [
     "random-vm",
     "clocked",
     "exact",
+    "inferred",
 ];
 
 /// One column's figures, one per fitter seed.
@@ -260,6 +263,9 @@ pub struct Row {
     /// Whether the default graph's validity regions hold the true tags of the training
     /// and the test scene ([`travel`]).
     pub travel: Vec<Travel>,
+    /// Whom the true talk of the test scene is toward, and the training's.
+    pub truth_whom: crate::whom::Whom,
+    pub train_whom: crate::whom::Whom,
 }
 
 impl Row {
@@ -430,7 +436,13 @@ fn run_row(
             Method::Graph,
             Some(KernelQuery::Exact),
         ),
+        (default_graph.clone(), Method::Graph, None),
     ];
+    // The test scene as a host without groups sees it (its groups stay the measure).
+    let bare = Scene {
+        groups: Vec::new(),
+        ..test.0.clone()
+    };
     let jobs: Vec<(usize, usize)> = (0..COLUMNS.len())
         .flat_map(|c| (0..o.fit_seeds.len()).map(move |k| (c, k)))
         .collect();
@@ -443,7 +455,15 @@ fn run_row(
                 .with_seed(o.fit_seeds[k])
                 .with_method(*m);
             params.kernel_query = *kq;
-            let (s, t) = fit_scene(g.clone(), &test.0, params, &[], &Quiet)?;
+            let hidden = COLUMNS[c] == "inferred";
+            let (mut s, t) = fit_scene(
+                g.clone(),
+                if hidden { &bare } else { &test.0 },
+                params,
+                &[],
+                &Quiet,
+            )?;
+            s.groups.clone_from(&test.0.groups);
             if k == 0 {
                 write_csv(&rd.join(format!("fit-{}.csv", COLUMNS[c])), &s, Some(&t))?;
             }
@@ -487,6 +507,8 @@ fn run_row(
             .map(|x| (x.candidate.clone(), x.score()))
             .collect(),
         travel,
+        truth_whom: truth.whom,
+        train_whom: train_tags.whom,
     })
 }
 

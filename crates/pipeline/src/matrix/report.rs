@@ -301,6 +301,7 @@ impl MatrixReport {
                 );
             }
         }
+        self.whom_table(&mut s);
         for (n, why) in &self.skipped {
             let _ = writeln!(s, "\nSkipped: {n} ({why}).");
         }
@@ -318,6 +319,70 @@ impl MatrixReport {
         s
     }
 
+    /// *Whom*, on the rows whose test scene has groups: the share of talk frames toward
+    /// the talker's own group, by people in no group, and answered (the one talked to
+    /// talking back), for the truth, the training tags, and the default graph with the
+    /// groups given and inferred (means ± sd over the seeds).
+    fn whom_table(&self, s: &mut String) {
+        let rows: Vec<&Row> = self.rows.iter().filter(|r| r.truth_whom.grouped).collect();
+        if rows.is_empty() {
+            return;
+        }
+        let _ = writeln!(
+            s,
+            "\n*Whom*: of the talk frames, the share toward the talker's own group, by people in \
+             no group, and answered (%), by the test scene's human groups; `default` is given \
+             them, `inferred` infers companions from motion.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| row | source | talk frames | toward own group % | by no group % | answered % |"
+        );
+        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|");
+        let pct = |x: Option<f64>| x.map_or("-".to_owned(), |v| format!("{:.1}", 100.0 * v));
+        let cell = |x: &Seeds, f: fn(&crate::whom::Whom) -> Option<f64>| {
+            let v: Vec<f64> = x.runs.iter().filter_map(|r| f(&r.whom)).collect();
+            if v.is_empty() {
+                return "-".to_owned();
+            }
+            let n = v.len() as f64;
+            let m = v.iter().sum::<f64>() / n;
+            let sd = if v.len() > 1 {
+                (v.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+            } else {
+                0.0
+            };
+            format!("{:.1} ± {:.1}", 100.0 * m, 100.0 * sd)
+        };
+        for r in rows {
+            for (k, (name, w)) in [("truth", &r.truth_whom), ("training tags", &r.train_whom)]
+                .into_iter()
+                .enumerate()
+            {
+                let _ = writeln!(
+                    s,
+                    "| {} | {name} | {} | {} | {} | {} |",
+                    if k == 0 { r.name.as_str() } else { "" },
+                    w.talk_frames,
+                    pct(w.own_share()),
+                    pct(w.no_group_share()),
+                    pct(w.reciprocity())
+                );
+            }
+            for c in ["default", "inferred", "clocked", "random-vm"] {
+                let x = r.column(c);
+                let frames = x.mean(|v| v.whom.talk_frames as f64);
+                let _ = writeln!(
+                    s,
+                    "| | {c} | {frames:.0} | {} | {} | {} |",
+                    cell(x, crate::whom::Whom::own_share),
+                    cell(x, crate::whom::Whom::no_group_share),
+                    cell(x, crate::whom::Whom::reciprocity)
+                );
+            }
+        }
+    }
+
     /// One CSV line per matrix row, column and fitter seed.
     pub fn to_csv(&self) -> String {
         let mut s = String::from("row,column,seed");
@@ -327,7 +392,7 @@ impl MatrixReport {
         for k in CONTEXT_KEYS {
             let _ = write!(s, ",frames_{k},truth_none_{k}_pct,none_{k}_pct");
         }
-        s.push('\n');
+        s.push_str(",talk_frames,own_group_talk,no_group_talk,reciprocity\n");
         for r in &self.rows {
             for (c, x) in COLUMNS.iter().zip(&r.results) {
                 for (seed, run) in self.fit_seeds.iter().zip(&x.runs) {
@@ -344,7 +409,15 @@ impl MatrixReport {
                             100.0 * row.none_fitted
                         );
                     }
-                    s.push('\n');
+                    let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.6}"));
+                    let _ = writeln!(
+                        s,
+                        ",{},{},{},{}",
+                        run.whom.talk_frames,
+                        opt(run.whom.own_share()),
+                        opt(run.whom.no_group_share()),
+                        opt(run.whom.reciprocity())
+                    );
                 }
             }
         }
