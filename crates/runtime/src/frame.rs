@@ -237,8 +237,34 @@ impl Fitter {
             record,
             &mut self.latest,
         );
+        // The companion detector looks every few frames, at the positions just recorded;
+        // this frame's decisions and tests see the companions it finds.
+        if let Some(d) = self
+            .policy
+            .detector
+            .filter(|d| k.rem_euclid(i64::from(d.every)) == 0)
+        {
+            let looks: Vec<Vec<(u64, crowdfit_traj::PairClock)>> = {
+                let snap = Snapshot::at(
+                    &self.graph,
+                    &self.policy,
+                    &self.agents,
+                    &members,
+                    &self.pois,
+                    k,
+                    &self.latest,
+                );
+                let mut near = Vec::new();
+                members
+                    .iter()
+                    .map(|&i| crate::companions::look(&snap, i as usize, &d, &mut near))
+                    .collect()
+            };
+            for (&i, pairs) in members.iter().zip(looks) {
+                self.agents[i as usize].pairs = pairs;
+            }
+        }
         let mut outcomes = std::mem::take(&mut self.outcomes);
-        let pair_looks: Vec<Vec<(u64, crowdfit_traj::PairClock)>>;
         {
             let snap = Snapshot::at(
                 &self.graph,
@@ -252,18 +278,6 @@ impl Fitter {
             let due = |a: &Agent| {
                 a.frames_present > u64::from(snap.graph.extract.history_frames)
                     && (k + i64::from(a.phase)).rem_euclid(i64::from(de)) == 0
-            };
-            // The companion detector looks every few frames; what it finds is taken in
-            // after this frame's decisions.
-            pair_looks = match &self.policy.detector {
-                Some(d) if k.rem_euclid(i64::from(d.every)) == 0 => {
-                    let mut near = Vec::new();
-                    members
-                        .iter()
-                        .map(|&i| crate::companions::look(&snap, i as usize, d, &mut near))
-                        .collect()
-                }
-                _ => Vec::new(),
             };
             let hot = &self.hot;
             let one = |j: usize, s: &mut Scratch| -> Outcome {
@@ -290,9 +304,6 @@ impl Fitter {
                         .nth(1)
                         .is_some());
             run_all(work.len(), one, parallel, &mut outcomes);
-        }
-        for (&i, pairs) in members.iter().zip(pair_looks) {
-            self.agents[i as usize].pairs = pairs;
         }
         // Each agent takes its outcome (threads share it, as above); the outcome keeps
         // what the agent did before, for the events.
