@@ -46,6 +46,41 @@ pub fn attach_groups(scene: &mut Scene, groups: &[Vec<String>], report: &mut Imp
     scene.canonicalize();
 }
 
+/// Groups from each person's group name (`group_of`: person id → group name, as a
+/// format stores it): by track id, a person's pieces (`ID~2`, ...) in its group, groups
+/// of fewer than two dropped. The caller canonicalises the scene.
+pub(crate) fn groups_from_names(
+    scene: &Scene,
+    group_of: &std::collections::HashMap<String, String>,
+) -> Vec<Vec<String>> {
+    let mut named: std::collections::BTreeMap<&str, Vec<String>> = Default::default();
+    for t in &scene.people {
+        let mut base = t.id.as_str();
+        while !group_of.contains_key(base) {
+            match base.rsplit_once('~') {
+                Some((b, _)) => base = b,
+                None => break,
+            }
+        }
+        if let Some(g) = group_of.get(base).filter(|g| !g.is_empty()) {
+            named.entry(g.as_str()).or_default().push(t.id.clone());
+        }
+    }
+    named.into_values().filter(|m| m.len() >= 2).collect()
+}
+
+/// Each grouped track's group name, `g1`, `g2`, … in the scene's group order (what the
+/// writers store).
+pub(crate) fn group_names(scene: &Scene) -> std::collections::HashMap<&str, String> {
+    let mut out = std::collections::HashMap::new();
+    for (g, members) in scene.groups.iter().enumerate() {
+        for m in members {
+            out.insert(m.as_str(), format!("g{}", g + 1));
+        }
+    }
+    out
+}
+
 /// The ids of the track `id` and of its pieces (`id~2`, ...).
 fn tracks_named(scene: &Scene, id: &str) -> Vec<String> {
     let prefix = format!("{id}~");

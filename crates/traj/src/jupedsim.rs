@@ -2,7 +2,7 @@
 //! writes them): `trajectory_data(frame, id, pos_x, pos_y, ori_x, ori_y)`, `metadata`
 //! (`version`, `fps`, the bounds) and `geometry(hash, wkt)` with `frame_data(frame,
 //! geometry_hash)`. crowdfit writes the same tables, which JuPedSim and PedPy read, and
-//! adds `crowdfit_people(id, name)`, `crowdfit_actions(frame, id, action, target)` and
+//! adds `crowdfit_people(id, name)`, `crowdfit_groups(id, grp)`, `crowdfit_actions(frame, id, action, target)` and
 //! `crowdfit_pois(name, x, y)`, which they ignore; reading a file crowdfit wrote gives its
 //! names, actions and POIs back.
 
@@ -135,6 +135,19 @@ pub fn read_jupedsim(path: &Path, opts: JupedsimOptions) -> Result<(Scene, Impor
             names.insert(id, n);
         }
     }
+    let mut group_ids: HashMap<i64, String> = HashMap::new();
+    if table("crowdfit_groups") {
+        let mut st = db
+            .prepare("SELECT id, grp FROM crowdfit_groups")
+            .map_err(|e| sql_err(path, "crowdfit_groups", &e))?;
+        let rows = st
+            .query_map([], |r| Ok((r.get::<_, i64>(0)?, r.get::<_, String>(1)?)))
+            .map_err(|e| sql_err(path, "crowdfit_groups", &e))?;
+        for r in rows {
+            let (id, g) = r.map_err(|e| sql_err(path, "crowdfit_groups", &e))?;
+            group_ids.insert(id, g);
+        }
+    }
     let mut acts: HashMap<(i64, i64), String> = HashMap::new();
     if table("crowdfit_actions") {
         let mut st = db
@@ -254,6 +267,16 @@ pub fn read_jupedsim(path: &Path, opts: JupedsimOptions) -> Result<(Scene, Impor
         &mut report,
     )?;
     scene.pois = pois;
+    let group_of: HashMap<String, String> = group_ids
+        .iter()
+        .map(|(id, g)| {
+            (
+                names.get(id).cloned().unwrap_or_else(|| id.to_string()),
+                g.clone(),
+            )
+        })
+        .collect();
+    scene.groups = crate::groups::groups_from_names(&scene, &group_of);
     scene.canonicalize();
     Ok((scene, report))
 }
@@ -315,7 +338,8 @@ fn write_db(
          CREATE TABLE crowdfit_people(id INTEGER NOT NULL PRIMARY KEY, name TEXT NOT NULL);
          CREATE TABLE crowdfit_actions(frame INTEGER NOT NULL, id INTEGER NOT NULL, \
            action TEXT NOT NULL, target TEXT);
-         CREATE TABLE crowdfit_pois(name TEXT NOT NULL, x REAL NOT NULL, y REAL NOT NULL);",
+         CREATE TABLE crowdfit_pois(name TEXT NOT NULL, x REAL NOT NULL, y REAL NOT NULL);
+         CREATE TABLE crowdfit_groups(id INTEGER NOT NULL PRIMARY KEY, grp TEXT NOT NULL);",
     )?;
     let ids = crate::trajnet::numeric_ids(scene);
     // Bounds of everything, a metre around, as the walkable area's rectangle.
@@ -356,8 +380,13 @@ fn write_db(
         let mut tr = tx.prepare("INSERT INTO trajectory_data VALUES (?1, ?2, ?3, ?4, ?5, ?6)")?;
         let mut ac = tx.prepare("INSERT INTO crowdfit_actions VALUES (?1, ?2, ?3, ?4)")?;
         let mut pe = tx.prepare("INSERT INTO crowdfit_people VALUES (?1, ?2)")?;
+        let mut gr = tx.prepare("INSERT INTO crowdfit_groups VALUES (?1, ?2)")?;
+        let groups = crate::groups::group_names(scene);
         for (i, t) in scene.people.iter().enumerate() {
             pe.execute(params![ids[i], t.id])?;
+            if let Some(g) = groups.get(t.id.as_str()) {
+                gr.execute(params![ids[i], g])?;
+            }
             let mut ori = Vec2::new(1.0, 0.0);
             for k in 0..t.len() {
                 let f = t.start_frame + k as i64;
@@ -426,11 +455,17 @@ mod tests {
             id: "shop".into(),
             pos: Vec2::new(2.0, 3.0),
         });
+        // Two more walking together, a group.
+        s.people.push(walker("ann", 0, 10));
+        s.people.push(walker("bo", 0, 10));
+        s.groups = vec![vec!["ann".into(), "bo".into()]];
+        s.canonicalize();
         write_jupedsim(&path, &s, None).unwrap();
         let (back, rep) = read_jupedsim(&path, JupedsimOptions::default()).unwrap();
-        assert_eq!(rep.rows, 50);
-        assert_eq!(back.people.len(), 1);
-        let t = &back.people[0];
+        assert_eq!(rep.rows, 70);
+        assert_eq!(back.people.len(), 3);
+        assert_eq!(back.groups, s.groups);
+        let t = back.people.iter().find(|t| t.id == "walker").unwrap();
         assert_eq!((t.id.as_str(), t.start_frame, t.len()), ("walker", 3, 50));
         assert!((t.positions[10].x - 0.5).abs() < 1e-9);
         assert_eq!(back.actions.name(t.tags[30]), "phone");

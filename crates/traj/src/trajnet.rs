@@ -2,8 +2,8 @@
 //! "tag"}}` or `{"track": {"f", "p", "x", "y"}}`. Frames are video frames; a scene's
 //! `fps` is the annotation rate (2.5 in TrajNet++), so the video rate is the usual frame
 //! step times it. crowdfit writes one scene line per person, with the person's crowdfit
-//! id in `name`, and its actions in each track line's `action` and `target` (fields
-//! TrajNet++ tools ignore). `docs/formats.md` says what is kept and lost.
+//! id in `name` and its group in `group`, and its actions in each track line's `action`
+//! and `target` (fields TrajNet++ tools ignore). `docs/formats.md` says what is kept and lost.
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::Path;
@@ -64,6 +64,7 @@ pub fn read_trajnet_str(
     type Row = (f64, Vec2, u64, Option<String>);
     let mut rows: BTreeMap<i64, Vec<Row>> = BTreeMap::new();
     let mut names: HashMap<i64, String> = HashMap::new();
+    let mut groups: HashMap<i64, String> = HashMap::new();
     let mut rates: Vec<f64> = Vec::new();
     for (i, raw) in text.split('\n').enumerate() {
         let line = i as u64 + 1;
@@ -85,6 +86,12 @@ pub fn read_trajnet_str(
                 s.get("name").and_then(Value::as_str),
             ) {
                 names.insert(p, n.to_owned());
+            }
+            if let (Some(p), Some(g)) = (
+                s.get("p").and_then(Value::as_i64),
+                s.get("group").and_then(Value::as_str),
+            ) {
+                groups.insert(p, g.to_owned());
             }
             continue;
         }
@@ -173,6 +180,15 @@ pub fn read_trajnet_str(
         }
     };
     let mut samples: Samples = BTreeMap::new();
+    let group_of: HashMap<String, String> = groups
+        .iter()
+        .map(|(p, g)| {
+            (
+                names.get(p).cloned().unwrap_or_else(|| p.to_string()),
+                g.clone(),
+            )
+        })
+        .collect();
     for (p, list) in rows {
         let id = names.get(&p).cloned().unwrap_or_else(|| p.to_string());
         samples.insert(
@@ -199,6 +215,9 @@ pub fn read_trajnet_str(
         opts.max_gap_s,
         &mut report,
     )?;
+    let mut scene = scene;
+    scene.groups = crate::groups::groups_from_names(&scene, &group_of);
+    scene.canonicalize();
     Ok((scene, report))
 }
 
@@ -229,9 +248,10 @@ pub(crate) fn numeric_ids(scene: &Scene) -> Vec<i64> {
 /// `targets` are given) on the frames that have one.
 pub fn write_trajnet_string(scene: &Scene, targets: Option<&[Vec<Option<String>>]>) -> String {
     let ids = numeric_ids(scene);
+    let groups = crate::groups::group_names(scene);
     let mut out = String::new();
     for (i, t) in scene.people.iter().enumerate() {
-        let line = json!({"scene": {
+        let mut line = json!({"scene": {
             "id": i,
             "p": ids[i],
             "s": t.start_frame,
@@ -240,6 +260,9 @@ pub fn write_trajnet_string(scene: &Scene, targets: Option<&[Vec<Option<String>>
             "tag": 0,
             "name": t.id,
         }});
+        if let Some(g) = groups.get(t.id.as_str()) {
+            line["scene"]["group"] = json!(g);
+        }
         out.push_str(&line.to_string());
         out.push('\n');
     }
@@ -297,6 +320,30 @@ mod tests {
         let t = &s.people[0];
         assert_eq!((t.id.as_str(), t.start_frame, t.len()), ("7", 780, 21));
         assert!((t.positions[5].x - 1.2).abs() < 1e-9);
+    }
+
+    #[test]
+    fn groups_round_trip_through_the_scene_lines() {
+        let mut s = Scene::new("t", 25.0);
+        for id in ["ann", "bo", "cy"] {
+            s.people.push(crate::Track {
+                id: id.into(),
+                start_frame: 0,
+                positions: (0..30).map(|k| Vec2::new(0.04 * k as f64, 0.0)).collect(),
+                tags: vec![NONE; 30],
+                gaze_deg: None,
+            });
+        }
+        s.groups = vec![vec!["ann".into(), "cy".into()]];
+        let text = write_trajnet_string(&s, None);
+        assert!(text.contains("\"group\":\"g1\""), "{text}");
+        let opts = TrajnetOptions {
+            source_fps: Some(25.0),
+            ..TrajnetOptions::default()
+        };
+        let (back, _) = read_trajnet_str(Path::new("t.ndjson"), &text, opts).unwrap();
+        assert_eq!(back.people.len(), 3);
+        assert_eq!(back.groups, s.groups);
     }
 
     #[test]

@@ -215,3 +215,34 @@ fn targets_follow_their_tracks_across_a_split_and_interpolated_frames_have_none(
             .is_none()
     );
 }
+
+#[test]
+fn the_group_column_round_trips_and_a_person_in_two_groups_is_refused() {
+    let mut s = sample_scene();
+    s.people.push(Track {
+        id: "c".into(),
+        start_frame: 3,
+        positions: vec![Vec2::new(0.0, 2.0); 4],
+        tags: vec![0; 4],
+        gaze_deg: None,
+    });
+    s.groups = vec![vec!["a".into(), "c".into()]];
+    s.canonicalize();
+    let text = write_csv_string(&s, None).unwrap();
+    assert!(
+        text.starts_with("frame,id,kind,x,y,action,group\n"),
+        "{text}"
+    );
+    let (back, _) = read_csv_str(Path::new("g.csv"), &text, CsvOptions::default()).unwrap();
+    assert_eq!(back.groups, s.groups);
+    assert_eq!(write_csv_string(&back, None).unwrap(), text);
+    // The same person named in two groups: an error naming both lines.
+    let bad = "frame,id,kind,x,y,action,group\n0,a,person,0,0,,g1\n1,a,person,0.1,0,,g2\n";
+    let e = read_csv_str(Path::new("bad.csv"), bad, CsvOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bad.csv") && e.contains('3') && e.contains("line 2"),
+        "{e}"
+    );
+}
