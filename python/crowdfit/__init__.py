@@ -235,7 +235,9 @@ class Step:
 
     @property
     def events(self) -> List[Tuple[int, str, Optional[int], str]]:
-        """(agent, action, target or None, "started" | "ended") in the order they happened."""
+        """(agent, action, target or None, "started" | "ended" | "answered") in the order
+        they happened; "answered": the action just started is directed at an agent whose
+        action is directed back, both ends of a conversation linked."""
         return self._raw.events
 
     @property

@@ -443,6 +443,7 @@ impl Fitter {
                         match e.kind {
                             EventKind::Started => "started",
                             EventKind::Ended => "ended",
+                            EventKind::Answered => "answered",
                         },
                     )
                 })

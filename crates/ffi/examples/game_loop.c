@@ -84,10 +84,13 @@ int main(int argc, char **argv) {
         const CfEvent *ev = cf_fitter_events(fitter, &n);
         for (size_t i = 0; i < n; i++) {
             const char *name = cf_graph_action_name(graph, ev[i].action);
-            if (ev[i].kind == CF_EVENT_STARTED) started++; else ended++;
+            if (ev[i].kind == CF_EVENT_STARTED) started++;
+            else if (ev[i].kind == CF_EVENT_ENDED) ended++;
+            /* CF_EVENT_ANSWERED: the one talked to talks back; turn both heads. */
             printf("t %6.2f s frame %4lld: agent %llu %s %s", t, (long long)ev[i].frame,
                    (unsigned long long)ev[i].agent,
-                   ev[i].kind == CF_EVENT_STARTED ? "starts" : "ends", name);
+                   ev[i].kind == CF_EVENT_STARTED ? "starts"
+                   : ev[i].kind == CF_EVENT_ENDED ? "ends" : "is answered in", name);
             if (ev[i].target_kind == CF_TARGET_AGENT)
                 printf(" -> agent %llu", (unsigned long long)ev[i].target);
             else if (ev[i].target_kind == CF_TARGET_POI)

@@ -57,6 +57,12 @@
 #define CF_EVENT_ENDED 2
 
 /**
+ * `CfEvent::kind`: the action just started is directed at an agent whose action is
+ * directed back: the one talked to answers, both ends of a conversation linked.
+ */
+#define CF_EVENT_ANSWERED 3
+
+/**
  * `group` for [`cf_fitter_set_group`]: in no group.
  */
 #define CF_NO_GROUP UINT64_MAX
@@ -235,7 +241,7 @@ typedef struct CfEvent {
    */
   uint64_t agent;
   /**
-   * `CF_EVENT_STARTED` or `CF_EVENT_ENDED`.
+   * `CF_EVENT_STARTED`, `CF_EVENT_ENDED` or `CF_EVENT_ANSWERED`.
    */
   uint32_t kind;
   /**

@@ -106,6 +106,9 @@ pub const CF_TARGET_POI: u32 = 2;
 pub const CF_EVENT_STARTED: u32 = 1;
 /// `CfEvent::kind`: the action ended.
 pub const CF_EVENT_ENDED: u32 = 2;
+/// `CfEvent::kind`: the action just started is directed at an agent whose action is
+/// directed back: the one talked to answers, both ends of a conversation linked.
+pub const CF_EVENT_ANSWERED: u32 = 3;
 
 /// One agent's input for a call: position in metres (the graph's x, y plane), heading
 /// optional (`has_heading` 0: derived from motion).
@@ -160,7 +163,7 @@ pub struct CfEvent {
     pub frame: i64,
     /// The agent.
     pub agent: u64,
-    /// `CF_EVENT_STARTED` or `CF_EVENT_ENDED`.
+    /// `CF_EVENT_STARTED`, `CF_EVENT_ENDED` or `CF_EVENT_ANSWERED`.
     pub kind: u32,
     /// The action id (never 0).
     pub action: u32,
@@ -690,6 +693,7 @@ unsafe fn run_step(
                 kind: match e.kind {
                     EventKind::Started => CF_EVENT_STARTED,
                     EventKind::Ended => CF_EVENT_ENDED,
+                    EventKind::Answered => CF_EVENT_ANSWERED,
                 },
                 action: u32::from(e.action.0),
                 target_kind,

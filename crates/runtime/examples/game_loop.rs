@@ -69,6 +69,7 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
             let verb = match e.kind {
                 EventKind::Started => "starts",
                 EventKind::Ended => "ends",
+                EventKind::Answered => "is answered in",
             };
             println!(
                 "t {t:6.2} s: agent {} {verb} {}{target}",

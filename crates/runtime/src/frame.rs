@@ -13,7 +13,7 @@ use crate::decide::{Outcome, decide, validate};
 use crate::fitter::{
     Host, Hot, SERIAL_BELOW_AGENTS, Stage, check_pois, checked_agents, look_every, mix,
 };
-use crate::inputs::{AgentInput, Detail, Event, EventKind, PoiInput, Tag};
+use crate::inputs::{AgentInput, Detail, Event, EventKind, PoiInput, Tag, TargetId};
 use crate::{ActionId, Error, Fitter};
 
 impl Fitter {
@@ -360,23 +360,56 @@ impl Fitter {
                     });
                 }
                 if a.action != NONE {
+                    let (id, action, target) = (a.id, a.action, a.target);
                     self.events.push(Event {
                         frame: k,
-                        agent: a.id,
+                        agent: id,
                         kind: EventKind::Started,
+                        action: ActionId(action),
+                        target,
+                    });
+                    self.tags[i].1 = Tag {
+                        action: ActionId(action),
+                        target,
+                    };
+                    self.answered(k, id, action, target);
+                } else {
+                    self.tags[i].1 = Tag {
                         action: ActionId(a.action),
                         target: a.target,
-                    });
+                    };
                 }
-                self.tags[i].1 = Tag {
-                    action: ActionId(a.action),
-                    target: a.target,
-                };
             }
         }
         self.outcomes = outcomes;
         self.members = members;
         self.work = work;
+    }
+
+    /// `Answered` when agent `id`'s new action, directed at another agent, meets that
+    /// agent's action directed back at it: the two ends of a conversation, linked. When
+    /// both started this frame, the one of the higher id answers (once).
+    fn answered(&mut self, k: i64, id: u64, action: u16, target: Option<TargetId>) {
+        let Some(TargetId::Agent(other)) = target else {
+            return;
+        };
+        let Some(j) = self.index_of(other) else {
+            return;
+        };
+        let b = &self.agents[j];
+        if b.action == NONE || b.target != Some(TargetId::Agent(id)) {
+            return;
+        }
+        if b.since == k && other > id {
+            return;
+        }
+        self.events.push(Event {
+            frame: k,
+            agent: id,
+            kind: EventKind::Answered,
+            action: ActionId(action),
+            target,
+        });
     }
 
     /// What a call that ran `frames` graph frames returns.

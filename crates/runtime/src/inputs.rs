@@ -76,6 +76,10 @@ pub enum EventKind {
     Started,
     /// The action ended: a decision left it, its validity test failed, or the agent left.
     Ended,
+    /// The action just started (its `Started` comes first) is directed at an agent whose
+    /// action is directed back at this one: the one talked to answers, and the two ends
+    /// of the conversation are linked (a host turns both heads). One per link.
+    Answered,
 }
 
 /// An action starting or ending, so a host can trigger animations without diffing tags.

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use crowdfit_runtime::{
     ActionId, AgentInput, Error, EventKind, Fitter, FitterParams, InputError, PoiInput, SceneFeed,
-    Tag, Vec2, id_of,
+    Tag, TargetId, Vec2, id_of,
 };
 use crowdfit_sim::storefront::{StorefrontParams, generate};
 use crowdfit_traj::Scene;
@@ -243,7 +243,7 @@ fn events_say_every_change_of_the_tags() {
     let mut input = Vec::new();
     // The state a host keeps from events alone.
     let mut state: BTreeMap<u64, Tag> = BTreeMap::new();
-    let (mut started, mut ended) = (0, 0);
+    let (mut started, mut ended, mut answered) = (0, 0, 0);
     for &t in &times(&s, Some(60.0)) {
         agents_at_time(&s, t, &mut input);
         let step = f.step_at(t, &input, &pois).unwrap();
@@ -273,6 +273,27 @@ fn events_say_every_change_of_the_tags() {
                         "ended what was not running: {e:?}"
                     );
                 }
+                EventKind::Answered => {
+                    // Its action is running toward an agent whose action is directed back.
+                    answered += 1;
+                    let mine = state.get(&e.agent).copied();
+                    assert_eq!(
+                        mine,
+                        Some(Tag {
+                            action: e.action,
+                            target: e.target
+                        }),
+                        "answered with what was not running: {e:?}"
+                    );
+                    let Some(TargetId::Agent(o)) = e.target else {
+                        panic!("answered no agent: {e:?}");
+                    };
+                    assert_eq!(
+                        state.get(&o).and_then(|t| t.target),
+                        Some(TargetId::Agent(e.agent)),
+                        "answered one not talking back: {e:?}"
+                    );
+                }
             }
         }
         let running: BTreeMap<u64, Tag> = step
@@ -284,6 +305,10 @@ fn events_say_every_change_of_the_tags() {
         assert_eq!(state, running, "at {t} s");
     }
     assert!(started > 50 && ended > 40, "{started} {ended}");
+    assert!(
+        answered > 0,
+        "no conversation was answered in {started} starts"
+    );
 }
 
 fn walker(id: u64, x: f64) -> AgentInput {
