@@ -68,11 +68,12 @@ pub struct Args {
     pub pois: Option<PathBuf>,
     /// Groups of the input's people, one group per line, ids separated by spaces (the
     /// ETH/UCY format; replaces a CSV's `group` column). Members of a group are each
-    /// other's companions; people in no group get companions inferred from how they walk,
-    /// unless --no-infer-companions (docs/method.md, "Companions").
+    /// other's companions, and people in no group walk alone. Without groups, companions
+    /// are inferred from how people walk, unless --no-infer-companions (docs/method.md,
+    /// "Companions").
     #[arg(long, value_name = "FILE")]
     pub groups: Option<PathBuf>,
-    /// Do not infer companions for people in no group.
+    /// Do not infer companions (for an input without groups).
     #[arg(long)]
     pub no_infer_companions: bool,
     /// Seed of every agent's generator.

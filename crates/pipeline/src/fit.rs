@@ -41,7 +41,11 @@ pub fn fit_scene_explained(
     obs: &dyn Observer,
     mut explain: Option<&mut String>,
 ) -> Result<(Scene, Targets)> {
-    let params = params.with_explain(explain.is_some());
+    let mut params = params.with_explain(explain.is_some());
+    // A file with groups says who walks alone too: nobody's companions are inferred.
+    if !scene.groups.is_empty() {
+        params = params.with_infer_companions(None);
+    }
     let mut fitter = Fitter::new(graph, params)?;
     for (a, w) in weights {
         fitter.set_action_weight(a, *w)?;
