@@ -416,6 +416,9 @@ pub fn report(
                         "label": m.label,
                         "instances": m.stats.total_action_instances(),
                         "thin_air_rate": m.thin_air_rate(),
+                        "thin_air_by_action": m.thin_by_action.iter().map(|(n, d, t)| serde_json::json!({
+                            "action": n, "directed_frames": d, "thin_air_frames": t
+                        })).collect::<Vec<_>>(),
                         "actions": names.iter().map(|n| serde_json::json!({
                             "action": n, "share": m.share(n), "mean_len_frames": m.mean_len(n), "instances": m.instances(n)
                         })).collect::<Vec<_>>(),

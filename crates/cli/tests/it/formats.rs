@@ -306,6 +306,15 @@ fn jupedsim_simulates_crowdfit_fits_pedpy_reads() {
     let v: serde_json::Value = serde_json::from_str(&o).unwrap();
     let thin = v["files"][0]["thin_air_rate"].as_f64().unwrap();
     assert!(thin <= 0.01, "thin air {thin}");
+    // Per directed action, adding up to the file's rate.
+    let by = v["files"][0]["thin_air_by_action"].as_array().unwrap();
+    let count = |k: &str| by.iter().map(|x| x[k].as_u64().unwrap()).sum::<u64>();
+    let (directed, air) = (count("directed_frames"), count("thin_air_frames"));
+    assert!(directed > 0, "{by:?}");
+    assert!(
+        (air as f64 / directed as f64 - thin).abs() < 1e-12,
+        "{by:?}"
+    );
 }
 
 /// `--source-fps` says what an obsmat file's frame numbers count.
