@@ -3,7 +3,7 @@
 //! person talks back (`docs/results.md`, "Whom"). Groups are the scene's (the truth's,
 //! human-annotated), whatever the fitter was told; targets are the `target` column.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, BTreeSet};
 
 use crowdfit_traj::{NONE, Scene};
 
@@ -45,7 +45,7 @@ impl Whom {
             ..Whom::default()
         };
         // (talker, target) → frames, for the answers.
-        let mut toward: HashMap<(&str, &str), Vec<i64>> = HashMap::new();
+        let mut toward: BTreeMap<(&str, &str), BTreeSet<i64>> = BTreeMap::new();
         for (ti, t) in s.people.iter().enumerate() {
             let own = group(&t.id);
             for (k, &tag) in t.tags.iter().enumerate() {
@@ -70,16 +70,12 @@ impl Whom {
                     toward
                         .entry((t.id.as_str(), x))
                         .or_default()
-                        .push(t.start_frame + k as i64);
+                        .insert(t.start_frame + k as i64);
                 }
             }
         }
-        let frames: BTreeMap<(&str, &str), std::collections::BTreeSet<i64>> = toward
-            .iter()
-            .map(|(k, v)| (*k, v.iter().copied().collect()))
-            .collect();
-        for ((a, b), fs) in &frames {
-            if let Some(back) = frames.get(&(*b, *a)) {
+        for ((a, b), fs) in &toward {
+            if let Some(back) = toward.get(&(*b, *a)) {
                 w.answered += fs.intersection(back).count() as u64;
             }
         }

@@ -175,8 +175,23 @@ impl<'a> Snapshot<'a> {
         frame: i64,
         latest: &'a [Vec2],
     ) -> Self {
-        debug_assert_eq!(members.len(), latest.len());
         let grid = Grid::new(NEIGHBOUR_CELL_M, latest.iter().copied());
+        Self::with_grid(graph, policy, agents, members, pois, frame, latest, grid)
+    }
+
+    /// [`Snapshot::at`] over `grid`, the grid of `latest` already built.
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_grid(
+        graph: &'a Graph,
+        policy: &'a Policy,
+        agents: &'a [Box<Agent>],
+        members: &'a [u32],
+        pois: &'a [PoiInput],
+        frame: i64,
+        latest: &'a [Vec2],
+        grid: Grid,
+    ) -> Self {
+        debug_assert_eq!(members.len(), latest.len());
         Self {
             graph,
             policy,

@@ -4,7 +4,7 @@
 
 use std::collections::VecDeque;
 
-use crowdfit_traj::{NONE, Vec2};
+use crowdfit_traj::{Grid, NEIGHBOUR_CELL_M, NONE, Vec2};
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
 
@@ -237,36 +237,16 @@ impl Fitter {
             record,
             &mut self.latest,
         );
-        // The companion detector looks every few frames, at the positions just recorded;
-        // this frame's decisions and tests see the companions it finds.
+        // The frame's grid of who is seen, built once. The companion detector looks every
+        // few frames, at the positions just recorded; this frame's decisions and tests see
+        // the companions it finds.
+        let mut grid = Grid::new(NEIGHBOUR_CELL_M, self.latest.iter().copied());
         if let Some(d) = self
             .policy
             .detector
             .filter(|d| k.rem_euclid(i64::from(d.every)) == 0)
         {
-            let looks: Vec<Vec<(u64, crowdfit_traj::PairClock)>> = {
-                let snap = Snapshot::at(
-                    &self.graph,
-                    &self.policy,
-                    &self.agents,
-                    &members,
-                    &self.pois,
-                    k,
-                    &self.latest,
-                );
-                let mut near = Vec::new();
-                members
-                    .iter()
-                    .map(|&i| crate::companions::look(&snap, i as usize, &d, &mut near))
-                    .collect()
-            };
-            for (&i, pairs) in members.iter().zip(looks) {
-                self.agents[i as usize].pairs = pairs;
-            }
-        }
-        let mut outcomes = std::mem::take(&mut self.outcomes);
-        {
-            let snap = Snapshot::at(
+            let snap = Snapshot::with_grid(
                 &self.graph,
                 &self.policy,
                 &self.agents,
@@ -274,6 +254,29 @@ impl Fitter {
                 &self.pois,
                 k,
                 &self.latest,
+                grid,
+            );
+            let mut near = Vec::new();
+            let looks: Vec<Vec<(u64, crowdfit_traj::PairClock)>> = members
+                .iter()
+                .map(|&i| crate::companions::look(&snap, i as usize, &d, &mut near))
+                .collect();
+            grid = snap.grid;
+            for (&i, pairs) in members.iter().zip(looks) {
+                self.agents[i as usize].pairs = pairs;
+            }
+        }
+        let mut outcomes = std::mem::take(&mut self.outcomes);
+        {
+            let snap = Snapshot::with_grid(
+                &self.graph,
+                &self.policy,
+                &self.agents,
+                &members,
+                &self.pois,
+                k,
+                &self.latest,
+                grid,
             );
             let due = |a: &Agent| {
                 a.frames_present > u64::from(snap.graph.extract.history_frames)

@@ -264,21 +264,9 @@ fn read_csv_from<R: std::io::Read>(
         .map(|(id, (pos, _))| Poi { id, pos })
         .collect();
     // The group column, by the tracks (and pieces) of each named group's members.
-    let mut named: BTreeMap<&str, Vec<String>> = BTreeMap::new();
-    for t in &scene.people {
-        // A piece `ID~k` the reader split off is in its row id's group.
-        let mut base = t.id.as_str();
-        while !group_of.contains_key(base) {
-            match base.rsplit_once('~') {
-                Some((b, _)) => base = b,
-                None => break,
-            }
-        }
-        if let Some((g, _)) = group_of.get(base).filter(|(g, _)| !g.is_empty()) {
-            named.entry(g.as_str()).or_default().push(t.id.clone());
-        }
-    }
-    scene.groups = named.into_values().filter(|m| m.len() >= 2).collect();
+    let group_of: std::collections::HashMap<String, String> =
+        group_of.into_iter().map(|(id, (g, _))| (id, g)).collect();
+    scene.groups = crate::groups::groups_from_names(&scene, &group_of);
     scene.canonicalize();
     Ok((scene, report))
 }
