@@ -139,3 +139,10 @@ tune-time:
 # docs/reliability.md: a coverage-guided fuzz run (needs `cargo install cargo-fuzz` and nightly).
 fuzz target="csv" seconds="60":
     cd fuzz && mkdir -p corpus/{{target}} && cargo +nightly fuzz run {{target}} corpus/{{target}} -- -max_total_time={{seconds}} -rss_limit_mb=4096
+
+# The migration fuzz target's seeds: the payloads of the committed schema-8 and 9 graphs,
+# behind the byte that picks their schema (fuzz/fuzz_targets/graph_migration.rs).
+fuzz-seed-migration:
+    mkdir -p fuzz/corpus/graph_migration
+    (printf '\0'; tail -c +33 fixtures/graphs/tiny-v8.bin) > fuzz/corpus/graph_migration/v8
+    (printf '\1'; tail -c +33 fixtures/graphs/tiny-v9.bin) > fuzz/corpus/graph_migration/v9

@@ -1,8 +1,9 @@
 //! Clustered edges as graphs of schema 8 and 9 hold them: a query index with a tree per
 //! stimulus type of the two there were (person, POI). Decoded only to be brought up to
-//! date ([`ClusteredEdgeV8::current`]), which rebuilds the index from the
-//! representatives: the representatives, weights and prepared forms are kept, so the edge
-//! scores exactly as before.
+//! date ([`ClusteredEdgeV8::current`]). The old index is dropped; whoever migrates rebuilds
+//! it from the representatives once they are checked ([`crate::EdgeIndex::build`] trusts
+//! its input's shapes). The representatives, weights and prepared forms are kept, so the
+//! edge scores exactly as before.
 
 use serde::{Deserialize, Serialize};
 
@@ -40,7 +41,8 @@ pub struct ClusteredEdgeV8 {
 }
 
 impl ClusteredEdgeV8 {
-    /// The same edge with its index rebuilt in the current layout.
+    /// The same edge in the current layout, with an empty query index: rebuild it
+    /// ([`crate::EdgeIndex::build`]) after checking the representatives' shapes.
     pub fn current(self) -> ClusteredEdge {
         ClusteredEdge {
             from: self.from,
@@ -51,7 +53,7 @@ impl ClusteredEdgeV8 {
                 EdgeScoreV8::Clustered(c) => {
                     let c = *c;
                     EdgeScore::Clustered(Box::new(Clusters {
-                        index: EdgeIndex::build(&c.reps),
+                        index: EdgeIndex::default(),
                         reps: c.reps,
                         weights: c.weights,
                         origins: c.origins,

@@ -427,7 +427,7 @@ impl Graph {
             .body
             .graph
             .migrate(version)
-            .checked(&path.display().to_string())?;
+            .checked(&path.display().to_string(), version)?;
         Ok((a, version))
     }
 
@@ -441,7 +441,10 @@ impl Graph {
             crowdfit_artifact::DEFAULT_SIZE_LIMIT,
             |old, _| old.current(),
         )?;
-        a.body.graph.migrate(version).checked("<graph bytes>")
+        a.body
+            .graph
+            .migrate(version)
+            .checked("<graph bytes>", version)
     }
 
     /// A digest of the graph's content (its encoding): what a fitter snapshot records
@@ -454,11 +457,12 @@ impl Graph {
 
     /// A graph decoded from schema `version` brought to the current one. 8 and 9 decode
     /// in their own layout and come up as they are read: the companion type is empty, and
-    /// the query's box trees are rebuilt from the representatives (the representatives,
-    /// weights and every parameter are kept, so the migrated graph fits exactly as the
-    /// old runtime fitted the old file). A learned timing of 8 decodes as
-    /// `TimingMode::Clocked`, the decision it was made with.
-    pub fn migrate(self, version: u32) -> Self {
+    /// the query's box trees are rebuilt from the representatives by [`Graph::checked`],
+    /// once their shapes are checked (the representatives, weights and every parameter
+    /// are kept, so the migrated graph fits exactly as the old runtime fitted the old
+    /// file). A learned timing of 8 decodes as `TimingMode::Clocked`, the decision it was
+    /// made with.
+    pub(crate) fn migrate(self, version: u32) -> Self {
         // 8 and 9 were brought to the current layout as they were decoded
         // (`GraphBodyV9::current`); nothing else changed.
         let _ = version;
@@ -486,8 +490,11 @@ impl Graph {
     /// The graph if its parts agree (every length and index the fitter relies on), else
     /// [`Error::Corrupt`]: a checksum only says the bytes are the ones written, not that
     /// whoever wrote them made a consistent graph. The query index is compared with one
-    /// rebuilt from the representatives.
-    fn checked(self, path: &str) -> Result<Self, Error> {
+    /// rebuilt from the representatives; a graph migrated from an older schema `version`
+    /// gets that index (its own was of another layout), built only after every part is
+    /// checked, since the build trusts the shapes it is given.
+    fn checked(mut self, path: &str, version: u32) -> Result<Self, Error> {
+        let migrated = version != GraphBody::KIND.schema_version;
         let bad = |message: String| {
             Err(Error::Corrupt {
                 path: path.to_owned(),
@@ -577,10 +584,17 @@ impl Graph {
                     return bad(format!("edge {ei}: representative {r} has the wrong shape"));
                 }
             }
-            if c.index != crowdfit_cluster::EdgeIndex::build(&c.reps) {
+            if !migrated && c.index != crowdfit_cluster::EdgeIndex::build(&c.reps) {
                 return bad(format!(
                     "edge {ei}: the query index is not that of its representatives"
                 ));
+            }
+        }
+        if migrated {
+            for e in &mut self.edges {
+                if let EdgeScore::Clustered(c) = &mut e.score {
+                    c.index = crowdfit_cluster::EdgeIndex::build(&c.reps);
+                }
             }
         }
         Ok(self)

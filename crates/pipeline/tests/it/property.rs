@@ -264,6 +264,43 @@ fn readers_give_errors_not_panics_on_mutated_inputs() {
     });
 }
 
+/// The migration path (issue 38, item 1): the payloads of the committed graphs of schemas
+/// 8 and 9, mutated, behind a header of their own version with the checksum made valid,
+/// so the old layout's decoder, the migration and the consistency check are all reached.
+/// A graph that loads is fitted for 30 frames.
+#[test]
+fn migrated_graphs_give_errors_not_panics_on_mutated_payloads() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/graphs");
+    for (version, salt) in [(8u32, 21u64), (9, 22)] {
+        let seed = std::fs::read(dir.join(format!("tiny-v{version}.bin"))).unwrap();
+        let mut rng = Rng::new(0xD1CE ^ salt);
+        for it in 0..iterations() {
+            let mut bytes =
+                artifact::with_header::<GraphBody>(&mutate(&mut rng, &seed[HEADER_LEN..]));
+            bytes[8..12].copy_from_slice(&version.to_le_bytes());
+            let r = catch_unwind(AssertUnwindSafe(|| {
+                let Ok(graph) = Graph::from_bytes(&bytes) else {
+                    return;
+                };
+                let Ok(mut fitter) = Fitter::new(graph, FitterParams::default()) else {
+                    return;
+                };
+                for f in 0..30 {
+                    let agents: Vec<AgentInput> = (0..3)
+                        .map(|i| AgentInput {
+                            id: i,
+                            pos: Vec2::new(0.05 * f as f64, 0.8 * i as f64),
+                            heading: None,
+                        })
+                        .collect();
+                    let _ = fitter.step(f, &agents, &[]);
+                }
+            }));
+            assert!(r.is_ok(), "graph schema {version}: iteration {it} panicked");
+        }
+    }
+}
+
 /// Pieces of names that broke a writer or the viewer page before.
 const HOSTILE: [&str; 12] = [
     "<!--",

@@ -17,6 +17,7 @@ mod compat;
 mod detail;
 mod groups;
 mod host;
+mod migration;
 
 pub(crate) fn graph() -> Arc<Graph> {
     static G: OnceLock<Arc<Graph>> = OnceLock::new();
