@@ -12,11 +12,13 @@ See ``docs/python.md``.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import os
 import tempfile
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+import threading
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import pandas as pd
@@ -46,6 +48,65 @@ Table = Union[PathLike, pd.DataFrame]
 _REQUIRED = ("frame", "id", "x", "y")
 
 
+def _bad_row(col: pd.Series, bad: np.ndarray) -> str:
+    """Where the first bad value of a column is: its row and index label, and the value."""
+    k = int(np.flatnonzero(bad)[0])
+    label = col.index[k]
+    shown = repr(label) if isinstance(label, str) else str(label)
+    return f"row {k} (index {shown}) is {col.iloc[k]}"
+
+
+def _frames(col: pd.Series) -> pd.Series:
+    """The frame column as int64: whole-number floats (common after a merge) are taken,
+    anything else is refused by row and value."""
+    if pd.api.types.is_bool_dtype(col) or not pd.api.types.is_numeric_dtype(col):
+        raise CrowdfitError(f"column frame must hold whole numbers, found dtype {col.dtype}")
+    if pd.api.types.is_integer_dtype(col):
+        return col.astype(np.int64)
+    v = col.to_numpy(dtype=np.float64, na_value=np.nan)
+    bad = ~np.isfinite(v) | (v != np.floor(v)) | (np.abs(v) > 2.0**53)
+    if bad.any():
+        raise CrowdfitError(f"column frame must hold whole numbers: {_bad_row(col, bad)}")
+    return pd.Series(v.astype(np.int64), index=col.index)
+
+
+def _coords(col: pd.Series, name: str) -> pd.Series:
+    """A coordinate column as float64, refused by row and value where it is not a finite
+    number."""
+    if pd.api.types.is_bool_dtype(col) or not pd.api.types.is_numeric_dtype(col):
+        raise CrowdfitError(f"column {name} must be numeric, found dtype {col.dtype}")
+    v = col.to_numpy(dtype=np.float64, na_value=np.nan)
+    bad = ~np.isfinite(v)
+    if bad.any():
+        raise CrowdfitError(f"column {name} must hold finite numbers: {_bad_row(col, bad)}")
+    return pd.Series(v, index=col.index)
+
+
+def _ids(x: Any, what: str = "ids") -> np.ndarray:
+    """Agent or POI ids as int64: integers, or whole-number floats; a fraction, NaN, or a
+    number beyond int64 is refused, naming its place and value (they were truncated)."""
+    a = np.asarray(x)
+    if a.dtype.kind in "iu":
+        if a.dtype.kind == "u" and a.size and a.max() > np.iinfo(np.int64).max:
+            k = int(np.argmax(a.ravel()))
+            raise CrowdfitError(f"{what}[{k}] is {a.ravel()[k]}, beyond the largest id 2^63 - 1")
+        return np.ascontiguousarray(a, dtype=np.int64)
+    if a.dtype.kind == "f":
+        flat = a.ravel()
+        with np.errstate(invalid="ignore"):
+            bad = ~np.isfinite(flat) | (flat != np.floor(flat)) | (np.abs(flat) >= 2.0**63)
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise CrowdfitError(f"{what} must be whole numbers: {what}[{k}] is {flat[k]}")
+        return np.ascontiguousarray(a, dtype=np.int64)
+    raise CrowdfitError(f"{what} must be integers, got an array of {a.dtype}")
+
+
+def _one_id(x: Any) -> int:
+    """One agent id, checked as :func:`_ids` checks an array of them."""
+    return int(_ids(np.asarray([x]), "agent")[0])
+
+
 def _to_text(df: pd.DataFrame) -> str:
     """A DataFrame as annotated CSV text."""
     if not isinstance(df, pd.DataFrame):
@@ -58,11 +119,11 @@ def _to_text(df: pd.DataFrame) -> str:
         )
     out = pd.DataFrame(
         {
-            "frame": df["frame"],
+            "frame": _frames(df["frame"]),
             "id": df["id"].astype(str),
             "kind": df["kind"].astype(str) if "kind" in df.columns else "person",
-            "x": df["x"],
-            "y": df["y"],
+            "x": _coords(df["x"], "x"),
+            "y": _coords(df["y"], "y"),
             "action": (
                 df["action"].fillna("none").astype(str).replace("none", "")
                 if "action" in df.columns
@@ -70,9 +131,6 @@ def _to_text(df: pd.DataFrame) -> str:
             ),
         }
     )
-    for c in ("x", "y"):
-        if not np.issubdtype(out[c].dtype, np.number):
-            raise CrowdfitError(f"column {c} must be numeric, found {out[c].dtype}")
     if "target" in df.columns:
         out["target"] = df["target"].fillna("").astype(str)
     if "group" in df.columns:
@@ -264,9 +322,45 @@ class Fitter:
     ) -> None:
         if not isinstance(graph, Graph):
             raise TypeError(f"expected a crowdfit.Graph, got {type(graph).__name__}")
+        self._adopt(graph, _crowdfit.Fitter(graph, seed, method, explain, float(refresh_s)))
+
+    def _adopt(self, graph: Graph, inner: Any) -> None:
         self.graph = graph
-        self._inner = _crowdfit.Fitter(graph, seed, method, explain, float(refresh_s))
+        self._inner = inner
         self._names = np.asarray(graph.actions, dtype=object)
+        self._lock = threading.Lock()
+
+    @contextlib.contextmanager
+    def _owned(self) -> Iterator[Any]:
+        """The inner fitter, for one call at a time: a Fitter belongs to one thread (as in
+        Rust and C). A call while another thread is inside one is refused with that said,
+        not left to fail as "Already borrowed"."""
+        if not self._lock.acquire(blocking=False):
+            raise CrowdfitError(
+                "this Fitter is in use by another thread: a Fitter belongs to one thread at "
+                "a time (give each thread its own, or hold a lock around its calls)"
+            )
+        try:
+            yield self._inner
+        finally:
+            self._lock.release()
+
+    def snapshot(self) -> bytes:
+        """The fitter's whole state as bytes (docs/runtime.md, "Save and restore"):
+        :meth:`Fitter.restore` over the same graph continues exactly where this one stands,
+        with the same tags and events as if it had never stopped."""
+        with self._owned() as f:
+            return bytes(f.snapshot())
+
+    @classmethod
+    def restore(cls, graph: Graph, data: bytes) -> "Fitter":
+        """A fitter restored from :meth:`snapshot`'s bytes over ``graph``, the graph it was
+        taken against (else :class:`CrowdfitError`)."""
+        if not isinstance(graph, Graph):
+            raise TypeError(f"expected a crowdfit.Graph, got {type(graph).__name__}")
+        self = cls.__new__(cls)
+        self._adopt(graph, _crowdfit.Fitter.restore(graph, bytes(data)))
+        return self
 
     def advance(
         self,
@@ -282,7 +376,7 @@ class Fitter:
         ``headings``: optional (N, 2); ``pois``: optional ``(ids (M,), positions (M, 2))``.
         An agent missing from ``ids`` has left. Arrays already int64 / float64 and
         C-contiguous are read without a copy."""
-        ids = np.ascontiguousarray(ids, dtype=np.int64)
+        ids = _ids(ids)
         positions = np.ascontiguousarray(positions, dtype=np.float64)
         if ids.ndim != 1:
             raise CrowdfitError(f"ids must have shape (N,), got {ids.shape}")
@@ -294,35 +388,45 @@ class Fitter:
                 raise CrowdfitError(f"headings must have shape (N, 2), got {headings.shape}")
         if pois is not None:
             pids, ppos = pois
-            pois = (
-                np.ascontiguousarray(pids, dtype=np.int64),
-                np.ascontiguousarray(ppos, dtype=np.float64).reshape(-1, 2),
-            )
-        return Step(self._inner.advance(float(dt), ids, positions, headings, pois), self._names)
+            pids = _ids(pids, "POI ids")
+            ppos = np.ascontiguousarray(ppos, dtype=np.float64)
+            if pids.ndim != 1 or ppos.shape != (len(pids), 2):
+                raise CrowdfitError(
+                    f"POI positions must have shape ({len(pids)}, 2) for {len(pids)} ids, "
+                    f"got {ppos.shape}"
+                )
+            pois = (pids, ppos)
+        with self._owned() as f:
+            return Step(f.advance(float(dt), ids, positions, headings, pois), self._names)
 
     def explain(self, agent: int) -> Optional[Dict[str, Any]]:
         """The agent's last decision explained (each candidate's score, probability and
         validity, the training examples behind it), or None (made without
         ``explain=True``, or the agent has not decided)."""
-        j = self._inner.explain_json(int(agent))
+        with self._owned() as f:
+            j = f.explain_json(_one_id(agent))
         return None if j is None else json.loads(j)
 
     def locomotion(self, agent: int) -> Optional[Dict[str, Any]]:
         """What the agent's current action does to walking: ``speed_factor`` (scale its
         speed by it), ``stop_share``, ``mean_speed_mps``, ``facing``; None if absent."""
-        return self._inner.locomotion(int(agent))
+        with self._owned() as f:
+            return f.locomotion(_one_id(agent))
 
     def speed_factors(self, ids: Any) -> np.ndarray:
         """Every agent's factor on its preferred speed now, at once: its action's learned
         gait, where an instance of an action that stops people stands (0) with the
         standing it adds over idling and otherwise walks at the speed that keeps the
         action's mean (1 while idling or for an agent not present)."""
-        return self._inner.speed_factors(np.ascontiguousarray(ids, dtype=np.int64))
+        ids = _ids(ids)
+        with self._owned() as f:
+            return f.speed_factors(ids)
 
     def set_weight(self, action: str, weight: float, agent: Optional[int] = None) -> None:
         """Scales ``action``'s score for every agent, or for ``agent`` alone. Validity
         holds whatever the weights."""
-        self._inner.set_weight(action, float(weight), None if agent is None else int(agent))
+        with self._owned() as f:
+            f.set_weight(action, float(weight), None if agent is None else _one_id(agent))
 
     def set_detail(self, ids: Any, level: str, every_s: float = 1.0) -> None:
         """The host's level of detail for these agents (an id or an array of ids):
@@ -330,10 +434,11 @@ class Fitter:
         ``every_s`` seconds) or ``"off"`` (nothing looked at or recorded: its actions go
         on blind, at their learned lengths and start rates, until it comes back). Agents
         not seen yet get it at their first step (docs/runtime.md, "Levels of detail")."""
-        ids = np.atleast_1d(np.ascontiguousarray(ids, dtype=np.int64))
+        ids = np.atleast_1d(_ids(ids))
         if ids.ndim != 1:
             raise CrowdfitError(f"ids must have shape (N,), got {ids.shape}")
-        self._inner.set_detail(ids, str(level), float(every_s))
+        with self._owned() as f:
+            f.set_detail(ids, str(level), float(every_s))
 
     def set_group(self, ids: Any, group: Optional[int]) -> None:
         """Puts these agents (an id or an array of ids) in one group, a number of the
@@ -341,15 +446,17 @@ class Fitter:
         companions: where the graph's training knew groups, agents talk with companions
         as its people did. Agents in no group get companions inferred from how they walk
         (docs/runtime.md, "Groups and companions")."""
-        ids = np.atleast_1d(np.ascontiguousarray(ids, dtype=np.int64))
+        ids = np.atleast_1d(_ids(ids))
         if ids.ndim != 1:
             raise CrowdfitError(f"ids must have shape (N,), got {ids.shape}")
-        self._inner.set_group(ids, None if group is None else int(group))
+        with self._owned() as f:
+            f.set_group(ids, None if group is None else int(group))
 
     @property
     def time(self) -> Optional[float]:
         """The host time of the last call, in seconds (None before the first)."""
-        return self._inner.time
+        with self._owned() as f:
+            return f.time
 
 
 def to_pedpy(df: pd.DataFrame, fps: float = 25.0) -> Any:

@@ -459,6 +459,25 @@ impl Fitter {
         })
     }
 
+    /// snapshot() -> bytes: the fitter's whole state (`Fitter::snapshot`, docs/runtime.md
+    /// "Save and restore"); `Fitter.restore(graph, data)` continues exactly from it.
+    fn snapshot<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &self.inner.snapshot())
+    }
+
+    /// restore(graph, data) -> Fitter: a fitter restored from `snapshot()`'s bytes over
+    /// the graph it was taken against (else CrowdfitError).
+    #[staticmethod]
+    fn restore(graph: &Graph, data: &[u8]) -> PyResult<Self> {
+        let inner = RtFitter::restore(Arc::clone(&graph.inner), data).map_err(err)?;
+        Ok(Self {
+            inner,
+            graph: Arc::clone(&graph.inner),
+            input: Vec::new(),
+            order: Vec::new(),
+        })
+    }
+
     /// locomotion(agent) -> dict | None: what the agent's current action does to walking
     /// (speed_factor, stop_share, ...); None for an agent not present.
     fn locomotion<'py>(&self, py: Python<'py>, agent: i64) -> PyResult<Option<Bound<'py, PyDict>>> {
@@ -554,12 +573,15 @@ impl Fitter {
     }
 }
 
+/// The generators' bounds, as the CLI's `simulate` checks them
+/// (`crowdfit_pipeline::simulate::MAX_SECONDS`).
 fn check_seconds(seconds: f64) -> PyResult<f64> {
-    if seconds > 0.0 && seconds <= 86_400.0 {
+    use crowdfit_pipeline::simulate::MAX_SECONDS;
+    if seconds > 0.0 && seconds <= MAX_SECONDS {
         Ok(seconds)
     } else {
         Err(CrowdfitError::new_err(format!(
-            "seconds must be in (0, 86400], got {seconds}"
+            "seconds must be in (0, {MAX_SECONDS}] (a day), got {seconds}"
         )))
     }
 }

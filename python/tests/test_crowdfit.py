@@ -332,3 +332,91 @@ def test_the_matplotlib_recipe_draws_its_picture(tmp_path):
     assert "59 seconds" in out, out
     with open(tmp_path / "shares.png", "rb") as f:
         assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+
+
+def test_ids_must_be_whole_and_in_range(graph):
+    """Issue 38, item 8: float ids ran truncated; NaN, 1e20 and 2^63 were all reported as
+    id -9223372036854775808; POI positions of the wrong shape were reshaped."""
+    f = crowdfit.Fitter(graph)
+    ids, pos = ring(3, 0.0)
+    with pytest.raises(crowdfit.CrowdfitError, match=r"whole numbers: ids\[0\] is 1.5"):
+        f.advance(0.04, [1.5, 2.5, 3.5], pos)
+    for bad, shown in [(np.nan, "nan"), (1e20, "1e\\+20")]:
+        with pytest.raises(crowdfit.CrowdfitError, match=f"ids\\[1\\] is {shown}"):
+            f.advance(0.04, np.array([1.0, bad, 3.0]), pos)
+    with pytest.raises(crowdfit.CrowdfitError, match="beyond the largest id"):
+        f.advance(0.04, np.array([1, 2**63, 3], dtype=np.uint64), pos)
+    with pytest.raises(crowdfit.CrowdfitError, match="must be integers"):
+        f.advance(0.04, np.array(["a", "b", "c"]), pos)
+    with pytest.raises(crowdfit.CrowdfitError, match=r"shape \(3, 2\)"):
+        f.advance(0.04, ids, pos, pois=(np.array([7, 8, 9]), np.zeros((2, 3))))
+    # Whole floats are ids.
+    step = f.advance(0.04, ids.astype(np.float64), pos)
+    assert step.action_ids.shape == (3,)
+    with pytest.raises(crowdfit.CrowdfitError, match="whole numbers"):
+        f.locomotion(1.5)
+
+
+def test_dataframe_errors_name_the_row_and_value(graph, held):
+    """Issue 38, item 9: whole-float frames were refused naming 0.0; a NaN at row 300
+    was blamed on line 6; a column of pandas strings raised numpy's TypeError."""
+    df = held.copy()
+    df["frame"] = df["frame"].astype(float)
+    fitted = crowdfit.fit(graph, df)
+    assert len(fitted) == len(held)
+    half = held.copy()
+    half["frame"] = half["frame"].astype(float)
+    half.loc[half.index[5], "frame"] = 0.5
+    with pytest.raises(crowdfit.CrowdfitError, match="frame.*row 5 .* is 0.5"):
+        crowdfit.fit(graph, half)
+    nan = held.copy()
+    nan.loc[nan.index[300], "x"] = np.nan
+    with pytest.raises(crowdfit.CrowdfitError, match="column x.*row 300 "):
+        crowdfit.fit(graph, nan)
+    text = held.copy()
+    text["x"] = text["x"].astype(str).astype("string")
+    with pytest.raises(crowdfit.CrowdfitError, match="column x must be numeric"):
+        crowdfit.fit(graph, text)
+
+
+def test_a_fitter_shared_between_threads_says_it_belongs_to_one(graph):
+    """Issue 38, item 10: 3 of 4 calls from other threads raised "Already borrowed"."""
+    import threading
+
+    f = crowdfit.Fitter(graph)
+    ids, pos = ring(200, 0.0)
+    inside = threading.Event()
+    leave = threading.Event()
+    # Hold the fitter from one thread, as a long call would.
+    def hold():
+        with f._owned():
+            inside.set()
+            leave.wait(10)
+
+    t = threading.Thread(target=hold)
+    t.start()
+    inside.wait(10)
+    try:
+        with pytest.raises(crowdfit.CrowdfitError, match="belongs to one thread"):
+            f.advance(0.04, ids, pos)
+    finally:
+        leave.set()
+        t.join()
+    assert f.advance(0.04, ids, pos).action_ids.shape == (200,)
+
+
+def test_snapshot_and_restore_continue_exactly(graph):
+    """Issue 38, item 11: Python had no save and restore (Rust and C do)."""
+    ids, _ = ring(6, 0.0)
+    a = crowdfit.Fitter(graph, seed=4)
+    for k in range(50):
+        a.advance(0.04, ids, ring(6, 0.05 * k)[1])
+    data = a.snapshot()
+    b = crowdfit.Fitter.restore(graph, data)
+    assert b.time == a.time
+    for k in range(50, 150):
+        pos = ring(6, 0.05 * k)[1]
+        sa, sb = a.advance(0.04, ids, pos), b.advance(0.04, ids, pos)
+        assert (sa.action_ids == sb.action_ids).all() and sa.events == sb.events, k
+    with pytest.raises(crowdfit.CrowdfitError, match="snapshot"):
+        crowdfit.Fitter.restore(graph, data[:-3])

@@ -48,13 +48,16 @@ pub enum Error {
         remake: &'static str,
     },
     #[error(
-        "{}: {kind} schema version {found}, this crowdfit needs exactly version {expected}; remake it with `{remake}`",
-        path.display()
+        "{}: {kind} schema version {found}, this crowdfit reads {}; remake it with `{remake}`",
+        path.display(),
+        versions(*expected, older)
     )]
     SchemaVersion {
         path: PathBuf,
         kind: &'static str,
         expected: u32,
+        /// The earlier versions it also reads (migrated on load).
+        older: &'static [u32],
         found: u32,
         remake: &'static str,
     },
@@ -113,4 +116,15 @@ pub enum Error {
     },
     #[error("cannot encode {kind} artifact: {message}")]
     Encode { kind: &'static str, message: String },
+}
+
+/// "exactly version 10", or "versions 8, 9 and 10" when older ones are read too.
+fn versions(current: u32, older: &[u32]) -> String {
+    match older {
+        [] => format!("exactly version {current}"),
+        _ => {
+            let list: Vec<String> = older.iter().map(u32::to_string).collect();
+            format!("versions {} and {current}", list.join(", "))
+        }
+    }
 }

@@ -1,4 +1,7 @@
-//! Atomic writes: a temporary file in the same folder, then a rename.
+//! Atomic writes: a temporary file in the same folder, then a rename. A special file (a
+//! device, a FIFO, a socket; also through a link, such as `/dev/stdout`) is written
+//! straight into instead: renaming over it would replace the device or pipe with a
+//! regular file, and a reader waiting on it would never be served.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -9,11 +12,15 @@ use crate::Error;
 /// to a temporary file in the same folder, which is flushed and then renamed over `path`.
 /// If anything fails the temporary file is removed and `path` is left as it was.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    let tmp = temp_path(path);
     let io = |source| Error::Io {
         path: path.to_path_buf(),
         source,
     };
+    let path = &match destination(path) {
+        Destination::Special(p) => return write_special(&p, bytes).map_err(io),
+        Destination::File(p) => p,
+    };
+    let tmp = temp_path(path);
     let result = (|| {
         let mut file = std::fs::File::create(&tmp)?;
         file.write_all(bytes)?;
@@ -27,6 +34,39 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     result.map_err(io)?;
     remove_stale_temps(path);
     Ok(())
+}
+
+/// Where a write of `path` goes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Destination {
+    /// A regular file, or none yet: written atomically. A link to a regular file is
+    /// followed (the file it names is replaced; the link stays a link).
+    File(PathBuf),
+    /// A device, FIFO or socket, or a link to one: written straight into.
+    Special(PathBuf),
+}
+
+/// [`Destination`] of `path`.
+pub fn destination(path: &Path) -> Destination {
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() && !m.is_dir() => Destination::Special(path.to_path_buf()),
+        Ok(m) if m.is_file() => {
+            let link = std::fs::symlink_metadata(path).is_ok_and(|l| l.file_type().is_symlink());
+            match link.then(|| std::fs::canonicalize(path)) {
+                Some(Ok(target)) => Destination::File(target),
+                _ => Destination::File(path.to_path_buf()),
+            }
+        }
+        _ => Destination::File(path.to_path_buf()),
+    }
+}
+
+/// Writes `bytes` into a special file as it is (a FIFO's reader gets them; a device takes
+/// them).
+pub fn write_special(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut f = std::fs::OpenOptions::new().write(true).open(path)?;
+    f.write_all(bytes)?;
+    f.flush()
 }
 
 /// Removes the temporary files of earlier writes of `path` whose process is gone (a run
@@ -135,6 +175,60 @@ mod tests {
         assert!(
             other.exists(),
             "another artifact's temp file is left to its own write"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Issue 38, item 6: a FIFO, a device and a link to a file were replaced by regular
+    /// files; a reader waiting on the FIFO was never served.
+    #[cfg(unix)]
+    #[test]
+    fn special_files_are_written_into_and_links_followed() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = std::env::temp_dir().join(format!("crowdfit-fsio4-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fifo = dir.join("pipe");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let reader = {
+                let fifo = fifo.clone();
+                std::thread::spawn(move || std::fs::read(&fifo).unwrap())
+            };
+            write_atomic(&fifo, b"served").unwrap();
+            assert_eq!(reader.join().unwrap(), b"served");
+            let t = std::fs::symlink_metadata(&fifo).unwrap().file_type();
+            assert!(t.is_fifo(), "the FIFO is still a FIFO");
+        } else {
+            eprintln!("skipping the FIFO case: no mkfifo");
+        }
+        // A device, through a link as `/dev/stdout` would be.
+        let null = dir.join("null");
+        std::os::unix::fs::symlink("/dev/null", &null).unwrap();
+        write_atomic(&null, b"gone").unwrap();
+        assert!(
+            std::fs::metadata("/dev/null")
+                .unwrap()
+                .file_type()
+                .is_char_device()
+        );
+        assert!(
+            std::fs::symlink_metadata(&null)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        // A link to a regular file: the file is replaced, the link kept.
+        let file = dir.join("file.csv");
+        let link = dir.join("link.csv");
+        std::fs::write(&file, b"old").unwrap();
+        std::os::unix::fs::symlink(&file, &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert_eq!(std::fs::read(&file).unwrap(), b"new");
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
         );
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -24,7 +24,10 @@ pub use codec::{
 };
 pub use digest::{Digest, digest_bytes, digest_file};
 pub use error::Error;
-pub use fsio::{process_alive, remove_stale_temps, temp_path, write_atomic};
+pub use fsio::{
+    Destination, destination, process_alive, remove_stale_temps, temp_path, write_atomic,
+    write_special,
+};
 
 /// The crowdfit version recorded in every artifact's provenance.
 pub const CROWDFIT_VERSION: &str = env!("CARGO_PKG_VERSION");

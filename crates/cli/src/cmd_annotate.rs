@@ -47,9 +47,10 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let mut read = vec![a.input.as_path()];
-    read.extend(a.groups.as_deref());
-    crowdfit_pipeline::inputs::refuse_overwriting(&read, &a.out)?;
+    let mut read = vec![("INPUT", a.input.as_path())];
+    read.extend(a.groups.as_deref().map(|p| ("--groups", p)));
+    let outs = crowdfit_pipeline::inputs::scene_outputs("--out", &a.out, None);
+    crowdfit_pipeline::inputs::check_outputs(&read, &crowdfit_pipeline::inputs::named(&outs))?;
     let p = ImportParams {
         fps: a.fps,
         px_to_m: a.px_to_m,

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use crowdfit_pipeline::inputs::{load_scene, refuse_overwriting};
+use crowdfit_pipeline::inputs::{check_outputs, load_scene};
 use crowdfit_pipeline::params::ImportParams;
 use crowdfit_pipeline::traj::DetectorParams;
 
@@ -47,9 +47,9 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     if let Some(out) = &a.out {
-        let mut read = vec![a.input.as_path()];
-        read.extend(a.truth.as_deref());
-        refuse_overwriting(&read, out)?;
+        let mut read = vec![("INPUT", a.input.as_path())];
+        read.extend(a.truth.as_deref().map(|p| ("--truth", p)));
+        check_outputs(&read, &[("--out", out)])?;
     }
     let p = DetectorParams {
         near_m: a.near_m,

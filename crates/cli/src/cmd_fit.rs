@@ -116,10 +116,19 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let mut read = vec![a.input.as_path(), a.graph.as_path()];
-    read.extend(a.pois.as_deref());
-    read.extend(a.groups.as_deref());
-    crowdfit_pipeline::inputs::refuse_overwriting(&read, &a.out)?;
+    let mut read = vec![
+        ("--input", a.input.as_path()),
+        ("--graph", a.graph.as_path()),
+    ];
+    read.extend(a.pois.as_deref().map(|p| ("--pois", p)));
+    read.extend(a.groups.as_deref().map(|p| ("--groups", p)));
+    let mut outs = crowdfit_pipeline::inputs::scene_outputs(
+        "--out",
+        &a.out,
+        a.out_format.map(crate::flags::OutFormatArg::format),
+    );
+    outs.extend(a.explain.clone().map(|p| ("--explain", p)));
+    crowdfit_pipeline::inputs::check_outputs(&read, &crowdfit_pipeline::inputs::named(&outs))?;
     let graph = Arc::new(Graph::load(&a.graph)?);
     let fps = a.fps.unwrap_or(graph.fps());
     if !(fps > 0.0 && fps.is_finite()) {

@@ -91,7 +91,15 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    crowdfit_pipeline::inputs::refuse_overwriting(&[&a.input], &a.out)?;
+    let mut read = vec![("INPUT", a.input.as_path())];
+    read.extend(a.pois.as_deref().map(|p| ("--pois", p)));
+    read.extend(a.groups.as_deref().map(|p| ("--groups", p)));
+    let outs = inputs::scene_outputs(
+        "--out",
+        &a.out,
+        a.out_format.map(crate::flags::OutFormatArg::format),
+    );
+    inputs::check_outputs(&read, &inputs::named(&outs))?;
     let p = ImportParams {
         format: a.format.map(FormatArg::format),
         fps: a.fps,

@@ -66,6 +66,7 @@ pub enum What {
 pub fn run(a: Args) -> Result<()> {
     match a.what {
         What::Maps { maps, out, scale } => {
+            crowdfit_pipeline::inputs::check_outputs(&[("MAPS", &maps)], &[("--out", &out)])?;
             let kind = crowdfit_pipeline::artifact::read_header(&maps)?.kind_name();
             let files = if kind == Some("graph") {
                 let g = crowdfit_pipeline::runtime::Graph::load(&maps)?;

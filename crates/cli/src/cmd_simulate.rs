@@ -136,9 +136,14 @@ pub fn run(a: Args) -> Result<()> {
             kind.name()
         );
     }
-    if let Some(g) = &a.behaviour {
-        crowdfit_pipeline::inputs::refuse_overwriting(&[g.as_path()], &a.out)?;
-    }
+    let mut read: Vec<_> = a
+        .examples
+        .iter()
+        .map(|p| ("--examples", p.as_path()))
+        .collect();
+    read.extend(a.behaviour.as_deref().map(|p| ("--behaviour", p)));
+    let outs = crowdfit_pipeline::inputs::scene_outputs("--out", &a.out, None);
+    crowdfit_pipeline::inputs::check_outputs(&read, &crowdfit_pipeline::inputs::named(&outs))?;
     let o = SimulateOptions {
         seed: a.seed,
         seconds: a.seconds,
@@ -158,6 +163,9 @@ pub fn run(a: Args) -> Result<()> {
         behaviour: a.behaviour,
     };
     let (scene, targets) = simulate::simulate(kind, &o)?;
+    if let Some(w) = simulate::shortfall(kind, &o, &scene) {
+        eprintln!("warning: {w}");
+    }
     crowdfit_pipeline::inputs::write_scene(&a.out, &scene, targets.as_deref())?;
     let (f0, f1) = scene.frame_range();
     crate::say!(

@@ -7,6 +7,7 @@ use anyhow::Result;
 use crowdfit_pipeline::artifact::Artifact;
 use crowdfit_pipeline::cluster::ClustersBody;
 use crowdfit_pipeline::extract::ExamplesBody;
+use crowdfit_pipeline::inputs::check_outputs;
 use crowdfit_pipeline::maps::MapsBody;
 use crowdfit_pipeline::runtime::Graph;
 use crowdfit_pipeline::{stages, summary, tune};
@@ -35,6 +36,8 @@ pub struct ExtractArgs {
 }
 
 pub fn run_extract(a: ExtractArgs) -> Result<()> {
+    let read: Vec<_> = a.scenes.iter().map(|p| ("SCENES", p.as_path())).collect();
+    check_outputs(&read, &[("--out", &a.out)])?;
     let o = a.flags.options();
     stages::extract_stage(&a.scenes, &o, &a.out, a.force, &Progress::default())?;
     let body: Artifact<ExamplesBody> = crowdfit_pipeline::artifact::read(&a.out)?;
@@ -60,6 +63,7 @@ pub struct MapsArgs {
 }
 
 pub fn run_maps(a: MapsArgs) -> Result<()> {
+    check_outputs(&[("EXAMPLES", &a.examples)], &[("--out", &a.out)])?;
     let p = a.flags.params();
     stages::maps_stage(&a.examples, &p, &a.out, a.force, &Progress::default())?;
     let m: Artifact<MapsBody> = crowdfit_pipeline::artifact::read(&a.out)?;
@@ -89,6 +93,10 @@ pub struct ClusterArgs {
 }
 
 pub fn run_cluster(a: ClusterArgs) -> Result<()> {
+    check_outputs(
+        &[("EXAMPLES", &a.examples), ("--maps", &a.maps)],
+        &[("--out", &a.out)],
+    )?;
     let o = a.flags.options();
     stages::cluster_stage(
         &a.examples,
@@ -125,6 +133,14 @@ pub struct GraphArgs {
 }
 
 pub fn run_graph(a: GraphArgs) -> Result<()> {
+    check_outputs(
+        &[
+            ("EXAMPLES", &a.examples),
+            ("--maps", &a.maps),
+            ("--clusters", &a.clusters),
+        ],
+        &[("--out", &a.out)],
+    )?;
     let p = a.flags.params()?;
     stages::graph_stage(
         &a.examples,
@@ -175,6 +191,9 @@ pub struct PreprocessArgs {
 
 pub fn run_preprocess(a: PreprocessArgs) -> Result<()> {
     let start = std::time::Instant::now();
+    let mut read: Vec<_> = a.inputs.iter().map(|p| ("INPUTS", p.as_path())).collect();
+    read.extend(a.groups.iter().map(|p| ("--groups", p.as_path())));
+    check_outputs(&read, &[("--out", &a.out)])?;
     let mut o = a.flags.options()?;
     let obs = Progress::default();
     if a.tune {

@@ -45,6 +45,8 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    let read: Vec<_> = a.inputs.iter().map(|p| ("INPUTS", p.as_path())).collect();
+    crowdfit_pipeline::inputs::check_outputs(&read, &[("--out", &a.out)])?;
     let o = a.tuning.options(a.flags.options()?)?;
     let r = tune::tune(&a.inputs, &o, &a.out, a.force, &Progress::default())?;
     let files = tune::write_report(&r, &a.out)?;

@@ -99,8 +99,17 @@ fn man(a: &ManArgs) -> anyhow::Result<()> {
     match &a.out {
         None => clap_mangen::Man::new(cmd).render(&mut std::io::stdout())?,
         Some(dir) => {
-            std::fs::create_dir_all(dir)?;
-            clap_mangen::generate_to(cmd, dir)?;
+            use anyhow::Context;
+            if dir.exists() && !dir.is_dir() {
+                anyhow::bail!(
+                    "{}: is a file; --out takes a folder for crowdfit.1 and one page per command",
+                    dir.display()
+                );
+            }
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("creating the folder {}", dir.display()))?;
+            clap_mangen::generate_to(cmd, dir)
+                .with_context(|| format!("writing the man pages into {}", dir.display()))?;
             say!("wrote the man pages to {}", dir.display());
         }
     }

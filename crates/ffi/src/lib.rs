@@ -560,9 +560,11 @@ pub unsafe extern "C" fn cf_fitter_free(fitter: *mut CfFitter) {
 }
 
 fn fitter_handle(fitter: Fitter) -> *mut CfFitter {
+    // A restored fitter's tags are readable before its first call.
+    let tags = fitter.tags().iter().map(|(id, t)| c_tag(*id, t)).collect();
     Box::into_raw(Box::new(CfFitter {
         fitter,
-        tags: Vec::new(),
+        tags,
         events: Vec::new(),
         agents: Vec::new(),
         pois: Vec::new(),
@@ -759,8 +761,9 @@ pub unsafe extern "C" fn cf_fitter_step(
     unsafe { run_step(fitter, Clock::Frame(frame), agents, n_agents, pois, n_pois) }
 }
 
-/// The last call's tags, one per present agent, sorted by agent id; their count into
-/// `*len`. Valid until the next call on this fitter. Null (and 0) for a null handle.
+/// The last call's tags, one per present agent, sorted by agent id (on a restored fitter
+/// before its first call, the snapshot's); their count into `*len`. Valid until the next
+/// call on this fitter. Null (and 0) for a null handle.
 ///
 /// # Safety
 /// `fitter` is null or a live handle; `len` is null or valid for a write.

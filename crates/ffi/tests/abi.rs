@@ -403,6 +403,9 @@ fn abi_run(g: *mut CfGraph, at: Option<i64>) -> String {
                 .collect();
             out.push_str(&format!("{frame} {tags:?} {events:?} {speeds:?}\n"));
             if at == Some(frame) {
+                // (Copied: `tags` points into the fitter freed below.)
+                let before = format!("{tags:?}");
+                let count = tags.len();
                 let (mut buf, mut len) = (std::ptr::null_mut(), 0);
                 assert_eq!(cf_fitter_snapshot(f, &mut buf, &mut len), CfStatus::Ok);
                 cf_fitter_free(f);
@@ -410,6 +413,12 @@ fn abi_run(g: *mut CfGraph, at: Option<i64>) -> String {
                 let st = cf_fitter_restore(g, buf, len, &mut r);
                 assert_eq!(st, CfStatus::Ok, "{}", last_error());
                 cf_bytes_free(buf, len);
+                // The restored fitter's tags are there before its first call (issue 38,
+                // item 14: they were empty).
+                let mut n = 0;
+                let t = cf_fitter_tags(r, &mut n);
+                assert!(n > 0 && n == count, "{n} tags after the restore");
+                assert_eq!(format!("{:?}", std::slice::from_raw_parts(t, n)), before);
                 f = r;
             }
         }

@@ -369,50 +369,151 @@ pub fn groups_path(csv: &Path) -> std::path::PathBuf {
 /// The formats tagged tracks can be written in, by the output's name.
 pub const WRITABLE: &str = ".csv (annotated CSV), .ndjson (TrajNet++), .sqlite or .db (JuPedSim)";
 
-/// Refuses to write `out` over one of `inputs` (the same file, by whatever name or link):
-/// the run would replace what it reads, and what the output does not rewrite (a JuPedSim
-/// file's geometry and other tables, a CSV's true tags) would be lost. `-` is never a
-/// file; an `out` that does not exist yet is no input.
-pub fn refuse_overwriting(inputs: &[&Path], out: &Path) -> Result<()> {
-    if out == Path::new("-") {
-        return Ok(());
+/// A command's file, named by the flag that gave it (`--out`, `--input`, or the
+/// positional argument's name), for [`check_outputs`]'s messages.
+pub type Named<'a> = (&'a str, &'a Path);
+
+/// The one rule every command's outputs go through (`docs/reliability.md`): no output
+/// is one of the inputs, and no two outputs are the same file, by whatever name or link.
+/// A run that broke it would replace what it reads (what the output does not rewrite, a
+/// JuPedSim file's geometry or a CSV's true tags, would be lost) or write one output over
+/// another. `-` is stdout as an output, at most once, and stdin as an input. A character
+/// device (`/dev/null`) may take several outputs. A file that does not exist yet is
+/// compared by its folder and name.
+pub fn check_outputs(inputs: &[Named<'_>], outputs: &[Named<'_>]) -> Result<()> {
+    let stdout: Vec<&str> = outputs
+        .iter()
+        .filter(|(_, p)| *p == Path::new("-"))
+        .map(|(f, _)| *f)
+        .collect();
+    if let [a, b, ..] = stdout[..] {
+        return Err(Error::input(
+            Path::new("-"),
+            format!("{a} and {b} both go to stdout; give one of them a file"),
+        ));
     }
-    let Ok(o) = std::fs::metadata(out) else {
-        return Ok(());
-    };
-    for &i in inputs {
-        if i == Path::new("-") {
+    let ids: Vec<_> = outputs
+        .iter()
+        .map(|&(f, p)| (f, p, FileId::of(p)))
+        .filter(|(_, p, _)| *p != Path::new("-"))
+        .collect();
+    for &(flag, path) in inputs {
+        if path == Path::new("-") {
             continue;
         }
-        let Ok(m) = std::fs::metadata(i) else {
+        let Some(input) = FileId::of(path).filter(|i| i.exists) else {
             continue;
         };
-        if same_file(&o, &m, out, i) {
-            return Err(Error::input(
-                out,
-                format!(
-                    "is the input `{}` too; crowdfit never replaces what it reads: write the \
-                     output to another file",
-                    i.display()
-                ),
-            ));
+        for (of, out, id) in &ids {
+            if id.as_ref().is_some_and(|o| o.key == input.key) {
+                return Err(Error::input(
+                    out,
+                    format!(
+                        "is the input `{}` too ({of} over {flag}); crowdfit never replaces \
+                         what it reads: write the output to another file",
+                        path.display()
+                    ),
+                ));
+            }
+        }
+    }
+    for (i, (fa, a, ia)) in ids.iter().enumerate() {
+        for (fb, b, ib) in &ids[i + 1..] {
+            let same = matches!((ia, ib), (Some(x), Some(y)) if x.key == y.key && !x.device);
+            if same {
+                return Err(Error::input(
+                    b,
+                    format!(
+                        "is also the {fa} output `{}`; give {fb} a file of its own",
+                        a.display()
+                    ),
+                ));
+            }
         }
     }
     Ok(())
 }
 
-#[cfg(unix)]
-fn same_file(a: &std::fs::Metadata, b: &std::fs::Metadata, _: &Path, _: &Path) -> bool {
-    use std::os::unix::fs::MetadataExt;
-    a.dev() == b.dev() && a.ino() == b.ino()
+/// What makes two paths the same file: the device and inode of an existing one (Unix;
+/// elsewhere its canonical path), or the canonical folder and name of one not there yet.
+#[derive(Debug)]
+struct FileId {
+    key: FileKey,
+    exists: bool,
+    /// A character device: `/dev/null` and its kind may take several outputs.
+    device: bool,
 }
 
-#[cfg(not(unix))]
-fn same_file(_: &std::fs::Metadata, _: &std::fs::Metadata, a: &Path, b: &Path) -> bool {
-    matches!(
-        (std::fs::canonicalize(a), std::fs::canonicalize(b)),
-        (Ok(x), Ok(y)) if x == y
-    )
+#[derive(Debug, PartialEq)]
+enum FileKey {
+    #[cfg(unix)]
+    Inode(u64, u64),
+    Path(std::path::PathBuf),
+}
+
+impl FileId {
+    fn of(path: &Path) -> Option<Self> {
+        match std::fs::metadata(path) {
+            Ok(m) => Some(Self {
+                key: Self::existing(path, &m)?,
+                exists: true,
+                device: Self::is_char_device(&m),
+            }),
+            Err(_) => {
+                let name = path.file_name()?;
+                let dir = match path.parent() {
+                    Some(d) if !d.as_os_str().is_empty() => d,
+                    _ => Path::new("."),
+                };
+                Some(Self {
+                    key: FileKey::Path(std::fs::canonicalize(dir).ok()?.join(name)),
+                    exists: false,
+                    device: false,
+                })
+            }
+        }
+    }
+
+    #[cfg(unix)]
+    fn existing(_: &Path, m: &std::fs::Metadata) -> Option<FileKey> {
+        use std::os::unix::fs::MetadataExt;
+        Some(FileKey::Inode(m.dev(), m.ino()))
+    }
+
+    #[cfg(not(unix))]
+    fn existing(path: &Path, _: &std::fs::Metadata) -> Option<FileKey> {
+        std::fs::canonicalize(path).ok().map(FileKey::Path)
+    }
+
+    #[cfg(unix)]
+    fn is_char_device(m: &std::fs::Metadata) -> bool {
+        use std::os::unix::fs::FileTypeExt;
+        m.file_type().is_char_device()
+    }
+
+    #[cfg(not(unix))]
+    fn is_char_device(_: &std::fs::Metadata) -> bool {
+        false
+    }
+}
+
+/// The files a scene written to `out` (given by `flag`) takes, for [`check_outputs`]:
+/// `out` itself and, for a CSV, the group file beside it ([`groups_path`]).
+pub fn scene_outputs(
+    flag: &'static str,
+    out: &Path,
+    format: Option<Format>,
+) -> Vec<(&'static str, std::path::PathBuf)> {
+    let mut v = vec![(flag, out.to_path_buf())];
+    if out != Path::new("-") && format.or_else(|| Format::guess(out)) == Some(Format::Csv) {
+        v.push(("the group file beside the output", groups_path(out)));
+    }
+    v
+}
+
+/// Owned named files as [`Named`] ones.
+pub fn named<'a>(files: &'a [(&'static str, std::path::PathBuf)]) -> Vec<Named<'a>> {
+    files.iter().map(|(f, p)| (*f, p.as_path())).collect()
 }
 
 /// Writes tagged tracks (and their targets) in the format `out`'s name says: `.csv`,

@@ -55,6 +55,25 @@ impl Kind {
 /// The largest world side the generators accept, metres.
 pub const MAX_WORLD_M: f64 = 1e5;
 
+/// The longest scene the generators make, seconds (a day). Every face bounds it the same
+/// way: the CLI's `simulate`, Python's generators.
+pub const MAX_SECONDS: f64 = 86_400.0;
+
+/// The highest frame rate the generators take, frames per second.
+pub const MAX_FPS: f64 = 1_000.0;
+
+/// The most frames a generated scene spans: 2^22, `traj`'s limit per resampled track (46 h
+/// at 25 fps).
+pub const MAX_FRAMES: f64 = 4_194_304.0;
+
+/// The most agent-frames (agents at once x frames) a generated scene may ask for: about
+/// 6 GB of tracks in memory, and a 10 GB CSV. Past it, a run would grow until the machine
+/// stops it.
+pub const MAX_AGENT_FRAMES: f64 = (1u64 << 28) as f64;
+
+/// The most agents (or people at once) a generator takes.
+pub const MAX_AGENTS: usize = 1_000_000;
+
 /// Options of every generator; each uses those that apply to it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulateOptions {
@@ -101,17 +120,103 @@ impl Default for SimulateOptions {
     }
 }
 
-/// Generates a scene of `kind`; the store-front and plaza scenes come with their targets.
-pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Targets>)> {
-    if !(o.fps > 0.0 && o.fps.is_finite()) {
-        return Err(Error::param("fps", "a positive number", o.fps));
+/// The scene's duration, rate and crowd within the limits above, else an error naming the
+/// limit (before anything is generated).
+fn check_size(kind: Kind, o: &SimulateOptions) -> Result<()> {
+    if !(o.fps > 0.0 && o.fps <= MAX_FPS) {
+        return Err(Error::param(
+            "fps",
+            format!("a positive number of frames per second, at most {MAX_FPS}"),
+            o.fps,
+        ));
     }
-    if let Some(s) = o.seconds.filter(|s| !(*s > 0.0 && s.is_finite())) {
-        return Err(Error::param("seconds", "a positive number", s));
+    if let Some(s) = o.seconds.filter(|s| !(*s > 0.0 && *s <= MAX_SECONDS)) {
+        return Err(Error::param(
+            "seconds",
+            format!("a positive number of seconds, at most {MAX_SECONDS} (a day)"),
+            s,
+        ));
     }
     if o.agents == Some(0) {
         return Err(Error::param("--agents", "at least 1", 0));
     }
+    if let Some(n) = o.agents.filter(|&n| n > MAX_AGENTS) {
+        return Err(Error::param("--agents", format!("at most {MAX_AGENTS}"), n));
+    }
+    let seconds = o.seconds.unwrap_or_else(|| kind.default_seconds());
+    let frames = seconds * o.fps;
+    if frames > MAX_FRAMES {
+        return Err(Error::param(
+            "seconds x fps",
+            format!("at most {MAX_FRAMES} frames (46 h at 25 fps)"),
+            format!("{frames:.0} frames ({seconds} s at {} fps)", o.fps),
+        ));
+    }
+    let agents = o.agents.unwrap_or(DEFAULT_AGENTS_AT_MOST) as f64;
+    if agents * frames > MAX_AGENT_FRAMES {
+        return Err(Error::param(
+            "agents x frames",
+            format!(
+                "at most {MAX_AGENT_FRAMES} agent-frames (about 6 GB of tracks): fewer \
+                 agents, fewer seconds or a lower fps"
+            ),
+            format!("{agents} x {frames:.0}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The most agents any generator has by default (the store-front's 18 at once).
+const DEFAULT_AGENTS_AT_MOST: usize = 18;
+
+impl Kind {
+    /// The duration a generator has when no `seconds` is given.
+    pub fn default_seconds(self) -> f64 {
+        match self {
+            Kind::Storefront => StorefrontParams::default().seconds,
+            Kind::Plaza => PlazaParams::default().seconds,
+            Kind::Corridor => CorridorParams::default().seconds,
+            Kind::Flock => FlockParams::default().seconds,
+            Kind::Rules => RulesParams::default().seconds,
+            Kind::Orca => OrcaParams::default().seconds,
+            Kind::ExampleBased => ExampleCrowdParams::default().seconds,
+        }
+    }
+}
+
+/// A warning when the world held fewer agents than asked for: ORCA, the rules and the
+/// flock place agents no closer than a clearance, so a world too small for the count
+/// holds as many as fit.
+pub fn shortfall(kind: Kind, o: &SimulateOptions, scene: &Scene) -> Option<String> {
+    if !matches!(kind, Kind::Flock | Kind::Rules | Kind::Orca) {
+        return None;
+    }
+    let asked = o.agents?;
+    let mut events: Vec<(i64, i32)> = Vec::new();
+    for t in &scene.people {
+        events.push((t.start_frame, 1));
+        events.push((t.end_frame(), -1));
+    }
+    events.sort_unstable();
+    let (mut now, mut most) = (0i64, 0i64);
+    for (_, d) in events {
+        now += i64::from(d);
+        most = most.max(now);
+    }
+    let most = most as usize;
+    (most < asked).then(|| {
+        format!(
+            "--agents {asked}: the {} m x {} m world holds {most} at once; {} simulated {most}",
+            o.world.length_m,
+            o.world.width_m,
+            kind.name()
+        )
+    })
+}
+
+/// Generates a scene of `kind`; the store-front and plaza scenes come with their targets.
+pub fn simulate(kind: Kind, o: &SimulateOptions) -> Result<(Scene, Option<Targets>)> {
+    check_size(kind, o)?;
     let w = &o.world;
     // (Beyond 100 km, single-precision avoidance (ORCA) loses centimetres.)
     if !(w.length_m > 0.0 && w.length_m <= MAX_WORLD_M) {

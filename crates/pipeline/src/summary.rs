@@ -239,7 +239,17 @@ pub fn inspect(path: &Path, paper: bool) -> Result<String> {
             out.push_str(&clusters(&a.body));
         }
         "graph" => {
-            let a: Artifact<GraphBody> = crowdfit_artifact::read(path)?;
+            // Older schemas the runtime reads are summarised migrated, as they load.
+            let (a, version) = crowdfit_runtime::Graph::load_artifact(path)?;
+            let now = <GraphBody as crowdfit_artifact::Body>::KIND.schema_version;
+            if version != now {
+                let _ = writeln!(
+                    out,
+                    "schema {version}: migrated to {now} on load (as fit and the runtime \
+                     read it); `crowdfit upgrade {} --out NEW.bin` rewrites it in schema {now}",
+                    path.display()
+                );
+            }
             let _ = provenance_summary(&mut out, &a.provenance);
             out.push_str(&graph(&a.body.graph));
             out.push_str(&locomotion(a.body.graph.maps()));

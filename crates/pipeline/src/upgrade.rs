@@ -19,9 +19,15 @@ pub struct Upgraded {
 
 /// Reads the graph at `input` (any schema version the runtime reads, migrated as
 /// [`Graph::load`] migrates it) and writes it to `out` in the current schema, atomically,
-/// keeping its provenance. `out` may not be `input`.
+/// keeping its provenance. `out` may not be `input`, nor `-` (an artifact is a file).
 pub fn upgrade_graph(input: &Path, out: &Path) -> Result<Upgraded> {
-    crate::inputs::refuse_overwriting(&[input], out)?;
+    if out == Path::new("-") {
+        return Err(crate::Error::input(
+            out,
+            "an upgraded graph is an artifact file, not a stream: give --out a file name",
+        ));
+    }
+    crate::inputs::check_outputs(&[("INPUT", input)], &[("--out", out)])?;
     let (artifact, from) = Graph::load_artifact(input)?;
     crowdfit_artifact::write(out, &artifact)?;
     Ok(Upgraded {

@@ -380,6 +380,14 @@ pub struct ViewerInputs {
 
 /// Reads the inputs and writes the viewer to `out` (atomically).
 pub fn write_viewer(inputs: &ViewerInputs, out: &Path) -> Result<ViewerStats> {
+    let mut read: Vec<_> = inputs
+        .files
+        .iter()
+        .map(|p| ("FILES", p.as_path()))
+        .collect();
+    read.extend(inputs.graph.as_deref().map(|p| ("--graph", p)));
+    read.extend(inputs.explain.as_deref().map(|p| ("--explain", p)));
+    crate::inputs::check_outputs(&read, &[("--out", out)])?;
     let graph = inputs.graph.as_deref().map(Graph::load).transpose()?;
     let fps = inputs
         .fps

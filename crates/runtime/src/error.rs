@@ -51,7 +51,7 @@ pub enum InputError {
     #[error("frame {0} is beyond ±2^53")]
     BadFrame(i64),
     /// [`crate::Fitter::step_at`] with a time before the last call's.
-    #[error("time {time} s is before the last call's, {last} s")]
+    #[error("time {} s is before the last call's, {} s", secs(time), secs(last))]
     TimeBackwards {
         /// The last call's time.
         last: f64,
@@ -59,10 +59,16 @@ pub enum InputError {
         time: f64,
     },
     /// A time that is not finite (or beyond 2^53 graph frames).
-    #[error("time {0} s is not a usable clock value")]
+    #[error(
+        "time {} s is not a usable clock value (finite, within ±2^53 graph frames)",
+        secs(.0)
+    )]
     BadTime(f64),
     /// [`crate::Fitter::advance`] with a step that is negative or not finite.
-    #[error("time step {0} s is not finite and >= 0")]
+    #[error(
+        "time step {} s must be finite, >= 0, and keep the clock within ±2^53 graph frames",
+        secs(.0)
+    )]
     BadStep(f64),
     /// An agent's position or heading is NaN or infinite.
     #[error("agent {0} has a position or heading that is not finite")]
@@ -76,4 +82,14 @@ pub enum InputError {
     /// The same POI id twice in one call.
     #[error("POI id {0} appears twice in one call")]
     DuplicatePoi(u64),
+}
+
+/// Seconds as a message shows them: as written below 10^9 s, else in scientific notation
+/// (a step of 1e308 s printed 309 digits).
+fn secs(t: &f64) -> String {
+    if t.is_finite() && t.abs() >= 1e9 {
+        format!("{t:e}")
+    } else {
+        format!("{t}")
+    }
 }

@@ -117,7 +117,7 @@ pub(crate) struct Clock {
 pub const MAX_PENDING_AGENTS: usize = 1 << 16;
 
 /// The largest graph frame number (2^53, where f64 still counts every frame).
-const MAX_TICK: i64 = 1 << 53;
+pub(crate) const MAX_TICK: i64 = 1 << 53;
 
 /// What a call of [`Fitter::step`], [`Fitter::step_at`] or [`Fitter::advance`] returns.
 #[derive(Debug, Clone, Copy)]
@@ -514,10 +514,11 @@ impl Fitter {
         agents: &[AgentInput],
         pois: &[PoiInput],
     ) -> Result<Step<'_>, Error> {
-        if !(dt >= 0.0 && dt.is_finite()) {
+        let time = self.clock.time.unwrap_or(0.0) + dt;
+        if !(dt >= 0.0 && time.is_finite() && (time * self.graph.fps).abs() <= MAX_TICK as f64) {
             return Err(InputError::BadStep(dt).into());
         }
-        self.step_at(self.clock.time.unwrap_or(0.0) + dt, agents, pois)
+        self.step_at(time, agents, pois)
     }
 
     /// The last graph frame run (`None` before the first).
@@ -561,6 +562,12 @@ impl Fitter {
             a.since as u64,
         );
         Some(gait.speed_factor((draw >> 11) as f64 / (1u64 << 53) as f64))
+    }
+
+    /// Every present agent's tag now, sorted by id: the last call's
+    /// ([`Step::tags`]), or a restored snapshot's before any call.
+    pub fn tags(&self) -> &[(u64, Tag)] {
+        &self.tags
     }
 
     /// The current tag of an agent.

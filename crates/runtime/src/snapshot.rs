@@ -464,7 +464,12 @@ impl Fitter {
             ));
         }
         let params = b.params.params().map_err(bad)?;
-        let mut f = Self::new(graph, params)?;
+        // Parameters no fitter could have been made with are a bad snapshot, not a bad
+        // parameter of the caller's.
+        let mut f = Self::new(graph, params).map_err(|e| match e {
+            Error::Params(m) => bad(format!("its parameters: {m}")),
+            e => e,
+        })?;
         f.policy.generation = b.generation;
         let n = f.graph.actions.len();
         if b.weights.len() != n || !b.weights.iter().all(|w| w.is_finite() && *w >= 0.0) {
@@ -529,13 +534,106 @@ impl Fitter {
         for a in &mut f.agents {
             a.group = f.groups.get(&a.id).copied();
         }
-        if b.time.is_some_and(|t| !t.is_finite()) {
-            return Err(bad("a clock that is not finite".to_owned()));
+        // The clock within the range `step` and `step_at` accept, so that the restored
+        // fitter can be advanced (a clock of 1e300 restored, then every call failed).
+        let max_time = crate::fitter::MAX_TICK as f64 / fps;
+        if b.time
+            .is_some_and(|t| !(t.is_finite() && t.abs() <= max_time))
+            || b.tick
+                .is_some_and(|t| t.unsigned_abs() > crate::fitter::MAX_TICK as u64)
+        {
+            return Err(bad(format!(
+                "a clock outside ±{max_time:.3e} s (±2^53 graph frames)"
+            )));
         }
         f.clock = Clock {
             tick: b.tick,
             time: b.time,
         };
         Ok(f)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::AgentInput;
+
+    fn graph() -> std::sync::Arc<Graph> {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures/graphs/tiny-v10.bin");
+        std::sync::Arc::new(Graph::load(&path).unwrap())
+    }
+
+    /// A fitter that has run 80 frames with six agents walking in pairs.
+    fn running(g: &std::sync::Arc<Graph>) -> Fitter {
+        let mut f = Fitter::new(g.clone(), FitterParams::default().with_seed(5)).unwrap();
+        for frame in 0..80 {
+            let agents: Vec<AgentInput> = (0..6)
+                .map(|i| AgentInput {
+                    id: i + 1,
+                    pos: Vec2::new(
+                        (i / 2) as f64 * 1.5 + 0.05 * frame as f64,
+                        1.0 + 0.6 * (i % 2) as f64,
+                    ),
+                    heading: None,
+                })
+                .collect();
+            f.step(frame, &agents, &[]).unwrap();
+        }
+        f
+    }
+
+    /// The snapshot's bytes with its body changed by `edit`.
+    fn crafted(f: &Fitter, edit: impl FnOnce(&mut SnapshotBody)) -> Vec<u8> {
+        let mut a: crowdfit_artifact::Artifact<SnapshotBody> = crowdfit_artifact::decode(
+            std::path::Path::new("<snapshot>"),
+            &f.snapshot(),
+            crowdfit_artifact::DEFAULT_SIZE_LIMIT,
+        )
+        .unwrap();
+        edit(&mut a.body);
+        crowdfit_artifact::encode(&a).unwrap()
+    }
+
+    /// Issue 38, items 12 and 13: a clock of 1e300 restored with OK (and every advance
+    /// then failed); a NaN `none_weight` or an out-of-range `max_catch_up` was a bad
+    /// parameter, not a bad snapshot.
+    #[test]
+    fn a_snapshot_no_fitter_could_have_made_is_a_bad_snapshot() {
+        let g = graph();
+        let f = running(&g);
+        type Edit = Box<dyn FnOnce(&mut SnapshotBody)>;
+        let cases: [(&str, Edit); 6] = [
+            ("clock", Box::new(|b| b.time = Some(1e300))),
+            ("clock", Box::new(|b| b.time = Some(-1e300))),
+            ("clock", Box::new(|b| b.tick = Some(i64::MAX))),
+            ("none_weight", Box::new(|b| b.params.none_weight = f64::NAN)),
+            ("catch", Box::new(|b| b.params.max_catch_up_s = 1e300)),
+            ("catch", Box::new(|b| b.params.max_catch_up_s = -1.0)),
+        ];
+        for (what, edit) in cases {
+            let bytes = crafted(&f, edit);
+            match Fitter::restore(g.clone(), &bytes) {
+                Err(Error::Snapshot(m)) => {
+                    assert!(m.contains(what) || m.contains("parameters"), "{what}: {m}")
+                }
+                Err(e) => panic!("{what}: not a snapshot error: {e:?}"),
+                Ok(_) => panic!("{what}: restored"),
+            }
+        }
+        // The snapshot as taken restores and advances.
+        let mut r = Fitter::restore(g.clone(), &f.snapshot()).unwrap();
+        assert!(r.advance(0.04, &[], &[]).is_ok());
+    }
+
+    /// Issue 38, item 14: a restored fitter's tags were empty until its next call.
+    #[test]
+    fn a_restored_fitter_has_its_tags_before_any_call() {
+        let g = graph();
+        let f = running(&g);
+        assert_eq!(f.tags().len(), 6);
+        let r = Fitter::restore(g, &f.snapshot()).unwrap();
+        assert_eq!(r.tags(), f.tags());
     }
 }

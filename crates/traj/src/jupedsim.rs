@@ -289,13 +289,33 @@ pub fn write_jupedsim(
     scene: &Scene,
     targets: Option<&[Vec<Option<String>>]>,
 ) -> Result<(), Error> {
-    let tmp = crowdfit_artifact::temp_path(path);
+    // A special file (a FIFO, a device) is not renamed over: the database is built in
+    // the temp folder and its bytes written into it. A link to a file is followed.
+    let (dest, special) = match crowdfit_artifact::destination(path) {
+        crowdfit_artifact::Destination::File(p) => (p, false),
+        crowdfit_artifact::Destination::Special(p) => (p, true),
+    };
+    let tmp = if special {
+        std::env::temp_dir().join(crowdfit_artifact::temp_path(Path::new("crowdfit.sqlite")))
+    } else {
+        crowdfit_artifact::temp_path(&dest)
+    };
+    let path = dest.as_path();
     let _ = std::fs::remove_file(&tmp);
     let result = write_db(&tmp, scene, targets);
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
         return Err(match e {
             WriteError::Sql(e) => sql_err(path, "writing", &e),
+        });
+    }
+    if special {
+        let written =
+            std::fs::read(&tmp).and_then(|bytes| crowdfit_artifact::write_special(path, &bytes));
+        let _ = std::fs::remove_file(&tmp);
+        return written.map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
         });
     }
     std::fs::rename(&tmp, path).map_err(|source| {

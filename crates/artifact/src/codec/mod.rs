@@ -217,7 +217,7 @@ fn checked_payload_of<'a, T: Body>(
     path: &Path,
     bytes: &'a [u8],
     limit: u64,
-    older: &[u32],
+    older: &'static [u32],
 ) -> Result<(Header, &'a [u8]), Error> {
     let kind = T::KIND;
     let found_len = bytes.len() as u64;
@@ -272,6 +272,7 @@ fn checked_payload_of<'a, T: Body>(
             path: path.to_path_buf(),
             kind: kind.name,
             expected: kind.schema_version,
+            older,
             found: header.schema_version,
             remake: kind.remake,
         });
@@ -434,7 +435,11 @@ fn read_bytes<T: Body>(path: &Path, limit: u64) -> Result<Vec<u8>, Error> {
 }
 
 /// [`read_bytes`], accepting also the schema versions in `older`.
-fn read_bytes_of<T: Body>(path: &Path, limit: u64, older: &[u32]) -> Result<Vec<u8>, Error> {
+fn read_bytes_of<T: Body>(
+    path: &Path,
+    limit: u64,
+    older: &'static [u32],
+) -> Result<Vec<u8>, Error> {
     use std::io::Read;
     let io = |source| Error::Io {
         path: path.to_path_buf(),

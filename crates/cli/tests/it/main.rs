@@ -11,6 +11,7 @@ mod pipeline;
 mod python;
 mod simulate;
 mod stages;
+mod surfaces;
 mod tune;
 mod viewer;
 

@@ -395,7 +395,13 @@ fn bad_input_is_a_typed_error_and_changes_nothing() {
                 err(hit.advance(-0.01, &input, &feed.pois).map(|_| ())),
                 InputError::BadStep(_)
             ));
-            refused += 10;
+            // A step that takes the clock past 2^53 frames is the step's fault, and its
+            // message is short (1e308 printed 309 digits; issue 38, item 18).
+            let huge = err(hit.advance(1e308, &input, &feed.pois).map(|_| ()));
+            assert_eq!(huge, InputError::BadStep(1e308));
+            let m = huge.to_string();
+            assert!(m.contains("1e308") && m.len() < 120, "{m}");
+            refused += 11;
         }
         let got = hit.step(fr, &input, &feed.pois).unwrap().tags.to_vec();
         assert_eq!(want, got, "frame {fr}");
