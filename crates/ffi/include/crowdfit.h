@@ -460,8 +460,9 @@ enum CfStatus cf_fitter_step(struct CfFitter *fitter,
                              size_t n_pois);
 
 /**
- * The last call's tags, one per present agent, sorted by agent id; their count into
- * `*len`. Valid until the next call on this fitter. Null (and 0) for a null handle.
+ * The last call's tags, one per present agent, sorted by agent id (on a restored fitter
+ * before its first call, the snapshot's); their count into `*len`. Valid until the next
+ * call on this fitter. Null (and 0) for a null handle.
  *
  * # Safety
  * `fitter` is null or a live handle; `len` is null or valid for a write.
