@@ -408,8 +408,11 @@ class Fitter:
         return None if j is None else json.loads(j)
 
     def locomotion(self, agent: int) -> Optional[Dict[str, Any]]:
-        """What the agent's current action does to walking: ``speed_factor`` (scale its
-        speed by it), ``stop_share``, ``mean_speed_mps``, ``facing``; None if absent."""
+        """What the agent's current action did to walking in the training tracks, as
+        measured: ``speed_factor`` (its mean speed, standing frames included, over the
+        idle mean), ``stop_share`` (the share of its frames standing, not a chance to stop
+        an agent with), ``mean_speed_mps``, ``facing``; None if absent. To walk agents of
+        a crowd whose idle walkers never stand, use :meth:`speed_factors`."""
         with self._owned() as f:
             return f.locomotion(_one_id(agent))
 

@@ -177,9 +177,14 @@ pub struct CfEvent {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CfLocomotion {
-    /// Mean speed while doing it over mean speed doing nothing: scale the agent's speed.
+    /// Mean speed while doing it (standing frames included) over the mean speed doing
+    /// nothing, as measured in the training tracks.
     pub speed_factor: f64,
-    /// Share of its training frames standing: stop the agent with this probability.
+    /// Share of its training frames standing (under 0.2 m/s), as measured; idle people
+    /// stand too. A measurement, not the chance to stop an agent with: for a host whose
+    /// idle walkers never stand, `cf_fitter_speed_factor` gives each instance's speed (0
+    /// when it stands, with the standing the action adds over idling; `Graph::gait`,
+    /// docs/runtime.md "Feedback to locomotion").
     pub stop_share: f64,
     /// Mean cosine between heading and the direction to its target (1 faces it); valid
     /// when `has_facing` is 1.
