@@ -23,6 +23,7 @@ mod cmd_stages;
 mod cmd_tune;
 mod cmd_upgrade;
 mod flags;
+mod messages;
 mod progress;
 
 /// Fit behaviours (talk, look, phone, ...) to pedestrian crowds from annotated examples.
@@ -116,34 +117,9 @@ fn man(a: &ManArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// How much the commands print (`-q`, `-v`).
-static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-static VERBOSE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-/// True under `-q`.
-pub fn quiet() -> bool {
-    QUIET.load(std::sync::atomic::Ordering::Relaxed)
-}
-
-/// True under `-v`.
-pub fn verbose() -> bool {
-    VERBOSE.load(std::sync::atomic::Ordering::Relaxed)
-}
-
-/// A line on stderr for the user, unless `-q`.
-#[macro_export]
-macro_rules! say {
-    ($($t:tt)*) => {
-        if !$crate::quiet() {
-            eprintln!($($t)*);
-        }
-    };
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    QUIET.store(cli.quiet, std::sync::atomic::Ordering::Relaxed);
-    VERBOSE.store(cli.verbose, std::sync::atomic::Ordering::Relaxed);
+    messages::set(cli.quiet, cli.verbose);
     let result = match cli.command {
         Command::Demo(a) => cmd_demo::run(a),
         Command::Import(a) => cmd_import::run(a),

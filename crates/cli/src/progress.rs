@@ -23,7 +23,7 @@ impl Progress {
 
 impl Observer for Progress {
     fn begin(&self, name: &str) {
-        let bar = if crate::quiet() {
+        let bar = if crate::messages::quiet() {
             ProgressBar::hidden()
         } else {
             ProgressBar::new_spinner()
@@ -43,7 +43,7 @@ impl Observer for Progress {
     }
 
     fn message(&self, message: &str) {
-        if crate::verbose() {
+        if crate::messages::verbose() {
             self.note(message);
         }
         self.with_bar(|b| {
@@ -81,7 +81,7 @@ impl Observer for Progress {
 
     fn note(&self, line: &str) {
         // Under -q only warnings get through.
-        if crate::quiet() && !line.starts_with("warning") {
+        if crate::messages::quiet() && !line.starts_with("warning") {
             return;
         }
         self.with_bar(|b| match b {
