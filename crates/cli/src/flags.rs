@@ -145,8 +145,7 @@ pub enum WeightsArg {
 /// `--alpha`: a number in [0, 1], or `paper` for the paper's 2/3.
 fn parse_alpha(v: &str) -> Result<f64, String> {
     if v.eq_ignore_ascii_case("paper") {
-        // The same bits as `SimParams::paper`.
-        return Ok(2.0 / 3.0);
+        return Ok(crowdfit_pipeline::cluster::SimParams::PAPER_ALPHA);
     }
     match v.parse::<f64>() {
         Ok(a) if (0.0..=1.0).contains(&a) => Ok(a),

@@ -12,8 +12,9 @@ use rand_core::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::kernel::Kernel;
+use crate::query::EdgeIndex;
 use crate::query::QueryScratch;
-use crate::query::{EdgeIndex, pair_sim};
+use crate::similarity::pair_sim;
 use crate::similarity::{Prepared, Query, Scoring, SimParams, Topology};
 
 /// Where the stimulus weights w_i of a candidate action come from.

@@ -27,9 +27,9 @@ pub use cluster::{
     Weighting, cluster_edge, cluster_examples, descriptor,
 };
 pub use kernel::Kernel;
-pub use query::{EdgeIndex, Levels, QueryScratch, exhaustive_score, pair_sim};
+pub use query::{EdgeIndex, Levels, QueryScratch, exhaustive_score};
 pub use similarity::{
-    Prepared, Query, Scoring, SimParams, Topology, d_p, s_pair, sim_reaching, similarity,
+    Prepared, Query, Scoring, SimParams, Topology, d_p, pair_sim, s_pair, sim_reaching, similarity,
 };
 
 /// Errors of this crate.

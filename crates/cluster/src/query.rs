@@ -4,17 +4,7 @@ use crowdfit_extract::{Config, StimKind};
 use serde::{Deserialize, Serialize};
 
 use crate::boxtree::BoxTree;
-use crate::similarity::{Prepared, Query, Scoring, sim_reaching, sim_reaching_with, similarity};
-
-/// The similarity the score uses: Sim(Q, E), or, when E comes prepared (symmetric mode),
-/// min(Sim(Q, E), Sim(E, Q)), so stimuli of E that Q lacks count too.
-pub fn pair_sim(sc: &Scoring<'_>, q: Query<'_>, e: &Config, pe: Option<&Prepared>) -> f64 {
-    let fwd = similarity(sc, q, e);
-    match pe {
-        Some(pe) => fwd.min(similarity(sc, Query::new(e, pe), q.config)),
-        None => fwd,
-    }
-}
+use crate::similarity::{Prepared, Query, Scoring, pair_sim, sim_reaching, sim_reaching_with};
 
 /// The reference: Σ weight × κ(similarity) over every item, in order, with no index.
 /// Items carry their prepared form in symmetric mode.

@@ -213,9 +213,9 @@ impl Default for ClusterOptions {
 impl ClusterOptions {
     /// The clustering parameters for examples of `samples` samples per trajectory.
     pub fn params(&self, samples: usize) -> Result<ClusterParams> {
-        let mut sim = SimParams::defaults(samples);
-        sim.alpha = self.alpha;
-        sim.beta = 1.0 - self.alpha;
+        let mut sim = SimParams::defaults(samples)
+            .with_alpha(self.alpha)
+            .map_err(|_| Error::param("alpha", "a number in [0, 1]", self.alpha))?;
         if let Some(c) = &self.c_t {
             if c.len() != samples {
                 return Err(Error::param(

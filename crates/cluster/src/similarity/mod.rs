@@ -9,8 +9,11 @@ use crate::kernel::Kernel;
 /// Parameters of Sim(Q, E).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimParams {
-    /// Weight of the position term (2/3) and of the behaviour (tag) term (1/3).
+    /// α, the weight of the position term, in [0, 1]: 1 by default, the paper's
+    /// [`SimParams::PAPER_ALPHA`] in its form. Set it with [`SimParams::with_alpha`].
     pub alpha: f64,
+    /// β, the weight of the behaviour (tag) term: 1 − α. Stored beside α because the
+    /// artifacts' layout holds it; [`SimParams::with_alpha`] keeps the two together.
     pub beta: f64,
     /// Time weights c_t, oldest sample first, summing to 1.
     pub c_t: Vec<f64>,
@@ -21,6 +24,22 @@ pub struct SimParams {
 }
 
 impl SimParams {
+    /// The paper's α (§5.2): a stimulus beyond r_max with the same tags scores 1/3.
+    pub const PAPER_ALPHA: f64 = 2.0 / 3.0;
+
+    /// These parameters with position weight `alpha` and tag weight 1 − `alpha`; an α
+    /// outside [0, 1] (or NaN) is refused.
+    pub fn with_alpha(mut self, alpha: f64) -> Result<Self, crate::Error> {
+        if !(0.0..=1.0).contains(&alpha) {
+            return Err(crate::Error::Params(format!(
+                "alpha must be in [0, 1], found {alpha}"
+            )));
+        }
+        self.alpha = alpha;
+        self.beta = 1.0 - alpha;
+        Ok(self)
+    }
+
     /// Defaults for `n` samples: the position form, α = 1 and β = 0 (a stimulus beyond
     /// r_max scores 0, not the paper's 1/3, so the fast query's bounds exclude; chosen on
     /// the fidelity matrix, `docs/method.md`, "Similarity"); c_t rising linearly toward t
@@ -34,12 +53,12 @@ impl SimParams {
         }
     }
 
-    /// The paper's form (§5.2): α = 2/3, β = 1/3, with the other defaults of
+    /// The paper's form (§5.2): α = [`SimParams::PAPER_ALPHA`], β = 1/3, with the other defaults of
     /// [`SimParams::defaults`].
     pub fn paper(n: usize) -> Self {
         let total = (n * (n + 1) / 2) as f64;
         Self {
-            alpha: 2.0 / 3.0,
+            alpha: Self::PAPER_ALPHA,
             beta: 1.0 / 3.0,
             c_t: (0..n).map(|k| (k + 1) as f64 / total).collect(),
             k_min: 0.2,
@@ -328,3 +347,13 @@ pub(crate) fn sim_reaching_with(
 
 #[cfg(test)]
 mod tests;
+
+/// The similarity the score uses: Sim(Q, E), or, when E comes prepared (symmetric mode),
+/// min(Sim(Q, E), Sim(E, Q)), so stimuli of E that Q lacks count too.
+pub fn pair_sim(sc: &Scoring<'_>, q: Query<'_>, e: &Config, pe: Option<&Prepared>) -> f64 {
+    let fwd = similarity(sc, q, e);
+    match pe {
+        Some(pe) => fwd.min(similarity(sc, Query::new(e, pe), q.config)),
+        None => fwd,
+    }
+}

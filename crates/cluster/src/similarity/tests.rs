@@ -347,3 +347,17 @@ fn branch_free_dp_matches_the_definition() {
     assert_eq!(d_p_sq(1.0, 1.0, f64::INFINITY), 0.0);
     assert_eq!(d_p_sq(1.21, 1.0, f64::INFINITY), 1.0);
 }
+
+/// α is checked where the parameters are made, not only by the command line (issue 39),
+/// and β follows it.
+#[test]
+fn with_alpha_refuses_what_is_not_in_the_unit_interval() {
+    for bad in [-0.1, 1.5, f64::NAN, f64::INFINITY] {
+        assert!(SimParams::defaults(3).with_alpha(bad).is_err(), "{bad}");
+    }
+    let p = SimParams::defaults(3)
+        .with_alpha(SimParams::PAPER_ALPHA)
+        .unwrap();
+    assert_eq!(p.alpha, SimParams::paper(3).alpha);
+    assert_eq!(p.beta, 1.0 - SimParams::PAPER_ALPHA);
+}
