@@ -243,6 +243,14 @@ fn fail(status: CfStatus, message: &str) -> CfStatus {
     status
 }
 
+/// The status and message of a call naming an agent that is not present.
+fn unknown_agent(agent: u64) -> CfStatus {
+    fail(
+        CfStatus::UnknownAgent,
+        &format!("no agent with id {agent} is present"),
+    )
+}
+
 fn status_of(e: &Error) -> CfStatus {
     match e {
         Error::UnknownAction(..) => CfStatus::UnknownAction,
@@ -829,12 +837,7 @@ pub unsafe extern "C" fn cf_fitter_tag(
     guard(|| {
         // SAFETY: forwarded from this function's contract.
         let h = unsafe { get(fitter, "fitter") }?;
-        let t = h.fitter.tag(agent).ok_or_else(|| {
-            fail(
-                CfStatus::UnknownAgent,
-                &format!("no agent with id {agent} is present"),
-            )
-        })?;
+        let t = h.fitter.tag(agent).ok_or_else(|| unknown_agent(agent))?;
         // SAFETY: forwarded from this function's contract.
         unsafe { put(out, c_tag(agent, &t), "out") }
     })
@@ -853,12 +856,10 @@ pub unsafe extern "C" fn cf_fitter_locomotion(
     guard(|| {
         // SAFETY: forwarded from this function's contract.
         let h = unsafe { get(fitter, "fitter") }?;
-        let l = h.fitter.locomotion(agent).ok_or_else(|| {
-            fail(
-                CfStatus::UnknownAgent,
-                &format!("no agent with id {agent} is present"),
-            )
-        })?;
+        let l = h
+            .fitter
+            .locomotion(agent)
+            .ok_or_else(|| unknown_agent(agent))?;
         let c = CfLocomotion {
             speed_factor: l.speed_factor,
             stop_share: l.stop_share,
@@ -887,12 +888,10 @@ pub unsafe extern "C" fn cf_fitter_speed_factor(
     guard(|| {
         // SAFETY: forwarded from this function's contract.
         let h = unsafe { get(fitter, "fitter") }?;
-        let f = h.fitter.speed_factor(agent).ok_or_else(|| {
-            fail(
-                CfStatus::UnknownAgent,
-                &format!("no agent with id {agent} is present"),
-            )
-        })?;
+        let f = h
+            .fitter
+            .speed_factor(agent)
+            .ok_or_else(|| unknown_agent(agent))?;
         // SAFETY: forwarded from this function's contract.
         unsafe { put(out, f, "out") }
     })
