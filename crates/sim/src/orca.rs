@@ -50,13 +50,15 @@ pub struct OrcaParams {
 /// for people and 0.15 s for walls); speeds and the world are those of [`crate::rules`].
 impl Default for OrcaParams {
     fn default() -> Self {
+        // The same crossing crowd as the rules': its length, rate, world, count and speeds.
+        let r = crate::rules::RulesParams::default();
         Self {
-            seconds: 120.0,
-            fps: 25.0,
-            world: World::default(),
-            agents: 10,
-            speed_mean_mps: 1.3,
-            speed_sd_mps: 0.15,
+            seconds: r.seconds,
+            fps: r.fps,
+            world: r.world,
+            agents: r.agents,
+            speed_mean_mps: r.speed_mean_mps,
+            speed_sd_mps: r.speed_sd_mps,
             radius_m: 0.19,
             neighbour_m: 5.0,
             max_neighbours: 10,
