@@ -240,17 +240,7 @@ fn locomotion_dict<'py>(
 }
 
 fn method_of(m: &str) -> PyResult<Method> {
-    Ok(match m {
-        "graph" => Method::Graph,
-        "random" => Method::Random,
-        "random-vm" | "random_vm" => Method::RandomValidity,
-        "prior" => Method::Prior,
-        other => {
-            return Err(CrowdfitError::new_err(format!(
-                "unknown method `{other}`; expected graph, random, random-vm or prior"
-            )));
-        }
-    })
+    m.parse::<Method>().map_err(err)
 }
 
 /// fit_text(graph, text, seed=1, method="graph", fps=None) -> str: the table's tracks

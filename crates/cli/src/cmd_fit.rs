@@ -15,18 +15,25 @@ fn d() -> FitterParams {
     FitterParams::default()
 }
 
-/// How actions are chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum MethodArg {
-    /// the action graph
-    Graph,
-    /// baseline: random actions with the training frequencies
-    Random,
-    /// baseline: random actions filtered by the validity maps
-    RandomVm,
-    /// baseline: the training's own start rates and durations, with the validity maps,
-    /// blind to the stimuli
-    Prior,
+/// How actions are chosen: the runtime's [`Method`], its values and their help read from
+/// it (`Method::ALL`, `name`, `about`), so a new method touches the runtime alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MethodArg(pub Method);
+
+impl clap::ValueEnum for MethodArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        const ALL: [MethodArg; 4] = [
+            MethodArg(Method::ALL[0]),
+            MethodArg(Method::ALL[1]),
+            MethodArg(Method::ALL[2]),
+            MethodArg(Method::ALL[3]),
+        ];
+        &ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.about()))
+    }
 }
 
 /// How the kernel evidence is computed.
@@ -100,7 +107,7 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub kernel: Option<KernelArg>,
     /// How actions are chosen.
-    #[arg(long, value_enum, default_value_t = MethodArg::Graph)]
+    #[arg(long, value_enum, default_value = "graph")]
     pub method: MethodArg,
     /// Frames per second the input was recorded at (CSV rows carry no rate; .vsp and
     /// obsmat are resampled to it). Default: the graph's. At another rate than the
@@ -160,12 +167,7 @@ pub fn run(a: Args) -> Result<()> {
         .with_decide_every(a.decide_every)
         .with_refresh(a.refresh)
         .with_none_weight(a.none_weight)
-        .with_method(match a.method {
-            MethodArg::Graph => Method::Graph,
-            MethodArg::Random => Method::Random,
-            MethodArg::RandomVm => Method::RandomValidity,
-            MethodArg::Prior => Method::Prior,
-        });
+        .with_method(a.method.0);
     if a.no_infer_companions {
         params = params.with_infer_companions(None);
     }

@@ -206,11 +206,11 @@ pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
         }
     }
     let mut jobs: Vec<Job> = vec![
-        Job::Method("graph", Method::Graph),
+        Job::Method(Method::Graph.name(), Method::Graph),
         Job::Tuned,
-        Job::Method("random", Method::Random),
-        Job::Method("random-vm", Method::RandomValidity),
-        Job::Method("prior", Method::Prior),
+        Job::Method(Method::Random.name(), Method::Random),
+        Job::Method(Method::RandomValidity.name(), Method::RandomValidity),
+        Job::Method(Method::Prior.name(), Method::Prior),
     ];
     jobs.extend(paper::TABLE2.iter().map(|&(w, _)| Job::WNone(w)));
     jobs.extend((1..crowds.len()).map(Job::Crowd));

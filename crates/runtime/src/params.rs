@@ -16,6 +16,61 @@ pub enum Method {
     Prior,
 }
 
+impl Method {
+    /// Every method, the method first, then the baselines.
+    pub const ALL: [Method; 4] = [
+        Method::Graph,
+        Method::Random,
+        Method::RandomValidity,
+        Method::Prior,
+    ];
+
+    /// Its name in every face (the CLI's `--method`, Python's `method=`, reports):
+    /// `graph`, `random`, `random-vm`, `prior`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Graph => "graph",
+            Method::Random => "random",
+            Method::RandomValidity => "random-vm",
+            Method::Prior => "prior",
+        }
+    }
+
+    /// What it is, in a line (the CLI's help).
+    pub fn about(self) -> &'static str {
+        match self {
+            Method::Graph => "the action graph",
+            Method::Random => "baseline: random actions with the training frequencies",
+            Method::RandomValidity => "baseline: random actions filtered by the validity maps",
+            Method::Prior => {
+                "baseline: the training's own start rates and durations, with the validity \
+                 maps, blind to the stimuli"
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = crate::Error;
+
+    /// A [`Method::name`] (`random_vm` too, for Python's keyword habits).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if s == "random_vm" {
+            return Ok(Method::RandomValidity);
+        }
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+                crate::Error::Params(format!(
+                    "unknown method `{s}`; expected {}",
+                    names.join(", ")
+                ))
+            })
+    }
+}
+
 /// The default of [`FitterParams::max_catch_up_s`]: the longest stretch of host time one
 /// call catches up on, in seconds (a call later than this after the last one runs only the
 /// graph frames of its last 2 s).
@@ -244,5 +299,29 @@ impl Detector {
             need: p.need_frames(fps),
             window: p.velocity_frames(fps),
         }
+    }
+}
+
+#[cfg(test)]
+mod method_tests {
+    use super::Method;
+
+    /// Every method's name parses back to it: the one table the CLI, Python and the demo
+    /// read (issue 39).
+    #[test]
+    fn method_names_round_trip_and_others_are_refused() {
+        for m in Method::ALL {
+            assert_eq!(m.name().parse::<Method>().unwrap(), m);
+            assert!(!m.about().is_empty());
+        }
+        assert_eq!(
+            "random_vm".parse::<Method>().unwrap(),
+            Method::RandomValidity
+        );
+        let e = "magic".parse::<Method>().unwrap_err().to_string();
+        assert!(
+            e.contains("unknown method `magic`") && e.contains("random-vm"),
+            "{e}"
+        );
     }
 }
