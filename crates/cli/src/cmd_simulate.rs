@@ -11,25 +11,28 @@ fn d() -> SimulateOptions {
     SimulateOptions::default()
 }
 
-/// What to generate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum KindArg {
-    /// the annotated store-front scene (the built-in training input)
-    Storefront,
-    /// the second annotated family: a plaza with windows and stalls, its own behaviour
-    /// model, world and densities (only --seed, --seconds, --agents and --fps apply)
-    Plaza,
-    /// an annotated corridor whose actions change walking: phoning halves the speed, half
-    /// the waits stand still (the closed loop's training input; --agents does not apply)
-    Corridor,
-    /// one large group walking together (boids)
-    Flock,
-    /// individuals crossing both ways (social forces)
-    Rules,
-    /// the same crossing crowd with ORCA collision avoidance (dodgy_2d, as Bevy games use)
-    Orca,
-    /// agents steering by the most similar stored example (needs --examples)
-    ExampleBased,
+/// What to generate: the pipeline's [`Kind`], its values and their help read from it
+/// (`Kind::ALL`, `name`, `about`), so a new generator touches the pipeline alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct KindArg(pub Kind);
+
+impl clap::ValueEnum for KindArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        const ALL: [KindArg; 7] = [
+            KindArg(Kind::ALL[0]),
+            KindArg(Kind::ALL[1]),
+            KindArg(Kind::ALL[2]),
+            KindArg(Kind::ALL[3]),
+            KindArg(Kind::ALL[4]),
+            KindArg(Kind::ALL[5]),
+            KindArg(Kind::ALL[6]),
+        ];
+        &ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.about()))
+    }
 }
 
 /// Generate a scene or crowd, deterministically from a seed, as annotated CSV.
@@ -43,6 +46,7 @@ pub enum KindArg {
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// What to generate.
+    #[arg(value_enum)]
     pub kind: KindArg,
     /// Random seed: the same seed gives a byte-identical file.
     #[arg(long, default_value_t = d().seed)]
@@ -98,15 +102,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let kind = match a.kind {
-        KindArg::Storefront => Kind::Storefront,
-        KindArg::Plaza => Kind::Plaza,
-        KindArg::Corridor => Kind::Corridor,
-        KindArg::Flock => Kind::Flock,
-        KindArg::Rules => Kind::Rules,
-        KindArg::Orca => Kind::Orca,
-        KindArg::ExampleBased => Kind::ExampleBased,
-    };
+    let kind = a.kind.0;
     // Flags another kind would use are ignored: say so rather than silently.
     let storefront_only = [
         ("--rate", !a.rates.is_empty()),

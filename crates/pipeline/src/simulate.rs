@@ -38,6 +38,43 @@ pub enum Kind {
 }
 
 impl Kind {
+    /// Every kind, in the order `crowdfit simulate --help` lists them.
+    pub const ALL: [Kind; 7] = [
+        Kind::Storefront,
+        Kind::Plaza,
+        Kind::Corridor,
+        Kind::Flock,
+        Kind::Rules,
+        Kind::Orca,
+        Kind::ExampleBased,
+    ];
+
+    /// What it generates, in a line or two (the command line's help).
+    pub fn about(self) -> &'static str {
+        match self {
+            Kind::Storefront => "the annotated store-front scene (the built-in training input)",
+            Kind::Plaza => {
+                "the second annotated family: a plaza with windows and stalls, its own \
+                 behaviour model, world and densities (only --seed, --seconds, --agents and \
+                 --fps apply)"
+            }
+            Kind::Corridor => {
+                "an annotated corridor whose actions change walking: phoning halves the \
+                 speed, half the waits stand still (the closed loop's training input; \
+                 --agents does not apply)"
+            }
+            Kind::Flock => "one large group walking together (boids)",
+            Kind::Rules => "individuals crossing both ways (social forces)",
+            Kind::Orca => {
+                "the same crossing crowd with ORCA collision avoidance (dodgy_2d, as Bevy \
+                 games use)"
+            }
+            Kind::ExampleBased => {
+                "agents steering by the most similar stored example (needs --examples)"
+            }
+        }
+    }
+
     /// The kind's name as the command line spells it.
     pub fn name(self) -> &'static str {
         match self {
