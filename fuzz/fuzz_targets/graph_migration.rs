@@ -6,8 +6,9 @@
 //! byte 0 or 1 (`just fuzz-seed-migration`).
 #![no_main]
 
+mod common;
+
 use crowdfit_runtime::build::GraphBody;
-use crowdfit_runtime::{AgentInput, Fitter, FitterParams, Graph, Vec2};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -17,25 +18,5 @@ fuzz_target!(|data: &[u8]| {
     let version: u32 = if pick & 1 == 0 { 8 } else { 9 };
     let mut bytes = crowdfit_artifact::with_header::<GraphBody>(payload);
     bytes[8..12].copy_from_slice(&version.to_le_bytes());
-    let Ok(graph) = Graph::from_bytes(&bytes) else {
-        return;
-    };
-    let Ok(mut fitter) = Fitter::new(graph, FitterParams::default()) else {
-        return;
-    };
-    for f in 0..30 {
-        let agents = [
-            AgentInput {
-                id: 1,
-                pos: Vec2::new(0.05 * f as f64, 0.0),
-                heading: None,
-            },
-            AgentInput {
-                id: 2,
-                pos: Vec2::new(0.05 * f as f64, 0.8),
-                heading: None,
-            },
-        ];
-        let _ = fitter.step(f, &agents, &[]);
-    }
+    common::load_and_step(&bytes);
 });

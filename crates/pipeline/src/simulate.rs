@@ -189,7 +189,7 @@ fn check_size(kind: Kind, o: &SimulateOptions) -> Result<()> {
             format!("{frames:.0} frames ({seconds} s at {} fps)", o.fps),
         ));
     }
-    let agents = o.agents.unwrap_or(DEFAULT_AGENTS_AT_MOST) as f64;
+    let agents = o.agents.unwrap_or_else(|| kind.default_agents()) as f64;
     if agents * frames > MAX_AGENT_FRAMES {
         return Err(Error::param(
             "agents x frames",
@@ -203,10 +203,20 @@ fn check_size(kind: Kind, o: &SimulateOptions) -> Result<()> {
     Ok(())
 }
 
-/// The most agents any generator has by default (the store-front's 18 at once).
-const DEFAULT_AGENTS_AT_MOST: usize = 18;
-
 impl Kind {
+    /// The agents (or most people at once) a generator has when no `agents` is given;
+    /// the corridor, which takes no count, by the store-front's.
+    pub fn default_agents(self) -> usize {
+        match self {
+            Kind::Storefront | Kind::Corridor => StorefrontParams::default().max_people,
+            Kind::Plaza => PlazaParams::default().walk.max_people,
+            Kind::Flock => FlockParams::default().agents,
+            Kind::Rules => RulesParams::default().agents,
+            Kind::Orca => OrcaParams::default().agents,
+            Kind::ExampleBased => ExampleCrowdParams::default().max_people,
+        }
+    }
+
     /// The duration a generator has when no `seconds` is given.
     pub fn default_seconds(self) -> f64 {
         match self {

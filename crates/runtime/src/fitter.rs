@@ -514,11 +514,14 @@ impl Fitter {
         agents: &[AgentInput],
         pois: &[PoiInput],
     ) -> Result<Step<'_>, Error> {
-        let time = self.clock.time.unwrap_or(0.0) + dt;
-        if !(dt >= 0.0 && time.is_finite() && (time * self.graph.fps).abs() <= MAX_TICK as f64) {
+        if !(dt >= 0.0 && dt.is_finite()) {
             return Err(InputError::BadStep(dt).into());
         }
-        self.step_at(time, agents, pois)
+        // A step that takes the clock out of range is the step's fault.
+        match self.step_at(self.clock.time.unwrap_or(0.0) + dt, agents, pois) {
+            Err(Error::Input(InputError::BadTime(_))) => Err(InputError::BadStep(dt).into()),
+            r => r,
+        }
     }
 
     /// The last graph frame run (`None` before the first).

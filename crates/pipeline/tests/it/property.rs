@@ -245,23 +245,29 @@ fn readers_give_errors_not_panics_on_mutated_inputs() {
         let Ok(bytes) = artifact::encode(&a) else {
             return;
         };
-        let Ok(graph) = Graph::from_bytes(&bytes) else {
-            return;
-        };
-        let Ok(mut fitter) = Fitter::new(graph, FitterParams::default()) else {
-            return;
-        };
-        for f in 0..60 {
-            let agents: Vec<AgentInput> = (0..3)
-                .map(|i| AgentInput {
-                    id: i,
-                    pos: Vec2::new(0.05 * f as f64, 0.8 * i as f64),
-                    heading: None,
-                })
-                .collect();
-            let _ = fitter.step(f, &agents, &[]);
-        }
+        load_and_fit(&bytes, 60);
     });
+}
+
+/// Loads graph bytes (with the consistency check) and, if they load, fits three walkers
+/// for `frames` frames: whatever the bytes, an error or a value, never a panic.
+fn load_and_fit(bytes: &[u8], frames: i64) {
+    let Ok(graph) = Graph::from_bytes(bytes) else {
+        return;
+    };
+    let Ok(mut fitter) = Fitter::new(graph, FitterParams::default()) else {
+        return;
+    };
+    for f in 0..frames {
+        let agents: Vec<AgentInput> = (0..3)
+            .map(|i| AgentInput {
+                id: i,
+                pos: Vec2::new(0.05 * f as f64, 0.8 * i as f64),
+                heading: None,
+            })
+            .collect();
+        let _ = fitter.step(f, &agents, &[]);
+    }
 }
 
 /// The migration path (issue 38, item 1): the payloads of the committed graphs of schemas
@@ -278,24 +284,7 @@ fn migrated_graphs_give_errors_not_panics_on_mutated_payloads() {
             let mut bytes =
                 artifact::with_header::<GraphBody>(&mutate(&mut rng, &seed[HEADER_LEN..]));
             bytes[8..12].copy_from_slice(&version.to_le_bytes());
-            let r = catch_unwind(AssertUnwindSafe(|| {
-                let Ok(graph) = Graph::from_bytes(&bytes) else {
-                    return;
-                };
-                let Ok(mut fitter) = Fitter::new(graph, FitterParams::default()) else {
-                    return;
-                };
-                for f in 0..30 {
-                    let agents: Vec<AgentInput> = (0..3)
-                        .map(|i| AgentInput {
-                            id: i,
-                            pos: Vec2::new(0.05 * f as f64, 0.8 * i as f64),
-                            heading: None,
-                        })
-                        .collect();
-                    let _ = fitter.step(f, &agents, &[]);
-                }
-            }));
+            let r = catch_unwind(AssertUnwindSafe(|| load_and_fit(&bytes, 30)));
             assert!(r.is_ok(), "graph schema {version}: iteration {it} panicked");
         }
     }
