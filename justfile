@@ -74,7 +74,7 @@ cluster-growth:
 
 # docs/results.md: Sim for a pair, and one decision at 5k/25k/50k examples, fast vs exhaustive.
 bench-query:
-    cargo bench -p crowdfit_pipeline --bench query
+    cargo bench -p crowdfit_lab --bench query
 
 # docs/results.md, "Speed and scale": §6.2 and large crowds, against ORCA in the same run.
 bench-scale:
@@ -82,7 +82,7 @@ bench-scale:
 
 # docs/results.md: where the fast query's time goes, per number of query stimuli.
 query-profile:
-    cargo run --release -p crowdfit_pipeline --example query_profile
+    cargo run --release -p crowdfit_lab --example query_profile
 
 # docs/matching.md: the four scoring modes on 20-minute training and held-out scenes.
 scoring-modes:

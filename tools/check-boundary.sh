@@ -42,6 +42,19 @@ if grep -nE 'crate::cmd_' crates/cli/src/*.rs >&2; then
 fi
 echo "cli layering ok: crowdfit_cli -> crowdfit_pipeline -> stage crates"
 
+# The pipeline (and so the Python package, preprocess and fit) builds no plotting crate:
+# the charts, pictures, viewer, demo and matrix are the lab's (crates/lab).
+plotting='^(plotters|plotters-[a-z]+|png|image|ab_glyph|epaint_default_fonts|crowdfit_lab) '
+for what in "-p crowdfit_pipeline" "--manifest-path python/Cargo.toml"; do
+  t=$(cargo tree $what -e normal --prefix none --offline 2>/dev/null || cargo tree $what -e normal --prefix none)
+  if bad=$(printf '%s\n' "$t" | grep -E "$plotting"); then
+    echo "cargo tree $what holds a plotting crate (the lab's):" >&2
+    printf '%s\n' "$bad" | sort -u >&2
+    exit 1
+  fi
+done
+echo "lab boundary ok: crowdfit_pipeline and the Python package hold no plotting crate"
+
 # A game outside the workspace, with the workspace's locked versions.
 cp Cargo.lock tools/game-loop/Cargo.lock
 cargo build --quiet --manifest-path tools/game-loop/Cargo.toml --target-dir target/game-loop

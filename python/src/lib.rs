@@ -162,7 +162,7 @@ fn preprocess(
                 ..tune::TuneOptions::default()
             };
             let r = tune::tune(&inputs, &t, &out, force, &Quiet).map_err(err)?;
-            tune::write_report(&r, &out).map_err(err)?;
+            tune::write_tables(&r, &out, None).map_err(err)?;
             o = r.options;
         }
         let done = stages::preprocess(&inputs, &o, &out, force, &Quiet).map_err(err)?;

@@ -62,14 +62,14 @@ pub fn run(a: Args) -> Result<()> {
         only,
         csv,
     } = a.what;
-    let options = crowdfit_pipeline::bench::ScaleOptions {
+    let options = crowdfit_lab::bench::ScaleOptions {
         quick,
         reps: reps as usize,
         huge_graph: !no_huge_graph,
         hundred_thousand: !no_100k,
         only,
     };
-    let r = crowdfit_pipeline::bench::scale(&options, &Progress::default())?;
+    let r = crowdfit_lab::bench::scale(&options, &Progress::default())?;
     print!("{}", r.markdown);
     if let Some(p) = csv {
         crowdfit_pipeline::artifact::write_atomic(&p, r.csv.as_bytes())?;

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use crowdfit_pipeline::demo::{self, DemoConfig};
+use crowdfit_lab::demo::{self, DemoConfig};
 use crowdfit_pipeline::tune::TuneGrid;
 
 use crate::flags::GridArg;

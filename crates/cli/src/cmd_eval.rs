@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use anyhow::{Result, bail};
+use crowdfit_lab::matrix::{self, MatrixOptions};
 use crowdfit_pipeline::eval::{Measured, ReportFormat, report};
 use crowdfit_pipeline::inputs::{load_scene, load_targets};
-use crowdfit_pipeline::matrix::{self, MatrixOptions};
 use crowdfit_pipeline::params::{ImportParams, PreprocessOptions};
 
 use crate::flags::TuneFlags;

@@ -70,10 +70,10 @@ pub fn run(a: Args) -> Result<()> {
             let kind = crowdfit_pipeline::artifact::read_header(&maps)?.kind_name();
             let files = if kind == Some("graph") {
                 let g = crowdfit_pipeline::runtime::Graph::load(&maps)?;
-                crowdfit_pipeline::render::render_maps(g.maps(), &out, scale)?
+                crowdfit_lab::render::render_maps(g.maps(), &out, scale)?
             } else {
                 let m: Artifact<MapsBody> = crowdfit_pipeline::artifact::read(&maps)?;
-                crowdfit_pipeline::render::render_maps(&m.body.maps, &out, scale)?
+                crowdfit_lab::render::render_maps(&m.body.maps, &out, scale)?
             };
             crate::say!("wrote {} images to {}", files.len(), out.display());
             Ok(())
@@ -99,7 +99,7 @@ pub fn run(a: Args) -> Result<()> {
             {
                 anyhow::bail!("--fps must be a positive number of frames per second, found {f}");
             }
-            let inputs = crowdfit_pipeline::viewer::ViewerInputs {
+            let inputs = crowdfit_lab::viewer::ViewerInputs {
                 files,
                 labels,
                 graph,
@@ -107,7 +107,7 @@ pub fn run(a: Args) -> Result<()> {
                 fps,
                 title,
             };
-            let st = crowdfit_pipeline::viewer::write_viewer(&inputs, &out)?;
+            let st = crowdfit_lab::viewer::write_viewer(&inputs, &out)?;
             crate::say!(
                 "wrote {} ({:.1} MB): {} over {} frames, {}; open it in a browser",
                 out.display(),

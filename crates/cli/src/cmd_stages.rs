@@ -198,7 +198,7 @@ pub fn run_preprocess(a: PreprocessArgs) -> Result<()> {
     let obs = Progress::default();
     if a.tune {
         let r = tune::tune(&a.inputs, &a.tuning.options(o)?, &a.out, a.force, &obs)?;
-        let files = tune::write_report(&r, &a.out)?;
+        let files = crowdfit_lab::chart::write_tune_report(&r, &a.out)?;
         crate::say!(
             "tune: {} candidates on {} folds in {:.1} s; chose {}; wrote {}",
             r.scored.len(),

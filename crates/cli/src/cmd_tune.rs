@@ -49,7 +49,7 @@ pub fn run(a: Args) -> Result<()> {
     crowdfit_pipeline::inputs::check_outputs(&read, &[("--out", &a.out)])?;
     let o = a.tuning.options(a.flags.options()?)?;
     let r = tune::tune(&a.inputs, &o, &a.out, a.force, &Progress::default())?;
-    let files = tune::write_report(&r, &a.out)?;
+    let files = crowdfit_lab::chart::write_tune_report(&r, &a.out)?;
     print!("{}", r.chosen_text());
     crate::say!(
         "tune: {} candidates on {} folds in {:.1} s on {} threads; chose #{} ({}); wrote {}",

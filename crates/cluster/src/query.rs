@@ -31,7 +31,7 @@ const UNION_LEVEL_DROP: f64 = 0.15;
 
 /// The levels the fast query searches at (see [`EdgeIndex::score`]). All give the same
 /// score; they differ in speed. `Auto` is the measured best; the others are for
-/// measurement (`cargo run --release -p crowdfit_pipeline --example query_profile`).
+/// measurement (`cargo run --release -p crowdfit_lab --example query_profile`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Levels {
     #[default]

@@ -257,7 +257,7 @@ pub fn actions(all: &[&Measured]) -> Vec<String> {
 }
 
 /// `v` as one CSV field: quoted when it holds a comma, a quote or a line break.
-pub(crate) fn csv_field(v: &str) -> String {
+pub fn csv_field(v: &str) -> String {
     if v.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", v.replace('"', "\"\""))
     } else {

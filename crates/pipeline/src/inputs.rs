@@ -222,7 +222,7 @@ pub fn scene_at(path: &Path, fps: f64) -> Result<Scene> {
 }
 
 /// The last component of `path` as text (empty when it has none).
-pub(crate) fn file_name(path: &Path) -> String {
+pub fn file_name(path: &Path) -> String {
     path.file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default()

@@ -1,15 +1,15 @@
 //! crowdfit's pipeline as a library: every stage over a typed parameter struct, the
-//! make-style freshness runner, one summary per artifact kind, evaluation, calibration,
-//! pictures, the scale bench and the demo. The `crowdfit` command line is a thin layer of
-//! argument parsing over this crate.
+//! make-style freshness runner, one summary per artifact kind, evaluation and
+//! calibration. The `crowdfit` command line is a thin layer of argument parsing over this
+//! crate and the lab (`crowdfit_lab`: the demo, the matrix, the bench, the viewer and the
+//! pictures), which depends on this crate and never the other way.
 //!
 //! - [`params`]: the parameter structs (`Serialize + Default`, the one home of every
 //!   default) and [`params::provenance_of`], which records every field of them.
 //! - [`stages`]: import → extract → maps → cluster → graph, and [`stages::preprocess`].
 //! - [`summary`]: what each artifact holds, as text (`crowdfit inspect`).
-//! - [`eval`], [`fit`]: fitting, Table 1 measures, calibration.
-//! - [`plot`], [`render`]: charts and map pictures (plotters, a bundled font).
-//! - [`demo`]: the main job, returning a [`demo::DemoReport`].
+//! - [`eval`], [`fit`], [`travel`], [`whom`]: fitting, Table 1 measures, calibration.
+//! - [`tune`]: calibration by cross-validation, returning its tables.
 //!
 //! Long work reports through an [`Observer`]; this crate prints nothing itself. It knows
 //! no command line (no clap, no anyhow, no terminal).
@@ -18,26 +18,21 @@ mod error;
 mod observe;
 
 pub mod annotate;
-pub mod bench;
 pub mod context;
-pub mod demo;
 pub mod eval;
 pub mod fit;
 pub mod format;
 pub mod inputs;
 pub mod lock;
-pub mod matrix;
 pub mod paper;
 pub mod params;
-pub mod plot;
-pub mod render;
 pub mod simulate;
 pub mod stage;
 pub mod stages;
 pub mod summary;
+pub mod travel;
 pub mod tune;
 pub mod upgrade;
-pub mod viewer;
 pub mod whom;
 
 pub use error::{Error, Result, create_dir};

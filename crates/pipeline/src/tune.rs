@@ -522,7 +522,8 @@ struct FoldData {
 }
 
 /// Tunes on `inputs` into `dir` (fold artifacts under `dir/folds`); returns the report.
-/// Writes nothing else: [`write_report`] writes `tune.md`, `tune.csv` and the plot.
+/// Writes nothing else: [`write_tables`] writes `tune.md` and `tune.csv` (and the lab draws
+/// the chart).
 pub fn tune(
     inputs: &[PathBuf],
     o: &TuneOptions,
@@ -850,8 +851,8 @@ impl TuneReport {
         s
     }
 
-    /// `tune.md`.
-    pub fn to_markdown(&self) -> String {
+    /// `tune.md`, linking the picture `chart` (a file name beside it) when one is drawn.
+    pub fn to_markdown(&self, chart: Option<&str>) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "# Tuning by cross-validation\n");
         let _ = writeln!(
@@ -896,7 +897,9 @@ impl TuneReport {
             );
         }
         let _ = writeln!(s, "Chosen:\n\n{}", self.chosen_text());
-        let _ = writeln!(s, "![score per candidate](tune.png)\n");
+        if let Some(chart) = chart {
+            let _ = writeln!(s, "![score per candidate]({chart})\n");
+        }
         s.push_str(&self.table());
         s
     }
@@ -947,30 +950,12 @@ impl TuneReport {
     }
 }
 
-/// Writes `tune.md`, `tune.csv` and `tune.png` / `tune.svg` into `dir`.
-pub fn write_report(r: &TuneReport, dir: &Path) -> Result<Vec<PathBuf>> {
+/// Writes `tune.md` and `tune.csv` into `dir`; `tune.md` links `chart` (a picture the
+/// caller draws beside them, as `crowdfit_lab::chart::write_tune_report` does).
+pub fn write_tables(r: &TuneReport, dir: &Path, chart: Option<&str>) -> Result<Vec<PathBuf>> {
     let md = dir.join("tune.md");
     let csv = dir.join("tune.csv");
-    let png = dir.join("tune.png");
-    crowdfit_artifact::write_atomic(&md, r.to_markdown().as_bytes())?;
+    crowdfit_artifact::write_atomic(&md, r.to_markdown(chart).as_bytes())?;
     crowdfit_artifact::write_atomic(&csv, r.to_csv().as_bytes())?;
-    let names: Vec<String> = (1..=r.scored.len()).map(|i| format!("{i}")).collect();
-    let series = vec![(
-        "score (pooled over folds)".to_owned(),
-        r.scored
-            .iter()
-            .map(|x| x.score().unwrap_or(0.0))
-            .collect::<Vec<_>>(),
-    )];
-    crate::plot::grouped_bars(
-        &png,
-        &format!(
-            "Cross-validation score per candidate (lower is better; #{} chosen)",
-            r.chosen + 1
-        ),
-        "objective",
-        &names,
-        &series,
-    )?;
-    Ok(vec![md, csv, png])
+    Ok(vec![md, csv])
 }

@@ -6,10 +6,10 @@ use std::sync::Arc;
 use crowdfit_pipeline::Quiet;
 use crowdfit_pipeline::eval::{Measured, actions, summary};
 use crowdfit_pipeline::fit::fit_scene;
-use crowdfit_pipeline::matrix::travel;
 use crowdfit_pipeline::runtime::{FitterParams, Graph};
 use crowdfit_pipeline::sim::storefront::{StorefrontParams, generate};
 use crowdfit_pipeline::traj::write_csv;
+use crowdfit_pipeline::travel::travel;
 
 /// The default graph of `scene` (written with its targets under `dir`).
 fn default_graph(

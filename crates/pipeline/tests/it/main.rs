@@ -36,5 +36,4 @@ mod fidelity;
 mod modules;
 mod property;
 mod provenance;
-mod query;
 mod snapshot;

@@ -10,9 +10,9 @@ use crowdfit_runtime::Graph;
 use crowdfit_traj::Scene;
 use serde_json::{Value, json};
 
-use crate::fit::Targets;
-use crate::inputs::{load_targets, scene_at};
-use crate::{Error, Result};
+use crowdfit_pipeline::fit::Targets;
+use crowdfit_pipeline::inputs::{load_targets, scene_at};
+use crowdfit_pipeline::{Error, Result};
 use crowdfit_runtime::build::GraphParts;
 
 /// The page; `__DATA__` and `__TITLE__` are filled in.
@@ -387,7 +387,7 @@ pub fn write_viewer(inputs: &ViewerInputs, out: &Path) -> Result<ViewerStats> {
         .collect();
     read.extend(inputs.graph.as_deref().map(|p| ("--graph", p)));
     read.extend(inputs.explain.as_deref().map(|p| ("--explain", p)));
-    crate::inputs::check_outputs(&read, &[("--out", out)])?;
+    crowdfit_pipeline::inputs::check_outputs(&read, &[("--out", out)])?;
     let graph = inputs.graph.as_deref().map(Graph::load).transpose()?;
     let fps = inputs
         .fps

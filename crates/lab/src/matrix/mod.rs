@@ -11,10 +11,9 @@
 //! pair is tagged by `abreast` only. Rows whose data is missing are skipped with a note.
 
 mod report;
-mod travel;
 
+pub use crowdfit_pipeline::travel::{Pass, Travel, travel};
 pub use report::{FIGURES, Figure, verdict, write_matrix};
-pub use travel::{Pass, Travel, travel};
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -25,13 +24,14 @@ use crowdfit_sim::storefront::StorefrontParams;
 use crowdfit_traj::{Scene, write_csv};
 use rayon::prelude::*;
 
-use crate::annotate::{annotate_file, convention};
-use crate::eval::{MIN_INSTANCES_FOR_LENGTH, Measured, Summary, actions, summary};
-use crate::fit::{Targets, fit_scene};
-use crate::params::ImportParams;
-use crate::stages::preprocess;
-use crate::tune::{Candidate, TuneOptions, tune, write_report};
-use crate::{Observer, Quiet, Result};
+use crate::chart::write_tune_report;
+use crowdfit_pipeline::annotate::{annotate_file, convention};
+use crowdfit_pipeline::eval::{MIN_INSTANCES_FOR_LENGTH, Measured, Summary, actions, summary};
+use crowdfit_pipeline::fit::{Targets, fit_scene};
+use crowdfit_pipeline::params::ImportParams;
+use crowdfit_pipeline::stages::preprocess;
+use crowdfit_pipeline::tune::{Candidate, TuneOptions, tune};
+use crowdfit_pipeline::{Observer, Quiet, Result};
 
 /// Where a row's scenes come from.
 #[derive(Debug, Clone, PartialEq)]
@@ -264,8 +264,8 @@ pub struct Row {
     /// and the test scene ([`travel`]).
     pub travel: Vec<Travel>,
     /// Whom the true talk of the test scene is toward, and the training's.
-    pub truth_whom: crate::whom::Whom,
-    pub train_whom: crate::whom::Whom,
+    pub truth_whom: crowdfit_pipeline::whom::Whom,
+    pub train_whom: crowdfit_pipeline::whom::Whom,
 }
 
 impl Row {
@@ -348,14 +348,14 @@ fn slug(name: &str) -> String {
 pub fn run(o: &MatrixOptions, dir: &Path, obs: &dyn Observer) -> Result<MatrixReport> {
     let start = std::time::Instant::now();
     if o.fit_seeds.is_empty() {
-        return Err(crate::Error::param(
+        return Err(crowdfit_pipeline::Error::param(
             "--fit-seeds",
             "at least one seed",
             "none",
         ));
     }
-    crate::create_dir(dir)?;
-    let _lock = crate::lock::DirLock::acquire(dir)?;
+    crowdfit_pipeline::create_dir(dir)?;
+    let _lock = crowdfit_pipeline::lock::DirLock::acquire(dir)?;
     let mut out = MatrixReport {
         rows: Vec::new(),
         skipped: Vec::new(),
@@ -397,14 +397,14 @@ fn run_row(
     rd: &Path,
     obs: &dyn Observer,
 ) -> Result<Row> {
-    crate::create_dir(rd)?;
+    crowdfit_pipeline::create_dir(rd)?;
     let train_csv = rd.join("train.csv");
     let test_csv = rd.join("test.csv");
     write_if_changed(&train_csv, &train.0, &train.1)?;
     write_if_changed(&test_csv, &test.0, &test.1)?;
     let inputs = [train_csv];
     let tuned = tune(&inputs, &o.tune, &rd.join("tuned"), false, obs)?;
-    write_report(&tuned, &rd.join("tuned"))?;
+    write_tune_report(&tuned, &rd.join("tuned"))?;
     // The paper's method: its decision timing over its form of the similarity.
     let mut paper = o.tune.base.clone();
     paper.graph.timing.mode = TimingMode::Paper;

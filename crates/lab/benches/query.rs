@@ -2,7 +2,7 @@
 //! and 50k training examples: the fast query over clustered representatives against the
 //! exhaustive reference over every example (no clustering, no index).
 //!
-//! Run: `cargo bench -p crowdfit_pipeline --bench query`. See benches/README.md.
+//! Run: `cargo bench -p crowdfit_lab --bench query`. See benches/README.md.
 
 use std::hint::black_box;
 

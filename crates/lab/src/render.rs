@@ -9,8 +9,8 @@ use crowdfit_extract::StimKind;
 use crowdfit_maps::Maps;
 use plotters::prelude::*;
 
-use crate::Result;
 use crate::plot::{FONT, draw_err, register_font, save_png};
+use crowdfit_pipeline::Result;
 
 const TITLE_PX: u32 = 30;
 const PANEL_PX: u32 = 120;
@@ -36,7 +36,7 @@ fn heat(t: f64) -> [u8; 3] {
 /// pixels per map cell; returns the paths.
 pub fn render_maps(m: &Maps, dir: &Path, scale: usize) -> Result<Vec<PathBuf>> {
     register_font();
-    crate::create_dir(dir)?;
+    crowdfit_pipeline::create_dir(dir)?;
     let scale = scale.max(1);
     let mut files = Vec::new();
     for (id, am) in m.per_action.iter().enumerate() {

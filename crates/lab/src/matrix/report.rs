@@ -4,10 +4,10 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::{COLUMNS, MatrixReport, Row, Seeds, clearly_below};
-use crate::Result;
-use crate::context::{CONTEXT_KEYS, CONTEXTS};
-use crate::eval::Summary;
-use crate::tune::{Candidate, objective};
+use crowdfit_pipeline::Result;
+use crowdfit_pipeline::context::{CONTEXT_KEYS, CONTEXTS};
+use crowdfit_pipeline::eval::Summary;
+use crowdfit_pipeline::tune::{Candidate, objective};
 
 /// One figure of a fit, read from its summary (and its row, for the longest action).
 #[derive(Debug, Clone, Copy)]
@@ -340,7 +340,7 @@ impl MatrixReport {
         );
         let _ = writeln!(s, "|---|---|---:|---:|---:|---:|");
         let pct = |x: Option<f64>| x.map_or("-".to_owned(), |v| format!("{:.1}", 100.0 * v));
-        let cell = |x: &Seeds, f: fn(&crate::whom::Whom) -> Option<f64>| {
+        let cell = |x: &Seeds, f: fn(&crowdfit_pipeline::whom::Whom) -> Option<f64>| {
             let v: Vec<f64> = x.runs.iter().filter_map(|r| f(&r.whom)).collect();
             if v.is_empty() {
                 return "-".to_owned();
@@ -375,9 +375,9 @@ impl MatrixReport {
                 let _ = writeln!(
                     s,
                     "| | {c} | {frames:.0} | {} | {} | {} |",
-                    cell(x, crate::whom::Whom::own_share),
-                    cell(x, crate::whom::Whom::no_group_share),
-                    cell(x, crate::whom::Whom::reciprocity)
+                    cell(x, crowdfit_pipeline::whom::Whom::own_share),
+                    cell(x, crowdfit_pipeline::whom::Whom::no_group_share),
+                    cell(x, crowdfit_pipeline::whom::Whom::reciprocity)
                 );
             }
         }
@@ -396,7 +396,11 @@ impl MatrixReport {
         for r in &self.rows {
             for (c, x) in COLUMNS.iter().zip(&r.results) {
                 for (seed, run) in self.fit_seeds.iter().zip(&x.runs) {
-                    let _ = write!(s, "{},{c},{seed}", crate::eval::csv_field(&r.name));
+                    let _ = write!(
+                        s,
+                        "{},{c},{seed}",
+                        crowdfit_pipeline::eval::csv_field(&r.name)
+                    );
                     for f in &FIGURES {
                         let _ = write!(s, ",{:.6}", (f.of)(r, run));
                     }

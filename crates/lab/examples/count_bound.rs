@@ -21,7 +21,7 @@
 //! same as `query_profile`), it prints how many of the representatives asked about each
 //! bound rules out, and checks that none that reaches the floor is among them.
 //!
-//! Run: `cargo run --release -p crowdfit_pipeline --example count_bound` (about 2 minutes).
+//! Run: `cargo run --release -p crowdfit_lab --example count_bound` (about 2 minutes).
 
 #[path = "../benches/common/mod.rs"]
 #[allow(dead_code)]

@@ -7,7 +7,7 @@
 //! searches; how often each direction of the symmetric similarity rejects; and an
 //! approximate query (coarser representatives) against the exact one.
 //!
-//! Run: `cargo run --release -p crowdfit_pipeline --example query_profile [-- SECONDS
+//! Run: `cargo run --release -p crowdfit_lab --example query_profile [-- SECONDS
 //! [FLOOR]]` (SECONDS of training scene, default 420: about 50k examples; FLOOR, the
 //! kernel floor to score with, default the graph's 0.8, to measure what another floor
 //! would cost). Wall-clock times, so expect a few percent of noise between runs.

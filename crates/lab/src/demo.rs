@@ -16,16 +16,17 @@ use crowdfit_sim::storefront::StorefrontParams;
 use crowdfit_traj::{Scene, write_csv};
 use rayon::prelude::*;
 
-use crate::eval::{Measured, ReportFormat, Summary, actions, report, summary};
-use crate::fit::{Targets, fit_scene_explained};
-use crate::inputs::{file_name, scene_at};
-use crate::params::PreprocessOptions;
+use crate::chart::write_tune_report;
 use crate::plot::grouped_bars;
 use crate::render::render_maps;
-use crate::stages::preprocess;
-use crate::tune::{TuneGrid, TuneOptions, TuneReport, tune, write_report};
 use crate::viewer::{Panel, viewer_html};
-use crate::{Observer, Quiet, Result, paper};
+use crowdfit_pipeline::eval::{Measured, ReportFormat, Summary, actions, report, summary};
+use crowdfit_pipeline::fit::{Targets, fit_scene_explained};
+use crowdfit_pipeline::inputs::{file_name, scene_at};
+use crowdfit_pipeline::params::PreprocessOptions;
+use crowdfit_pipeline::stages::preprocess;
+use crowdfit_pipeline::tune::{TuneGrid, TuneOptions, TuneReport, tune};
+use crowdfit_pipeline::{Observer, Quiet, Result, paper};
 use crowdfit_runtime::build::GraphParts;
 
 /// What the demo runs on.
@@ -155,8 +156,8 @@ enum Job {
 pub fn run(c: &DemoConfig, obs: &dyn Observer) -> Result<DemoReport> {
     let start = Instant::now();
     let dir = &c.out;
-    crate::create_dir(dir)?;
-    let _lock = crate::lock::DirLock::acquire(dir)?;
+    crowdfit_pipeline::create_dir(dir)?;
+    let _lock = crowdfit_pipeline::lock::DirLock::acquire(dir)?;
     let path = |n: &str| dir.join(n);
     let phase = |msg: &str| obs.note(&format!("[{:5.1} s] {msg}", start.elapsed().as_secs_f64()));
 
@@ -457,11 +458,11 @@ fn simulate_inputs(c: &DemoConfig, path: &dyn Fn(&str) -> PathBuf) -> Result<Sim
 
 /// The demo's graphs (phase 2).
 struct Graphs {
-    pre: crate::stages::Preprocessed,
+    pre: crowdfit_pipeline::stages::Preprocessed,
     graph: Arc<Graph>,
     maps_dir: PathBuf,
     tuned: TuneReport,
-    tuned_pre: crate::stages::Preprocessed,
+    tuned_pre: crowdfit_pipeline::stages::Preprocessed,
     tuned_graph: Arc<Graph>,
 }
 
@@ -497,7 +498,7 @@ fn build_graphs(
         false,
         obs,
     )?;
-    write_report(&tuned, &tune_dir)?;
+    write_tune_report(&tuned, &tune_dir)?;
     let tuned_pre = preprocess(&[path("train.csv")], &tuned.options, &tune_dir, false, obs)?;
     let tuned_graph = Arc::new(Graph::load(&tuned_pre.graph)?);
     Ok(Graphs {
@@ -560,7 +561,7 @@ fn close_the_loop(
     path: &dyn Fn(&str) -> PathBuf,
     obs: &dyn Observer,
 ) -> Result<ClosedLoop> {
-    use crate::simulate::{orca_closed_loop, walking_by_action};
+    use crowdfit_pipeline::simulate::{orca_closed_loop, walking_by_action};
     let corridor = crowdfit_sim::corridor::generate(
         &crowdfit_sim::corridor::CorridorParams::default(),
         c.seed + 6,
@@ -596,7 +597,7 @@ fn close_the_loop(
         let by = walking_by_action(s);
         let get = |a: &str| by.get(a).copied().unwrap_or_default();
         let (none, phone, wait) = (get("none"), get("phone"), get("wait"));
-        let over = |w: crate::simulate::Walking| {
+        let over = |w: crowdfit_pipeline::simulate::Walking| {
             if none.mean_mps() > 0.0 {
                 w.mean_mps() / none.mean_mps()
             } else {

@@ -7,7 +7,7 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::{Error, Result};
+use crowdfit_pipeline::{Error, Result};
 
 /// The font every picture uses, registered once as `sans-serif`.
 pub(crate) const FONT: &str = "sans-serif";

@@ -29,7 +29,7 @@ use crowdfit_sim::rules::RulesParams;
 use crowdfit_sim::storefront::StorefrontParams;
 use crowdfit_traj::Scene;
 
-use crate::{Error, Observer, Quiet, Result};
+use crowdfit_pipeline::{Error, Observer, Quiet, Result};
 use crowdfit_runtime::build::GraphParts;
 
 /// What `bench scale` runs.
@@ -415,7 +415,7 @@ fn file_row(
     crowdfit_artifact::write_atomic(&graph_path, &encode_graph(&g.graph)?)?;
     let input = dir.join("crowd.csv");
     let scene = crowdfit_sim::rules::generate(crowd, 2);
-    crate::inputs::write_scene(&input, &scene, None)?;
+    crowdfit_pipeline::inputs::write_scene(&input, &scene, None)?;
     let frames = (scene.frame_range().1 - scene.frame_range().0) as usize;
     let out = dir.join("fitted.csv");
     let orca_params = OrcaParams {
@@ -428,10 +428,10 @@ fn file_row(
     for _ in 0..reps {
         let t = Instant::now();
         let graph = Arc::new(Graph::load(&graph_path)?);
-        let scene = crate::inputs::scene_at(&input, graph.fps())?;
+        let scene = crowdfit_pipeline::inputs::scene_at(&input, graph.fps())?;
         let (fitted, targets) =
-            crate::fit::fit_scene(graph, &scene, FitterParams::default(), &[], &Quiet)?;
-        crate::inputs::write_scene(&out, &fitted, Some(&targets))?;
+            crowdfit_pipeline::fit::fit_scene(graph, &scene, FitterParams::default(), &[], &Quiet)?;
+        crowdfit_pipeline::inputs::write_scene(&out, &fitted, Some(&targets))?;
         let fit_s = t.elapsed().as_secs_f64();
         let agent_frames = scene.people.iter().map(|t| t.len() as u64).sum();
         let mut orca = OrcaCrowd::new(&orca_params, 2);
