@@ -283,7 +283,8 @@ class Step:
 
     @property
     def targets(self) -> np.ndarray:
-        """Per agent, the id of whom or what its action is directed at (-1: nothing)."""
+        """Per agent, the id of whom or what its action is directed at (0 where
+        ``target_kinds`` is 0: nothing)."""
         return self._raw.targets
 
     @property
@@ -307,9 +308,16 @@ class Step:
 class Fitter:
     """The live fitter: feed agents' positions every frame, read their action tags.
 
-    ``Fitter(graph, seed=1, method="graph", explain=False, refresh_s=2.0)``.
-    Deterministic: the same graph, seed and calls give the same tags. ``refresh_s``: on
-    events (the default timing), the most seconds between two evaluations of an agent.
+    Deterministic: the same graph, seed and calls give the same tags. The settings are the
+    runtime's ``FitterParams`` and C's ``CfParams``, under the same names
+    (docs/runtime.md, "One face"): ``seed``; ``method`` ("graph", or a baseline "random",
+    "random-vm", "prior"); ``none_weight`` (W_none, higher: fewer actions);
+    ``decide_every`` (graph frames between decisions on a clock, 0: the graph's horizon);
+    ``refresh_s`` (on events, the default timing, the most seconds between two
+    evaluations of an agent); ``max_catch_up_s`` (the most seconds of graph frames one
+    call runs after a long gap); ``kernel_query`` (None: the default for the timing, or
+    "exact" / "table"); ``infer_companions`` (companions inferred from motion for agents
+    in no group); ``explain`` (record every decision, for :meth:`explain`).
     """
 
     def __init__(
@@ -317,12 +325,29 @@ class Fitter:
         graph: Graph,
         seed: int = 1,
         method: str = "graph",
-        explain: bool = False,
+        none_weight: float = 1.0,
+        decide_every: int = 0,
         refresh_s: float = 2.0,
+        max_catch_up_s: float = 2.0,
+        kernel_query: Optional[str] = None,
+        infer_companions: bool = True,
+        explain: bool = False,
     ) -> None:
         if not isinstance(graph, Graph):
             raise TypeError(f"expected a crowdfit.Graph, got {type(graph).__name__}")
-        self._adopt(graph, _crowdfit.Fitter(graph, seed, method, explain, float(refresh_s)))
+        inner = _crowdfit.Fitter(
+            graph,
+            seed,
+            method,
+            float(none_weight),
+            int(decide_every),
+            float(refresh_s),
+            float(max_catch_up_s),
+            kernel_query,
+            bool(infer_companions),
+            bool(explain),
+        )
+        self._adopt(graph, inner)
 
     def _adopt(self, graph: Graph, inner: Any) -> None:
         self.graph = graph
@@ -407,27 +432,20 @@ class Fitter:
             j = f.explain_json(_one_id(agent))
         return None if j is None else json.loads(j)
 
-    def locomotion(self, agent: int) -> Optional[Dict[str, Any]]:
-        """What the agent's current action did to walking in the training tracks, as
-        measured: ``speed_factor`` (its mean speed, standing frames included, over the
-        idle mean), ``stop_share`` (the share of its frames standing, not a chance to stop
-        an agent with), ``mean_speed_mps``, ``facing``; None if absent. To walk agents of
-        a crowd whose idle walkers never stand, use :meth:`speed_factors`."""
-        with self._owned() as f:
-            return f.locomotion(_one_id(agent))
-
     def speed_factors(self, ids: Any) -> np.ndarray:
-        """Every agent's factor on its preferred speed now, at once: its action's learned
-        gait, where an instance of an action that stops people stands (0) with the
-        standing it adds over idling and otherwise walks at the speed that keeps the
-        action's mean (1 while idling or for an agent not present)."""
+        """Every agent's factor on its preferred speed now, at once (the one "speed
+        factor"): its action's ``graph.walking(action)``, where an instance of an action
+        that stops people stands (0) with the ``stop_chance`` it adds over idling and
+        otherwise walks at ``walk_factor`` (1 while idling or for an agent not present)."""
         ids = _ids(ids)
         with self._owned() as f:
             return f.speed_factors(ids)
 
-    def set_weight(self, action: str, weight: float, agent: Optional[int] = None) -> None:
-        """Scales ``action``'s score for every agent, or for ``agent`` alone. Validity
-        holds whatever the weights."""
+    def set_weight(
+        self, action: Union[str, int], weight: float, agent: Optional[int] = None
+    ) -> None:
+        """Scales ``action``'s score (a name, or an id: its index in ``graph.actions``)
+        for every agent, or for ``agent`` alone. Validity holds whatever the weights."""
         with self._owned() as f:
             f.set_weight(action, float(weight), None if agent is None else _one_id(agent))
 

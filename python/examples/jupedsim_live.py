@@ -1,8 +1,9 @@
 """A JuPedSim crowd and crowdfit's learned behaviour stepping in one loop, closed on walking.
 
 Every iteration passes the agents' positions to ``crowdfit.Fitter.advance``, then sets each
-agent's desired speed to its own walking speed times ``fitter.locomotion(agent)``'s speed
-factor, so people on the phone or talking walk as the training data says they do.
+agent's desired speed to its own walking speed times its factor from
+``fitter.speed_factors(ids)``, so people on the phone or talking walk as the training data
+says they do.
 JuPedSim writes its own trajectory file; the fitted actions are joined to it and written
 as a JuPedSim SQLite file with the ``crowdfit_actions`` table, which the viewer plays
 (``crowdfit render viewer OUT.sqlite --out viewer.html``).

@@ -14,8 +14,8 @@ use crowdfit_pipeline::eval::{Measured, ReportFormat, report};
 use crowdfit_pipeline::inputs::{Format, load_scene, load_targets, write_scene};
 use crowdfit_pipeline::params::{ImportParams, PreprocessOptions};
 use crowdfit_pipeline::runtime::{
-    AgentInput, Detail, EventKind, Fitter as RtFitter, FitterParams, Graph as RtGraph, Method,
-    PoiInput, TargetId,
+    ActionId, AgentInput, Detail, EventKind, Fitter as RtFitter, FitterParams, Graph as RtGraph,
+    KernelQuery, Method, PoiInput, TargetId, Walking,
 };
 use crowdfit_pipeline::traj::{CsvOptions, Scene, read_csv_str, read_targets_str};
 use crowdfit_pipeline::{Quiet, stages, tune};
@@ -205,16 +205,17 @@ impl Graph {
         self.inner.fps()
     }
 
-    /// graph.locomotion(action) -> dict: what the action does to walking, learned from the
-    /// training tracks (speed_factor, stop_share, mean_speed_mps, facing, frames).
-    fn locomotion<'py>(&self, py: Python<'py>, action: &str) -> PyResult<Bound<'py, PyDict>> {
-        let id = self.inner.action_id(action).ok_or_else(|| {
-            CrowdfitError::new_err(format!(
-                "unknown action `{action}`; the graph has {}",
-                self.inner.actions().names().join(", ")
-            ))
-        })?;
-        locomotion_dict(py, &self.inner.locomotion(id))
+    /// graph.walking(action) -> dict: what the action (a name or an id) does to walking:
+    /// what the training tracks measured (frames, mean_speed_mps, speed_ratio, stop_share,
+    /// facing, facing_by_chance) and the gait a crowd whose idle walkers never stand walks
+    /// it with (stop_chance, walk_factor).
+    fn walking<'py>(
+        &self,
+        py: Python<'py>,
+        action: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let id = action_of(&self.inner, action)?;
+        walking_dict(py, &self.inner.walking(id))
     }
 
     fn __repr__(&self) -> String {
@@ -226,21 +227,46 @@ impl Graph {
     }
 }
 
-fn locomotion_dict<'py>(
-    py: Python<'py>,
-    l: &crowdfit_pipeline::runtime::Locomotion,
-) -> PyResult<Bound<'py, PyDict>> {
+fn walking_dict<'py>(py: Python<'py>, w: &Walking) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("speed_factor", l.speed_factor)?;
-    d.set_item("stop_share", l.stop_share)?;
-    d.set_item("mean_speed_mps", l.mean_speed_mps)?;
-    d.set_item("facing", l.facing)?;
-    d.set_item("frames", l.frames)?;
+    d.set_item("frames", w.frames)?;
+    d.set_item("mean_speed_mps", w.mean_speed_mps)?;
+    d.set_item("speed_ratio", w.speed_ratio)?;
+    d.set_item("stop_share", w.stop_share)?;
+    d.set_item("facing", w.facing)?;
+    d.set_item("facing_by_chance", w.facing_by_chance)?;
+    d.set_item("stop_chance", w.stop_chance)?;
+    d.set_item("walk_factor", w.walk_factor)?;
     Ok(d)
+}
+
+/// An action given by name or by id (its index in `graph.actions`), as the runtime's id.
+fn action_of(graph: &RtGraph, action: &Bound<'_, PyAny>) -> PyResult<ActionId> {
+    if let Ok(name) = action.extract::<String>() {
+        return graph.action_id(&name).map_err(err);
+    }
+    let n = graph.actions().len();
+    match action.extract::<i64>() {
+        Ok(id) if (0..n as i64).contains(&id) => Ok(ActionId(id as u16)),
+        Ok(id) => Err(CrowdfitError::new_err(format!(
+            "unknown action id {id}; the graph's ids are 0 to {} ({})",
+            n - 1,
+            graph.actions().names().join(", ")
+        ))),
+        Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "an action is a name (str) or an id (int), not {}",
+            action.get_type().name()?
+        ))),
+    }
 }
 
 fn method_of(m: &str) -> PyResult<Method> {
     m.parse::<Method>().map_err(err)
+}
+
+/// `None` (the default for the timing), `"exact"` or `"table"`.
+fn kernel_query_of(q: Option<&str>) -> PyResult<Option<KernelQuery>> {
+    q.map(|q| q.parse::<KernelQuery>().map_err(err)).transpose()
 }
 
 /// fit_text(graph, text, seed=1, method="graph", fps=None) -> str: the table's tracks
@@ -286,7 +312,7 @@ struct Step {
     /// Per agent, the index of its action in `graph.actions` (0: none).
     #[pyo3(get)]
     action_ids: Py<PyArray1<u16>>,
-    /// Per agent, the id of whom or what its action is directed at (-1: nothing).
+    /// Per agent, the id of whom or what its action is directed at (0 where its kind is 0).
     #[pyo3(get)]
     targets: Py<PyArray1<i64>>,
     /// Per agent, what the target is: 0 nothing, 1 an agent, 2 a POI.
@@ -310,9 +336,10 @@ struct Fitter {
     order: Vec<(u64, usize)>,
 }
 
+/// A target as (id, kind), the C ABI's convention: kind 0 (and id 0) for none.
 fn target_pair(t: Option<TargetId>) -> (i64, u8) {
     match t {
-        None => (-1, 0),
+        None => (0, 0),
         Some(TargetId::Agent(a)) => (a as i64, 1),
         Some(TargetId::Poi(p)) => (p as i64, 2),
     }
@@ -325,19 +352,37 @@ fn id_u64(id: i64) -> PyResult<u64> {
 #[pymethods]
 impl Fitter {
     #[new]
-    #[pyo3(signature = (graph, seed=1, method="graph", explain=false, refresh_s=2.0))]
+    #[pyo3(signature = (
+        graph, seed=1, method="graph", none_weight=1.0, decide_every=0, refresh_s=2.0,
+        max_catch_up_s=2.0, kernel_query=None, infer_companions=true, explain=false
+    ))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         graph: &Graph,
         seed: u64,
         method: &str,
-        explain: bool,
+        none_weight: f64,
+        decide_every: u32,
         refresh_s: f64,
+        max_catch_up_s: f64,
+        kernel_query: Option<&str>,
+        infer_companions: bool,
+        explain: bool,
     ) -> PyResult<Self> {
-        let params = FitterParams::default()
+        let mut params = FitterParams::default()
             .with_seed(seed)
             .with_method(method_of(method)?)
-            .with_explain(explain)
-            .with_refresh(refresh_s);
+            .with_none_weight(none_weight)
+            .with_decide_every(decide_every)
+            .with_refresh(refresh_s)
+            .with_max_catch_up(max_catch_up_s)
+            .with_explain(explain);
+        if let Some(q) = kernel_query_of(kernel_query)? {
+            params = params.with_kernel_query(q);
+        }
+        if !infer_companions {
+            params = params.with_infer_companions(None);
+        }
         let inner = RtFitter::new(Arc::clone(&graph.inner), params).map_err(err)?;
         Ok(Self {
             inner,
@@ -415,7 +460,7 @@ impl Fitter {
         let (actions, targets, kinds, events, frames) = py.detach(|| {
             let step = inner.advance(dt, input, &poi_in).map_err(err)?;
             let mut actions = vec![0u16; n];
-            let mut targets = vec![-1i64; n];
+            let mut targets = vec![0i64; n];
             let mut kinds = vec![0u8; n];
             for (&(_, tag), &(_, k)) in step.tags.iter().zip(order) {
                 actions[k] = tag.action.0;
@@ -468,17 +513,8 @@ impl Fitter {
         })
     }
 
-    /// locomotion(agent) -> dict | None: what the agent's current action does to walking
-    /// (speed_factor, stop_share, ...); None for an agent not present.
-    fn locomotion<'py>(&self, py: Python<'py>, agent: i64) -> PyResult<Option<Bound<'py, PyDict>>> {
-        match self.inner.locomotion(id_u64(agent)?) {
-            None => Ok(None),
-            Some(l) => locomotion_dict(py, &l).map(Some),
-        }
-    }
-
     /// speed_factors(ids) -> float64 array: each agent's factor on its preferred speed
-    /// now (`Fitter::speed_factor`: its action's learned gait, 0 for an instance that
+    /// now (`Fitter::speed_factor`: its action's walking, 0 for an instance that
     /// stands; 1 for an agent not present), for a host that scales every agent's speed
     /// each frame.
     fn speed_factors<'py>(
@@ -507,10 +543,16 @@ impl Fitter {
             .map_err(err)
     }
 
-    /// set_weight(action, weight, agent=None): scales an action's score for every agent,
-    /// or for one agent when given.
+    /// set_weight(action, weight, agent=None): scales an action's (a name or an id) score
+    /// for every agent, or for one agent when given.
     #[pyo3(signature = (action, weight, agent=None))]
-    fn set_weight(&mut self, action: &str, weight: f64, agent: Option<i64>) -> PyResult<()> {
+    fn set_weight(
+        &mut self,
+        action: &Bound<'_, PyAny>,
+        weight: f64,
+        agent: Option<i64>,
+    ) -> PyResult<()> {
+        let action = action_of(&self.graph, action)?;
         match agent {
             None => self.inner.set_action_weight(action, weight),
             Some(a) => self.inner.set_agent_weight(id_u64(a)?, action, weight),

@@ -59,13 +59,30 @@ def test_write_then_read_round_trips(train, tmp_path, ext):
         assert np.allclose(np.sort(got.x.to_numpy()), np.sort(people.x.to_numpy()), atol=1e-3)
 
 
-def test_graph_load_bytes_actions_fps_locomotion(graph, tmp_path_factory, train):
+def test_graph_load_bytes_actions_fps_walking(graph, tmp_path_factory, train):
     assert graph.actions[0] == "none"
     assert "phone" in graph.actions and "talk_left" in graph.actions
     assert graph.fps == 25.0
-    loco = graph.locomotion("phone")
-    assert set(loco) >= {"speed_factor", "stop_share", "mean_speed_mps", "facing", "frames"}
-    assert 0.0 < loco["speed_factor"] < 2.0 and loco["frames"] > 0
+    w = graph.walking("phone")
+    assert set(w) == {
+        "frames",
+        "mean_speed_mps",
+        "speed_ratio",
+        "stop_share",
+        "facing",
+        "facing_by_chance",
+        "stop_chance",
+        "walk_factor",
+    }
+    assert 0.0 < w["speed_ratio"] < 2.0 and w["frames"] > 0
+    assert 0.0 <= w["stop_chance"] <= 1.0
+    # An action is a name or an id (its index in graph.actions), never anything else.
+    assert graph.walking(graph.actions.index("phone")) == w
+    assert graph.walking(0)["walk_factor"] == 1.0
+    with pytest.raises(crowdfit.CrowdfitError, match="unknown action id"):
+        graph.walking(len(graph.actions))
+    with pytest.raises(TypeError, match="name .* or an id"):
+        graph.walking(1.5)
     d = tmp_path_factory.mktemp("g2")
     g = crowdfit.preprocess([train], d)
     path = os.path.join(d, "graph.bin")
@@ -73,7 +90,7 @@ def test_graph_load_bytes_actions_fps_locomotion(graph, tmp_path_factory, train)
     from_bytes = crowdfit.Graph.from_bytes(open(path, "rb").read())
     assert again.actions == from_bytes.actions == g.actions == graph.actions
     with pytest.raises(crowdfit.CrowdfitError, match="unknown action"):
-        graph.locomotion("juggle")
+        graph.walking("juggle")
 
 
 def test_preprocess_takes_paths_and_caches(train, tmp_path):
@@ -137,6 +154,42 @@ def ring(n, t):
     return ids, np.stack([x % 24.0, y], axis=1)
 
 
+def acting_share(f, frames=300):
+    """The share of agent-frames with an action over `frames` steps of the ring."""
+    acting = total = 0
+    for k in range(frames):
+        ids, pos = ring(12, k * 0.04)
+        s = f.advance(0.04, ids, pos)
+        acting += int((s.action_ids != 0).sum())
+        total += len(ids)
+    return acting / total
+
+
+def test_every_setting_of_the_runtime_is_a_fitter_argument(graph):
+    # The same names as FitterParams and CfParams (docs/runtime.md, "One face").
+    base = acting_share(crowdfit.Fitter(graph, seed=6))
+    assert base > 0.0
+    # A large W_none makes actions rarer; a graph's baseline method changes the tags.
+    assert acting_share(crowdfit.Fitter(graph, seed=6, none_weight=50.0)) < base
+    f = crowdfit.Fitter(
+        graph,
+        seed=6,
+        method="random-vm",
+        decide_every=5,
+        max_catch_up_s=1.0,
+        kernel_query="exact",
+        infer_companions=False,
+    )
+    assert 0.0 < acting_share(f) < 1.0
+    assert acting_share(crowdfit.Fitter(graph, seed=6, kernel_query="table")) == base
+    with pytest.raises(crowdfit.CrowdfitError, match="unknown kernel query"):
+        crowdfit.Fitter(graph, kernel_query="fast")
+    with pytest.raises(crowdfit.CrowdfitError):
+        crowdfit.Fitter(graph, max_catch_up_s=0.0)
+    with pytest.raises(crowdfit.CrowdfitError):
+        crowdfit.Fitter(graph, none_weight=-1.0)
+
+
 def test_fitter_advance_steps_arrays_aligned_with_ids(graph):
     f = crowdfit.Fitter(graph, seed=3, explain=True)
     g = crowdfit.Fitter(graph, seed=3)
@@ -153,7 +206,8 @@ def test_fitter_advance_steps_arrays_aligned_with_ids(graph):
         assert (t.action_ids == s.action_ids[perm]).all()
         assert (t.targets == s.targets[perm]).all()
         assert s.targets.shape == s.target_kinds.shape == (12,)
-        assert ((s.targets == -1) == (s.target_kinds == 0)).all()
+        # No target: kind 0 and id 0, as in C.
+        assert (s.targets[s.target_kinds == 0] == 0).all()
         seen.update(s.actions)
         events += len(s.events)
         for agent, action, target, kind in s.events:
@@ -161,9 +215,6 @@ def test_fitter_advance_steps_arrays_aligned_with_ids(graph):
             assert kind in ("started", "ended")
     assert len(seen) > 1 and events > 0
     assert f.time == pytest.approx(400 * 0.04)
-    loco = f.locomotion(100)
-    assert loco is not None and "speed_factor" in loco
-    assert f.locomotion(99999) is None
     sf = f.speed_factors(np.array([100, 99999]))
     assert sf.shape == (2,) and sf[1] == 1.0
     ex = f.explain(100)
@@ -256,6 +307,9 @@ def test_bad_input_raises_clear_errors(graph, tmp_path):
         f.set_weight("juggle", 1.0)
     with pytest.raises(crowdfit.CrowdfitError, match="weight"):
         f.set_weight("phone", -1.0)
+    f.set_weight(graph.actions.index("phone"), 2.0)
+    with pytest.raises(crowdfit.CrowdfitError, match="unknown action id"):
+        f.set_weight(999, 1.0)
     with pytest.raises(FileNotFoundError, match="no such file"):
         crowdfit.read(tmp_path / "missing.csv")
     with pytest.raises(FileNotFoundError):
@@ -354,7 +408,7 @@ def test_ids_must_be_whole_and_in_range(graph):
     step = f.advance(0.04, ids.astype(np.float64), pos)
     assert step.action_ids.shape == (3,)
     with pytest.raises(crowdfit.CrowdfitError, match="whole numbers"):
-        f.locomotion(1.5)
+        f.explain(1.5)
 
 
 def test_dataframe_errors_name_the_row_and_value(graph, held):

@@ -25,7 +25,7 @@ def test_live_jupedsim_loop_slows_the_agents_by_the_factor(tmp_path):
     pytest.importorskip("jupedsim")
     live = load_example()
     graph = crowdfit.preprocess(live.training_scene(), tmp_path / "g")
-    assert graph.locomotion("phone")["speed_factor"] < 0.7
+    assert graph.walking("phone")["speed_ratio"] < 0.7
     out = str(tmp_path / "live.sqlite")
     r = live.run(graph, out, seconds=60.0, seed=1, scratch=str(tmp_path))
     table = r["table"]

@@ -15,37 +15,15 @@ fn d() -> FitterParams {
     FitterParams::default()
 }
 
-/// How actions are chosen: the runtime's [`Method`], its values and their help read from
-/// it (`Method::ALL`, `name`, `about`), so a new method touches the runtime alone.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct MethodArg(pub Method);
+crate::flags::library_values!(
+    /// How actions are chosen: the runtime's [`Method`].
+    MethodArg(Method)
+);
 
-impl clap::ValueEnum for MethodArg {
-    fn value_variants<'a>() -> &'a [Self] {
-        const ALL: [MethodArg; 4] = [
-            MethodArg(Method::ALL[0]),
-            MethodArg(Method::ALL[1]),
-            MethodArg(Method::ALL[2]),
-            MethodArg(Method::ALL[3]),
-        ];
-        &ALL
-    }
-
-    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.about()))
-    }
-}
-
-/// How the kernel evidence is computed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum KernelArg {
-    /// the fast query on each agent's own configuration (bit-identical to scoring every
-    /// representative)
-    Exact,
-    /// the graph's evidence table: the exact query's scores of a quantised
-    /// configuration, computed once per key (docs/runtime.md, "The evidence table")
-    Table,
-}
+crate::flags::library_values!(
+    /// How the kernel evidence is computed: the runtime's [`KernelQuery`].
+    KernelArg(KernelQuery)
+);
 
 /// Fit actions to trajectories with an action graph.
 ///
@@ -171,10 +149,7 @@ pub fn run(a: Args) -> Result<()> {
     if a.no_infer_companions {
         params = params.with_infer_companions(None);
     }
-    params.kernel_query = a.kernel.map(|k| match k {
-        KernelArg::Exact => KernelQuery::Exact,
-        KernelArg::Table => KernelQuery::Table,
-    });
+    params.kernel_query = a.kernel.map(|k| k.0);
     let weights = parse_assignments::<f64>("--weight", &a.weights)?;
     let start = std::time::Instant::now();
     let progress = Progress::default();

@@ -11,29 +11,10 @@ fn d() -> SimulateOptions {
     SimulateOptions::default()
 }
 
-/// What to generate: the pipeline's [`Kind`], its values and their help read from it
-/// (`Kind::ALL`, `name`, `about`), so a new generator touches the pipeline alone.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct KindArg(pub Kind);
-
-impl clap::ValueEnum for KindArg {
-    fn value_variants<'a>() -> &'a [Self] {
-        const ALL: [KindArg; 7] = [
-            KindArg(Kind::ALL[0]),
-            KindArg(Kind::ALL[1]),
-            KindArg(Kind::ALL[2]),
-            KindArg(Kind::ALL[3]),
-            KindArg(Kind::ALL[4]),
-            KindArg(Kind::ALL[5]),
-            KindArg(Kind::ALL[6]),
-        ];
-        &ALL
-    }
-
-    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.about()))
-    }
-}
+crate::flags::library_values!(
+    /// What to generate: the pipeline's [`Kind`].
+    KindArg(Kind)
+);
 
 /// Generate a scene or crowd, deterministically from a seed, as annotated CSV.
 ///

@@ -411,3 +411,34 @@ impl OutFormatArg {
         }
     }
 }
+
+/// A clap value type over a library enum that has `ALL`, `name()` and `about()`: its values
+/// and their help are read from the library, so a new variant touches the library alone
+/// (`fit --method`, `fit --kernel`, `simulate KIND`).
+macro_rules! library_values {
+    ($(#[$m:meta])* $arg:ident($ty:ty)) => {
+        $(#[$m])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub struct $arg(pub $ty);
+
+        impl clap::ValueEnum for $arg {
+            fn value_variants<'a>() -> &'a [Self] {
+                const ALL: [$arg; <$ty>::ALL.len()] = {
+                    let mut out = [$arg(<$ty>::ALL[0]); <$ty>::ALL.len()];
+                    let mut i = 0;
+                    while i < out.len() {
+                        out[i] = $arg(<$ty>::ALL[i]);
+                        i += 1;
+                    }
+                    out
+                };
+                &ALL
+            }
+
+            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+                Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.about()))
+            }
+        }
+    };
+}
+pub(crate) use library_values;

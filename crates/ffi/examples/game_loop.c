@@ -25,8 +25,8 @@ int main(int argc, char **argv) {
         fprintf(stderr, "usage: game_loop GRAPH.bin\n");
         return 2;
     }
-    if (cf_abi_version() != 2) {
-        fprintf(stderr, "built against ABI 2, library has %u\n", cf_abi_version());
+    if (cf_abi_version() != CF_ABI_VERSION) {
+        fprintf(stderr, "built against ABI %u, library has %u\n", CF_ABI_VERSION, cf_abi_version());
         return 1;
     }
     CfGraph *graph = NULL;
@@ -100,15 +100,15 @@ int main(int argc, char **argv) {
     }
     size_t ntags = 0;
     const CfTag *tags = cf_fitter_tags(fitter, &ntags);
-    CfLocomotion loco;
-    if (!check(cf_fitter_locomotion(fitter, tags[0].agent, &loco), "cf_fitter_locomotion"))
+    CfWalking walking;
+    if (!check(cf_graph_walking(graph, tags[0].action, &walking), "cf_graph_walking"))
         return 1;
     double speed = 1.0;
     if (!check(cf_fitter_speed_factor(fitter, tags[0].agent, &speed), "cf_fitter_speed_factor"))
         return 1;
     printf("after %.1f s: %u graph frames, %u started, %u ended; agent %llu: its action's mean "
            "speed x%.2f, its own x%.2f now\n",
-           t, frames, started, ended, (unsigned long long)tags[0].agent, loco.speed_factor, speed);
+           t, frames, started, ended, (unsigned long long)tags[0].agent, walking.speed_ratio, speed);
 
     /* Bad input is refused with a status and a message, and changes nothing. */
     agents[0].x = NAN;
@@ -119,8 +119,12 @@ int main(int argc, char **argv) {
     s = cf_fitter_step_at(fitter, t - 1.0, agents, 3, &window, 1);
     printf("time backwards: status %d: %s\n", (int)s, cf_last_error());
     if (s != CF_STATUS_BAD_INPUT) return 1;
-    s = cf_fitter_set_action_weight(fitter, "dance", 2.0);
+    uint16_t dance = 0;
+    s = cf_graph_action_id(graph, "dance", &dance);
     printf("unknown action: status %d: %s\n", (int)s, cf_last_error());
+    if (s != CF_STATUS_UNKNOWN_ACTION) return 1;
+    s = cf_fitter_set_action_weight(fitter, 999, 2.0);
+    printf("unknown action id: status %d: %s\n", (int)s, cf_last_error());
     if (s != CF_STATUS_UNKNOWN_ACTION) return 1;
     s = cf_fitter_set_detail(fitter, 1, CF_DETAIL_REDUCED, -1.0);
     printf("bad detail: status %d: %s\n", (int)s, cf_last_error());

@@ -10,8 +10,66 @@
 /**
  * The version of this ABI: it changes whenever a signature or a struct layout does.
  * 2: `CfParams::refresh_s`, and levels of detail (`cf_fitter_set_detail`).
+ * 3: every game setting in `CfParams` (method, kernel query, catch-up, companions);
+ * action ids are `uint16_t` everywhere and the weight setters take them; walking is
+ * asked one way, `cf_graph_walking` (`CfWalking`, which replaces `CfLocomotion`).
+ *
+ * The conventions Rust, C and Python share (docs/runtime.md, "One face"):
+ *
+ * | idea | Rust (`crowdfit_runtime`) | C (`crowdfit.h`) | Python (`crowdfit`) |
+ * |---|---|---|---|
+ * | the settings | `FitterParams` fields and `with_*` | `CfParams` fields, from `cf_params_default()` | `Fitter(graph, ...)` keywords |
+ * | their names | `seed`, `method`, `none_weight`, `decide_every`, `refresh_s`, `max_catch_up_s`, `kernel_query`, `infer_companions` | the same | the same |
+ * | method, kernel query | `Method`, `Option<KernelQuery>` | `CF_METHOD_*`, `CF_KERNEL_QUERY_*` (0: the default) | `"graph"`, `"random"`, `"random-vm"`, `"prior"`; `None`, `"exact"`, `"table"` |
+ * | explanations | `explain`, `Fitter::explain` | none (`crowdfit fit --explain`) | `explain=True`, `Fitter.explain` |
+ * | an action | `ActionId` (`u16`), `none` = 0 | `uint16_t`, `none` = 0 | an int id, or the name (a `str`) |
+ * | an action by name | `Graph::action_id(name)` | `cf_graph_action_id` | `graph.actions.index(name)`, or the name itself |
+ * | an unknown action | `Error::UnknownAction` | `CF_STATUS_UNKNOWN_ACTION` | `CrowdfitError` |
+ * | an agent, a POI | `u64` | `uint64_t` | `int64` ≥ 0 |
+ * | a target | `Option<TargetId>`: `Agent(id)`, `Poi(id)` | `target_kind` `CF_TARGET_AGENT` 1, `CF_TARGET_POI` 2, and `target` | `target_kinds` 1, 2 and `targets`; an event's target an int |
+ * | no target | `None` | `target_kind` `CF_TARGET_NONE` 0, `target` 0 | `target_kinds` 0, `targets` 0; an event's target `None` |
+ * | walking of an action | `Graph::walking(action)`: `Walking` | `cf_graph_walking`: `CfWalking` | `graph.walking(action)`: a dict |
+ * | speed factor (one meaning: the factor on an agent's preferred speed now) | `Fitter::speed_factor(agent)` | `cf_fitter_speed_factor` | `fitter.speed_factors(ids)` |
+ * | an error | `Result<_, Error>` | `CfStatus`, then `cf_last_error()` | `CrowdfitError` (a `ValueError`); `TypeError` for a wrong type |
  */
-#define CF_ABI_VERSION 2
+#define CF_ABI_VERSION 3
+
+/**
+ * `CfParams::method`: the action graph (the method).
+ */
+#define CF_METHOD_GRAPH 0
+
+/**
+ * `CfParams::method`: baseline, random actions with the training's frequencies.
+ */
+#define CF_METHOD_RANDOM 1
+
+/**
+ * `CfParams::method`: baseline, random actions among those passing their validity test.
+ */
+#define CF_METHOD_RANDOM_VM 2
+
+/**
+ * `CfParams::method`: baseline, the training's own start rates and durations, blind to
+ * the stimuli.
+ */
+#define CF_METHOD_PRIOR 3
+
+/**
+ * `CfParams::kernel_query`: the default (the evidence table on events, the exact query
+ * on a clock).
+ */
+#define CF_KERNEL_QUERY_DEFAULT 0
+
+/**
+ * `CfParams::kernel_query`: the fast query on each agent's own configuration.
+ */
+#define CF_KERNEL_QUERY_EXACT 1
+
+/**
+ * `CfParams::kernel_query`: the graph's evidence table, shared by its fitters.
+ */
+#define CF_KERNEL_QUERY_TABLE 2
 
 /**
  * Levels of detail (`cf_fitter_set_detail`; `docs/runtime.md`, "Levels of detail"):
@@ -155,6 +213,24 @@ typedef struct CfParams {
    * evaluations of an agent's evidence (default 2).
    */
   double refresh_s;
+  /**
+   * How actions are chosen: `CF_METHOD_GRAPH` (the default) or a baseline.
+   */
+  uint32_t method;
+  /**
+   * How the kernel evidence is computed: `CF_KERNEL_QUERY_DEFAULT`, `_EXACT` or `_TABLE`.
+   */
+  uint32_t kernel_query;
+  /**
+   * At most this many seconds of graph frames are run by one call after a long gap
+   * (default 2).
+   */
+  double max_catch_up_s;
+  /**
+   * 1 (the default): companions are inferred from motion for agents the host put in
+   * no group (`cf_fitter_set_group`), with the default detector; 0: never.
+   */
+  uint32_t infer_companions;
 } CfParams;
 
 /**
@@ -217,7 +293,7 @@ typedef struct CfTag {
   /**
    * The action id (0: none); its name is `cf_graph_action_name`.
    */
-  uint32_t action;
+  uint16_t action;
   /**
    * `CF_TARGET_NONE`, `CF_TARGET_AGENT` or `CF_TARGET_POI`.
    */
@@ -247,7 +323,7 @@ typedef struct CfEvent {
   /**
    * The action id (never 0).
    */
-  uint32_t action;
+  uint16_t action;
   /**
    * `CF_TARGET_NONE`, `CF_TARGET_AGENT` or `CF_TARGET_POI`.
    */
@@ -259,25 +335,32 @@ typedef struct CfEvent {
 } CfEvent;
 
 /**
- * What an action does to walking, learned from the training tracks.
+ * What an action does to walking (`Graph::walking`): what the training tracks measured,
+ * and the gait a host whose idle walkers never stand walks it with. "Speed factor" means
+ * one thing, the factor on an agent's preferred speed: `walk_factor` for an instance
+ * that walks, `cf_fitter_speed_factor` for one agent now.
  */
-typedef struct CfLocomotion {
+typedef struct CfWalking {
   /**
-   * Mean speed while doing it (standing frames included) over the mean speed doing
-   * nothing, as measured in the training tracks.
+   * Training frames it was measured on (0: not measured).
    */
-  double speed_factor;
+  uint64_t frames;
   /**
-   * Share of its training frames standing (under 0.2 m/s), as measured; idle people
-   * stand too. A measurement, not the chance to stop an agent with: for a host whose
-   * idle walkers never stand, `cf_fitter_speed_factor` gives each instance's speed (0
-   * when it stands, with the standing the action adds over idling; `Graph::gait`,
-   * docs/runtime.md "Feedback to locomotion").
+   * Measured: mean speed while doing it (standing frames included), m/s.
+   */
+  double mean_speed_mps;
+  /**
+   * Measured: that mean speed over the mean speed doing nothing (below 1: slower).
+   */
+  double speed_ratio;
+  /**
+   * Measured: share of its frames standing (under 0.2 m/s). Idle people stand too:
+   * this is not the chance to stop an agent with (`stop_chance` is).
    */
   double stop_share;
   /**
-   * Mean cosine between heading and the direction to its target (1 faces it); valid
-   * when `has_facing` is 1.
+   * Measured: mean cosine between heading and the direction to its target (1 faces
+   * it); valid when `has_facing` is 1.
    */
   double facing;
   /**
@@ -285,14 +368,14 @@ typedef struct CfLocomotion {
    */
   uint32_t has_facing;
   /**
-   * Mean speed while doing it, m/s.
+   * The chance an instance stands its agent for the instance's length.
    */
-  double mean_speed_mps;
+  double stop_chance;
   /**
-   * Training frames it was measured on.
+   * The factor on the preferred speed of an instance that walks.
    */
-  uint64_t frames;
-} CfLocomotion;
+  double walk_factor;
+} CfWalking;
 
 #ifdef __cplusplus
 extern "C" {
@@ -357,7 +440,7 @@ uint32_t cf_graph_action_count(const struct CfGraph *graph);
  * # Safety
  * `graph` is null or a live handle.
  */
-const char *cf_graph_action_name(const struct CfGraph *graph, uint32_t action);
+const char *cf_graph_action_name(const struct CfGraph *graph, uint16_t action);
 
 /**
  * The id of the action named `name` into `*out`.
@@ -365,11 +448,12 @@ const char *cf_graph_action_name(const struct CfGraph *graph, uint32_t action);
  * # Safety
  * `graph` is a live handle, `name` a NUL-terminated string, `out` valid for a write.
  */
-enum CfStatus cf_graph_action_id(const struct CfGraph *graph, const char *name, uint32_t *out);
+enum CfStatus cf_graph_action_id(const struct CfGraph *graph, const char *name, uint16_t *out);
 
 /**
  * The default parameters (seed 1, W_none 1, deciding every horizon on a clock, a
- * refresh every 2 s on events).
+ * refresh every 2 s on events, the action graph, the default kernel query, 2 s of
+ * catch-up, companions inferred).
  */
 struct CfParams cf_params_default(void);
 
@@ -500,34 +584,34 @@ uint32_t cf_fitter_frames_run(const struct CfFitter *fitter);
 enum CfStatus cf_fitter_tag(const struct CfFitter *fitter, uint64_t agent, struct CfTag *out);
 
 /**
- * What agent `agent`'s current action does to walking, into `*out`.
+ * What action `action` does to walking (`Graph::walking`), into `*out`; idling's walking
+ * for an id the graph does not have.
  *
  * # Safety
- * `fitter` is a live handle; `out` is valid for a write.
+ * `graph` is a live handle; `out` is valid for a write.
  */
-enum CfStatus cf_fitter_locomotion(const struct CfFitter *fitter,
-                                   uint64_t agent,
-                                   struct CfLocomotion *out);
+enum CfStatus cf_graph_walking(const struct CfGraph *graph, uint16_t action, struct CfWalking *out);
 
 /**
- * The factor on agent `agent`'s preferred speed now, into `*out`: its action's learned
- * gait, 0 for an instance that stands, 1 while idling (`Fitter::speed_factor`). A host
+ * The factor on agent `agent`'s preferred speed now, into `*out`: its action's
+ * `cf_graph_walking`, 0 for an instance that stands, 1 while idling (`Fitter::speed_factor`). A host
  * whose idle walkers never stand multiplies the agent's speed by it every frame.
  *
  * # Safety
  * `fitter` is a live handle; `out` is valid for a write.
  */
-enum CfStatus cf_fitter_speed_factor(const struct CfFitter *fitter, uint64_t agent, double *out);
+enum CfStatus cf_fitter_speed_factor(const struct CfFitter *fitter,
+                                     uint64_t agent,
+                                     double *out);
 
 /**
- * Scales the weight of `action` for every agent (from the next decision).
+ * Scales the weight of action `action` (an id, `cf_graph_action_id`) for every agent
+ * (from the next decision).
  *
  * # Safety
- * `fitter` is a live handle; `action` a NUL-terminated string.
+ * `fitter` is a live handle.
  */
-enum CfStatus cf_fitter_set_action_weight(struct CfFitter *fitter,
-                                          const char *action,
-                                          double weight);
+enum CfStatus cf_fitter_set_action_weight(struct CfFitter *fitter, uint16_t action, double weight);
 
 /**
  * Scales the weight of `action` for one agent; for an agent not seen yet it applies
@@ -535,11 +619,11 @@ enum CfStatus cf_fitter_set_action_weight(struct CfFitter *fitter,
  * `cf_fitter_clear_pending_weights` drops them).
  *
  * # Safety
- * `fitter` is a live handle; `action` a NUL-terminated string.
+ * `fitter` is a live handle.
  */
 enum CfStatus cf_fitter_set_agent_weight(struct CfFitter *fitter,
                                          uint64_t agent,
-                                         const char *action,
+                                         uint16_t action,
                                          double weight);
 
 /**

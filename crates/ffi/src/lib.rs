@@ -24,13 +24,52 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 
 use crowdfit_runtime::{
-    AgentInput, Detail, Error, EventKind, Fitter, FitterParams, Graph, PoiInput, Step, Tag,
-    TargetId, Vec2,
+    ActionId, AgentInput, Detail, Error, EventKind, Fitter, FitterParams, Graph, KernelQuery,
+    Method, PoiInput, Step, Tag, TargetId, Vec2,
 };
 
 /// The version of this ABI: it changes whenever a signature or a struct layout does.
 /// 2: `CfParams::refresh_s`, and levels of detail (`cf_fitter_set_detail`).
-pub const CF_ABI_VERSION: u32 = 2;
+/// 3: every game setting in `CfParams` (method, kernel query, catch-up, companions);
+/// action ids are `uint16_t` everywhere and the weight setters take them; walking is
+/// asked one way, `cf_graph_walking` (`CfWalking`, which replaces `CfLocomotion`).
+///
+/// The conventions Rust, C and Python share (docs/runtime.md, "One face"):
+///
+/// | idea | Rust (`crowdfit_runtime`) | C (`crowdfit.h`) | Python (`crowdfit`) |
+/// |---|---|---|---|
+/// | the settings | `FitterParams` fields and `with_*` | `CfParams` fields, from `cf_params_default()` | `Fitter(graph, ...)` keywords |
+/// | their names | `seed`, `method`, `none_weight`, `decide_every`, `refresh_s`, `max_catch_up_s`, `kernel_query`, `infer_companions` | the same | the same |
+/// | method, kernel query | `Method`, `Option<KernelQuery>` | `CF_METHOD_*`, `CF_KERNEL_QUERY_*` (0: the default) | `"graph"`, `"random"`, `"random-vm"`, `"prior"`; `None`, `"exact"`, `"table"` |
+/// | explanations | `explain`, `Fitter::explain` | none (`crowdfit fit --explain`) | `explain=True`, `Fitter.explain` |
+/// | an action | `ActionId` (`u16`), `none` = 0 | `uint16_t`, `none` = 0 | an int id, or the name (a `str`) |
+/// | an action by name | `Graph::action_id(name)` | `cf_graph_action_id` | `graph.actions.index(name)`, or the name itself |
+/// | an unknown action | `Error::UnknownAction` | `CF_STATUS_UNKNOWN_ACTION` | `CrowdfitError` |
+/// | an agent, a POI | `u64` | `uint64_t` | `int64` ≥ 0 |
+/// | a target | `Option<TargetId>`: `Agent(id)`, `Poi(id)` | `target_kind` `CF_TARGET_AGENT` 1, `CF_TARGET_POI` 2, and `target` | `target_kinds` 1, 2 and `targets`; an event's target an int |
+/// | no target | `None` | `target_kind` `CF_TARGET_NONE` 0, `target` 0 | `target_kinds` 0, `targets` 0; an event's target `None` |
+/// | walking of an action | `Graph::walking(action)`: `Walking` | `cf_graph_walking`: `CfWalking` | `graph.walking(action)`: a dict |
+/// | speed factor (one meaning: the factor on an agent's preferred speed now) | `Fitter::speed_factor(agent)` | `cf_fitter_speed_factor` | `fitter.speed_factors(ids)` |
+/// | an error | `Result<_, Error>` | `CfStatus`, then `cf_last_error()` | `CrowdfitError` (a `ValueError`); `TypeError` for a wrong type |
+pub const CF_ABI_VERSION: u32 = 3;
+
+/// `CfParams::method`: the action graph (the method).
+pub const CF_METHOD_GRAPH: u32 = 0;
+/// `CfParams::method`: baseline, random actions with the training's frequencies.
+pub const CF_METHOD_RANDOM: u32 = 1;
+/// `CfParams::method`: baseline, random actions among those passing their validity test.
+pub const CF_METHOD_RANDOM_VM: u32 = 2;
+/// `CfParams::method`: baseline, the training's own start rates and durations, blind to
+/// the stimuli.
+pub const CF_METHOD_PRIOR: u32 = 3;
+
+/// `CfParams::kernel_query`: the default (the evidence table on events, the exact query
+/// on a clock).
+pub const CF_KERNEL_QUERY_DEFAULT: u32 = 0;
+/// `CfParams::kernel_query`: the fast query on each agent's own configuration.
+pub const CF_KERNEL_QUERY_EXACT: u32 = 1;
+/// `CfParams::kernel_query`: the graph's evidence table, shared by its fitters.
+pub const CF_KERNEL_QUERY_TABLE: u32 = 2;
 
 /// Levels of detail (`cf_fitter_set_detail`; `docs/runtime.md`, "Levels of detail"):
 /// stimuli looked at every graph frame.
@@ -148,7 +187,7 @@ pub struct CfTag {
     /// The agent.
     pub agent: u64,
     /// The action id (0: none); its name is `cf_graph_action_name`.
-    pub action: u32,
+    pub action: u16,
     /// `CF_TARGET_NONE`, `CF_TARGET_AGENT` or `CF_TARGET_POI`.
     pub target_kind: u32,
     /// The target's id (0 when there is none).
@@ -166,35 +205,38 @@ pub struct CfEvent {
     /// `CF_EVENT_STARTED`, `CF_EVENT_ENDED` or `CF_EVENT_ANSWERED`.
     pub kind: u32,
     /// The action id (never 0).
-    pub action: u32,
+    pub action: u16,
     /// `CF_TARGET_NONE`, `CF_TARGET_AGENT` or `CF_TARGET_POI`.
     pub target_kind: u32,
     /// The target's id (0 when there is none).
     pub target: u64,
 }
 
-/// What an action does to walking, learned from the training tracks.
+/// What an action does to walking (`Graph::walking`): what the training tracks measured,
+/// and the gait a host whose idle walkers never stand walks it with. "Speed factor" means
+/// one thing, the factor on an agent's preferred speed: `walk_factor` for an instance
+/// that walks, `cf_fitter_speed_factor` for one agent now.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CfLocomotion {
-    /// Mean speed while doing it (standing frames included) over the mean speed doing
-    /// nothing, as measured in the training tracks.
-    pub speed_factor: f64,
-    /// Share of its training frames standing (under 0.2 m/s), as measured; idle people
-    /// stand too. A measurement, not the chance to stop an agent with: for a host whose
-    /// idle walkers never stand, `cf_fitter_speed_factor` gives each instance's speed (0
-    /// when it stands, with the standing the action adds over idling; `Graph::gait`,
-    /// docs/runtime.md "Feedback to locomotion").
+pub struct CfWalking {
+    /// Training frames it was measured on (0: not measured).
+    pub frames: u64,
+    /// Measured: mean speed while doing it (standing frames included), m/s.
+    pub mean_speed_mps: f64,
+    /// Measured: that mean speed over the mean speed doing nothing (below 1: slower).
+    pub speed_ratio: f64,
+    /// Measured: share of its frames standing (under 0.2 m/s). Idle people stand too:
+    /// this is not the chance to stop an agent with (`stop_chance` is).
     pub stop_share: f64,
-    /// Mean cosine between heading and the direction to its target (1 faces it); valid
-    /// when `has_facing` is 1.
+    /// Measured: mean cosine between heading and the direction to its target (1 faces
+    /// it); valid when `has_facing` is 1.
     pub facing: f64,
     /// 1 when `facing` is measured (a directed action).
     pub has_facing: u32,
-    /// Mean speed while doing it, m/s.
-    pub mean_speed_mps: f64,
-    /// Training frames it was measured on.
-    pub frames: u64,
+    /// The chance an instance stands its agent for the instance's length.
+    pub stop_chance: f64,
+    /// The factor on the preferred speed of an instance that walks.
+    pub walk_factor: f64,
 }
 
 /// A fitter's parameters; start from `cf_params_default`.
@@ -211,6 +253,16 @@ pub struct CfParams {
     /// Decisions on events (the default timing): at most this many seconds between two
     /// evaluations of an agent's evidence (default 2).
     pub refresh_s: f64,
+    /// How actions are chosen: `CF_METHOD_GRAPH` (the default) or a baseline.
+    pub method: u32,
+    /// How the kernel evidence is computed: `CF_KERNEL_QUERY_DEFAULT`, `_EXACT` or `_TABLE`.
+    pub kernel_query: u32,
+    /// At most this many seconds of graph frames are run by one call after a long gap
+    /// (default 2).
+    pub max_catch_up_s: f64,
+    /// 1 (the default): companions are inferred from motion for agents the host put in
+    /// no group (`cf_fitter_set_group`), with the default detector; 0: never.
+    pub infer_companions: u32,
 }
 
 thread_local! {
@@ -370,7 +422,7 @@ fn c_tag(agent: u64, t: &Tag) -> CfTag {
     let (target_kind, target) = target_parts(t.target);
     CfTag {
         agent,
-        action: u32::from(t.action.0),
+        action: t.action.0,
         target_kind,
         target,
     }
@@ -478,13 +530,13 @@ pub unsafe extern "C" fn cf_graph_action_count(graph: *const CfGraph) -> u32 {
 /// # Safety
 /// `graph` is null or a live handle.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn cf_graph_action_name(graph: *const CfGraph, action: u32) -> *const c_char {
+pub unsafe extern "C" fn cf_graph_action_name(graph: *const CfGraph, action: u16) -> *const c_char {
     // SAFETY: forwarded from this function's contract.
     let Some(g) = (unsafe { graph.as_ref() }) else {
         return std::ptr::null();
     };
     g.names
-        .get(action as usize)
+        .get(usize::from(action))
         .map_or(std::ptr::null(), |n| n.as_ptr())
 }
 
@@ -496,29 +548,25 @@ pub unsafe extern "C" fn cf_graph_action_name(graph: *const CfGraph, action: u32
 pub unsafe extern "C" fn cf_graph_action_id(
     graph: *const CfGraph,
     name: *const c_char,
-    out: *mut u32,
+    out: *mut u16,
 ) -> CfStatus {
     guard(|| {
         // SAFETY: forwarded from this function's contract.
         let g = unsafe { get(graph, "graph") }?;
         // SAFETY: forwarded from this function's contract.
         let name = unsafe { text(name, "name") }?;
-        let id = g.graph.action_id(name).ok_or_else(|| {
-            fail(
-                CfStatus::UnknownAction,
-                &format!(
-                    "unknown action `{name}` (the graph's actions are {})",
-                    g.graph.actions().names().join(", ")
-                ),
-            )
-        })?;
+        let id = g
+            .graph
+            .action_id(name)
+            .map_err(|e| fail(status_of(&e), &message_of(&e)))?;
         // SAFETY: forwarded from this function's contract.
-        unsafe { put(out, u32::from(id.0), "out") }
+        unsafe { put(out, id.0, "out") }
     })
 }
 
 /// The default parameters (seed 1, W_none 1, deciding every horizon on a clock, a
-/// refresh every 2 s on events).
+/// refresh every 2 s on events, the action graph, the default kernel query, 2 s of
+/// catch-up, companions inferred).
 #[unsafe(no_mangle)]
 pub extern "C" fn cf_params_default() -> CfParams {
     let d = FitterParams::default();
@@ -527,7 +575,46 @@ pub extern "C" fn cf_params_default() -> CfParams {
         none_weight: d.none_weight,
         decide_every: d.decide_every,
         refresh_s: d.refresh_s,
+        method: CF_METHOD_GRAPH,
+        kernel_query: CF_KERNEL_QUERY_DEFAULT,
+        max_catch_up_s: d.max_catch_up_s,
+        infer_companions: u32::from(d.infer_companions.is_some()),
     }
+}
+
+/// The runtime's parameters of `p`, or `CfStatus::BadParameter` for a method or kernel
+/// query that is not one of the constants.
+fn fitter_params(p: &CfParams) -> Result<FitterParams, CfStatus> {
+    let bad = |what: &str, v: u32| {
+        fail(
+            CfStatus::BadParameter,
+            &format!("invalid parameter: unknown {what} {v}"),
+        )
+    };
+    let method = match p.method {
+        CF_METHOD_GRAPH => Method::Graph,
+        CF_METHOD_RANDOM => Method::Random,
+        CF_METHOD_RANDOM_VM => Method::RandomValidity,
+        CF_METHOD_PRIOR => Method::Prior,
+        v => return Err(bad("method", v)),
+    };
+    let mut params = FitterParams::default()
+        .with_seed(p.seed)
+        .with_none_weight(p.none_weight)
+        .with_decide_every(p.decide_every)
+        .with_refresh(p.refresh_s)
+        .with_method(method)
+        .with_max_catch_up(p.max_catch_up_s);
+    params = match p.kernel_query {
+        CF_KERNEL_QUERY_DEFAULT => params,
+        CF_KERNEL_QUERY_EXACT => params.with_kernel_query(KernelQuery::Exact),
+        CF_KERNEL_QUERY_TABLE => params.with_kernel_query(KernelQuery::Table),
+        v => return Err(bad("kernel query", v)),
+    };
+    if p.infer_companions == 0 {
+        params = params.with_infer_companions(None);
+    }
+    Ok(params)
 }
 
 /// A fitter over `graph` with `params` (null: the defaults) into `*out`.
@@ -548,11 +635,7 @@ pub unsafe extern "C" fn cf_fitter_new(
         let p = unsafe { params.as_ref() }
             .copied()
             .unwrap_or_else(|| cf_params_default());
-        let params = FitterParams::default()
-            .with_seed(p.seed)
-            .with_none_weight(p.none_weight)
-            .with_decide_every(p.decide_every)
-            .with_refresh(p.refresh_s);
+        let params = fitter_params(&p)?;
         let fitter = Fitter::new(g.graph.clone(), params)
             .map_err(|e| fail(status_of(&e), &message_of(&e)))?;
         // SAFETY: forwarded from this function's contract.
@@ -710,7 +793,7 @@ unsafe fn run_step(
                     EventKind::Ended => CF_EVENT_ENDED,
                     EventKind::Answered => CF_EVENT_ANSWERED,
                 },
-                action: u32::from(e.action.0),
+                action: e.action.0,
                 target_kind,
                 target,
             }
@@ -843,38 +926,38 @@ pub unsafe extern "C" fn cf_fitter_tag(
     })
 }
 
-/// What agent `agent`'s current action does to walking, into `*out`.
+/// What action `action` does to walking (`Graph::walking`), into `*out`; idling's walking
+/// for an id the graph does not have.
 ///
 /// # Safety
-/// `fitter` is a live handle; `out` is valid for a write.
+/// `graph` is a live handle; `out` is valid for a write.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn cf_fitter_locomotion(
-    fitter: *const CfFitter,
-    agent: u64,
-    out: *mut CfLocomotion,
+pub unsafe extern "C" fn cf_graph_walking(
+    graph: *const CfGraph,
+    action: u16,
+    out: *mut CfWalking,
 ) -> CfStatus {
     guard(|| {
         // SAFETY: forwarded from this function's contract.
-        let h = unsafe { get(fitter, "fitter") }?;
-        let l = h
-            .fitter
-            .locomotion(agent)
-            .ok_or_else(|| unknown_agent(agent))?;
-        let c = CfLocomotion {
-            speed_factor: l.speed_factor,
-            stop_share: l.stop_share,
-            facing: l.facing.unwrap_or(0.0),
-            has_facing: u32::from(l.facing.is_some()),
-            mean_speed_mps: l.mean_speed_mps,
-            frames: l.frames,
+        let g = unsafe { get(graph, "graph") }?;
+        let w = g.graph.walking(ActionId(action));
+        let c = CfWalking {
+            frames: w.frames,
+            mean_speed_mps: w.mean_speed_mps,
+            speed_ratio: w.speed_ratio,
+            stop_share: w.stop_share,
+            facing: w.facing.unwrap_or(0.0),
+            has_facing: u32::from(w.facing.is_some()),
+            stop_chance: w.stop_chance,
+            walk_factor: w.walk_factor,
         };
         // SAFETY: forwarded from this function's contract.
         unsafe { put(out, c, "out") }
     })
 }
 
-/// The factor on agent `agent`'s preferred speed now, into `*out`: its action's learned
-/// gait, 0 for an instance that stands, 1 while idling (`Fitter::speed_factor`). A host
+/// The factor on agent `agent`'s preferred speed now, into `*out`: its action's
+/// `cf_graph_walking`, 0 for an instance that stands, 1 while idling (`Fitter::speed_factor`). A host
 /// whose idle walkers never stand multiplies the agent's speed by it every frame.
 ///
 /// # Safety
@@ -897,22 +980,21 @@ pub unsafe extern "C" fn cf_fitter_speed_factor(
     })
 }
 
-/// Scales the weight of `action` for every agent (from the next decision).
+/// Scales the weight of action `action` (an id, `cf_graph_action_id`) for every agent
+/// (from the next decision).
 ///
 /// # Safety
-/// `fitter` is a live handle; `action` a NUL-terminated string.
+/// `fitter` is a live handle.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cf_fitter_set_action_weight(
     fitter: *mut CfFitter,
-    action: *const c_char,
+    action: u16,
     weight: f64,
 ) -> CfStatus {
     guard(|| {
         // SAFETY: forwarded from this function's contract.
         let h = unsafe { get_mut(fitter, "fitter") }?;
-        // SAFETY: forwarded from this function's contract.
-        let a = unsafe { text(action, "action") }?;
-        check(h.fitter.set_action_weight(a, weight))
+        check(h.fitter.set_action_weight(ActionId(action), weight))
     })
 }
 
@@ -921,20 +1003,18 @@ pub unsafe extern "C" fn cf_fitter_set_action_weight(
 /// `cf_fitter_clear_pending_weights` drops them).
 ///
 /// # Safety
-/// `fitter` is a live handle; `action` a NUL-terminated string.
+/// `fitter` is a live handle.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cf_fitter_set_agent_weight(
     fitter: *mut CfFitter,
     agent: u64,
-    action: *const c_char,
+    action: u16,
     weight: f64,
 ) -> CfStatus {
     guard(|| {
         // SAFETY: forwarded from this function's contract.
         let h = unsafe { get_mut(fitter, "fitter") }?;
-        // SAFETY: forwarded from this function's contract.
-        let a = unsafe { text(action, "action") }?;
-        check(h.fitter.set_agent_weight(agent, a, weight))
+        check(h.fitter.set_agent_weight(agent, ActionId(action), weight))
     })
 }
 

@@ -68,6 +68,39 @@ fn header_is_current() {
     );
 }
 
+/// The table of shared conventions (docs/runtime.md, "One face") is the same in the
+/// runtime's doc, the C header and the Python package's doc.
+#[test]
+fn the_three_faces_state_one_table() {
+    let root = crate_dir().join("../..");
+    let between = |path: &Path| {
+        let text = std::fs::read_to_string(path).unwrap();
+        let start = text
+            .find("<!-- one-face:begin -->")
+            .expect("the begin marker");
+        let end = text.find("<!-- one-face:end -->").expect("the end marker");
+        let rows: Vec<String> = text[start..end]
+            .lines()
+            .filter(|l| l.starts_with('|'))
+            .map(str::to_owned)
+            .collect();
+        rows
+    };
+    let runtime = between(&root.join("docs/runtime.md"));
+    assert!(runtime.len() > 10, "{runtime:?}");
+    assert_eq!(between(&root.join("docs/python.md")), runtime);
+    let header = std::fs::read_to_string(crate_dir().join("include/crowdfit.h")).unwrap();
+    let rows: Vec<String> = header
+        .lines()
+        .filter_map(|l| l.strip_prefix(" * |"))
+        .map(|l| format!("|{l}"))
+        .collect();
+    assert_eq!(
+        rows, runtime,
+        "the C header's table (the doc of CF_ABI_VERSION)"
+    );
+}
+
 /// The static library, built by cargo into this test run's target folder (`cargo test`
 /// builds only the rlib, so the test asks for the library's other kinds itself).
 fn static_lib() -> PathBuf {
@@ -217,7 +250,7 @@ fn bad_calls_return_a_status_and_a_message() {
             CStr::from_ptr(cf_graph_action_name(graph, 0)).to_str(),
             Ok("none")
         );
-        assert!(cf_graph_action_name(graph, n).is_null());
+        assert!(cf_graph_action_name(graph, n as u16).is_null());
         let mut id = 0;
         let phone = CString::new("phone").unwrap();
         assert_eq!(
@@ -232,6 +265,55 @@ fn bad_calls_return_a_status_and_a_message() {
             cf_fitter_new(graph, std::ptr::null(), std::ptr::null_mut()),
             CfStatus::NullArgument
         );
+        // Walking is asked of the graph, per action: the measurement and the gait.
+        let mut w = std::mem::zeroed::<CfWalking>();
+        assert_eq!(cf_graph_walking(graph, 0, &mut w), CfStatus::Ok);
+        assert_eq!(
+            (w.speed_ratio, w.stop_chance, w.walk_factor),
+            (1.0, 0.0, 1.0),
+            "idling"
+        );
+        assert_eq!(cf_graph_walking(graph, id, &mut w), CfStatus::Ok);
+        assert!(w.frames > 0 && w.speed_ratio < 1.0, "{w:?}");
+        assert!((0.0..=1.0).contains(&w.stop_chance), "{w:?}");
+        assert_eq!(
+            cf_graph_walking(graph, id, std::ptr::null_mut()),
+            CfStatus::NullArgument
+        );
+        // Every game setting is in CfParams; an unknown method or query is refused.
+        let d = cf_params_default();
+        assert_eq!(
+            (
+                d.method,
+                d.kernel_query,
+                d.max_catch_up_s,
+                d.infer_companions
+            ),
+            (CF_METHOD_GRAPH, CF_KERNEL_QUERY_DEFAULT, 2.0, 1)
+        );
+        let mut f = std::ptr::null_mut();
+        for bad in [
+            CfParams { method: 4, ..d },
+            CfParams {
+                kernel_query: 3,
+                ..d
+            },
+            CfParams {
+                max_catch_up_s: 0.0,
+                ..d
+            },
+        ] {
+            assert_eq!(cf_fitter_new(graph, &bad, &mut f), CfStatus::BadParameter);
+            assert!(f.is_null());
+        }
+        let random = CfParams {
+            method: CF_METHOD_RANDOM,
+            kernel_query: CF_KERNEL_QUERY_EXACT,
+            infer_companions: 0,
+            ..d
+        };
+        assert_eq!(cf_fitter_new(graph, &random, &mut f), CfStatus::Ok);
+        cf_fitter_free(f);
         let mut f = std::ptr::null_mut();
         assert_eq!(cf_fitter_new(graph, std::ptr::null(), &mut f), CfStatus::Ok);
         // The fitter outlives the graph handle.
@@ -282,7 +364,7 @@ fn bad_calls_return_a_status_and_a_message() {
         assert_eq!(len2, 2);
         assert_eq!(cf_fitter_set_none_weight(f, -1.0), CfStatus::BadParameter);
         assert_eq!(
-            cf_fitter_set_agent_weight(f, 99, phone.as_ptr(), 3.0),
+            cf_fitter_set_agent_weight(f, 99, id, 3.0),
             CfStatus::Ok,
             "kept for an agent not seen yet"
         );
@@ -298,9 +380,12 @@ fn bad_calls_return_a_status_and_a_message() {
             (tag.agent, tag.action, tag.target_kind),
             (2, 0, CF_TARGET_NONE)
         );
-        let mut l = std::mem::zeroed::<CfLocomotion>();
-        assert_eq!(cf_fitter_locomotion(f, 2, &mut l), CfStatus::Ok);
-        assert_eq!(l.speed_factor, 1.0);
+        assert_eq!(
+            cf_fitter_set_agent_weight(f, 99, n as u16, 3.0),
+            CfStatus::UnknownAction,
+            "an id past the graph's actions"
+        );
+        assert!(last_error().contains(&format!("#{n}")), "{}", last_error());
         let mut v = f64::NAN;
         assert_eq!(cf_fitter_speed_factor(f, 2, &mut v), CfStatus::Ok);
         assert_eq!(v, 1.0, "idling walks at its own speed");

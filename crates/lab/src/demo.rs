@@ -618,12 +618,12 @@ fn close_the_loop(
         row("ORCA, open loop", &open.0),
         row("ORCA, closed loop", &closed.0),
     ];
-    let id = |a: &str| graph.action_id(a);
+    let id = |a: &str| graph.action_id(a).ok();
     let (phone, wait) = (id("phone"), id("wait"));
     let learned = (
-        phone.map_or(1.0, |a| graph.locomotion(a).speed_factor),
-        wait.map_or(1.0, |a| graph.locomotion(a).speed_factor),
-        wait.map_or(0.0, |a| graph.gait(a).stop_chance),
+        phone.map_or(1.0, |a| graph.walking(a).speed_ratio),
+        wait.map_or(1.0, |a| graph.walking(a).speed_ratio),
+        wait.map_or(0.0, |a| graph.walking(a).stop_chance),
     );
     let plot = path("plot_closed_loop.png");
     grouped_bars(

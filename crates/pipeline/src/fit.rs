@@ -5,9 +5,9 @@ use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 
 use crowdfit_extract::extract;
-use crowdfit_runtime::build::Calibration;
+use crowdfit_runtime::build::{Calibration, SceneFeed};
 use crowdfit_runtime::{
-    ActionId, Explanation, Fitter, FitterParams, Graph, SceneFeed, TargetId, Verdict, id_of,
+    ActionId, Explanation, Fitter, FitterParams, Graph, TargetId, Verdict, id_of,
 };
 use crowdfit_traj::Scene;
 
@@ -48,7 +48,8 @@ pub fn fit_scene_explained(
     }
     let mut fitter = Fitter::new(graph, params)?;
     for (a, w) in weights {
-        fitter.set_action_weight(a, *w)?;
+        let id = fitter.graph().action_id(a)?;
+        fitter.set_action_weight(id, *w)?;
     }
     let mut out = scene.clone();
     out.actions = fitter.graph().actions().clone();

@@ -108,13 +108,13 @@ pub fn locomotion(m: &Maps) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "feedback to locomotion (training frames doing each action; standing under {} m/s; facing: mean cosine to the target):",
+        "feedback to locomotion (training frames doing each action; ratio: mean speed over idling's; standing under {} m/s; facing: mean cosine to the target):",
         crowdfit_maps::STANDING_MPS
     );
     let _ = writeln!(
         s,
         "{:<16} {:>8} {:>10} {:>7} {:>9} {:>7} {:>10}",
-        "action", "frames", "speed m/s", "factor", "standing", "facing", "by chance"
+        "action", "frames", "speed m/s", "ratio", "standing", "facing", "by chance"
     );
     let opt = |v: Option<f64>| v.map_or_else(|| "".to_owned(), |v| format!("{v:.2}"));
     for (id, l) in m.locomotion.iter().enumerate() {
@@ -240,7 +240,7 @@ pub fn inspect(path: &Path, paper: bool) -> Result<String> {
         }
         "graph" => {
             // Older schemas the runtime reads are summarised migrated, as they load.
-            let (a, version) = crowdfit_runtime::Graph::load_artifact(path)?;
+            let (a, version) = crowdfit_runtime::build::load_artifact(path)?;
             let now = <GraphBody as crowdfit_artifact::Body>::KIND.schema_version;
             if version != now {
                 let _ = writeln!(

@@ -3,7 +3,6 @@
 
 use std::path::Path;
 
-use crowdfit_runtime::Graph;
 use crowdfit_runtime::build::GraphBody;
 
 use crate::Result;
@@ -28,7 +27,7 @@ pub fn upgrade_graph(input: &Path, out: &Path) -> Result<Upgraded> {
         ));
     }
     crate::inputs::check_outputs(&[("INPUT", input)], &[("--out", out)])?;
-    let (artifact, from) = Graph::load_artifact(input)?;
+    let (artifact, from) = crowdfit_runtime::build::load_artifact(input)?;
     crowdfit_artifact::write(out, &artifact)?;
     Ok(Upgraded {
         from,

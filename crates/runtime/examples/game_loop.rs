@@ -78,9 +78,10 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
     }
-    // What the action does to walking: a game slows talkers or stops phoners.
-    if let Some(l) = fitter.locomotion(1) {
-        println!("agent 1 walks at x{:.2} of its speed", l.speed_factor);
+    // What the action does to walking: a game slows talkers or stops phoners, by
+    // multiplying the agent's preferred speed by its speed factor.
+    if let Some(f) = fitter.speed_factor(1) {
+        println!("agent 1 walks at x{f:.2} of its speed");
     }
     println!("{:?}", fitter.stats());
     Ok(())

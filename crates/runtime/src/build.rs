@@ -2,16 +2,20 @@
 //! artifact body, the exhaustive reference query, and the decision probabilities for
 //! calibration. The pipeline uses this module; a game never needs to.
 
+use std::path::Path;
+
+use crowdfit_artifact::{Artifact, Digest};
 use crowdfit_cluster::{ClusterParams, ClusteredEdge, Topology};
 use crowdfit_extract::{Config, ExtractParams};
 use crowdfit_maps::Maps;
 
+pub use crate::feed::SceneFeed;
 pub use crate::graph::{GraphBody, GraphParams, build_graph};
 
 use crate::agent::Scratch;
 use crate::decide::{candidate_scores, probabilities};
 use crate::params::Policy;
-use crate::{ActionId, FitterParams, Graph};
+use crate::{ActionId, Error, FitterParams, Graph};
 
 /// What a graph is made of, in the stage crates' own types: what building, inspecting and
 /// measuring read, and a game does not (`use crowdfit_runtime::build::GraphParts`).
@@ -26,6 +30,18 @@ pub trait GraphParts {
     fn topology(&self) -> &Topology;
     /// The edges, self-edges included.
     fn edges(&self) -> &[ClusteredEdge];
+    /// The edge from `a` to `b`, if observed.
+    fn edge(&self, a: ActionId, b: ActionId) -> Option<&ClusteredEdge>;
+    /// The build parameters (timing, W_none, minimal lengths).
+    fn params(&self) -> &GraphParams;
+    /// A digest of the graph's content: what a fitter snapshot records.
+    fn digest(&self) -> Digest;
+}
+
+/// Loads a graph artifact whole (migrated, as [`Graph::load`] does), with the schema
+/// version the file was written with: what `crowdfit upgrade` and `inspect` need.
+pub fn load_artifact(path: &Path) -> Result<(Artifact<GraphBody>, u32), Error> {
+    Graph::load_artifact(path)
 }
 
 impl GraphParts for Graph {
@@ -43,6 +59,19 @@ impl GraphParts for Graph {
     }
     fn edges(&self) -> &[ClusteredEdge] {
         &self.edges
+    }
+    fn edge(&self, a: ActionId, b: ActionId) -> Option<&ClusteredEdge> {
+        let n = self.nodes.get(usize::from(a.0))?;
+        n.out_edges
+            .iter()
+            .map(|&i| &self.edges[i as usize])
+            .find(|e| e.to == b.0)
+    }
+    fn params(&self) -> &GraphParams {
+        Graph::params(self)
+    }
+    fn digest(&self) -> Digest {
+        Graph::digest(self)
     }
 }
 

@@ -29,7 +29,7 @@ pub enum Error {
     Input(#[from] InputError),
     /// Reading or decoding the artifact failed.
     #[error(transparent)]
-    Artifact(#[from] crowdfit_artifact::Error),
+    Artifact(#[from] crate::ArtifactError),
     /// A fitter snapshot that cannot be restored here ([`crate::Fitter::restore`]).
     #[error("cannot restore the fitter snapshot: {0}")]
     Snapshot(String),

@@ -12,7 +12,7 @@ use crate::decide::{DecisionStats, Outcome};
 use crate::explanation::Explanation;
 use crate::inputs::{AgentInput, Detail, Event, PoiInput, Tag};
 use crate::params::{Method, Policy};
-use crate::{ActionId, Error, FitterParams, Graph, InputError, Locomotion};
+use crate::{ActionId, Error, FitterParams, Graph, InputError};
 
 /// The fitter: tags every agent of a running crowd, frame by frame.
 #[derive(Debug)]
@@ -281,7 +281,7 @@ impl Fitter {
 
     /// The frames between decisions actually used on a clock (under the learned timing
     /// on events: the span each agent's first evaluation is staggered over).
-    pub fn decide_every(&self) -> u32 {
+    pub(crate) fn decide_every(&self) -> u32 {
         if self.policy.params.decide_every == 0 {
             self.graph.extract.delta_frames.max(1)
         } else {
@@ -304,16 +304,23 @@ impl Fitter {
             && matches!(self.policy.params.method, Method::Graph | Method::Prior)
     }
 
-    fn action_id(&self, action: &str) -> Result<u16, Error> {
-        self.graph.actions.id(action).ok_or_else(|| {
-            Error::UnknownAction(action.to_owned(), self.graph.actions.names().join(", "))
-        })
+    /// `action` when the graph has it (an id below the number of actions).
+    fn known(&self, action: ActionId) -> Result<u16, Error> {
+        if usize::from(action.0) < self.graph.actions.len() {
+            Ok(action.0)
+        } else {
+            Err(Error::UnknownAction(
+                format!("#{}", action.0),
+                self.graph.actions.names().join(", "),
+            ))
+        }
     }
 
     /// Scales the weight of `action` for every agent. Validity holds whatever the weights.
-    pub fn set_action_weight(&mut self, action: &str, w: f64) -> Result<(), Error> {
+    /// An action is named by its id everywhere ([`Graph::action_id`] finds it by name).
+    pub fn set_action_weight(&mut self, action: ActionId, w: f64) -> Result<(), Error> {
         check_weight("weight", w)?;
-        let a = self.action_id(action)?;
+        let a = self.known(action)?;
         self.policy.weights[a as usize] = w;
         self.policy.generation += 1;
         Ok(())
@@ -336,9 +343,9 @@ impl Fitter {
     /// is kept and applies from its first step ([`MAX_PENDING_AGENTS`] such agents at
     /// most; [`Fitter::clear_pending_weights`] drops them); an agent that leaves takes its
     /// weights with it (an id that comes back is a new agent).
-    pub fn set_agent_weight(&mut self, agent: u64, action: &str, w: f64) -> Result<(), Error> {
+    pub fn set_agent_weight(&mut self, agent: u64, action: ActionId, w: f64) -> Result<(), Error> {
         check_weight("weight", w)?;
-        let a = self.action_id(action)? as usize;
+        let a = usize::from(self.known(action)?);
         let n = self.graph.actions.len();
         let weights = match self.index_of(agent) {
             Some(i) => {
@@ -542,29 +549,20 @@ impl Fitter {
         self.find(id)?.last.as_deref()
     }
 
-    /// What agent `id`'s current action does to walking, learned from the training
-    /// tracks ([`Graph::locomotion`]): its mean speed factor, share standing and how
-    /// squarely it faces the tag's target. [`Fitter::speed_factor`] turns the first two
-    /// into this instance's speed.
-    pub fn locomotion(&self, id: u64) -> Option<Locomotion> {
-        let a = self.find(id)?;
-        Some(self.graph.locomotion(ActionId(a.action)))
-    }
-
     /// The factor on agent `id`'s preferred speed for a host whose idle walkers never
-    /// stand: its current action's [`Graph::gait`], with this instance's draw. An instance
+    /// stand: its current action's [`Graph::walking`], with this instance's draw. An instance
     /// stands (0) or walks (the gait's walk factor) from its first frame to its last; the
     /// draw comes from (seed, agent id, the frame the action started), so it is the same
     /// at any thread count and after a restore. 1 while idling; `None` for an agent not
     /// present.
     pub fn speed_factor(&self, id: u64) -> Option<f64> {
         let a = self.find(id)?;
-        let gait = self.graph.gait(ActionId(a.action));
+        let walking = self.graph.walking(ActionId(a.action));
         let draw = mix(
             mix(self.policy.params.seed ^ STAND_STREAM, id),
             a.since as u64,
         );
-        Some(gait.speed_factor((draw >> 11) as f64 / (1u64 << 53) as f64))
+        Some(walking.speed_factor((draw >> 11) as f64 / (1u64 << 53) as f64))
     }
 
     /// Every present agent's tag now, sorted by id: the last call's

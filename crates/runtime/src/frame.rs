@@ -534,7 +534,8 @@ fn run_serial(n: usize, one: impl Fn(usize, &mut Scratch) -> Outcome, out: &mut 
 #[cfg(all(test, feature = "parallel"))]
 mod tests {
     use super::*;
-    use crate::{FitterParams, Graph, SceneFeed};
+    use crate::build::SceneFeed;
+    use crate::{FitterParams, Graph};
     use crowdfit_sim::storefront::{StorefrontParams, generate};
 
     /// Every frame's tags and events of a store-front crowd fitted by a committed tiny

@@ -1,8 +1,67 @@
-//! How a host walks an agent on an action: the learned [`Locomotion`] turned into a
+//! How a host walks an agent on an action: the learned locomotion turned into a
 //! chance to stand and a walking speed, for a crowd whose idle walkers never stand
-//! (`docs/runtime.md`, "Feedback to locomotion").
+//! (`docs/runtime.md`, "Feedback to locomotion"). [`Walking`] is the one answer a caller
+//! gets ([`crate::Graph::walking`]); [`crate::Fitter::speed_factor`] applies it to one
+//! agent's instance.
 
-use crate::Locomotion;
+use crowdfit_maps::Locomotion;
+
+/// What an action does to walking: what the training tracks measured, and the gait a
+/// host whose idle walkers never stand (ORCA, JuPedSim, most game crowds) walks it with.
+/// "Speed factor" means one thing: the factor on an agent's preferred speed
+/// ([`Walking::walk_factor`] for an instance that walks, [`crate::Fitter::speed_factor`]
+/// for one agent now); the measured ratio of mean speeds is [`Walking::speed_ratio`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Walking {
+    /// Training frames it was measured on (0: not measured; the gait is then idling's,
+    /// `speed_ratio` 1).
+    pub frames: u64,
+    /// Measured: mean speed while doing it (standing frames included), m/s.
+    pub mean_speed_mps: f64,
+    /// Measured: that mean speed over the mean speed doing nothing (below 1: slower).
+    pub speed_ratio: f64,
+    /// Measured: share of its frames standing (under [`crate::STANDING_MPS`]). Idle
+    /// people stand too: this is not the chance to stop an agent with ([`Walking::stop_chance`] is).
+    pub stop_share: f64,
+    /// Measured, for a directed action: the mean cosine between heading and the
+    /// direction to its target (1 faces it squarely, 0 side on, −1 back to it).
+    pub facing: Option<f64>,
+    /// The same cosine toward the stimulus its validity test would pick, over frames
+    /// doing nothing: what facing it by chance looks like.
+    pub facing_by_chance: Option<f64>,
+    /// The chance that an instance stands its agent for the instance's length: the
+    /// standing the action adds over idling.
+    pub stop_chance: f64,
+    /// The factor on the preferred speed of an instance that walks.
+    pub walk_factor: f64,
+}
+
+impl Walking {
+    /// The walking of an action with locomotion `action`, where idling has `idle`.
+    pub(crate) fn of(action: &Locomotion, idle: &Locomotion) -> Walking {
+        let g = Gait::of(action, idle);
+        Walking {
+            frames: action.frames,
+            mean_speed_mps: action.mean_speed_mps,
+            speed_ratio: action.speed_factor,
+            stop_share: action.stop_share,
+            facing: action.facing,
+            facing_by_chance: action.facing_by_chance,
+            stop_chance: g.stop_chance,
+            walk_factor: g.walk_factor,
+        }
+    }
+
+    /// The speed factor of an instance whose draw in [0, 1) is `u`: 0 when it stands,
+    /// [`Walking::walk_factor`] when it walks.
+    pub(crate) fn speed_factor(&self, u: f64) -> f64 {
+        Gait {
+            stop_chance: self.stop_chance,
+            walk_factor: self.walk_factor,
+        }
+        .speed_factor(u)
+    }
+}
 
 /// What an instance of an action does to its agent's walking, in a host crowd whose
 /// idle walkers never stand (ORCA, JuPedSim, most game crowds).
@@ -21,7 +80,7 @@ use crate::Locomotion;
 /// The cap keeps an action that mostly stands (94% of `look_back` frames on zara) from
 /// making its few walkers rush: its mean then falls short of `speed_factor`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Gait {
+pub(crate) struct Gait {
     /// Chance that an instance of the action stops its agent for the instance's length.
     pub stop_chance: f64,
     /// Factor on the preferred speed of an instance that walks.
@@ -30,6 +89,7 @@ pub struct Gait {
 
 impl Gait {
     /// Idling: never stands, walks at its own speed.
+    #[cfg(test)]
     pub const IDLE: Gait = Gait {
         stop_chance: 0.0,
         walk_factor: 1.0,

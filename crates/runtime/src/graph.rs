@@ -13,7 +13,7 @@ use crowdfit_traj::{ActionSet, NONE};
 use serde::{Deserialize, Serialize};
 
 use crate::timing::{Timing, TimingParams};
-use crate::{ActionId, Error, Gait};
+use crate::{ActionId, Error, Walking};
 
 /// Parameters of the graph build.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -415,8 +415,8 @@ impl Graph {
     }
 
     /// [`Graph::load`], returning the whole artifact (migrated) and the schema version
-    /// the file was written with (what `crowdfit upgrade` needs).
-    pub fn load_artifact(
+    /// the file was written with (what `crowdfit upgrade` needs; [`crate::build::load_artifact`]).
+    pub(crate) fn load_artifact(
         path: &Path,
     ) -> Result<(crowdfit_artifact::Artifact<GraphBody>, u32), Error> {
         let (mut a, version) =
@@ -449,7 +449,7 @@ impl Graph {
 
     /// A digest of the graph's content (its encoding): what a fitter snapshot records
     /// to be restored only onto the same graph. Computed at the first call.
-    pub fn digest(&self) -> crowdfit_artifact::Digest {
+    pub(crate) fn digest(&self) -> crowdfit_artifact::Digest {
         *self.digest.0.get_or_init(|| {
             crowdfit_artifact::digest_of(self).expect("a graph that was decoded encodes")
         })
@@ -600,10 +600,18 @@ impl Graph {
         Ok(self)
     }
 
-    /// What `action` does to walking in the training data: speed factor, share standing,
-    /// how squarely its doers face its target (`docs/runtime.md`, "Feedback to
-    /// locomotion"). The default (factor 1, nothing measured) for an unknown action.
-    pub fn locomotion(&self, action: ActionId) -> Locomotion {
+    /// What `action` does to walking: what the training tracks measured (mean speed
+    /// ratio, share standing, how squarely its doers face its target) and the gait a host
+    /// whose idle walkers never stand walks it with (`docs/runtime.md`, "Feedback to
+    /// locomotion"). Idling's walking (never standing, factor 1) for an action the graph
+    /// does not have.
+    pub fn walking(&self, action: ActionId) -> Walking {
+        Walking::of(&self.locomotion(action), &self.locomotion(ActionId(NONE)))
+    }
+
+    /// The training's locomotion of `action` (the default, factor 1 and nothing measured,
+    /// for an unknown action).
+    fn locomotion(&self, action: ActionId) -> Locomotion {
         self.maps
             .locomotion
             .get(usize::from(action.0))
@@ -612,13 +620,6 @@ impl Graph {
                 speed_factor: 1.0,
                 ..Locomotion::default()
             })
-    }
-
-    /// How a host whose idle walkers never stand walks an agent on `action`: the chance
-    /// an instance stands and the speed of one that walks ([`Gait::of`] of this action's
-    /// and idling's [`Graph::locomotion`]).
-    pub fn gait(&self, action: ActionId) -> Gait {
-        Gait::of(&self.locomotion(action), &self.locomotion(ActionId(NONE)))
     }
 
     /// The training videos (name, people's ids) the representatives came from.
@@ -636,9 +637,13 @@ impl Graph {
         self.actions.name(a.0)
     }
 
-    /// The id of an action by name.
-    pub fn action_id(&self, name: &str) -> Option<ActionId> {
-        self.actions.id(name).map(ActionId)
+    /// The id of an action by name; [`Error::UnknownAction`] (naming the graph's actions)
+    /// for a name it does not have. Every call that takes an action takes its id.
+    pub fn action_id(&self, name: &str) -> Result<ActionId, Error> {
+        self.actions
+            .id(name)
+            .map(ActionId)
+            .ok_or_else(|| Error::UnknownAction(name.to_owned(), self.actions.names().join(", ")))
     }
 
     /// Frames per second of the training data; the fitter steps at this rate.
@@ -652,7 +657,7 @@ impl Graph {
     }
 
     /// The build parameters.
-    pub fn params(&self) -> &GraphParams {
+    pub(crate) fn params(&self) -> &GraphParams {
         &self.params
     }
 
@@ -661,17 +666,8 @@ impl Graph {
         self.edges.len()
     }
 
-    /// The edge from `a` to `b`, if observed.
-    pub fn edge(&self, a: ActionId, b: ActionId) -> Option<&ClusteredEdge> {
-        let n = self.nodes.get(usize::from(a.0))?;
-        n.out_edges
-            .iter()
-            .map(|&i| &self.edges[i as usize])
-            .find(|e| e.to == b.0)
-    }
-
     /// Share of training examples per target action (the random baselines draw from it).
-    pub fn target_frequencies(&self) -> Vec<f64> {
+    pub(crate) fn target_frequencies(&self) -> Vec<f64> {
         let mut f = vec![0.0; self.actions.len()];
         for e in &self.edges {
             f[e.to as usize] += e.examples as f64;

@@ -56,15 +56,16 @@ mod params;
 mod snapshot;
 mod timing;
 
+/// The artifact codec's error, which [`Error::Artifact`] carries.
+pub use crowdfit_artifact::Error as ArtifactError;
 pub use crowdfit_cluster::Source;
-pub use crowdfit_maps::{Locomotion, STANDING_MPS};
+pub use crowdfit_maps::STANDING_MPS;
 pub use crowdfit_traj::{ActionSet, DetectorParams, Vec2};
 pub use decide::DecisionStats;
 pub use error::{Error, InputError};
 pub use explanation::{Candidate, EVIDENCE, Evidence, Explanation, Verdict};
-pub use feed::SceneFeed;
 pub use fitter::{Fitter, MAX_PENDING_AGENTS, Step};
-pub use gait::Gait;
+pub use gait::Walking;
 pub use graph::{Graph, Node};
 pub use ids::{ActionId, id_of};
 pub use inputs::{AgentInput, Detail, Event, EventKind, PoiInput, Tag, TargetId};

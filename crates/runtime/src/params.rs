@@ -58,16 +58,7 @@ impl std::str::FromStr for Method {
         if s == "random_vm" {
             return Ok(Method::RandomValidity);
         }
-        Method::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
-                crate::Error::Params(format!(
-                    "unknown method `{s}`; expected {}",
-                    names.join(", ")
-                ))
-            })
+        named(&Method::ALL, Method::name, "method", s)
     }
 }
 
@@ -86,6 +77,59 @@ pub enum KernelQuery {
     /// query's scores of a quantised configuration, computed once per key and shared by
     /// every fitter of the graph.
     Table,
+}
+
+impl KernelQuery {
+    /// Both ways.
+    pub const ALL: [KernelQuery; 2] = [KernelQuery::Exact, KernelQuery::Table];
+
+    /// Its name in every face (the CLI's `--kernel`, Python's `kernel_query=`): `exact`,
+    /// `table`.
+    pub fn name(self) -> &'static str {
+        match self {
+            KernelQuery::Exact => "exact",
+            KernelQuery::Table => "table",
+        }
+    }
+
+    /// What it is, in a line (the CLI's help).
+    pub fn about(self) -> &'static str {
+        match self {
+            KernelQuery::Exact => {
+                "the fast query on each agent's own configuration (bit-identical to scoring \
+                 every representative)"
+            }
+            KernelQuery::Table => {
+                "the graph's evidence table: the exact query's scores of a quantised \
+                 configuration, computed once per key (docs/runtime.md, \"The evidence table\")"
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for KernelQuery {
+    type Err = crate::Error;
+
+    /// A [`KernelQuery::name`].
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        named(&KernelQuery::ALL, KernelQuery::name, "kernel query", s)
+    }
+}
+
+/// The one of `all` whose `name` is `s`, or an error naming them.
+fn named<T: Copy>(
+    all: &[T],
+    name: fn(T) -> &'static str,
+    what: &str,
+    s: &str,
+) -> Result<T, crate::Error> {
+    all.iter().copied().find(|&v| name(v) == s).ok_or_else(|| {
+        let names: Vec<&str> = all.iter().map(|&v| name(v)).collect();
+        crate::Error::Params(format!(
+            "unknown {what} `{s}`; expected {}",
+            names.join(", ")
+        ))
+    })
 }
 
 /// The default of [`FitterParams::refresh_s`]: under the learned timing on events, an
@@ -133,7 +177,7 @@ pub struct FitterParams {
     /// ([`crate::Fitter::set_group`]), with these parameters; `None`: never inferred (an
     /// agent without a group then has no companions). Only graphs whose training knew
     /// groups use companions ([`crate::Graph::companions`]).
-    pub infer_companions: Option<crowdfit_traj::DetectorParams>,
+    pub infer_companions: Option<crate::DetectorParams>,
     /// Score with the exhaustive reference instead of the fast query (same results,
     /// slower; for benchmarks): set through `build::with_exhaustive_query`.
     pub(crate) exhaustive: bool,
@@ -171,7 +215,7 @@ impl FitterParams {
     }
 
     /// Inferring companions with `p` for agents in no group (`None`: never).
-    pub fn with_infer_companions(mut self, p: Option<crowdfit_traj::DetectorParams>) -> Self {
+    pub fn with_infer_companions(mut self, p: Option<crate::DetectorParams>) -> Self {
         self.infer_companions = p;
         self
     }

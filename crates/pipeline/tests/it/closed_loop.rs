@@ -25,7 +25,7 @@ fn phone_graph() -> Arc<Graph> {
 fn walkers_slow_down_and_stand_as_their_actions_did_and_the_loop_is_deterministic() {
     let g = phone_graph();
     let phone = g.action_id("phone").unwrap();
-    let factor = g.locomotion(phone).speed_factor;
+    let factor = g.walking(phone).speed_ratio;
     assert!(
         factor < 0.7,
         "the training halves the speed: factor {factor}"
@@ -38,13 +38,10 @@ fn walkers_slow_down_and_stand_as_their_actions_did_and_the_loop_is_deterministi
     // Per action, over each next frame, pooled over four seeds; each seed's figures
     // are printed.
     let mean = |a: &Walking| a.mean_mps();
-    let (wl, wg) = (
-        g.locomotion(g.action_id("wait").unwrap()),
-        g.gait(g.action_id("wait").unwrap()),
-    );
+    let wl = g.walking(g.action_id("wait").unwrap());
     eprintln!(
         "learned: phone x{factor:.3}; wait x{:.3}, standing {:.3}, stop chance {:.3}",
-        wl.speed_factor, wl.stop_share, wg.stop_chance
+        wl.speed_ratio, wl.stop_share, wl.stop_chance
     );
     let mut by = std::collections::BTreeMap::<String, Walking>::new();
     let mut first = None;
@@ -83,7 +80,7 @@ fn walkers_slow_down_and_stand_as_their_actions_did_and_the_loop_is_deterministi
     );
     // Waiting: half its instances stand, the rest walk on at full speed.
     let w = g.action_id("wait").unwrap();
-    let gait = g.gait(w);
+    let gait = g.walking(w);
     assert!(
         (0.3..0.7).contains(&gait.stop_chance),
         "half the training's waits stand: {gait:?}"
@@ -97,7 +94,7 @@ fn walkers_slow_down_and_stand_as_their_actions_did_and_the_loop_is_deterministi
         gait.stop_chance
     );
     let ratio = mean(wait) / mean(rest);
-    let factor = g.locomotion(w).speed_factor;
+    let factor = g.walking(w).speed_ratio;
     assert!(
         (ratio / factor - 1.0).abs() <= 0.2,
         "waiting: speed ratio {ratio} against the factor {factor}"

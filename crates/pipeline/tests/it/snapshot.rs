@@ -4,7 +4,8 @@
 
 use std::sync::Arc;
 
-use crowdfit_pipeline::runtime::{Error, Fitter, FitterParams, Graph, SceneFeed};
+use crowdfit_pipeline::runtime::build::SceneFeed;
+use crowdfit_pipeline::runtime::{Error, Fitter, FitterParams, Graph};
 use crowdfit_pipeline::sim::storefront::{StorefrontParams, generate};
 use crowdfit_pipeline::traj::write_csv;
 
@@ -34,8 +35,10 @@ fn run(g: &Arc<Graph>, at: Option<i64>) -> String {
     let feed = SceneFeed::new(&crowd.scene);
     let params = FitterParams::default().with_seed(4);
     let mut f = Fitter::new(Arc::clone(g), params).unwrap();
-    f.set_action_weight("phone", 2.0).unwrap();
-    f.set_agent_weight(feed.ids[3], "talk_left", 0.5).unwrap();
+    f.set_action_weight(g.action_id("phone").unwrap(), 2.0)
+        .unwrap();
+    f.set_agent_weight(feed.ids[3], g.action_id("talk_left").unwrap(), 0.5)
+        .unwrap();
     let mut out = String::new();
     let mut agents = Vec::new();
     for frame in 0..1000 {

@@ -389,9 +389,10 @@ fn the_listing_has_the_face_and_nothing_private() {
     let made = listing();
     for want in [
         "pub fn crowdfit_runtime::Fitter::snapshot(&self) -> Vec<u8>",
-        "pub struct crowdfit_runtime::Gait",
-        "pub crowdfit_runtime::Gait::stop_chance: f64",
-        "pub fn crowdfit_runtime::Graph::gait(&self, action: ActionId) -> Gait",
+        "pub struct crowdfit_runtime::Walking",
+        "pub crowdfit_runtime::Walking::stop_chance: f64",
+        "pub fn crowdfit_runtime::Graph::walking(&self, action: ActionId) -> Walking",
+        "pub struct crowdfit_runtime::build::SceneFeed<'a>",
         "pub struct crowdfit_runtime::build::GraphBody",
         "pub trait crowdfit_runtime::build::GraphParts",
         "impl crowdfit_runtime::build::GraphParts for crowdfit_runtime::Graph",
@@ -409,6 +410,7 @@ fn the_listing_has_the_face_and_nothing_private() {
         "AgentState",
         "Outcome",
         "Scratch",
+        "Gait",
     ] {
         let path = format!("crowdfit_runtime::{gone}");
         let named = |l: &str| {

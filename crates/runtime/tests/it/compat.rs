@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use crowdfit_artifact::{Artifact, Body, DEFAULT_SIZE_LIMIT, decode, encode};
-use crowdfit_runtime::build::GraphBody;
+use crowdfit_runtime::build::{GraphBody, GraphParts};
 use crowdfit_runtime::{Graph, TimingMode};
 
 fn fixture(name: &str) -> PathBuf {
@@ -41,14 +41,14 @@ fn todays_graph_fixture_loads_and_its_bytes_round_trip() {
 #[test]
 fn the_previous_schemas_load_migrated_and_older_or_newer_ones_are_refused() {
     let now = Graph::from_bytes(&std::fs::read(fixture("tiny-v10.bin")).unwrap()).unwrap();
-    assert_eq!(now.params().timing.mode, TimingMode::Learned);
+    assert_eq!(GraphParts::params(&now).timing.mode, TimingMode::Learned);
     for (old_version, mode) in [(8u32, TimingMode::Clocked), (9, TimingMode::Learned)] {
         let old = std::fs::read(fixture(&format!("tiny-v{old_version}.bin"))).unwrap();
         let g = Graph::from_bytes(&old).expect("schemas 8 and 9 are read and migrated");
         assert_eq!(g.actions(), now.actions());
         // Their learned timing is the one they were made with (8: on a clock); their
         // training had no groups.
-        assert_eq!(g.params().timing.mode, mode);
+        assert_eq!(GraphParts::params(&g).timing.mode, mode);
         assert!(!g.companions());
         // The migrated graph is the one an upgrade writes: it re-encodes in the current
         // schema and loads again without migrating.

@@ -3,7 +3,8 @@
 
 use std::collections::HashMap;
 
-use crowdfit_runtime::{Detail, Fitter, FitterParams, SceneFeed, Tag};
+use crowdfit_runtime::build::SceneFeed;
+use crowdfit_runtime::{Detail, Fitter, FitterParams, Tag};
 use crowdfit_sim::storefront::{StorefrontParams, generate};
 
 use super::graph;

@@ -4,7 +4,8 @@
 
 use std::collections::HashMap;
 
-use crowdfit_runtime::{Fitter, FitterParams, SceneFeed, TargetId};
+use crowdfit_runtime::build::SceneFeed;
+use crowdfit_runtime::{Fitter, FitterParams, TargetId};
 use crowdfit_sim::storefront::{StorefrontParams, generate};
 
 use super::graph;

@@ -2,9 +2,10 @@
 
 use std::collections::BTreeMap;
 
+use crowdfit_runtime::build::SceneFeed;
 use crowdfit_runtime::{
-    ActionId, AgentInput, Error, EventKind, Fitter, FitterParams, InputError, PoiInput, SceneFeed,
-    Tag, TargetId, Vec2, id_of,
+    ActionId, AgentInput, Error, EventKind, Fitter, FitterParams, InputError, PoiInput, Tag,
+    TargetId, Vec2, id_of,
 };
 use crowdfit_sim::storefront::{StorefrontParams, generate};
 use crowdfit_traj::Scene;
@@ -418,8 +419,8 @@ fn weights_set_before_an_agent_arrives_apply_from_its_first_step() {
     let run = |mute: Option<u64>| {
         let mut f = Fitter::new(g.clone(), FitterParams::default()).unwrap();
         if let Some(id) = mute {
-            for a in g.actions().names().iter().skip(1) {
-                f.set_agent_weight(id, a, 0.0).unwrap();
+            for a in 1..g.actions().len() as u16 {
+                f.set_agent_weight(id, ActionId(a), 0.0).unwrap();
             }
         }
         let mut acted: BTreeMap<u64, u64> = BTreeMap::new();
@@ -615,21 +616,34 @@ fn explanations_account_for_every_decision() {
 }
 
 #[test]
-fn locomotion_is_measured_for_every_action_with_frames() {
+fn walking_is_measured_for_every_action_with_frames() {
     let g = graph();
-    let none = g.locomotion(ActionId::NONE);
-    assert!(none.frames > 1000 && (none.speed_factor - 1.0).abs() < 1e-12);
+    let none = g.walking(ActionId::NONE);
+    assert!(none.frames > 1000 && (none.speed_ratio - 1.0).abs() < 1e-12);
+    assert_eq!((none.stop_chance, none.walk_factor), (0.0, 1.0), "idling");
     println!(
-        "| action | frames | mean speed (m/s) | speed factor | standing | facing | by chance |"
+        "| action | frames | mean speed (m/s) | speed ratio | standing | facing | by chance | stop chance | walk factor |"
     );
     for (i, name) in g.actions().names().iter().enumerate() {
-        let l = g.locomotion(ActionId(i as u16));
+        let l = g.walking(ActionId(i as u16));
         println!(
-            "| {name} | {} | {:.2} | {:.2} | {:.2} | {:?} | {:?} |",
-            l.frames, l.mean_speed_mps, l.speed_factor, l.stop_share, l.facing, l.facing_by_chance
+            "| {name} | {} | {:.2} | {:.2} | {:.2} | {:?} | {:?} | {:.2} | {:.2} |",
+            l.frames,
+            l.mean_speed_mps,
+            l.speed_ratio,
+            l.stop_share,
+            l.facing,
+            l.facing_by_chance,
+            l.stop_chance,
+            l.walk_factor
         );
         assert!((0.0..=1.0).contains(&l.stop_share));
-        assert!(l.speed_factor.is_finite() && l.speed_factor >= 0.0);
+        assert!((0.0..=1.0).contains(&l.stop_chance));
+        assert!(l.speed_ratio.is_finite() && l.speed_ratio >= 0.0);
+        // An instance stands or walks: over instances, the mean is at most the measured
+        // ratio (the cap keeps the few walkers of a mostly standing action from rushing).
+        let mean = (1.0 - l.stop_chance) * l.walk_factor;
+        assert!(mean <= l.speed_ratio.max(1.0) + 1e-9, "{name}: {l:?}");
         for c in [l.facing, l.facing_by_chance].into_iter().flatten() {
             assert!((-1.0..=1.0).contains(&c), "{name}: {c}");
         }
@@ -638,11 +652,16 @@ fn locomotion_is_measured_for_every_action_with_frames() {
             g.maps().constrained(i as u16) && l.frames > 0
         );
     }
-    // Per agent: the current action's.
+    // An id past the graph's actions walks as idling does.
+    assert_eq!(
+        g.walking(ActionId(g.actions().len() as u16)).walk_factor,
+        1.0
+    );
+    // Per agent: the one speed factor, 1 while idling; none for an agent not present.
     let mut f = Fitter::new(g.clone(), FitterParams::default()).unwrap();
     f.step(0, &[walker(1, 0.0)], &[]).unwrap();
-    assert_eq!(f.locomotion(1), Some(none));
-    assert_eq!(f.locomotion(2), None);
+    assert_eq!(f.speed_factor(1), Some(1.0));
+    assert_eq!(f.speed_factor(2), None);
 }
 
 #[test]
@@ -692,8 +711,8 @@ fn weights_reach_an_agent_that_joined_between_graph_frames() {
             0
         );
         if mute {
-            for a in g.actions().names().iter().skip(1) {
-                f.set_agent_weight(2, a, 0.0).unwrap();
+            for a in 1..g.actions().len() as u16 {
+                f.set_agent_weight(2, ActionId(a), 0.0).unwrap();
             }
         }
         let mut acted = 0;

@@ -5,9 +5,10 @@ use std::sync::{Arc, OnceLock};
 use crowdfit_cluster::{ClusterParams, cluster_examples};
 use crowdfit_extract::{ExtractParams, extract};
 use crowdfit_maps::{MapParams, Validity, build_maps};
+use crowdfit_runtime::build::SceneFeed;
 use crowdfit_runtime::build::{FitterParts, GraphParts};
 use crowdfit_runtime::build::{GraphParams, build_graph};
-use crowdfit_runtime::{ActionId, AgentInput, Fitter, FitterParams, Graph, SceneFeed};
+use crowdfit_runtime::{ActionId, AgentInput, Fitter, FitterParams, Graph};
 use crowdfit_sim::rules::{RulesParams, generate as rules};
 use crowdfit_sim::storefront::{StorefrontParams, generate};
 use crowdfit_traj::Scene;
@@ -109,7 +110,8 @@ fn no_fitted_directed_tag_ever_fails_its_validity_test() {
                 .with_none_weight(0.1 * seed as f64),
             |f| {
                 for (a, w) in &weights {
-                    f.set_action_weight(a, *w).unwrap();
+                    let id = f.graph().action_id(a).unwrap();
+                    f.set_action_weight(id, *w).unwrap();
                 }
             },
             |f, fr, tags| {
@@ -204,11 +206,20 @@ fn results_do_not_depend_on_input_order() {
 fn weights_and_errors() {
     let mut f = Fitter::new(graph(), FitterParams::default()).unwrap();
     assert!(
-        f.set_action_weight("dance", 1.0)
+        f.graph()
+            .action_id("dance")
             .unwrap_err()
             .to_string()
             .contains("unknown action `dance`")
     );
+    let past = ActionId(f.graph().actions().len() as u16);
+    assert!(
+        f.set_action_weight(past, 1.0)
+            .unwrap_err()
+            .to_string()
+            .contains(&format!("unknown action `#{}`", past.0))
+    );
+    let phone = f.graph().action_id("phone").unwrap();
     assert!(f.set_none_weight(f64::NAN).is_err());
     f.step(
         0,
@@ -220,7 +231,7 @@ fn weights_and_errors() {
         &[],
     )
     .unwrap();
-    assert!(f.set_agent_weight(42, "phone", 2.0).is_ok());
+    assert!(f.set_agent_weight(42, phone, 2.0).is_ok());
     assert_eq!(f.agents(), 1);
     f.step(1, &[], &[]).unwrap();
     assert_eq!(f.agents(), 0, "an agent missing from the input has left");
@@ -238,7 +249,7 @@ fn weights_and_errors() {
     fit(
         scene,
         FitterParams::default(),
-        |f| f.set_action_weight("talk_left", 0.0).unwrap(),
+        |f| f.set_action_weight(ActionId(talk), 0.0).unwrap(),
         |_, _, tags| {
             assert!(tags.iter().all(|(_, t)| t.action != ActionId(talk)));
         },
@@ -301,14 +312,15 @@ fn calibration_probabilities_are_a_decision_s_own() {
 fn weights_waiting_for_agents_are_bounded_and_can_be_cleared() {
     use crowdfit_runtime::MAX_PENDING_AGENTS;
     let mut f = Fitter::new(graph(), FitterParams::default()).unwrap();
+    let phone = f.graph().action_id("phone").unwrap();
     for id in 0..MAX_PENDING_AGENTS as u64 {
-        f.set_agent_weight(id, "phone", 2.0).unwrap();
+        f.set_agent_weight(id, phone, 2.0).unwrap();
     }
     // Again for one already waiting is fine; one more agent is not.
-    f.set_agent_weight(7, "phone", 3.0).unwrap();
-    let e = f.set_agent_weight(u64::MAX, "phone", 2.0).unwrap_err();
+    f.set_agent_weight(7, phone, 3.0).unwrap();
+    let e = f.set_agent_weight(u64::MAX, phone, 2.0).unwrap_err();
     assert!(e.to_string().contains("clear"), "{e}");
     assert_eq!(f.clear_pending_weights(), MAX_PENDING_AGENTS);
-    f.set_agent_weight(u64::MAX, "phone", 2.0).unwrap();
+    f.set_agent_weight(u64::MAX, phone, 2.0).unwrap();
     assert_eq!(f.clear_pending_weights(), 1);
 }
