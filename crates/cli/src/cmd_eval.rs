@@ -11,16 +11,10 @@ use crowdfit_pipeline::params::{ImportParams, PreprocessOptions};
 use crate::flags::TuneFlags;
 use crate::progress::Progress;
 
-/// Report formats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum FormatArg {
-    /// markdown tables
-    Md,
-    /// CSV
-    Csv,
-    /// JSON
-    Json,
-}
+crate::flags::library_values!(
+    /// Report formats: the pipeline's [`ReportFormat`].
+    FormatArg(ReportFormat)
+);
 
 /// Compare fitted actions with the true ones (the paper's Table 1).
 ///
@@ -51,7 +45,7 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     pub labels: Vec<String>,
     /// Report format.
-    #[arg(long, value_enum, default_value_t = FormatArg::Md)]
+    #[arg(long, value_enum, default_value_t = FormatArg(ReportFormat::Md))]
     pub format: FormatArg,
     /// Instead of comparing files, run the fidelity matrix into this folder: train → test
     /// pairs from independent sources (store-front and plaza scenes, real UCY and ETH
@@ -141,11 +135,7 @@ pub fn run(a: Args) -> Result<()> {
         fitted.push(m);
     }
     let truth = truth_m;
-    let format = match a.format {
-        FormatArg::Md => ReportFormat::Md,
-        FormatArg::Csv => ReportFormat::Csv,
-        FormatArg::Json => ReportFormat::Json,
-    };
+    let format = a.format.0;
     print!("{}", report(&truth, &fitted, format)?);
     Ok(())
 }

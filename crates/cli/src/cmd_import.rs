@@ -11,37 +11,15 @@ fn d() -> ImportParams {
     ImportParams::default()
 }
 
-/// Input formats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum FormatArg {
-    /// crowdfit's annotated CSV (`frame,id,kind,x,y,action`)
-    Csv,
-    /// UCY "Crowds by Example" spline file
-    Vsp,
-    /// ETH/EWAP obsmat.txt
-    Eth,
-    /// a crowdfit scene artifact (`.bin`)
-    Scene,
-    /// JuPedSim's SQLite trajectory file (`.sqlite`, `.db`)
-    Sqlite,
-    /// TrajNet++ ndjson (`.ndjson`)
-    Ndjson,
-    /// Vadere's postvis.traj (`.traj`)
-    Vadere,
-}
+crate::flags::library_values!(
+    /// Input formats: the pipeline's [`Format`].
+    FormatArg(Format)
+);
 
 impl FormatArg {
     /// The pipeline's format.
     pub fn format(self) -> Format {
-        match self {
-            FormatArg::Csv => Format::Csv,
-            FormatArg::Vsp => Format::Vsp,
-            FormatArg::Eth => Format::Eth,
-            FormatArg::Scene => Format::Scene,
-            FormatArg::Sqlite => Format::Jupedsim,
-            FormatArg::Ndjson => Format::Trajnet,
-            FormatArg::Vadere => Format::Vadere,
-        }
+        self.0
     }
 }
 

@@ -124,23 +124,15 @@ impl MapFlags {
     }
 }
 
-/// How a query is compared with a representative.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum SimilarityArg {
-    /// min(Sim(Q,E), Sim(E,Q)): stimuli of the representative that the query lacks count
-    Symmetric,
-    /// Sim(Q,E) alone, as docs/method.md writes it
-    Spec,
-}
+library_values!(
+    /// How a query is compared with a representative: the pipeline's [`Similarity`].
+    SimilarityArg(Similarity)
+);
 
-/// Where stimulus weights come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum WeightsArg {
-    /// every stimulus and the subject alike (one scale for all candidate edges)
-    Uniform,
-    /// the candidate action's stimuli map
-    Map,
-}
+library_values!(
+    /// Where stimulus weights come from: the pipeline's [`WeightSource`].
+    WeightsArg(WeightSource)
+);
 
 /// `--alpha`: a number in [0, 1], or `paper` for the paper's 2/3.
 fn parse_alpha(v: &str) -> Result<f64, String> {
@@ -154,17 +146,11 @@ fn parse_alpha(v: &str) -> Result<f64, String> {
 }
 
 fn similarity_default() -> SimilarityArg {
-    match cl().similarity {
-        Similarity::Symmetric => SimilarityArg::Symmetric,
-        Similarity::OneWay => SimilarityArg::Spec,
-    }
+    SimilarityArg(cl().similarity)
 }
 
 fn weights_default() -> WeightsArg {
-    match cl().weights {
-        WeightSource::Uniform => WeightsArg::Uniform,
-        WeightSource::Map => WeightsArg::Map,
-    }
+    WeightsArg(cl().weights)
 }
 
 /// Similarity, kernel and clustering parameters.
@@ -231,14 +217,8 @@ impl ClusterFlags {
             cluster_seed: self.cluster_seed,
             cluster_candidates: self.cluster_candidates,
             none_constant: self.none_constant,
-            similarity: match self.similarity {
-                SimilarityArg::Symmetric => Similarity::Symmetric,
-                SimilarityArg::Spec => Similarity::OneWay,
-            },
-            weights: match self.weights {
-                WeightsArg::Uniform => WeightSource::Uniform,
-                WeightsArg::Map => WeightSource::Map,
-            },
+            similarity: self.similarity.0,
+            weights: self.weights.0,
         }
     }
 }
@@ -271,27 +251,13 @@ pub struct GraphFlags {
     pub coarse_prior: f64,
 }
 
-/// Decision timing modes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum TimingArg {
-    /// learned durations and start rates, modulated by the kernel evidence, decided on
-    /// events: an action's length drawn when it starts, the next start from the current
-    /// hazard, both drawn again when the stimuli change
-    Learned,
-    /// the same timing model decided on a clock, every Δ frames (the learned timing of
-    /// graph schema 8 and before)
-    Clocked,
-    /// the paper's: kernel scores alone, every Δ frames; an action continues only while a
-    /// self-edge representative is similar
-    Paper,
-}
+library_values!(
+    /// Decision timing modes: the runtime's [`TimingMode`].
+    TimingArg(TimingMode)
+);
 
 fn timing_default() -> TimingArg {
-    match gr().timing.mode {
-        TimingMode::Learned => TimingArg::Learned,
-        TimingMode::Clocked => TimingArg::Clocked,
-        TimingMode::Paper => TimingArg::Paper,
-    }
+    TimingArg(gr().timing.mode)
 }
 
 impl GraphFlags {
@@ -301,11 +267,7 @@ impl GraphFlags {
             default_min_len_frames: self.default_min_len_frames,
             none_weight: self.none_weight,
             timing: TimingParams {
-                mode: match self.timing {
-                    TimingArg::Learned => TimingMode::Learned,
-                    TimingArg::Clocked => TimingMode::Clocked,
-                    TimingArg::Paper => TimingMode::Paper,
-                },
+                mode: self.timing.0,
                 evidence_prior: self.evidence_prior,
                 coarse_prior: self.coarse_prior,
             },
@@ -389,45 +351,42 @@ impl TuneFlags {
     }
 }
 
-/// Formats tagged tracks are written in (`--out-format`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum OutFormatArg {
-    /// annotated CSV with a `target` column
-    Csv,
-    /// TrajNet++ ndjson with `action` and `target` on the track lines
-    Ndjson,
-    /// JuPedSim SQLite with the `crowdfit_*` tables (a file, not `-`)
-    Sqlite,
-}
+library_values!(
+    /// Formats tagged tracks are written in (`--out-format`): the pipeline's [`Format`]s
+    /// that can be written.
+    OutFormatArg(crowdfit_pipeline::inputs::Format),
+    crowdfit_pipeline::inputs::Format::WRITTEN,
+    crowdfit_pipeline::inputs::Format::written_as
+);
 
 impl OutFormatArg {
     /// The pipeline's format.
     pub fn format(self) -> crowdfit_pipeline::inputs::Format {
-        use crowdfit_pipeline::inputs::Format;
-        match self {
-            Self::Csv => Format::Csv,
-            Self::Ndjson => Format::Trajnet,
-            Self::Sqlite => Format::Jupedsim,
-        }
+        self.0
     }
 }
 
 /// A clap value type over a library enum that has `ALL`, `name()` and `about()`: its values
 /// and their help are read from the library, so a new variant touches the library alone
-/// (`fit --method`, `fit --kernel`, `simulate KIND`).
+/// (`fit --method`, `--kernel`, `--out-format`, `simulate KIND`, `import --format`,
+/// `eval --format`, `--similarity`, `--weights`, `--timing`). A second form takes the
+/// values and their help from other tables of the type (`--out-format`).
 macro_rules! library_values {
     ($(#[$m:meta])* $arg:ident($ty:ty)) => {
+        $crate::flags::library_values!($(#[$m])* $arg($ty), <$ty>::ALL, <$ty>::about);
+    };
+    ($(#[$m:meta])* $arg:ident($ty:ty), $all:expr, $about:expr) => {
         $(#[$m])*
         #[derive(Debug, Clone, Copy, PartialEq, Eq)]
         pub struct $arg(pub $ty);
 
         impl clap::ValueEnum for $arg {
             fn value_variants<'a>() -> &'a [Self] {
-                const ALL: [$arg; <$ty>::ALL.len()] = {
-                    let mut out = [$arg(<$ty>::ALL[0]); <$ty>::ALL.len()];
+                const ALL: [$arg; $all.len()] = {
+                    let mut out = [$arg($all[0]); $all.len()];
                     let mut i = 0;
                     while i < out.len() {
-                        out[i] = $arg(<$ty>::ALL[i]);
+                        out[i] = $arg($all[i]);
                         i += 1;
                     }
                     out
@@ -436,7 +395,8 @@ macro_rules! library_values {
             }
 
             fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-                Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.about()))
+                let about: fn($ty) -> &'static str = $about;
+                Some(clap::builder::PossibleValue::new(self.0.name()).help(about(self.0)))
             }
         }
     };

@@ -276,6 +276,29 @@ pub enum ReportFormat {
     Json,
 }
 
+impl ReportFormat {
+    /// Every format.
+    pub const ALL: [ReportFormat; 3] = [ReportFormat::Md, ReportFormat::Csv, ReportFormat::Json];
+
+    /// Its name (`eval --format`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Md => "md",
+            Self::Csv => "csv",
+            Self::Json => "json",
+        }
+    }
+
+    /// What it is, in a line.
+    pub fn about(self) -> &'static str {
+        match self {
+            Self::Md => "markdown tables",
+            Self::Csv => "CSV",
+            Self::Json => "JSON",
+        }
+    }
+}
+
 /// The report text.
 pub fn report(
     truth: &Measured,

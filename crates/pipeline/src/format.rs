@@ -31,6 +31,43 @@ pub enum Format {
 }
 
 impl Format {
+    /// Every format crowdfit reads.
+    pub const ALL: [Format; 7] = [
+        Format::Csv,
+        Format::Vsp,
+        Format::Eth,
+        Format::Scene,
+        Format::Jupedsim,
+        Format::Trajnet,
+        Format::Vadere,
+    ];
+
+    /// The formats tagged tracks are written in.
+    pub const WRITTEN: [Format; 3] = [Format::Csv, Format::Trajnet, Format::Jupedsim];
+
+    /// What it is as an input, in a line (`--format`'s help).
+    pub fn about(self) -> &'static str {
+        match self {
+            Self::Csv => "crowdfit's annotated CSV (`frame,id,kind,x,y,action`)",
+            Self::Vsp => "UCY \"Crowds by Example\" spline file",
+            Self::Eth => "ETH/EWAP obsmat.txt",
+            Self::Scene => "a crowdfit scene artifact (`.bin`)",
+            Self::Jupedsim => "JuPedSim's SQLite trajectory file (`.sqlite`, `.db`)",
+            Self::Trajnet => "TrajNet++ ndjson (`.ndjson`)",
+            Self::Vadere => "Vadere's postvis.traj (`.traj`)",
+        }
+    }
+
+    /// What it holds as an output of tagged tracks, in a line (`--out-format`'s help).
+    pub fn written_as(self) -> &'static str {
+        match self {
+            Self::Csv => "annotated CSV with a `target` column",
+            Self::Trajnet => "TrajNet++ ndjson with `action` and `target` on the track lines",
+            Self::Jupedsim => "JuPedSim SQLite with the `crowdfit_*` tables (a file, not `-`)",
+            _ => "not written",
+        }
+    }
+
     /// The format a file name suggests.
     pub fn guess(path: &Path) -> Option<Self> {
         let name = path.file_name()?.to_string_lossy().to_ascii_lowercase();

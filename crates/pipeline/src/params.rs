@@ -121,6 +121,19 @@ pub enum Similarity {
 }
 
 impl Similarity {
+    /// Both, the default first.
+    pub const ALL: [Similarity; 2] = [Similarity::Symmetric, Similarity::OneWay];
+
+    /// What it is, in a line (`--similarity`'s help).
+    pub fn about(self) -> &'static str {
+        match self {
+            Self::Symmetric => {
+                "min(Sim(Q,E), Sim(E,Q)): stimuli of the representative that the query lacks count"
+            }
+            Self::OneWay => "Sim(Q,E) alone, as docs/method.md writes it",
+        }
+    }
+
     /// The name `--similarity` takes.
     pub fn name(self) -> &'static str {
         match self {
@@ -131,6 +144,19 @@ impl Similarity {
 }
 
 impl WeightSource {
+    /// Both.
+    pub const ALL: [WeightSource; 2] = [WeightSource::Uniform, WeightSource::Map];
+
+    /// What it is, in a line (`--weights`' help).
+    pub fn about(self) -> &'static str {
+        match self {
+            Self::Uniform => {
+                "every stimulus and the subject alike (one scale for all candidate edges)"
+            }
+            Self::Map => "the candidate action's stimuli map",
+        }
+    }
+
     /// The name `--weights` takes.
     pub fn name(self) -> &'static str {
         match self {

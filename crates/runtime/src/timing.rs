@@ -44,6 +44,28 @@ pub enum TimingMode {
 }
 
 impl TimingMode {
+    /// Every mode, the default first.
+    pub const ALL: [TimingMode; 3] = [TimingMode::Learned, TimingMode::Clocked, TimingMode::Paper];
+
+    /// What it is, in a line (`--timing`'s help).
+    pub fn about(self) -> &'static str {
+        match self {
+            Self::Learned => {
+                "learned durations and start rates, modulated by the kernel evidence, decided on \
+                 events: an action's length drawn when it starts, the next start from the current \
+                 hazard, both drawn again when the stimuli change"
+            }
+            Self::Clocked => {
+                "the same timing model decided on a clock, every Δ frames (the learned timing of \
+                 graph schema 8 and before)"
+            }
+            Self::Paper => {
+                "the paper's: kernel scores alone, every Δ frames; an action continues only while \
+                 a self-edge representative is similar"
+            }
+        }
+    }
+
     /// The name `--timing` takes.
     pub fn name(self) -> &'static str {
         match self {
