@@ -8,10 +8,10 @@
 //! per-second hazard while its stimulus is present, lasts a log-normal duration, and ends
 //! early when its stimulus goes.
 
-use crowdfit_traj::{ActionSet, HeadingParams, NONE, Scene, Vec2};
+use crowdfit_traj::{ActionSet, HeadingParams, Scene, Vec2};
 
 use crate::Rng;
-use crate::tagging::{Target, tag_frames};
+use crate::tagging::{Doing, Target, tag_frames};
 
 /// One action of the behaviour model: when it may start and how long it lasts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -138,14 +138,6 @@ pub mod side {
     }
 }
 
-#[derive(Debug, Clone, Copy)]
-struct State {
-    action: u16,
-    left: u32,
-    target: Target,
-    cooldown: u32,
-}
-
 /// Ids of the model's actions in `ActionSet::paper()`.
 mod ids {
     pub const TALK_RIGHT: u16 = 1;
@@ -184,15 +176,7 @@ pub(crate) fn annotate(
         .map(|t| party.get(t.id.as_str()).copied())
         .collect();
     let n = scene.people.len();
-    let mut state = vec![
-        State {
-            action: NONE,
-            left: 0,
-            target: Target::None,
-            cooldown: 0,
-        };
-        n
-    ];
+    let mut state = vec![Doing::IDLE; n];
     let mut looked: Vec<Vec<bool>> = vec![vec![false; scene.pois.len()]; n];
     let mut in_view: Vec<Vec<u32>> = vec![vec![0; scene.pois.len()]; n];
     let dt = 1.0 / fps;
@@ -253,85 +237,68 @@ pub(crate) fn annotate(
         };
         let st = &mut state[i];
         // 1. Continue or end the current action.
-        if st.action != NONE {
-            let still = match (st.action, st.target) {
-                (TALK_LEFT, Target::Person(j)) => {
-                    others.iter().any(|&(o, l)| o == j && side::talk_left(l))
-                }
-                (TALK_RIGHT, Target::Person(j)) => {
-                    others.iter().any(|&(o, l)| o == j && side::talk_right(l))
-                }
-                (LOOK_LEFT | POINT_LEFT, Target::Poi(pi)) => side::window_left(pois[pi].1),
-                (LOOK_RIGHT | POINT_RIGHT, Target::Poi(pi)) => side::window_right(pois[pi].1),
-                (LOOK_BACK, Target::Person(j)) => {
-                    others.iter().any(|&(o, l)| o == j && side::behind(l))
-                }
-                _ => true,
-            };
-            if still && st.left > 0 {
-                st.left -= 1;
-            } else {
-                st.action = NONE;
-                st.target = Target::None;
-                st.cooldown = p.cooldown_frames;
+        let still = match (st.action, st.target) {
+            (TALK_LEFT, Target::Person(j)) => {
+                others.iter().any(|&(o, l)| o == j && side::talk_left(l))
             }
-        }
+            (TALK_RIGHT, Target::Person(j)) => {
+                others.iter().any(|&(o, l)| o == j && side::talk_right(l))
+            }
+            (LOOK_LEFT | POINT_LEFT, Target::Poi(pi)) => side::window_left(pois[pi].1),
+            (LOOK_RIGHT | POINT_RIGHT, Target::Poi(pi)) => side::window_right(pois[pi].1),
+            (LOOK_BACK, Target::Person(j)) => {
+                others.iter().any(|&(o, l)| o == j && side::behind(l))
+            }
+            _ => true,
+        };
+        st.keep_or_end(still, p.cooldown_frames);
         // 2. Maybe start one.
-        if st.action == NONE {
-            if st.cooldown > 0 {
-                st.cooldown -= 1;
-            } else {
-                let alone = party_of[i].is_none();
-                let mut options: Vec<(u16, Rule, Target)> = Vec::new();
-                if let Some(j) = mates(side::talk_left) {
-                    options.push((TALK_LEFT, p.talk, Target::Person(j)));
+        if st.may_start() {
+            let alone = party_of[i].is_none();
+            let mut options: Vec<(u16, Rule, Target)> = Vec::new();
+            if let Some(j) = mates(side::talk_left) {
+                options.push((TALK_LEFT, p.talk, Target::Person(j)));
+            }
+            if let Some(j) = mates(side::talk_right) {
+                options.push((TALK_RIGHT, p.talk, Target::Person(j)));
+            }
+            if let Some(pi) = window(side::window_left, true) {
+                options.push((LOOK_LEFT, p.look_window, Target::Poi(pi)));
+            }
+            if let Some(pi) = window(side::window_right, true) {
+                options.push((LOOK_RIGHT, p.look_window, Target::Poi(pi)));
+            }
+            let with_mate = mates(|l| side::talk_left(l) || side::talk_right(l)).is_some();
+            if with_mate {
+                if let Some(pi) = window(side::window_left, false) {
+                    options.push((POINT_LEFT, p.point, Target::Poi(pi)));
                 }
-                if let Some(j) = mates(side::talk_right) {
-                    options.push((TALK_RIGHT, p.talk, Target::Person(j)));
+                if let Some(pi) = window(side::window_right, false) {
+                    options.push((POINT_RIGHT, p.point, Target::Poi(pi)));
                 }
-                if let Some(pi) = window(side::window_left, true) {
-                    options.push((LOOK_LEFT, p.look_window, Target::Poi(pi)));
-                }
-                if let Some(pi) = window(side::window_right, true) {
-                    options.push((LOOK_RIGHT, p.look_window, Target::Poi(pi)));
-                }
-                let with_mate = mates(|l| side::talk_left(l) || side::talk_right(l)).is_some();
-                if with_mate {
-                    if let Some(pi) = window(side::window_left, false) {
-                        options.push((POINT_LEFT, p.point, Target::Poi(pi)));
-                    }
-                    if let Some(pi) = window(side::window_right, false) {
-                        options.push((POINT_RIGHT, p.point, Target::Poi(pi)));
-                    }
-                }
-                if let Some(j) = approaching() {
-                    options.push((LOOK_BACK, p.look_back_approach, Target::Person(j)));
-                }
-                options.push((LOOK_BACK, p.look_back_random, Target::None));
-                if alone {
-                    options.push((PHONE, p.phone, Target::None));
-                    options.push((COMB_HAIR, p.comb_hair, Target::None));
-                    options.push((LOOK_AT_WATCH, p.look_at_watch, Target::None));
-                    options.push((LOOK_DOWN, p.look_down, Target::None));
-                }
-                // Competing hazards: at most one start per frame.
-                let total: f64 = options.iter().map(|o| o.1.rate_per_s).sum();
-                if rng.chance(1.0 - (-total * dt).exp()) {
-                    let mut pick = rng.f64() * total;
-                    for (a, r, target) in options {
-                        if pick < r.rate_per_s {
-                            st.action = a;
-                            st.target = target;
-                            let d = rng.lognormal_mean(r.mean_frames, r.sigma).round() as u32;
-                            st.left = d.max(p.min_frames) - 1;
-                            if let Target::Poi(pi) = target {
-                                looked[i][pi] = true;
-                            }
-                            break;
-                        }
-                        pick -= r.rate_per_s;
-                    }
-                }
+            }
+            if let Some(j) = approaching() {
+                options.push((LOOK_BACK, p.look_back_approach, Target::Person(j)));
+            }
+            options.push((LOOK_BACK, p.look_back_random, Target::None));
+            if alone {
+                options.push((PHONE, p.phone, Target::None));
+                options.push((COMB_HAIR, p.comb_hair, Target::None));
+                options.push((LOOK_AT_WATCH, p.look_at_watch, Target::None));
+                options.push((LOOK_DOWN, p.look_down, Target::None));
+            }
+            let started = st.start(
+                rng,
+                dt,
+                &options,
+                |r| r.rate_per_s,
+                |rng, r| {
+                    let d = rng.lognormal_mean(r.mean_frames, r.sigma).round() as u32;
+                    d.max(p.min_frames)
+                },
+            );
+            if let Some(Target::Poi(pi)) = started {
+                looked[i][pi] = true;
             }
         }
         (st.action, st.target)

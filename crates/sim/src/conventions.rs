@@ -20,7 +20,7 @@ use std::collections::HashSet;
 use crowdfit_traj::{ActionSet, HeadingParams, NONE, Scene, Vec2};
 
 use crate::Rng;
-use crate::tagging::{Target, tag_frames};
+use crate::tagging::{Doing, Target, tag_frames};
 
 /// How long an action lasts, seconds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -246,10 +246,8 @@ fn behind(l: Vec2) -> bool {
 
 #[derive(Debug, Clone, Copy)]
 struct State {
-    action: u16,
-    left: u32,
-    target: Target,
-    cooldown: u32,
+    /// The action under way, as both annotators keep it.
+    doing: Doing,
     /// Who has been abreast, and for how many frames.
     abreast: Option<(usize, u32)>,
 }
@@ -294,10 +292,7 @@ pub(crate) fn annotate_with(
     let n = scene.people.len();
     let mut state = vec![
         State {
-            action: NONE,
-            left: 0,
-            target: Target::None,
-            cooldown: 0,
+            doing: Doing::IDLE,
             abreast: None,
         };
         n
@@ -353,9 +348,8 @@ pub(crate) fn annotate_with(
             }
         };
         let local_poi = |pi: usize| frame.local_from_world(scene.pois[pi].pos);
-        let st = &mut state[i];
+        let st = &mut state[i].doing;
         let still = match (st.action, st.target) {
-            (NONE, _) => false,
             (a, Target::Person(j)) if a == talk_l || a == talk_r => {
                 let side = if a == talk_l { -1.0 } else { 1.0 };
                 others.iter().any(|&(o, l)| o == j && beside(l, side))
@@ -368,78 +362,59 @@ pub(crate) fn annotate_with(
             }
             _ => true,
         };
-        if st.action != NONE {
-            if still && st.left > 0 {
-                st.left -= 1;
-            } else {
-                st.action = NONE;
-                st.target = Target::None;
-                st.cooldown = frames(c.cooldown_s);
+        st.keep_or_end(still, frames(c.cooldown_s));
+        if st.may_start() {
+            let alone = match c.talk {
+                Talk::Groups => party_of[i].is_none(),
+                Talk::Abreast { .. } => abreast_now.is_none(),
+            };
+            let mut options: Vec<(u16, Trigger, Target)> = Vec::new();
+            if let Some(j) = partner(-1.0) {
+                options.push((talk_l, c.talk_rule, Target::Person(j)));
             }
-        }
-        if st.action == NONE {
-            if st.cooldown > 0 {
-                st.cooldown -= 1;
-            } else {
-                let alone = match c.talk {
-                    Talk::Groups => party_of[i].is_none(),
-                    Talk::Abreast { .. } => abreast_now.is_none(),
-                };
-                let mut options: Vec<(u16, Trigger, Target)> = Vec::new();
-                if let Some(j) = partner(-1.0) {
-                    options.push((talk_l, c.talk_rule, Target::Person(j)));
-                }
-                if let Some(j) = partner(1.0) {
-                    options.push((talk_r, c.talk_rule, Target::Person(j)));
-                }
-                for (side, a) in [(-1.0, look_l), (1.0, look_r)] {
-                    let poi = (0..scene.pois.len())
-                        .filter(|&pi| !looked[i].contains(&pi) && poi_on(local_poi(pi), side))
-                        .min_by(|&a, &b| local_poi(a).length().total_cmp(&local_poi(b).length()));
-                    if let Some(pi) = poi {
-                        options.push((a, c.look, Target::Poi(pi)));
-                    }
-                }
-                let closing = others.iter().find(|&&(j, l)| {
-                    behind(l)
-                        && !mate(j)
-                        && match (at(j, f - 5), at(i, f - 5)) {
-                            (Some(a), Some(b)) => (a - b).length() - l.length() > 0.15,
-                            _ => false,
-                        }
-                });
-                if let Some(&(j, _)) = closing {
-                    options.push((look_back, c.look_back, Target::Person(j)));
-                }
-                if alone {
-                    options.push((phone, c.phone, Target::None));
-                    options.push((watch, c.look_at_watch, Target::None));
-                    if v_i.length() < 0.6 {
-                        options.push((look_down, c.look_down, Target::None));
-                    }
-                }
-                let st = &mut state[i];
-                let total: f64 = options.iter().map(|o| o.1.rate_per_s).sum();
-                if total > 0.0 && rng.chance(1.0 - (-total * dt).exp()) {
-                    let mut pick = rng.f64() * total;
-                    for (a, r, target) in options {
-                        if pick < r.rate_per_s {
-                            st.action = a;
-                            st.target = target;
-                            let d = (r.len.draw(rng) * fps).round();
-                            let d = d.clamp(f64::from(frames(c.min_s)), 1e6) as u32;
-                            st.left = d - 1;
-                            if let Target::Poi(pi) = target {
-                                looked[i].insert(pi);
-                            }
-                            break;
-                        }
-                        pick -= r.rate_per_s;
-                    }
+            if let Some(j) = partner(1.0) {
+                options.push((talk_r, c.talk_rule, Target::Person(j)));
+            }
+            for (side, a) in [(-1.0, look_l), (1.0, look_r)] {
+                let poi = (0..scene.pois.len())
+                    .filter(|&pi| !looked[i].contains(&pi) && poi_on(local_poi(pi), side))
+                    .min_by(|&a, &b| local_poi(a).length().total_cmp(&local_poi(b).length()));
+                if let Some(pi) = poi {
+                    options.push((a, c.look, Target::Poi(pi)));
                 }
             }
+            let closing = others.iter().find(|&&(j, l)| {
+                behind(l)
+                    && !mate(j)
+                    && match (at(j, f - 5), at(i, f - 5)) {
+                        (Some(a), Some(b)) => (a - b).length() - l.length() > 0.15,
+                        _ => false,
+                    }
+            });
+            if let Some(&(j, _)) = closing {
+                options.push((look_back, c.look_back, Target::Person(j)));
+            }
+            if alone {
+                options.push((phone, c.phone, Target::None));
+                options.push((watch, c.look_at_watch, Target::None));
+                if v_i.length() < 0.6 {
+                    options.push((look_down, c.look_down, Target::None));
+                }
+            }
+            let started = st.start(
+                rng,
+                dt,
+                &options,
+                |r| r.rate_per_s,
+                |rng, r| {
+                    let d = (r.len.draw(rng) * fps).round();
+                    d.clamp(f64::from(frames(c.min_s)), 1e6) as u32
+                },
+            );
+            if let Some(Target::Poi(pi)) = started {
+                looked[i].insert(pi);
+            }
         }
-        let st = &state[i];
         (st.action, st.target)
     })
 }

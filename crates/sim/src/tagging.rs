@@ -5,6 +5,8 @@
 
 use crowdfit_traj::{Grid, LocalFrame, NONE, Scene, Vec2};
 
+use crate::Rng;
+
 /// Whom or what a tag is directed at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Target {
@@ -25,6 +27,84 @@ pub(crate) struct View<'a> {
     /// Everyone else present in the grid cells within [`NEAR_M`] of them: (track index,
     /// position in the local frame), in the grid's order.
     pub others: &'a [(usize, Vec2)],
+}
+
+/// What one person is doing under a rule annotator: the action under way (or [`NONE`]),
+/// its frames left and target, and the cooldown after one ends. Both annotators run the
+/// same skeleton on it each frame: [`Doing::keep_or_end`], then, when
+/// [`Doing::may_start`], [`Doing::start`] among the actions whose stimulus is there.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Doing {
+    pub action: u16,
+    pub left: u32,
+    pub target: Target,
+    pub cooldown: u32,
+}
+
+impl Doing {
+    /// Doing nothing, not cooling down.
+    pub const IDLE: Doing = Doing {
+        action: NONE,
+        left: 0,
+        target: Target::None,
+        cooldown: 0,
+    };
+
+    /// The action under way continues while `still` (its stimulus is where it was) and
+    /// it has frames left; otherwise it ends and `cooldown` frames pass before another.
+    pub fn keep_or_end(&mut self, still: bool, cooldown: u32) {
+        if self.action == NONE {
+            return;
+        }
+        if still && self.left > 0 {
+            self.left -= 1;
+        } else {
+            self.action = NONE;
+            self.target = Target::None;
+            self.cooldown = cooldown;
+        }
+    }
+
+    /// Whether an action may start this frame: idle and cooled down. A frame of the
+    /// cooldown passes when it is not.
+    pub fn may_start(&mut self) -> bool {
+        if self.action != NONE {
+            return false;
+        }
+        if self.cooldown > 0 {
+            self.cooldown -= 1;
+            return false;
+        }
+        true
+    }
+
+    /// Competing hazards over one frame of `dt` seconds: `options` are (action, its rule,
+    /// target), `rate` a rule's starts per second; at most one starts, with a length of
+    /// `frames(rng, rule)` frames (at least 1). Returns the target of the one started.
+    pub fn start<R: Copy>(
+        &mut self,
+        rng: &mut Rng,
+        dt: f64,
+        options: &[(u16, R, Target)],
+        rate: impl Fn(&R) -> f64,
+        frames: impl FnOnce(&mut Rng, &R) -> u32,
+    ) -> Option<Target> {
+        let total: f64 = options.iter().map(|o| rate(&o.1)).sum();
+        if !(total > 0.0 && rng.chance(1.0 - (-total * dt).exp())) {
+            return None;
+        }
+        let mut pick = rng.f64() * total;
+        for &(a, r, target) in options {
+            if pick < rate(&r) {
+                self.action = a;
+                self.target = target;
+                self.left = frames(rng, &r).saturating_sub(1);
+                return Some(target);
+            }
+            pick -= rate(&r);
+        }
+        None
+    }
 }
 
 /// How far the grid is searched for the others, metres.
