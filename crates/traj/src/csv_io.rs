@@ -73,43 +73,16 @@ pub fn read_csv_str(
     read_csv_from(path, text.as_bytes(), opts)
 }
 
+/// Reads annotated CSV by phase, as the writer writes it: the header, the rows (each a
+/// person's sample or a POI), then the scene from the people's samples.
 fn read_csv_from<R: std::io::Read>(
     path: &Path,
     input: R,
     opts: CsvOptions,
 ) -> Result<(Scene, ImportReport), Error> {
-    let p = || path.to_path_buf();
-    let empty = || Error::Empty {
-        path: p(),
-        expected: format!("a header `{EXPECTED_HEADER}` and rows"),
-    };
     let mut rdr = reader(input);
-    let headers = rdr.headers().map_err(|e| csv_err(path, 1, &e))?.clone();
-    if headers.iter().all(str::is_empty) {
-        return Err(empty());
-    }
-    let mut col = [0usize; 6];
-    for (k, name) in COLUMNS.iter().enumerate() {
-        col[k] = headers
-            .iter()
-            .position(|h| h == *name)
-            .ok_or_else(|| Error::MissingColumn {
-                path: p(),
-                line: 1,
-                column: (*name).to_owned(),
-                expected: EXPECTED_HEADER.to_owned(),
-                found: headers.iter().collect::<Vec<_>>().join(","),
-            })?;
-    }
-    let width = col.iter().max().map_or(0, |m| m + 1);
-    let group_col = headers.iter().position(|h| h == "group");
-    // Per group name, its members; per person, the group it named and on which line.
-    let mut group_of: BTreeMap<String, (String, u64)> = BTreeMap::new();
-
-    let mut actions = ActionSet::new();
-    let mut people: BTreeMap<String, Vec<PersonRow>> = BTreeMap::new();
-    let mut pois: BTreeMap<String, (Vec2, u64)> = BTreeMap::new();
-    let mut report = ImportReport::default();
+    let cols = read_header(path, &mut rdr)?;
+    let mut rows = Rows::default();
     let mut record = csv::StringRecord::new();
     loop {
         let more = rdr.read_record(&mut record).map_err(|e| {
@@ -119,22 +92,90 @@ fn read_csv_from<R: std::io::Read>(
         if !more {
             break;
         }
+        rows.read(path, &cols, &record)?;
+    }
+    if rows.report.rows == 0 {
+        return Err(Error::Empty {
+            path: path.to_path_buf(),
+            expected: "at least one row after the header".to_owned(),
+        });
+    }
+    rows.into_scene(path, opts)
+}
+
+/// Where the columns are: the six of [`COLUMNS`] and the optional `group`.
+struct Columns {
+    col: [usize; 6],
+    /// Fields a row needs at least.
+    width: usize,
+    group: Option<usize>,
+}
+
+/// The header's columns, or an error naming the one missing.
+fn read_header<R: std::io::Read>(path: &Path, rdr: &mut csv::Reader<R>) -> Result<Columns, Error> {
+    let headers = rdr.headers().map_err(|e| csv_err(path, 1, &e))?.clone();
+    if headers.iter().all(str::is_empty) {
+        return Err(Error::Empty {
+            path: path.to_path_buf(),
+            expected: format!("a header `{EXPECTED_HEADER}` and rows"),
+        });
+    }
+    let mut col = [0usize; 6];
+    for (k, name) in COLUMNS.iter().enumerate() {
+        col[k] = headers
+            .iter()
+            .position(|h| h == *name)
+            .ok_or_else(|| Error::MissingColumn {
+                path: path.to_path_buf(),
+                line: 1,
+                column: (*name).to_owned(),
+                expected: EXPECTED_HEADER.to_owned(),
+                found: headers.iter().collect::<Vec<_>>().join(","),
+            })?;
+    }
+    Ok(Columns {
+        col,
+        width: col.iter().max().map_or(0, |m| m + 1),
+        group: headers.iter().position(|h| h == "group"),
+    })
+}
+
+/// What the rows said so far.
+#[derive(Default)]
+struct Rows {
+    actions: ActionSet,
+    people: BTreeMap<String, Vec<PersonRow>>,
+    pois: BTreeMap<String, (Vec2, u64)>,
+    /// Per person, the group it named and on which line.
+    group_of: BTreeMap<String, (String, u64)>,
+    report: ImportReport,
+}
+
+impl Rows {
+    /// Reads one record: a blank line, a person's sample or a POI.
+    fn read(
+        &mut self,
+        path: &Path,
+        cols: &Columns,
+        record: &csv::StringRecord,
+    ) -> Result<(), Error> {
         let line = record.position().map_or(0, |pos| pos.line());
         if record.len() == 1 && record.get(0) == Some("") {
-            continue; // blank line
+            return Ok(()); // blank line
         }
-        if record.len() < width {
+        if record.len() < cols.width {
             return Err(Error::Malformed {
-                path: p(),
+                path: path.to_path_buf(),
                 line,
                 message: format!(
-                    "expected at least {width} fields ({EXPECTED_HEADER}), found {}",
+                    "expected at least {} fields ({EXPECTED_HEADER}), found {}",
+                    cols.width,
                     record.len()
                 ),
             });
         }
-        report.rows += 1;
-        let field = |k: usize| record.get(col[k]).unwrap_or("");
+        self.report.rows += 1;
+        let field = |k: usize| record.get(cols.col[k]).unwrap_or("");
         let id = field(1);
         crate::limits::check_id(path, line, "id", id)?;
         if id.is_empty() {
@@ -144,131 +185,159 @@ fn read_csv_from<R: std::io::Read>(
         let y = finite(path, line, "y", field(4))?;
         match field(2) {
             "person" => {
-                if let Some((_, first_line)) = pois.get(id) {
-                    return Err(kind_changed(path, line, id, "person", "POI", *first_line));
-                }
-                let frame: i64 = field(0)
-                    .parse()
-                    .ok()
-                    .filter(|f: &i64| f.unsigned_abs() <= crate::resample::MAX_FRAME as u64)
-                    .ok_or_else(|| {
-                        bad(
-                            path,
-                            line,
-                            "frame",
-                            "an integer frame number within ±2^53",
-                            field(0),
-                        )
-                    })?;
-                let tag = actions.intern(field(5));
-                let group = group_col.and_then(|c| record.get(c)).unwrap_or("");
-                match group_of.entry(id.to_owned()) {
-                    Entry::Vacant(v) => {
-                        v.insert((group.to_owned(), line));
-                    }
-                    Entry::Occupied(o) => {
-                        if o.get().0 != group {
-                            return Err(Error::Malformed {
-                                path: p(),
-                                line,
-                                message: format!(
-                                    "person {id} is in group {:?} here but in {:?} on line {}: a person walks in one group",
-                                    group,
-                                    o.get().0,
-                                    o.get().1
-                                ),
-                            });
-                        }
-                    }
-                }
-                people.entry(id.to_owned()).or_default().push(PersonRow {
-                    frame,
-                    pos: Vec2::new(x, y),
-                    tag,
-                    line,
-                });
+                let group = cols.group.and_then(|c| record.get(c)).unwrap_or("");
+                self.person(path, line, id, field(0), Vec2::new(x, y), field(5), group)
             }
-            "poi" => {
-                if let Some(rows) = people.get(id) {
-                    let first_line = rows.first().map_or(0, |r| r.line);
-                    return Err(kind_changed(path, line, id, "POI", "person", first_line));
-                }
-                let pos = Vec2::new(x, y);
-                match pois.entry(id.to_owned()) {
-                    Entry::Vacant(v) => {
-                        v.insert((pos, line));
-                    }
-                    Entry::Occupied(o) => {
-                        if o.get().0 != pos {
-                            return Err(Error::PoiMoved {
-                                path: p(),
-                                line,
-                                id: id.to_owned(),
-                                first_line: o.get().1,
-                            });
-                        }
-                    }
-                }
-            }
-            other => {
-                return Err(Error::UnknownKind {
-                    path: p(),
-                    line,
-                    found: other.to_owned(),
-                });
-            }
+            "poi" => self.poi(path, line, id, Vec2::new(x, y)),
+            other => Err(Error::UnknownKind {
+                path: path.to_path_buf(),
+                line,
+                found: other.to_owned(),
+            }),
         }
-    }
-    if report.rows == 0 {
-        return Err(Error::Empty {
-            path: p(),
-            expected: "at least one row after the header".to_owned(),
-        });
     }
 
-    let mut scene = Scene::new(&stem(path), opts.fps);
-    scene.actions = actions;
-    let how = Resampling {
-        nominal_step: 1.0,
-        max_gap: opts.max_gap_frames as f64 + 1.0,
-        smooth: false,
-    };
-    for (id, mut rows) in people {
-        rows.sort_by_key(|r| (r.frame, r.line));
-        for w in rows.windows(2) {
-            if w[0].frame == w[1].frame {
-                return Err(Error::DuplicateRow {
-                    path: p(),
-                    line: w[1].line,
-                    id,
-                    frame: w[1].frame,
-                    first_line: w[0].line,
-                });
+    /// A person's sample at `frame`, doing `action`, in `group` (empty: none).
+    #[allow(clippy::too_many_arguments)]
+    fn person(
+        &mut self,
+        path: &Path,
+        line: u64,
+        id: &str,
+        frame: &str,
+        pos: Vec2,
+        action: &str,
+        group: &str,
+    ) -> Result<(), Error> {
+        if let Some((_, first_line)) = self.pois.get(id) {
+            return Err(kind_changed(path, line, id, "person", "POI", *first_line));
+        }
+        let frame: i64 = frame
+            .parse()
+            .ok()
+            .filter(|f: &i64| f.unsigned_abs() <= crate::resample::MAX_FRAME as u64)
+            .ok_or_else(|| {
+                bad(
+                    path,
+                    line,
+                    "frame",
+                    "an integer frame number within ±2^53",
+                    frame,
+                )
+            })?;
+        let tag = self.actions.intern(action);
+        match self.group_of.entry(id.to_owned()) {
+            Entry::Vacant(v) => {
+                v.insert((group.to_owned(), line));
+            }
+            Entry::Occupied(o) => {
+                if o.get().0 != group {
+                    return Err(Error::Malformed {
+                        path: path.to_path_buf(),
+                        line,
+                        message: format!(
+                            "person {id} is in group {:?} here but in {:?} on line {}: a person walks in one group",
+                            group,
+                            o.get().0,
+                            o.get().1
+                        ),
+                    });
+                }
             }
         }
-        let obs: Vec<Obs> = rows
-            .iter()
-            .map(|r| Obs {
-                t: r.frame as f64,
-                pos: r.pos,
-                tag: r.tag,
-                gaze_deg: None,
-            })
-            .collect();
-        let tracks = tracks_from_obs(&id, &obs, how, &mut report)
-            .map_err(|message| Error::Invalid { path: p(), message })?;
-        scene.people.extend(tracks);
+        self.people
+            .entry(id.to_owned())
+            .or_default()
+            .push(PersonRow {
+                frame,
+                pos,
+                tag,
+                line,
+            });
+        Ok(())
     }
-    scene.pois = pois
-        .into_iter()
-        .map(|(id, (pos, _))| Poi { id, pos })
-        .collect();
-    // The group column, by the tracks (and pieces) of each named group's members.
-    let group_of: std::collections::HashMap<String, String> =
-        group_of.into_iter().map(|(id, (g, _))| (id, g)).collect();
-    scene.groups = crate::groups::groups_from_names(&scene, &group_of);
-    scene.canonicalize();
-    Ok((scene, report))
+
+    /// A POI at `pos` (the same on every line that names it).
+    fn poi(&mut self, path: &Path, line: u64, id: &str, pos: Vec2) -> Result<(), Error> {
+        if let Some(rows) = self.people.get(id) {
+            let first_line = rows.first().map_or(0, |r| r.line);
+            return Err(kind_changed(path, line, id, "POI", "person", first_line));
+        }
+        match self.pois.entry(id.to_owned()) {
+            Entry::Vacant(v) => {
+                v.insert((pos, line));
+            }
+            Entry::Occupied(o) => {
+                if o.get().0 != pos {
+                    return Err(Error::PoiMoved {
+                        path: path.to_path_buf(),
+                        line,
+                        id: id.to_owned(),
+                        first_line: o.get().1,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The scene: each person's samples in frame order (a frame twice is an error) made
+    /// tracks, the POIs, and the groups the group column names.
+    fn into_scene(self, path: &Path, opts: CsvOptions) -> Result<(Scene, ImportReport), Error> {
+        let Rows {
+            actions,
+            people,
+            pois,
+            group_of,
+            mut report,
+        } = self;
+        let mut scene = Scene::new(&stem(path), opts.fps);
+        scene.actions = actions;
+        let how = Resampling {
+            nominal_step: 1.0,
+            max_gap: opts.max_gap_frames as f64 + 1.0,
+            smooth: false,
+        };
+        for (id, mut rows) in people {
+            rows.sort_by_key(|r| (r.frame, r.line));
+            for w in rows.windows(2) {
+                if w[0].frame == w[1].frame {
+                    return Err(Error::DuplicateRow {
+                        path: path.to_path_buf(),
+                        line: w[1].line,
+                        id,
+                        frame: w[1].frame,
+                        first_line: w[0].line,
+                    });
+                }
+            }
+            let obs: Vec<Obs> = rows
+                .iter()
+                .map(|r| Obs {
+                    t: r.frame as f64,
+                    pos: r.pos,
+                    tag: r.tag,
+                    gaze_deg: None,
+                })
+                .collect();
+            let tracks =
+                tracks_from_obs(&id, &obs, how, &mut report).map_err(|message| Error::Invalid {
+                    path: path.to_path_buf(),
+                    message,
+                })?;
+            scene.people.extend(tracks);
+        }
+        scene.pois = pois
+            .into_iter()
+            .map(|(id, (pos, _))| Poi { id, pos })
+            .collect();
+        // The group column, by the tracks (and pieces) of each named group's members.
+        let group_of: std::collections::HashMap<String, String> =
+            group_of.into_iter().map(|(id, (g, _))| (id, g)).collect();
+        scene.groups = crate::groups::groups_from_names(&scene, &group_of);
+        scene.canonicalize();
+        Ok((scene, report))
+    }
 }
 
 /// Writes a scene as annotated CSV; with `targets` (per track, per frame) a `target`

@@ -43,68 +43,126 @@ fn sql_err(path: &Path, what: &str, e: &rusqlite::Error) -> Error {
     }
 }
 
-/// Reads a JuPedSim SQLite trajectory file.
+/// Reads a JuPedSim SQLite trajectory file, by phase as the writer is: open it, check its
+/// tables and read the frame rate, read crowdfit's own tables (when crowdfit wrote it),
+/// read the trajectory rows, and make the scene.
 pub fn read_jupedsim(path: &Path, opts: JupedsimOptions) -> Result<(Scene, ImportReport), Error> {
-    // Open read-only, and fail as a file error when it is not there.
+    let db = open_read_only(path)?;
+    let fps = read_header(&db)?;
+    let own = read_own_tables(&db)?;
+    let mut report = ImportReport::default();
+    let samples = read_rows(&db, fps, &own, &mut report)?;
+    let step = usual_step(&samples).unwrap_or(1.0 / fps);
+    let mut scene = Scene::new(&crate::csv_io::stem(path), opts.fps);
+    scene.actions = own.actions.clone();
+    let mut scene = scene_from_samples(path, scene, samples, step, opts.max_gap_s, &mut report)?;
+    let group_of: HashMap<String, String> = own
+        .group_ids
+        .iter()
+        .map(|(id, g)| (own.name_of(*id), g.clone()))
+        .collect();
+    scene.pois = own.pois;
+    scene.groups = crate::groups::groups_from_names(&scene, &group_of);
+    scene.canonicalize();
+    Ok((scene, report))
+}
+
+/// An SQLite file opened read-only, with its path for messages.
+struct Db<'a> {
+    conn: Connection,
+    path: &'a Path,
+}
+
+impl Db<'_> {
+    /// An error about the file.
+    fn invalid(&self, message: impl Into<String>) -> Error {
+        Error::Invalid {
+            path: self.path.to_path_buf(),
+            message: message.into(),
+        }
+    }
+
+    /// Whether the file has a table `name` (a view does not count: a recursive one could
+    /// spin for ever); a lock held by another process or a file that is not SQLite is
+    /// named as such.
+    fn has(&self, name: &str) -> Result<bool, Error> {
+        self.conn
+            .query_row(
+                "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?1",
+                [name],
+                |r| r.get::<_, i64>(0),
+            )
+            .map(|n| n > 0)
+            .map_err(|e| match e.sqlite_error_code() {
+                Some(rusqlite::ErrorCode::DatabaseBusy | rusqlite::ErrorCode::DatabaseLocked) => {
+                    self.invalid(
+                        "the database is locked by another process; try again when it has \
+                         finished",
+                    )
+                }
+                Some(rusqlite::ErrorCode::NotADatabase) => self.invalid("not an SQLite file"),
+                _ => sql_err(self.path, "reading its tables", &e),
+            })
+    }
+
+    /// Every row of `sql` (one of crowdfit's tables, `what`), as `row` reads it; none when
+    /// the table is not there.
+    fn rows_of<T>(
+        &self,
+        what: &str,
+        sql: &str,
+        row: impl FnMut(&rusqlite::Row<'_>) -> rusqlite::Result<T>,
+    ) -> Result<Vec<T>, Error> {
+        if !self.has(what).unwrap_or(false) {
+            return Ok(Vec::new());
+        }
+        let mut st = self
+            .conn
+            .prepare(sql)
+            .map_err(|e| sql_err(self.path, what, &e))?;
+        let rows = st
+            .query_map([], row)
+            .map_err(|e| sql_err(self.path, what, &e))?;
+        rows.map(|r| r.map_err(|e| sql_err(self.path, what, &e)))
+            .collect()
+    }
+}
+
+/// Opens `path` read-only, as a file error when it is not there; another process's lock
+/// is waited on for a second.
+fn open_read_only(path: &Path) -> Result<Db<'_>, Error> {
     std::fs::metadata(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    let db = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY)
+    let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY)
         .map_err(|e| sql_err(path, "not an SQLite file", &e))?;
-    // Another process's lock is waited on for a second, then named as such.
-    db.busy_timeout(std::time::Duration::from_secs(1))
+    conn.busy_timeout(std::time::Duration::from_secs(1))
         .map_err(|e| sql_err(path, "opening", &e))?;
-    let has = |name: &str| -> Result<bool, Error> {
-        db.query_row(
-            "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?1",
-            [name],
-            |r| r.get::<_, i64>(0),
-        )
-        .map(|n| n > 0)
-        .map_err(|e| match e.sqlite_error_code() {
-            Some(rusqlite::ErrorCode::DatabaseBusy | rusqlite::ErrorCode::DatabaseLocked) => {
-                Error::Invalid {
-                    path: path.to_path_buf(),
-                    message: "the database is locked by another process; try again when it \
-                              has finished"
-                        .to_owned(),
-                }
-            }
-            Some(rusqlite::ErrorCode::NotADatabase) => Error::Invalid {
-                path: path.to_path_buf(),
-                message: "not an SQLite file".to_owned(),
-            },
-            _ => sql_err(path, "reading its tables", &e),
-        })
-    };
-    let table = |name: &str| has(name).unwrap_or(false);
-    if !has("trajectory_data")? {
-        return Err(Error::Invalid {
-            path: path.to_path_buf(),
-            message: "not a JuPedSim trajectory file: it has no `trajectory_data` table".to_owned(),
-        });
+    Ok(Db { conn, path })
+}
+
+/// Checks the file is a JuPedSim trajectory file and returns its frame rate.
+fn read_header(db: &Db<'_>) -> Result<f64, Error> {
+    if !db.has("trajectory_data")? {
+        return Err(db.invalid("not a JuPedSim trajectory file: it has no `trajectory_data` table"));
     }
-    // Only a table is read (a view, perhaps recursive, could spin for ever).
-    if !has("metadata")? {
-        return Err(Error::Invalid {
-            path: path.to_path_buf(),
-            message: "not a JuPedSim trajectory file: it has no `metadata` table (with the \
-                      `fps`)"
-                .to_owned(),
-        });
+    if !db.has("metadata")? {
+        return Err(db.invalid(
+            "not a JuPedSim trajectory file: it has no `metadata` table (with the `fps`)",
+        ));
     }
     // SQLite is dynamically typed: the value may be stored as text, integer or real.
     let value: rusqlite::types::Value = db
+        .conn
         .query_row("SELECT value FROM metadata WHERE key = 'fps'", [], |r| {
             r.get(0)
         })
         .map_err(|e| match e {
-            rusqlite::Error::QueryReturnedNoRows => Error::Invalid {
-                path: path.to_path_buf(),
-                message: "the `metadata` table has no `fps` row".to_owned(),
-            },
-            e => sql_err(path, "reading `fps` from the `metadata` table", &e),
+            rusqlite::Error::QueryReturnedNoRows => {
+                db.invalid("the `metadata` table has no `fps` row")
+            }
+            e => sql_err(db.path, "reading `fps` from the `metadata` table", &e),
         })?;
     let fps = match &value {
         rusqlite::types::Value::Integer(i) => Some(*i as f64),
@@ -112,104 +170,120 @@ pub fn read_jupedsim(path: &Path, opts: JupedsimOptions) -> Result<(Scene, Impor
         rusqlite::types::Value::Text(t) => t.trim().parse().ok(),
         _ => None,
     };
-    let fps = fps
-        .filter(|f| *f > 0.0 && *f <= MAX_FPS)
-        .ok_or_else(|| Error::Invalid {
-            path: path.to_path_buf(),
-            message: format!(
-                "the `metadata` table's `fps` must be a number of frames per second in (0, \
-                 {MAX_FPS}], found {value:?}"
-            ),
-        })?;
-    // crowdfit's own tables, when crowdfit wrote the file.
-    let mut names: HashMap<i64, String> = HashMap::new();
-    if table("crowdfit_people") {
-        let mut st = db
-            .prepare("SELECT id, name FROM crowdfit_people")
-            .map_err(|e| sql_err(path, "crowdfit_people", &e))?;
-        let rows = st
-            .query_map([], |r| Ok((r.get::<_, i64>(0)?, r.get::<_, String>(1)?)))
-            .map_err(|e| sql_err(path, "crowdfit_people", &e))?;
-        for r in rows {
-            let (id, n) = r.map_err(|e| sql_err(path, "crowdfit_people", &e))?;
-            names.insert(id, n);
-        }
+    fps.filter(|f| *f > 0.0 && *f <= MAX_FPS).ok_or_else(|| {
+        db.invalid(format!(
+            "the `metadata` table's `fps` must be a number of frames per second in (0, \
+             {MAX_FPS}], found {value:?}"
+        ))
+    })
+}
+
+/// What crowdfit's own tables say, when crowdfit wrote the file.
+struct OwnTables {
+    /// People's names by integer id.
+    names: HashMap<i64, String>,
+    /// Groups by integer id.
+    group_ids: HashMap<i64, String>,
+    /// Actions by (frame, id).
+    acts: HashMap<(i64, i64), String>,
+    /// The actions used, as an action set.
+    actions: ActionSet,
+    pois: Vec<Poi>,
+}
+
+impl OwnTables {
+    /// The name of person `id` (its number when the file names none).
+    fn name_of(&self, id: i64) -> String {
+        self.names
+            .get(&id)
+            .cloned()
+            .unwrap_or_else(|| id.to_string())
     }
-    let mut group_ids: HashMap<i64, String> = HashMap::new();
-    if table("crowdfit_groups") {
-        let mut st = db
-            .prepare("SELECT id, grp FROM crowdfit_groups")
-            .map_err(|e| sql_err(path, "crowdfit_groups", &e))?;
-        let rows = st
-            .query_map([], |r| Ok((r.get::<_, i64>(0)?, r.get::<_, String>(1)?)))
-            .map_err(|e| sql_err(path, "crowdfit_groups", &e))?;
-        for r in rows {
-            let (id, g) = r.map_err(|e| sql_err(path, "crowdfit_groups", &e))?;
-            group_ids.insert(id, g);
-        }
-    }
-    let mut acts: HashMap<(i64, i64), String> = HashMap::new();
-    if table("crowdfit_actions") {
-        let mut st = db
-            .prepare("SELECT frame, id, action FROM crowdfit_actions")
-            .map_err(|e| sql_err(path, "crowdfit_actions", &e))?;
-        let rows = st
-            .query_map([], |r| {
+}
+
+fn read_own_tables(db: &Db<'_>) -> Result<OwnTables, Error> {
+    let pair = |r: &rusqlite::Row<'_>| Ok((r.get::<_, i64>(0)?, r.get::<_, String>(1)?));
+    let names: HashMap<i64, String> = db
+        .rows_of(
+            "crowdfit_people",
+            "SELECT id, name FROM crowdfit_people",
+            pair,
+        )?
+        .into_iter()
+        .collect();
+    let group_ids: HashMap<i64, String> = db
+        .rows_of(
+            "crowdfit_groups",
+            "SELECT id, grp FROM crowdfit_groups",
+            pair,
+        )?
+        .into_iter()
+        .collect();
+    let acts: HashMap<(i64, i64), String> = db
+        .rows_of(
+            "crowdfit_actions",
+            "SELECT frame, id, action FROM crowdfit_actions",
+            |r| {
                 Ok((
-                    r.get::<_, i64>(0)?,
-                    r.get::<_, i64>(1)?,
+                    (r.get::<_, i64>(0)?, r.get::<_, i64>(1)?),
                     r.get::<_, String>(2)?,
                 ))
-            })
-            .map_err(|e| sql_err(path, "crowdfit_actions", &e))?;
-        for r in rows {
-            let (f, id, a) = r.map_err(|e| sql_err(path, "crowdfit_actions", &e))?;
-            acts.insert((f, id), a);
+            },
+        )?
+        .into_iter()
+        .collect();
+    let mut pois: Vec<Poi> = Vec::new();
+    let rows = db.rows_of(
+        "crowdfit_pois",
+        "SELECT name, x, y FROM crowdfit_pois ORDER BY name",
+        |r| {
+            Ok((
+                r.get::<_, String>(0)?,
+                r.get::<_, f64>(1)?,
+                r.get::<_, f64>(2)?,
+            ))
+        },
+    )?;
+    for (id, x, y) in rows {
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(db.invalid(format!(
+                "`crowdfit_pois`: POI `{id}` is at ({x}, {y}); a position must be finite"
+            )));
         }
-    }
-    let mut pois = Vec::new();
-    if table("crowdfit_pois") {
-        let mut st = db
-            .prepare("SELECT name, x, y FROM crowdfit_pois ORDER BY name")
-            .map_err(|e| sql_err(path, "crowdfit_pois", &e))?;
-        let rows = st
-            .query_map([], |r| {
-                Ok((
-                    r.get::<_, String>(0)?,
-                    r.get::<_, f64>(1)?,
-                    r.get::<_, f64>(2)?,
-                ))
-            })
-            .map_err(|e| sql_err(path, "crowdfit_pois", &e))?;
-        for r in rows {
-            let (id, x, y) = r.map_err(|e| sql_err(path, "crowdfit_pois", &e))?;
-            let bad = |message: String| Error::Invalid {
-                path: path.to_path_buf(),
-                message,
-            };
-            if !(x.is_finite() && y.is_finite()) {
-                return Err(bad(format!(
-                    "`crowdfit_pois`: POI `{id}` is at ({x}, {y}); a position must be finite"
-                )));
-            }
-            if pois.last().is_some_and(|p: &Poi| p.id == id) {
-                return Err(bad(format!(
-                    "`crowdfit_pois`: POI `{id}` has several rows; a POI has one position"
-                )));
-            }
-            pois.push(Poi {
-                id,
-                pos: Vec2::new(x, y),
-            });
+        if pois.last().is_some_and(|p| p.id == id) {
+            return Err(db.invalid(format!(
+                "`crowdfit_pois`: POI `{id}` has several rows; a POI has one position"
+            )));
         }
+        pois.push(Poi {
+            id,
+            pos: Vec2::new(x, y),
+        });
     }
     let used: BTreeSet<&str> = acts.values().map(String::as_str).collect();
     let actions = ActionSet::from_names(&used.into_iter().collect::<Vec<_>>());
-    let mut report = ImportReport::default();
+    Ok(OwnTables {
+        names,
+        group_ids,
+        acts,
+        actions,
+        pois,
+    })
+}
+
+/// The `trajectory_data` rows as samples per person, each with its tag; counts the rows
+/// into `report`.
+fn read_rows(
+    db: &Db<'_>,
+    fps: f64,
+    own: &OwnTables,
+    report: &mut ImportReport,
+) -> Result<Samples, Error> {
     let mut samples: Samples = BTreeMap::new();
     let mut st = db
+        .conn
         .prepare("SELECT frame, id, pos_x, pos_y FROM trajectory_data ORDER BY id, frame")
-        .map_err(|e| sql_err(path, "trajectory_data", &e))?;
+        .map_err(|e| sql_err(db.path, "trajectory_data", &e))?;
     let rows = st
         .query_map([], |r| {
             Ok((
@@ -219,28 +293,25 @@ pub fn read_jupedsim(path: &Path, opts: JupedsimOptions) -> Result<(Scene, Impor
                 r.get::<_, f64>(3)?,
             ))
         })
-        .map_err(|e| sql_err(path, "trajectory_data", &e))?;
+        .map_err(|e| sql_err(db.path, "trajectory_data", &e))?;
     for r in rows {
-        let (frame, id, x, y) = r.map_err(|e| sql_err(path, "reading trajectory_data", &e))?;
+        let (frame, id, x, y) = r.map_err(|e| sql_err(db.path, "reading trajectory_data", &e))?;
         report.rows += 1;
         if !(x.is_finite() && y.is_finite())
             || frame.unsigned_abs() > crate::resample::MAX_FRAME as u64
         {
-            return Err(Error::Invalid {
-                path: path.to_path_buf(),
-                message: format!(
-                    "trajectory_data row {} (frame {frame}, id {id}): position ({x}, {y}) or \
-                     frame out of range",
-                    report.rows
-                ),
-            });
+            return Err(db.invalid(format!(
+                "trajectory_data row {} (frame {frame}, id {id}): position ({x}, {y}) or \
+                 frame out of range",
+                report.rows
+            )));
         }
-        let name = names.get(&id).cloned().unwrap_or_else(|| id.to_string());
-        let tag = acts
+        let tag = own
+            .acts
             .get(&(frame, id))
-            .and_then(|a| actions.id(a))
+            .and_then(|a| own.actions.id(a))
             .unwrap_or(NONE);
-        samples.entry(name).or_default().push(Sample {
+        samples.entry(own.name_of(id)).or_default().push(Sample {
             t: frame as f64 / fps,
             pos: Vec2::new(x, y),
             line: report.rows,
@@ -249,36 +320,11 @@ pub fn read_jupedsim(path: &Path, opts: JupedsimOptions) -> Result<(Scene, Impor
     }
     if report.rows == 0 {
         return Err(Error::Empty {
-            path: path.to_path_buf(),
+            path: db.path.to_path_buf(),
             expected: "rows in `trajectory_data`".to_owned(),
         });
     }
-    let step = usual_step(&samples).unwrap_or(1.0 / fps);
-    let mut scene = scene_from_samples(
-        path,
-        {
-            let mut s = Scene::new(&crate::csv_io::stem(path), opts.fps);
-            s.actions = actions;
-            s
-        },
-        samples,
-        step,
-        opts.max_gap_s,
-        &mut report,
-    )?;
-    scene.pois = pois;
-    let group_of: HashMap<String, String> = group_ids
-        .iter()
-        .map(|(id, g)| {
-            (
-                names.get(id).cloned().unwrap_or_else(|| id.to_string()),
-                g.clone(),
-            )
-        })
-        .collect();
-    scene.groups = crate::groups::groups_from_names(&scene, &group_of);
-    scene.canonicalize();
-    Ok((scene, report))
+    Ok(samples)
 }
 
 /// Writes `scene` as a JuPedSim SQLite file at `path` (atomically: a temporary file
