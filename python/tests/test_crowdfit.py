@@ -474,3 +474,16 @@ def test_snapshot_and_restore_continue_exactly(graph):
         assert (sa.action_ids == sb.action_ids).all() and sa.events == sb.events, k
     with pytest.raises(crowdfit.CrowdfitError, match="snapshot"):
         crowdfit.Fitter.restore(graph, data[:-3])
+
+
+def test_the_fifteen_lines_of_the_docs_run(tmp_path, monkeypatch, capsys):
+    # docs/python.md's first example, as written, in a scratch folder.
+    doc = os.path.join(os.path.dirname(__file__), "..", "..", "docs", "python.md")
+    text = open(doc, encoding="utf-8").read()
+    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+    assert "crowdfit.Fitter(graph" in code
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "docs/python.md", "exec"), {})
+    out = capsys.readouterr().out.splitlines()
+    assert 0.0 <= float(out[0]) < 1.0, out[:3]
+    assert any(" started " in line for line in out[1:]), out[:5]
