@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use crowdfit_pipeline::inputs::{self, Format};
 use crowdfit_pipeline::params::ImportParams;
 use crowdfit_pipeline::traj::PxToM;
@@ -23,8 +23,31 @@ impl FormatArg {
     }
 }
 
+/// Which pixel coordinate a homography takes first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PixelOrderArg {
+    /// `[row, col, 1]`: ETH's and UCY's H.txt
+    RowCol,
+    /// `[col, row, 1]`: OpenCV's x, y
+    ColRow,
+}
+
+impl PixelOrderArg {
+    fn order(self) -> crowdfit_pipeline::traj::PixelOrder {
+        match self {
+            Self::RowCol => crowdfit_pipeline::traj::PixelOrder::RowCol,
+            Self::ColRow => crowdfit_pipeline::traj::PixelOrder::ColRow,
+        }
+    }
+}
+
 /// Import trajectories (annotated CSV, UCY .vsp, ETH obsmat.txt, JuPedSim SQLite,
-/// TrajNet++ ndjson, Vadere postvis.traj) into a scene, or convert between formats.
+/// TrajNet++ ndjson, Vadere postvis.traj, and in pixels a CVAT video XML export or
+/// MOTChallenge text) into a scene, or convert between formats.
+///
+/// Pixel formats reach the ground through the camera's homography (`--homography
+/// H.txt`): each box's foot, the bottom centre, is mapped to metres. `--fps` is then the
+/// video's frame rate (the formats carry none). docs/own-video.md walks through it.
 ///
 /// The output kind follows OUT's extension: `.bin` writes a scene artifact (with its
 /// provenance and import report); `.csv`, `.ndjson`, `.sqlite` or `.db` write tracks in
@@ -34,7 +57,8 @@ pub struct Args {
     /// Input file (`-`: CSV, or --format ndjson, from stdin).
     pub input: PathBuf,
     /// Input format; guessed from the name when absent (.csv, .vsp, obsmat*, .bin,
-    /// .sqlite/.db, .ndjson, .traj).
+    /// .sqlite/.db, .ndjson, .traj, .xml, gt.txt/det.txt), else from the content (MOT
+    /// text, CVAT XML).
     #[arg(long, value_enum)]
     pub format: Option<FormatArg>,
     /// POIs to add, a CSV file with columns `id,x,y` (metres): for inputs that carry none
@@ -45,6 +69,19 @@ pub struct Args {
     /// inferred from the usual frame step: 2.5 annotations per second).
     #[arg(long, value_name = "FPS")]
     pub source_fps: Option<f64>,
+    /// Image-to-ground homography of the pixel formats: nine numbers, row-major, mapping
+    /// `[row, col, 1]` to metres as ETH's and UCY's H.txt do (see --pixel-order).
+    #[arg(long, value_name = "H.txt")]
+    pub homography: Option<PathBuf>,
+    /// Which pixel coordinate the homography takes first: `row-col` (ETH, UCY) or
+    /// `col-row` (OpenCV's x, y).
+    #[arg(long, value_enum, default_value = "row-col")]
+    pub pixel_order: PixelOrderArg,
+    /// A CVAT export's action map: lines `attribute NAME VALUE TAG` and `label NAME TAG`
+    /// (TAG `skip` drops a label's tracks). Without it, an attribute named `action`
+    /// gives the tag by its value.
+    #[arg(long, value_name = "FILE")]
+    pub actions: Option<PathBuf>,
     /// The output's format, whatever its name (default: from the name; CSV for `-`).
     #[arg(long, value_enum, value_name = "FORMAT")]
     pub out_format: Option<crate::flags::OutFormatArg>,
@@ -71,6 +108,8 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let mut read = vec![("INPUT", a.input.as_path())];
     read.extend(a.pois.as_deref().map(|p| ("--pois", p)));
+    read.extend(a.homography.as_deref().map(|p| ("--homography", p)));
+    read.extend(a.actions.as_deref().map(|p| ("--actions", p)));
     read.extend(a.groups.as_deref().map(|p| ("--groups", p)));
     let outs = inputs::scene_outputs(
         "--out",
@@ -84,6 +123,31 @@ pub fn run(a: Args) -> Result<()> {
         px_to_m: a.px_to_m,
         max_gap_frames: a.max_gap_frames,
         source_fps: a.source_fps,
+        homography: a
+            .homography
+            .as_deref()
+            .map(|h| {
+                crowdfit_pipeline::traj::read_homography(h, a.pixel_order.order()).map(|h| {
+                    let m = h.m;
+                    [
+                        m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1],
+                        m[2][2],
+                    ]
+                })
+            })
+            .transpose()?,
+        pixel_order: a.pixel_order.order(),
+        action_map: a
+            .actions
+            .as_deref()
+            .map(|m| {
+                let text = std::fs::read_to_string(m)
+                    .with_context(|| format!("reading {}", m.display()))?;
+                // Checked here, so that its errors name the file and line.
+                crowdfit_pipeline::traj::ActionMap::parse(m, &text)?;
+                anyhow::Ok(text)
+            })
+            .transpose()?,
     };
     if let Some(f) = a.source_fps
         && !(f > 0.0 && f.is_finite())
@@ -110,6 +174,19 @@ pub fn run(a: Args) -> Result<()> {
         s.fps
     );
     crate::say!("import report: {}", loaded.report);
+    for n in &loaded.notes {
+        crate::say!("{n}");
+    }
+    if loaded.format.pixels() {
+        let st = s.action_stats();
+        let per: Vec<String> = (1..st.actions.len())
+            .filter(|&k| st.instances[k] > 0)
+            .map(|k| format!("{} {}", st.actions.name(k as u16), st.instances[k]))
+            .collect();
+        if !per.is_empty() {
+            crate::say!("action instances: {}", per.join(", "));
+        }
+    }
     if a.out != std::path::Path::new("-") {
         crate::say!("wrote {}", a.out.display());
     }

@@ -28,11 +28,17 @@ pub enum Format {
     /// Vadere's `postvis.traj` (`.traj`)
     #[serde(rename = "vadere")]
     Vadere,
+    /// CVAT's "CVAT for video 1.1" XML export (`.xml`), in pixels
+    #[serde(rename = "cvat")]
+    Cvat,
+    /// MOTChallenge text (`gt.txt`, `det.txt`), in pixels
+    #[serde(rename = "mot")]
+    Mot,
 }
 
 impl Format {
     /// Every format crowdfit reads.
-    pub const ALL: [Format; 7] = [
+    pub const ALL: [Format; 9] = [
         Format::Csv,
         Format::Vsp,
         Format::Eth,
@@ -40,6 +46,8 @@ impl Format {
         Format::Jupedsim,
         Format::Trajnet,
         Format::Vadere,
+        Format::Cvat,
+        Format::Mot,
     ];
 
     /// The formats tagged tracks are written in.
@@ -55,6 +63,12 @@ impl Format {
             Self::Jupedsim => "JuPedSim's SQLite trajectory file (`.sqlite`, `.db`)",
             Self::Trajnet => "TrajNet++ ndjson (`.ndjson`)",
             Self::Vadere => "Vadere's postvis.traj (`.traj`)",
+            Self::Cvat => {
+                "CVAT's \"CVAT for video 1.1\" XML (`.xml`), in pixels: give --homography and --fps"
+            }
+            Self::Mot => {
+                "MOTChallenge text (`gt.txt`, `det.txt`), in pixels: give --homography and --fps"
+            }
         }
     }
 
@@ -65,6 +79,23 @@ impl Format {
             Self::Trajnet => "TrajNet++ ndjson with `action` and `target` on the track lines",
             Self::Jupedsim => "JuPedSim SQLite with the `crowdfit_*` tables (a file, not `-`)",
             _ => "not written",
+        }
+    }
+
+    /// Whether its coordinates are image pixels (a homography takes them to the ground).
+    pub fn pixels(self) -> bool {
+        matches!(self, Self::Cvat | Self::Mot)
+    }
+
+    /// The format `text` (the start of a file) shows by its content, for the formats a
+    /// name does not tell apart (`.txt`): MOTChallenge or CVAT XML.
+    pub fn sniff(text: &str) -> Option<Self> {
+        if crowdfit_traj::looks_like_cvat(text) {
+            Some(Self::Cvat)
+        } else if crowdfit_traj::looks_like_mot(text) {
+            Some(Self::Mot)
+        } else {
+            None
         }
     }
 
@@ -81,7 +112,9 @@ impl Format {
             Some("sqlite" | "sqlite3" | "db") => Some(Self::Jupedsim),
             Some("ndjson") => Some(Self::Trajnet),
             Some("traj") => Some(Self::Vadere),
+            Some("xml") => Some(Self::Cvat),
             _ if name.starts_with("obsmat") => Some(Self::Eth),
+            _ if name == "gt.txt" || name == "det.txt" => Some(Self::Mot),
             _ => None,
         }
     }
@@ -96,6 +129,8 @@ impl Format {
             Self::Jupedsim => "JuPedSim SQLite trajectory file",
             Self::Trajnet => "TrajNet++ ndjson",
             Self::Vadere => "Vadere postvis.traj",
+            Self::Cvat => "CVAT video XML export",
+            Self::Mot => "MOTChallenge text",
         }
     }
 
@@ -109,6 +144,8 @@ impl Format {
             Self::Jupedsim => "sqlite",
             Self::Trajnet => "ndjson",
             Self::Vadere => "vadere",
+            Self::Cvat => "cvat",
+            Self::Mot => "mot",
         }
     }
 }

@@ -20,6 +20,80 @@ pub struct LoadedScene {
     /// Digest of the input file (of its payload for artifacts).
     pub digest: Digest,
     pub format: Format,
+    /// What else the import has to say, a line each (the pixel formats' dropped boxes,
+    /// a speed that suggests a wrong homography).
+    pub notes: Vec<String>,
+}
+
+/// The walking speeds a homography that is right gives (median over people, m/s).
+pub const PLAUSIBLE_SPEED_MPS: (f64, f64) = (0.3, 2.5);
+
+/// Reads a pixel format (CVAT, MOTChallenge) onto the ground through `p.homography`;
+/// returns the scene, its report and the notes (dropped boxes, an implausible speed).
+fn read_pixels(
+    path: &Path,
+    text: &str,
+    format: Format,
+    p: &ImportParams,
+) -> Result<(Scene, ImportReport, Vec<String>)> {
+    let values = p.homography.ok_or_else(|| {
+        Error::input(
+            path,
+            format!(
+                "a {} is in image pixels: give the camera's image-to-ground homography \
+                 to put it on the ground (`crowdfit import FILE --homography H.txt --fps \
+                 FPS --out tracks.csv`, docs/own-video.md)",
+                format.description()
+            ),
+        )
+    })?;
+    let h =
+        crowdfit_traj::Homography::new(values, p.pixel_order).map_err(|m| Error::input(path, m))?;
+    let o = crowdfit_traj::PixelOptions {
+        source_fps: p.source_fps.unwrap_or(p.fps),
+        fps: p.fps,
+        max_gap_s: p.max_gap_frames as f64 / p.fps,
+    };
+    let (scene, report, dropped) = if format == Format::Cvat {
+        let map = p
+            .action_map
+            .as_deref()
+            .map(|t| crowdfit_traj::ActionMap::parse(Path::new("<action map>"), t))
+            .transpose()?;
+        crowdfit_traj::read_cvat_str(path, text, map.as_ref(), &h, o)?
+    } else {
+        crowdfit_traj::read_mot_str(path, text, &h, o)?
+    };
+    let mut notes = vec![dropped.to_string()];
+    if let Some(v) = median_speed(&scene)
+        && !(PLAUSIBLE_SPEED_MPS.0..=PLAUSIBLE_SPEED_MPS.1).contains(&v)
+    {
+        notes.push(format!(
+            "warning: people walk at a median {v:.2} m/s on the ground, outside the {}–{} m/s \
+             people walk at: is the homography (and its pixel order) right, and --fps the \
+             video's?",
+            PLAUSIBLE_SPEED_MPS.0, PLAUSIBLE_SPEED_MPS.1
+        ));
+    }
+    Ok((scene, report, notes))
+}
+
+/// The median over people of each one's mean speed, m/s (`None` without a moving track).
+fn median_speed(scene: &Scene) -> Option<f64> {
+    let mut v: Vec<f64> = scene
+        .people
+        .iter()
+        .filter(|t| t.positions.len() > 1)
+        .map(|t| {
+            let d: f64 = t.positions.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+            d * scene.fps / (t.positions.len() - 1) as f64
+        })
+        .collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
 }
 
 /// The CSV reader's options under `p` (files and stdin alike).
@@ -39,14 +113,36 @@ fn trajnet_options(p: &ImportParams) -> crowdfit_traj::TrajnetOptions {
     }
 }
 
-/// The format of `path`: the one given, else the one its name suggests.
+/// The format of `path`: the one given, else the one its name suggests, else (for a
+/// `.txt` or a name that says nothing) the one its first bytes show (MOTChallenge, CVAT).
 pub fn resolve_format(path: &Path, p: &ImportParams) -> Result<Format> {
-    p.format.or_else(|| Format::guess(path)).ok_or_else(|| {
+    if let Some(f) = p.format.or_else(|| Format::guess(path)) {
+        return Ok(f);
+    }
+    let head = sniff_head(path);
+    head.as_deref().and_then(Format::sniff).ok_or_else(|| {
         Error::input(
             path,
-            "cannot tell the format from the name; pass --format csv|vsp|eth|scene|sqlite|ndjson|vadere",
+            "cannot tell the format from the name or the content; pass --format \
+             csv|vsp|eth|scene|sqlite|ndjson|vadere|cvat|mot",
         )
     })
+}
+
+/// The first 4 KiB of a regular file, as text (`None` for a stream, which can be read
+/// once, or a file that cannot be read).
+fn sniff_head(path: &Path) -> Option<String> {
+    use std::io::Read;
+    if !std::fs::metadata(path).ok()?.is_file() {
+        return None;
+    }
+    let mut buf = Vec::new();
+    std::fs::File::open(path)
+        .ok()?
+        .take(4096)
+        .read_to_end(&mut buf)
+        .ok()?;
+    Some(String::from_utf8_lossy(&buf).into_owned())
 }
 
 /// The `target` column of a CSV file, aligned with `scene` (read from that file); `None`
@@ -72,6 +168,7 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
         let file = std::fs::File::open(path).map_err(|e| Error::io("reading", path, e))?;
         return load_stream(path, file, format, p, groups);
     }
+    let mut notes = Vec::new();
     let (mut scene, mut report, digest) = match format {
         Format::Scene => {
             let a: Artifact<SceneBody> = crowdfit_artifact::read(path)?;
@@ -105,6 +202,15 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
                     },
                 )?,
                 Format::Trajnet => crowdfit_traj::read_trajnet(path, trajnet_options(p))?,
+                Format::Cvat | Format::Mot => {
+                    let text = crowdfit_traj::read_text(
+                        path,
+                        std::fs::File::open(path).map_err(|e| Error::io("reading", path, e))?,
+                    )?;
+                    let (s, r, n) = read_pixels(path, &text, format, p)?;
+                    notes = n;
+                    (s, r)
+                }
                 // (Scene artifacts were read above.)
                 Format::Vadere | Format::Scene => crowdfit_traj::read_vadere(
                     path,
@@ -129,6 +235,7 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
         report,
         digest,
         format,
+        notes,
     })
 }
 
@@ -161,7 +268,13 @@ fn load_stream(
     }
     // Under the line limit: a 1 GB id on stdin is an error, not a 1 GB buffer.
     let text = crowdfit_traj::read_text(name, input)?;
+    let mut notes = Vec::new();
     let (mut scene, mut report) = match format {
+        Format::Cvat | Format::Mot => {
+            let (s, r, n) = read_pixels(name, &text, format, p)?;
+            notes = n;
+            (s, r)
+        }
         Format::Csv => crowdfit_traj::read_csv_str(name, &text, csv_options(p))?,
         Format::Vsp => read_vsp_str(
             name,
@@ -201,6 +314,7 @@ fn load_stream(
         scene,
         report,
         format,
+        notes,
     })
 }
 

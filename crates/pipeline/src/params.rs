@@ -77,8 +77,16 @@ pub struct ImportParams {
     /// split the track.
     pub max_gap_frames: i64,
     /// The video frame rate of an obsmat or TrajNet++ file's frame numbers; inferred from
-    /// the usual frame step when `None`.
+    /// the usual frame step when `None`. For the pixel formats (CVAT, MOTChallenge), the
+    /// video's rate (default: `fps`).
     pub source_fps: Option<f64>,
+    /// The pixel formats' image-to-ground homography, nine numbers row-major (the
+    /// numbers, not the file's name, so that freshness follows the file's content).
+    pub homography: Option<[f64; 9]>,
+    /// Which pixel coordinate the homography takes first.
+    pub pixel_order: crowdfit_traj::PixelOrder,
+    /// A CVAT export's action map (`crowdfit_traj::ActionMap`), as the file's text.
+    pub action_map: Option<String>,
 }
 
 impl Default for ImportParams {
@@ -89,6 +97,9 @@ impl Default for ImportParams {
             px_to_m: PxToM::TRAJNET,
             max_gap_frames: 25,
             source_fps: None,
+            homography: None,
+            pixel_order: crowdfit_traj::PixelOrder::RowCol,
+            action_map: None,
         }
     }
 }

@@ -21,6 +21,8 @@ mod scene;
 #[cfg(feature = "io")]
 mod csv_io;
 #[cfg(feature = "io")]
+mod cvat;
+#[cfg(feature = "io")]
 mod eth;
 #[cfg(feature = "io")]
 mod groups;
@@ -28,6 +30,10 @@ mod groups;
 mod jupedsim;
 #[cfg(feature = "io")]
 mod limits;
+#[cfg(feature = "io")]
+mod mot;
+#[cfg(feature = "io")]
+mod pixels;
 #[cfg(feature = "io")]
 mod points;
 #[cfg(feature = "io")]
@@ -51,6 +57,8 @@ pub use csv_io::{
     CsvOptions, read_csv, read_csv_str, read_targets_str, write_csv, write_csv_string,
 };
 #[cfg(feature = "io")]
+pub use cvat::{ActionMap, looks_like_cvat, read_cvat_str};
+#[cfg(feature = "io")]
 pub use eth::{EthOptions, read_eth, read_eth_str};
 #[cfg(feature = "io")]
 pub use groups::{attach_groups, read_groups};
@@ -58,6 +66,10 @@ pub use groups::{attach_groups, read_groups};
 pub use jupedsim::{JupedsimOptions, read_jupedsim, write_jupedsim};
 #[cfg(feature = "io")]
 pub use limits::{LineLimit, MAX_ID_BYTES, MAX_LINE_BYTES, check_id, check_lines, read_text};
+#[cfg(feature = "io")]
+pub use mot::{looks_like_mot, read_mot_str};
+#[cfg(feature = "io")]
+pub use pixels::{Dropped, Homography, PixelBox, PixelOptions, PixelOrder, read_homography};
 #[cfg(feature = "io")]
 pub use trajnet::{TrajnetOptions, read_trajnet, read_trajnet_str, write_trajnet_string};
 #[cfg(feature = "io")]

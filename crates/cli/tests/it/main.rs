@@ -8,6 +8,7 @@ mod golden;
 mod hostile;
 mod import_inspect;
 mod pipeline;
+mod pixels;
 mod python;
 mod simulate;
 mod stages;

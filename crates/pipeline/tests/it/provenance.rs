@@ -102,11 +102,24 @@ fn every_parameter_of_every_stage_is_in_its_provenance() {
                 source_fps: Some(15.0),
                 ..import.clone()
             },
+            ImportParams {
+                homography: Some([0.02, 0.0, 0.0, 0.0, 0.02, 0.0, 0.0, 0.0, 1.0]),
+                ..import.clone()
+            },
+            ImportParams {
+                pixel_order: crowdfit_pipeline::traj::PixelOrder::ColRow,
+                ..import.clone()
+            },
+            ImportParams {
+                action_map: Some("label car skip\n".to_owned()),
+                ..import.clone()
+            },
         ],
     );
     assert_eq!(
-        n, 8,
-        "format, fps, four px_to_m numbers, max_gap_frames, source_fps"
+        n, 11,
+        "format, fps, four px_to_m numbers, max_gap_frames, source_fps, homography, \
+         pixel_order, action_map"
     );
 
     let extract = ExtractOptions::default();

@@ -1,0 +1,417 @@
+//! From an annotation tool's export to tracks in metres (docs/own-video.md): CVAT video
+//! XML and MOTChallenge text through a homography, and the errors that change nothing.
+
+use std::path::PathBuf;
+
+use crate::{crowdfit, run_ok, scratch, stderr};
+
+fn fixture(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/pixels")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+/// The real data in `../shared/data`, or `None` with the reason printed.
+fn data_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("CROWDFIT_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
+    if dir.join("README.md").exists() {
+        Some(dir)
+    } else {
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
+            "skipped: real data not found at {} (set CROWDFIT_DATA)",
+            dir.display()
+        );
+        None
+    }
+}
+
+/// (frame, id, x, y, action) of a CSV's person rows.
+fn rows(csv: &str) -> Vec<(i64, String, f64, f64, String)> {
+    std::fs::read_to_string(csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[2] == "person")
+        .map(|f| {
+            (
+                f[0].parse().unwrap(),
+                f[1].to_owned(),
+                f[3].parse().unwrap(),
+                f[4].parse().unwrap(),
+                f[5].to_owned(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn a_cvat_export_and_mot_text_reach_the_ground_through_the_homography() {
+    let d = scratch("pixels-import");
+    let csv = d.join("cvat.csv").display().to_string();
+    let err = run_ok(&[
+        "import",
+        &fixture("concourse.xml"),
+        "--homography",
+        &fixture("H.txt"),
+        "--fps",
+        "25",
+        "--actions",
+        &fixture("actions.txt"),
+        "--out",
+        &csv,
+    ]);
+    assert!(err.contains("3 people"), "the car is skipped: {err}");
+    assert!(
+        err.contains("action instances: look_left 1, phone 1, talk_left 1"),
+        "{err}"
+    );
+    let cvat = rows(&csv);
+    // H: x = 0.02·col, y = 15 − 0.03·row; person 0's foot starts at (col 100, row 400).
+    let first = cvat.iter().find(|r| r.0 == 0 && r.1 == "p0").unwrap();
+    assert!(
+        (first.2 - 2.0).abs() < 1e-9 && (first.3 - 3.0).abs() < 1e-9,
+        "{first:?}"
+    );
+    // Between keyframes 0 and 25 the box moves linearly: frame 10 is 40% of the way.
+    let mid = cvat.iter().find(|r| r.0 == 10 && r.1 == "p0").unwrap();
+    assert!((mid.2 - (2.0 + 0.4 * 1.5)).abs() < 1e-9, "{mid:?}");
+    // Person 0 phones from keyframe 50 to keyframe 99; person 2 leaves at frame 60.
+    assert!(
+        cvat.iter()
+            .filter(|r| r.1 == "p0")
+            .all(|r| (r.4 == "phone") == (50..99).contains(&r.0))
+    );
+    assert_eq!(
+        cvat.iter().filter(|r| r.1 == "p2").map(|r| r.0).max(),
+        Some(59)
+    );
+    // The same people as MOTChallenge ground truth (frames from 1, the car class 3).
+    let mot = d.join("mot.csv").display().to_string();
+    let err = run_ok(&[
+        "import",
+        &fixture("gt.txt"),
+        "--homography",
+        &fixture("H.txt"),
+        "--fps",
+        "25",
+        "--out",
+        &mot,
+    ]);
+    assert!(
+        err.contains("MOTChallenge") && err.contains("100 not a person"),
+        "{err}"
+    );
+    let mot = rows(&mot);
+    for (f, id, x, y, _) in &cvat {
+        let n: usize = id[1..].parse().unwrap();
+        let m = mot
+            .iter()
+            .find(|r| r.0 == f + 1 && r.1 == format!("p{}", n + 1))
+            .unwrap_or_else(|| panic!("frame {f} of {id} in the MOT import"));
+        // gt.txt rounds boxes to 0.01 px: 10⁻⁴ m under this homography.
+        assert!(
+            (m.2 - x).abs() < 1e-3 && (m.3 - y).abs() < 1e-3,
+            "{m:?} against {x}, {y}"
+        );
+    }
+}
+
+#[test]
+fn bad_pixel_input_is_an_error_that_writes_nothing() {
+    let d = scratch("pixels-errors");
+    let out = d.join("out.csv");
+    let write = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let singular = write("singular.txt", "1 2 3\n2 4 6\n0 0 1\n");
+    let flipped = write(
+        "flipped.xml",
+        "<annotations><version>1.1</version>\n<track id=\"4\" label=\"person\">\n\
+         <box frame=\"0\" keyframe=\"1\" outside=\"0\" xtl=\"50\" ytl=\"10\" xbr=\"40\" ybr=\"90\"></box>\n\
+         </track></annotations>\n",
+    );
+    let partial_map = write("map.txt", "attribute action none none\n");
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec![fixture("concourse.xml")],
+            "give the camera's image-to-ground homography",
+        ),
+        (
+            vec![
+                fixture("concourse.xml"),
+                "--homography".into(),
+                singular.clone(),
+            ],
+            "not invertible",
+        ),
+        (
+            vec![flipped, "--homography".into(), fixture("H.txt")],
+            "flipped.xml:3",
+        ),
+        (
+            vec![
+                fixture("concourse.xml"),
+                "--homography".into(),
+                fixture("H.txt"),
+                "--actions".into(),
+                partial_map,
+            ],
+            "which the action map does not list",
+        ),
+        (
+            vec![
+                fixture("gt.txt"),
+                "--homography".into(),
+                fixture("concourse.xml"),
+            ],
+            "H.txt",
+        ),
+    ];
+    for (args, want) in cases {
+        let mut all = vec!["import".to_owned()];
+        all.extend(args);
+        all.extend(["--fps", "25", "--out"].map(str::to_owned));
+        all.push(out.display().to_string());
+        let refs: Vec<&str> = all.iter().map(String::as_str).collect();
+        let o = crowdfit(&refs);
+        assert!(!o.status.success(), "{refs:?} succeeded");
+        let e = stderr(&o);
+        assert!(
+            e.contains(want) || (want == "H.txt" && e.contains("number 1 of the homography")),
+            "{refs:?}: {e}"
+        );
+        assert!(!e.contains("panicked"), "{e}");
+        assert!(!out.exists(), "{refs:?} wrote {}", out.display());
+    }
+}
+
+/// The metric error of the pixel path against metres published beside the pixels:
+/// students03's pixel obsmat (Pellegrini's st3 frame) through its `H_iw.txt`, against
+/// OpenTraj's `students03/obsmat.txt` (docs/formats.md, "Pixels").
+#[test]
+fn students03_pixels_land_where_the_published_metres_are() {
+    let Some(data) = data_dir() else { return };
+    let d = scratch("pixels-st3");
+    let px = std::fs::read_to_string(data.join("ucy/st3_dataset/obsmat_px.txt")).unwrap();
+    // Each sample as a box of no size with its foot at (u, v).
+    let mut mot = String::new();
+    for l in px.lines() {
+        let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+        mot.push_str(&format!("{},{},{},{},0,0,1\n", f[0], f[1], f[2], f[4]));
+    }
+    let mot_path = d.join("st3.mot.txt");
+    std::fs::write(&mot_path, mot).unwrap();
+    let csv = d.join("st3.csv").display().to_string();
+    run_ok(&[
+        "import",
+        &mot_path.display().to_string(),
+        "--format",
+        "mot",
+        "--homography",
+        &data.join("ucy/st3_dataset/H_iw.txt").display().to_string(),
+        "--pixel-order",
+        "col-row",
+        "--fps",
+        "25",
+        "--max-gap-frames",
+        "10",
+        "--out",
+        &csv,
+    ]);
+    let got = rows(&csv);
+    let metres = std::fs::read_to_string(data.join("ucy/opentraj/students03/obsmat.txt")).unwrap();
+    let mut errors = Vec::new();
+    let index: std::collections::HashMap<(i64, String), (f64, f64)> = got
+        .iter()
+        .map(|r| ((r.0, r.1.clone()), (r.2, r.3)))
+        .collect();
+    for l in metres.lines() {
+        let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+        if let Some(&(x, y)) = index.get(&(f[0] as i64, format!("p{}", f[1] as i64))) {
+            errors.push(((x - f[2]).powi(2) + (y - f[4]).powi(2)).sqrt());
+        }
+    }
+    errors.sort_by(f64::total_cmp);
+    let (median, max) = (errors[errors.len() / 2], errors[errors.len() - 1]);
+    println!(
+        "students03: {} samples compared, error median {median:.2e} m, max {max:.2e} m",
+        errors.len()
+    );
+    assert!(errors.len() > 20_000, "{}", errors.len());
+    assert!(max < 1e-3, "max error {max} m");
+}
+
+/// A real CVAT export (JAAD's, CVAT for video 1.1): every track is read, with its
+/// `action` attribute as tags (JAAD's values are `standing` and `walking`).
+#[test]
+fn a_real_cvat_export_from_jaad_is_read() {
+    let Some(data) = data_dir() else { return };
+    let d = scratch("pixels-jaad");
+    let h = d.join("H.txt");
+    // A dashcam has no ground plane: any invertible map tests the reading.
+    std::fs::write(&h, "0.01 0 0\n0 0.01 0\n0 0 1\n").unwrap();
+    let csv = d.join("jaad.csv").display().to_string();
+    let err = run_ok(&[
+        "import",
+        &data
+            .join("jaad/annotations/video_0053.xml")
+            .display()
+            .to_string(),
+        "--homography",
+        &h.display().to_string(),
+        "--fps",
+        "30",
+        "--out",
+        &csv,
+    ]);
+    assert!(err.contains("CVAT video XML export"), "{err}");
+    assert!(err.contains("walking") || err.contains("standing"), "{err}");
+    assert!(!rows(&csv).is_empty());
+}
+
+/// The store-front scene as a CVAT annotator would export it: each person a track of
+/// keyframes every 5 frames, boxes 1.7 m tall in the fixture's camera (x = 0.02·col,
+/// y = 15 − 0.03·row, so col = 50·x and row = (15 − y)/0.03), the action as the `action`
+/// attribute, and `outside` when the person leaves.
+fn cvat_of(csv: &str) -> String {
+    let mut by: std::collections::BTreeMap<String, Vec<(i64, f64, f64, String)>> =
+        Default::default();
+    for (f, id, x, y, a) in rows(csv) {
+        by.entry(id).or_default().push((f, x, y, a));
+    }
+    let mut s = String::from(
+        "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<annotations>\n  <version>1.1</version>\n",
+    );
+    for (k, (_, pts)) in by.iter().enumerate() {
+        s.push_str(&format!(
+            "  <track id=\"{k}\" label=\"person\" source=\"manual\">\n"
+        ));
+        let last = pts.len() - 1;
+        for (i, (f, x, y, a)) in pts.iter().enumerate() {
+            let changes = i > 0 && pts[i - 1].3 != *a;
+            if !(i % 5 == 0 || i == last || changes) {
+                continue;
+            }
+            let (col, row) = (50.0 * x, (15.0 - y) / 0.03);
+            let a = if a.is_empty() { "none" } else { a };
+            s.push_str(&format!(
+                "    <box frame=\"{f}\" keyframe=\"1\" outside=\"0\" occluded=\"0\" xtl=\"{:.3}\" \
+                 ytl=\"{:.3}\" xbr=\"{:.3}\" ybr=\"{row:.3}\" z_order=\"0\">\n      \
+                 <attribute name=\"action\">{a}</attribute>\n    </box>\n",
+                col - 10.0,
+                row - 57.0,
+                col + 10.0,
+            ));
+        }
+        let (f, x, y, _) = &pts[last];
+        s.push_str(&format!(
+            "    <box frame=\"{}\" keyframe=\"1\" outside=\"1\" occluded=\"0\" xtl=\"{:.3}\" \
+             ytl=\"0\" xbr=\"{:.3}\" ybr=\"{:.3}\" z_order=\"0\"></box>\n  </track>\n",
+            f + 1,
+            50.0 * x - 10.0,
+            50.0 * x + 10.0,
+            (15.0 - y) / 0.03
+        ));
+    }
+    s.push_str("</annotations>\n");
+    s
+}
+
+/// docs/own-video.md's walk-through, command for command, on a CVAT export made from the
+/// built-in store-front scene: import with the homography, preprocess, fit a simulated
+/// crowd, play it in the viewer.
+#[test]
+fn the_own_video_walk_through_runs_from_a_cvat_export_to_the_viewer() {
+    let d = scratch("pixels-walk-through");
+    let s = |p: &str| d.join(p).display().to_string();
+    run_ok(&[
+        "simulate",
+        "storefront",
+        "--seconds",
+        "120",
+        "--seed",
+        "5",
+        "--out",
+        &s("truth.csv"),
+    ]);
+    std::fs::write(d.join("annotations.xml"), cvat_of(&s("truth.csv"))).unwrap();
+    std::fs::copy(fixture("H.txt"), d.join("H.txt")).unwrap();
+    let import = run_ok(&[
+        "import",
+        &s("annotations.xml"),
+        "--homography",
+        &s("H.txt"),
+        "--fps",
+        "25",
+        "--out",
+        &s("tracks.csv"),
+    ]);
+    assert!(!import.contains("warning"), "{import}");
+    // Keyframes every 5 frames bring the people back within centimetres.
+    let truth = rows(&s("truth.csv"));
+    let back: std::collections::HashMap<(i64, String), (f64, f64, String)> = rows(&s("tracks.csv"))
+        .into_iter()
+        .map(|r| ((r.0, r.1), (r.2, r.3, r.4)))
+        .collect();
+    let ids: std::collections::BTreeSet<&String> = truth.iter().map(|r| &r.1).collect();
+    let name: std::collections::HashMap<&String, String> = ids
+        .iter()
+        .enumerate()
+        .map(|(k, id)| (*id, format!("p{k}")))
+        .collect();
+    let (mut worst, mut same_action) = (0.0f64, 0usize);
+    for (f, id, x, y, a) in &truth {
+        let (bx, by, ba) = &back[&(*f, name[id].clone())];
+        worst = worst.max((bx - x).hypot(by - y));
+        same_action += usize::from(ba == a);
+    }
+    assert!(worst < 0.1, "{worst} m");
+    assert!(
+        same_action as f64 > 0.99 * truth.len() as f64,
+        "{same_action} of {}",
+        truth.len()
+    );
+    run_ok(&["preprocess", &s("tracks.csv"), "--out", &s("graph")]);
+    run_ok(&[
+        "simulate",
+        "orca",
+        "--seconds",
+        "60",
+        "--out",
+        &s("crowd.csv"),
+    ]);
+    let g = s("graph/graph.bin");
+    run_ok(&[
+        "fit",
+        "--graph",
+        &g,
+        "--input",
+        &s("crowd.csv"),
+        "--out",
+        &s("fitted.csv"),
+    ]);
+    assert!(
+        rows(&s("fitted.csv"))
+            .iter()
+            .any(|r| !r.4.is_empty() && r.4 != "none")
+    );
+    run_ok(&[
+        "render",
+        "viewer",
+        &s("fitted.csv"),
+        "--graph",
+        &g,
+        "--out",
+        &s("viewer.html"),
+    ]);
+    assert!(std::fs::metadata(d.join("viewer.html")).unwrap().len() > 10_000);
+}
