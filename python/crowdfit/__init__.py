@@ -149,14 +149,33 @@ def _from_text(text: str) -> pd.DataFrame:
     return df
 
 
-def read(path: PathLike, format: Optional[str] = None, fps: float = 25.0) -> pd.DataFrame:
+def read(
+    path: PathLike,
+    format: Optional[str] = None,
+    fps: float = 25.0,
+    homography: Optional[PathLike] = None,
+    pixel_order: str = "row-col",
+    actions: Optional[PathLike] = None,
+) -> pd.DataFrame:
     """Reads any file crowdfit reads as a DataFrame.
 
-    ``format`` is one of csv, vsp, eth, scene, sqlite (JuPedSim), ndjson (TrajNet++) or
-    vadere; guessed from the name when None. ``fps`` is the frame rate of a CSV file, or
-    the rate vsp and obsmat files are resampled to.
+    ``format`` is one of csv, vsp, eth, scene, sqlite (JuPedSim), ndjson (TrajNet++),
+    vadere, cvat (CVAT video XML) or mot (MOTChallenge); guessed from the name or content
+    when None. ``fps`` is the frame rate of a CSV file, the rate vsp and obsmat files are
+    resampled to, or the video's rate for the pixel formats. Those need ``homography``,
+    the image-to-ground homography file (``H.txt``, ETH/UCY convention; ``pixel_order``
+    "col-row" for OpenCV's), and take an optional CVAT action map ``actions``
+    (docs/own-video.md).
     """
-    return _from_text(_crowdfit.read_text(os.fspath(path), format, fps))
+    text = _crowdfit.read_text(
+        os.fspath(path),
+        format,
+        fps,
+        None if homography is None else os.fspath(homography),
+        pixel_order,
+        None if actions is None else os.fspath(actions),
+    )
+    return _from_text(text)
 
 
 def storefront(seconds: float = 60.0, seed: int = 1) -> pd.DataFrame:

@@ -17,7 +17,9 @@ use crowdfit_pipeline::runtime::{
     ActionId, AgentInput, Detail, EventKind, Fitter as RtFitter, FitterParams, Graph as RtGraph,
     KernelQuery, Method, PoiInput, TargetId, Walking,
 };
-use crowdfit_pipeline::traj::{CsvOptions, Scene, read_csv_str, read_targets_str};
+use crowdfit_pipeline::traj::{
+    ActionMap, CsvOptions, PixelOrder, Scene, read_csv_str, read_homography, read_targets_str,
+};
 use crowdfit_pipeline::{Quiet, stages, tune};
 use glam::DVec2;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
@@ -60,24 +62,66 @@ fn exists(path: &Path) -> PyResult<()> {
     }
 }
 
+/// A format by the name the command line gives it (`Format::name`), or one of the
+/// names of what it holds (`obsmat`, `jupedsim`, `trajnet`).
 fn format_of(name: Option<&str>) -> PyResult<Option<Format>> {
     let Some(n) = name else {
         return Ok(None);
     };
-    Ok(Some(match n.to_ascii_lowercase().as_str() {
-        "csv" => Format::Csv,
-        "vsp" => Format::Vsp,
-        "eth" | "obsmat" => Format::Eth,
-        "scene" => Format::Scene,
-        "sqlite" | "jupedsim" => Format::Jupedsim,
-        "ndjson" | "trajnet" => Format::Trajnet,
-        "vadere" => Format::Vadere,
+    let n = n.to_ascii_lowercase();
+    let alias = match n.as_str() {
+        "obsmat" => "eth",
+        "jupedsim" => "sqlite",
+        "trajnet" => "ndjson",
+        other => other,
+    };
+    Format::ALL
+        .into_iter()
+        .find(|f| f.name() == alias)
+        .map(Some)
+        .ok_or_else(|| {
+            let names: Vec<&str> = Format::ALL.iter().map(|f| f.name()).collect();
+            CrowdfitError::new_err(format!(
+                "unknown format `{n}`; expected {}",
+                names.join(", ")
+            ))
+        })
+}
+
+/// The import parameters of the pixel formats: the homography file's nine numbers, the
+/// pixel order (`row-col` or `col-row`) and the action map file's text.
+fn pixel_params(
+    homography: Option<&Path>,
+    pixel_order: &str,
+    actions: Option<&Path>,
+) -> PyResult<(Option<[f64; 9]>, PixelOrder, Option<String>)> {
+    let order = match pixel_order {
+        "row-col" => PixelOrder::RowCol,
+        "col-row" => PixelOrder::ColRow,
         other => {
             return Err(CrowdfitError::new_err(format!(
-                "unknown format `{other}`; expected csv, vsp, eth, scene, sqlite, ndjson or vadere"
+                "unknown pixel order `{other}`; expected row-col (ETH, UCY) or col-row (OpenCV)"
             )));
         }
-    }))
+    };
+    let h = homography
+        .map(|h| {
+            exists(h)?;
+            let m = read_homography(h, order).map_err(err)?.m;
+            Ok::<_, PyErr>([
+                m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2],
+            ])
+        })
+        .transpose()?;
+    let map = actions
+        .map(|a| {
+            exists(a)?;
+            let text = std::fs::read_to_string(a).map_err(err)?;
+            ActionMap::parse(a, &text).map_err(err)?;
+            Ok::<_, PyErr>(text)
+        })
+        .transpose()?;
+    Ok((h, order, map))
 }
 
 fn positive_fps(fps: f64) -> PyResult<f64> {
@@ -108,15 +152,30 @@ fn text_of(scene: &Scene, targets: Option<&[Vec<Option<String>>]>) -> PyResult<S
     crowdfit_pipeline::traj::write_csv_string(scene, targets).map_err(err)
 }
 
-/// read_text(path, format=None, fps=25.0) -> str: any file crowdfit reads, as annotated
-/// CSV text (with its `target` column when the file has one).
+/// read_text(path, format=None, fps=25.0, homography=None, pixel_order="row-col",
+/// actions=None) -> str: any file crowdfit reads, as annotated CSV text (with its
+/// `target` column when the file has one). The pixel formats (CVAT, MOTChallenge) need
+/// `homography`; `fps` is then the video's rate.
 #[pyfunction]
-#[pyo3(signature = (path, format=None, fps=25.0))]
-fn read_text(py: Python<'_>, path: PathBuf, format: Option<&str>, fps: f64) -> PyResult<String> {
+#[pyo3(signature = (path, format=None, fps=25.0, homography=None, pixel_order="row-col", actions=None))]
+fn read_text(
+    py: Python<'_>,
+    path: PathBuf,
+    format: Option<&str>,
+    fps: f64,
+    homography: Option<PathBuf>,
+    pixel_order: &str,
+    actions: Option<PathBuf>,
+) -> PyResult<String> {
     exists(&path)?;
+    let (homography, pixel_order, action_map) =
+        pixel_params(homography.as_deref(), pixel_order, actions.as_deref())?;
     let p = ImportParams {
         format: format_of(format)?,
         fps: positive_fps(fps)?,
+        homography,
+        pixel_order,
+        action_map,
         ..ImportParams::default()
     };
     py.detach(|| {

@@ -487,3 +487,32 @@ def test_the_fifteen_lines_of_the_docs_run(tmp_path, monkeypatch, capsys):
     out = capsys.readouterr().out.splitlines()
     assert 0.0 <= float(out[0]) < 1.0, out[:3]
     assert any(" started " in line for line in out[1:]), out[:5]
+
+
+def test_a_cvat_export_reads_onto_the_ground_through_the_homography():
+    fixtures = os.path.join(os.path.dirname(__file__), "..", "..", "fixtures", "pixels")
+    df = crowdfit.read(
+        os.path.join(fixtures, "concourse.xml"),
+        fps=25.0,
+        homography=os.path.join(fixtures, "H.txt"),
+        actions=os.path.join(fixtures, "actions.txt"),
+    )
+    people = df[df.kind == "person"]
+    assert people.id.nunique() == 3, "the car is skipped"
+    first = people[(people.frame == 0) & (people.id == "p0")].iloc[0]
+    assert abs(first.x - 2.0) < 1e-9 and abs(first.y - 3.0) < 1e-9
+    assert set(people.action) >= {"phone", "talk_left", "look_left"}
+    mot = crowdfit.read(
+        os.path.join(fixtures, "gt.txt"), fps=25.0, homography=os.path.join(fixtures, "H.txt")
+    )
+    assert mot[mot.kind == "person"].id.nunique() == 3
+    with pytest.raises(crowdfit.CrowdfitError, match="homography"):
+        crowdfit.read(os.path.join(fixtures, "gt.txt"), fps=25.0)
+    with pytest.raises(crowdfit.CrowdfitError, match="unknown pixel order"):
+        crowdfit.read(
+            os.path.join(fixtures, "gt.txt"),
+            homography=os.path.join(fixtures, "H.txt"),
+            pixel_order="xy",
+        )
+    with pytest.raises(crowdfit.CrowdfitError, match="unknown format `xls`; expected csv"):
+        crowdfit.read(os.path.join(fixtures, "gt.txt"), format="xls")

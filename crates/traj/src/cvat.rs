@@ -318,23 +318,14 @@ fn interpolate(read: &[Read]) -> Vec<FrameBox> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::PixelOrder;
 
     /// Metres = (0.01·row, 0.01·col): a box's foot at (col, row) lands at (row, col)/100.
     fn h() -> Homography {
-        Homography::new(
-            [0.01, 0.0, 0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 1.0],
-            PixelOrder::RowCol,
-        )
-        .unwrap()
+        crate::pixels::test_camera(10.0).0
     }
 
     fn o() -> PixelOptions {
-        PixelOptions {
-            source_fps: 10.0,
-            fps: 10.0,
-            max_gap_s: 0.5,
-        }
+        crate::pixels::test_camera(10.0).1
     }
 
     fn bx(frame: i64, x: f64, outside: bool, key: bool, action: &str) -> String {

@@ -132,22 +132,13 @@ pub fn read_mot_str(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::PixelOrder;
 
     fn h() -> Homography {
-        Homography::new(
-            [0.01, 0.0, 0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 1.0],
-            PixelOrder::RowCol,
-        )
-        .unwrap()
+        crate::pixels::test_camera(25.0).0
     }
 
     fn o() -> PixelOptions {
-        PixelOptions {
-            source_fps: 25.0,
-            fps: 25.0,
-            max_gap_s: 1.0,
-        }
+        crate::pixels::test_camera(25.0).1
     }
 
     #[test]

@@ -212,6 +212,22 @@ pub(crate) fn scene_from_boxes(
     )
 }
 
+/// The readers' tests' camera: metres = (0.01·row, 0.01·col), and a video at `fps`.
+#[cfg(test)]
+pub(crate) fn test_camera(fps: f64) -> (Homography, PixelOptions) {
+    let h = Homography::new(
+        [0.01, 0.0, 0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 1.0],
+        PixelOrder::RowCol,
+    )
+    .unwrap();
+    let o = PixelOptions {
+        source_fps: fps,
+        fps,
+        max_gap_s: 0.5,
+    };
+    (h, o)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
