@@ -11,15 +11,13 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crowdfit_pipeline::eval::{Measured, ReportFormat, report};
-use crowdfit_pipeline::inputs::{Format, load_scene, load_targets, write_scene};
+use crowdfit_pipeline::inputs::{Format, load_scene, load_targets, pixel_params, write_scene};
 use crowdfit_pipeline::params::{ImportParams, PreprocessOptions};
 use crowdfit_pipeline::runtime::{
     ActionId, AgentInput, Detail, EventKind, Fitter as RtFitter, FitterParams, Graph as RtGraph,
     KernelQuery, Method, PoiInput, TargetId, Walking,
 };
-use crowdfit_pipeline::traj::{
-    ActionMap, CsvOptions, PixelOrder, Scene, read_csv_str, read_homography, read_targets_str,
-};
+use crowdfit_pipeline::traj::{CsvOptions, PixelOrder, Scene, read_csv_str, read_targets_str};
 use crowdfit_pipeline::{Quiet, stages, tune};
 use glam::DVec2;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
@@ -88,42 +86,6 @@ fn format_of(name: Option<&str>) -> PyResult<Option<Format>> {
         })
 }
 
-/// The import parameters of the pixel formats: the homography file's nine numbers, the
-/// pixel order (`row-col` or `col-row`) and the action map file's text.
-fn pixel_params(
-    homography: Option<&Path>,
-    pixel_order: &str,
-    actions: Option<&Path>,
-) -> PyResult<(Option<[f64; 9]>, PixelOrder, Option<String>)> {
-    let order = match pixel_order {
-        "row-col" => PixelOrder::RowCol,
-        "col-row" => PixelOrder::ColRow,
-        other => {
-            return Err(CrowdfitError::new_err(format!(
-                "unknown pixel order `{other}`; expected row-col (ETH, UCY) or col-row (OpenCV)"
-            )));
-        }
-    };
-    let h = homography
-        .map(|h| {
-            exists(h)?;
-            let m = read_homography(h, order).map_err(err)?.m;
-            Ok::<_, PyErr>([
-                m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2],
-            ])
-        })
-        .transpose()?;
-    let map = actions
-        .map(|a| {
-            exists(a)?;
-            let text = std::fs::read_to_string(a).map_err(err)?;
-            ActionMap::parse(a, &text).map_err(err)?;
-            Ok::<_, PyErr>(text)
-        })
-        .transpose()?;
-    Ok((h, order, map))
-}
-
 fn positive_fps(fps: f64) -> PyResult<f64> {
     if fps > 0.0 && fps.is_finite() {
         Ok(fps)
@@ -168,8 +130,12 @@ fn read_text(
     actions: Option<PathBuf>,
 ) -> PyResult<String> {
     exists(&path)?;
-    let (homography, pixel_order, action_map) =
-        pixel_params(homography.as_deref(), pixel_order, actions.as_deref())?;
+    for f in homography.iter().chain(actions.iter()) {
+        exists(f)?;
+    }
+    let pixel_order: PixelOrder = pixel_order.parse().map_err(CrowdfitError::new_err)?;
+    let (homography, action_map) =
+        pixel_params(homography.as_deref(), pixel_order, actions.as_deref()).map_err(err)?;
     let p = ImportParams {
         format: format_of(format)?,
         fps: positive_fps(fps)?,

@@ -2,10 +2,10 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use crowdfit_pipeline::inputs::{self, Format};
 use crowdfit_pipeline::params::ImportParams;
-use crowdfit_pipeline::traj::PxToM;
+use crowdfit_pipeline::traj::{PixelOrder, PxToM};
 
 fn d() -> ImportParams {
     ImportParams::default()
@@ -23,23 +23,10 @@ impl FormatArg {
     }
 }
 
-/// Which pixel coordinate a homography takes first.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum PixelOrderArg {
-    /// `[row, col, 1]`: ETH's and UCY's H.txt
-    RowCol,
-    /// `[col, row, 1]`: OpenCV's x, y
-    ColRow,
-}
-
-impl PixelOrderArg {
-    fn order(self) -> crowdfit_pipeline::traj::PixelOrder {
-        match self {
-            Self::RowCol => crowdfit_pipeline::traj::PixelOrder::RowCol,
-            Self::ColRow => crowdfit_pipeline::traj::PixelOrder::ColRow,
-        }
-    }
-}
+crate::flags::library_values!(
+    /// Which pixel coordinate a homography takes first: the library's [`PixelOrder`].
+    PixelOrderArg(PixelOrder)
+);
 
 /// Import trajectories (annotated CSV, UCY .vsp, ETH obsmat.txt, JuPedSim SQLite,
 /// TrajNet++ ndjson, Vadere postvis.traj, and in pixels a CVAT video XML export or
@@ -117,37 +104,20 @@ pub fn run(a: Args) -> Result<()> {
         a.out_format.map(crate::flags::OutFormatArg::format),
     );
     inputs::check_outputs(&read, &inputs::named(&outs))?;
+    let (homography, action_map) = inputs::pixel_params(
+        a.homography.as_deref(),
+        a.pixel_order.0,
+        a.actions.as_deref(),
+    )?;
     let p = ImportParams {
         format: a.format.map(FormatArg::format),
         fps: a.fps,
         px_to_m: a.px_to_m,
         max_gap_frames: a.max_gap_frames,
         source_fps: a.source_fps,
-        homography: a
-            .homography
-            .as_deref()
-            .map(|h| {
-                crowdfit_pipeline::traj::read_homography(h, a.pixel_order.order()).map(|h| {
-                    let m = h.m;
-                    [
-                        m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1],
-                        m[2][2],
-                    ]
-                })
-            })
-            .transpose()?,
-        pixel_order: a.pixel_order.order(),
-        action_map: a
-            .actions
-            .as_deref()
-            .map(|m| {
-                let text = std::fs::read_to_string(m)
-                    .with_context(|| format!("reading {}", m.display()))?;
-                // Checked here, so that its errors name the file and line.
-                crowdfit_pipeline::traj::ActionMap::parse(m, &text)?;
-                anyhow::Ok(text)
-            })
-            .transpose()?,
+        homography,
+        pixel_order: a.pixel_order.0,
+        action_map,
     };
     if let Some(f) = a.source_fps
         && !(f > 0.0 && f.is_finite())

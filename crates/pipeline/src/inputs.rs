@@ -25,6 +25,27 @@ pub struct LoadedScene {
     pub notes: Vec<String>,
 }
 
+/// The pixel formats' import parameters from their files: the homography's nine numbers
+/// (read under `order`) and the action map's text (checked here, so that its errors name
+/// its file and line). What `crowdfit import` and Python's `read` both take.
+pub fn pixel_params(
+    homography: Option<&Path>,
+    order: crowdfit_traj::PixelOrder,
+    actions: Option<&Path>,
+) -> Result<(Option<[f64; 9]>, Option<String>)> {
+    let h = homography
+        .map(|h| crowdfit_traj::read_homography(h, order).map(|h| h.values()))
+        .transpose()?;
+    let map = actions
+        .map(|a| {
+            let text = std::fs::read_to_string(a).map_err(|e| Error::io("reading", a, e))?;
+            crowdfit_traj::ActionMap::parse(a, &text)?;
+            Ok::<_, Error>(text)
+        })
+        .transpose()?;
+    Ok((h, map))
+}
+
 /// The walking speeds a homography that is right gives (median over people, m/s).
 pub const PLAUSIBLE_SPEED_MPS: (f64, f64) = (0.3, 2.5);
 

@@ -23,6 +23,43 @@ pub enum PixelOrder {
     ColRow,
 }
 
+impl PixelOrder {
+    /// Both, the default first.
+    pub const ALL: [PixelOrder; 2] = [PixelOrder::RowCol, PixelOrder::ColRow];
+
+    /// Its name (`--pixel-order`, Python's `pixel_order=`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::RowCol => "row-col",
+            Self::ColRow => "col-row",
+        }
+    }
+
+    /// What it is, in a line.
+    pub fn about(self) -> &'static str {
+        match self {
+            Self::RowCol => "`[row, col, 1]`: ETH's and UCY's H.txt",
+            Self::ColRow => "`[col, row, 1]`: OpenCV's x, y",
+        }
+    }
+}
+
+impl std::str::FromStr for PixelOrder {
+    type Err = String;
+
+    /// A [`PixelOrder::name`].
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|o| o.name() == s)
+            .ok_or_else(|| {
+                format!(
+                    "unknown pixel order `{s}`; expected row-col (ETH, UCY) or col-row (OpenCV)"
+                )
+            })
+    }
+}
+
 /// An image-to-ground homography, row-major.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Homography {
@@ -52,6 +89,14 @@ impl Homography {
             ));
         }
         Ok(Self { m, order })
+    }
+
+    /// Its nine numbers, row-major.
+    pub fn values(&self) -> [f64; 9] {
+        let m = &self.m;
+        [
+            m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2],
+        ]
     }
 
     /// The ground point under pixel (`col`, `row`), metres; `None` where the pixel maps to
