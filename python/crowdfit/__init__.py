@@ -156,16 +156,20 @@ def read(
     homography: Optional[PathLike] = None,
     pixel_order: str = "row-col",
     actions: Optional[PathLike] = None,
+    camera: Optional[PathLike] = None,
+    smooth: float = 0.4,
+    join: bool = True,
 ) -> pd.DataFrame:
     """Reads any file crowdfit reads as a DataFrame.
 
     ``format`` is one of csv, vsp, eth, scene, sqlite (JuPedSim), ndjson (TrajNet++),
-    vadere, cvat (CVAT video XML) or mot (MOTChallenge); guessed from the name or content
-    when None. ``fps`` is the frame rate of a CSV file, the rate vsp and obsmat files are
-    resampled to, or the video's rate for the pixel formats. Those need ``homography``,
-    the image-to-ground homography file (``H.txt``, ETH/UCY convention; ``pixel_order``
-    "col-row" for OpenCV's), and take an optional CVAT action map ``actions``
-    (docs/own-video.md).
+    vadere, cvat (CVAT video XML), mot (MOTChallenge) or kpf (DIVA KPF); guessed from the
+    name or content when None. ``fps`` is the frame rate of a CSV file, the rate vsp and
+    obsmat files are resampled to, or the video's rate for the pixel formats. Those need
+    ``homography``, the image-to-ground homography file (``H.txt``, ETH/UCY convention;
+    ``pixel_order`` "col-row" for OpenCV's), or ``camera``, a KRTD camera model; they take
+    an optional action map ``actions``, smooth each track over ``smooth`` seconds (0: not
+    at all) and ``join`` the fragments a tool split a person into (docs/own-video.md).
     """
     text = _crowdfit.read_text(
         os.fspath(path),
@@ -174,6 +178,9 @@ def read(
         None if homography is None else os.fspath(homography),
         pixel_order,
         None if actions is None else os.fspath(actions),
+        None if camera is None else os.fspath(camera),
+        float(smooth),
+        bool(join),
     )
     return _from_text(text)
 

@@ -72,6 +72,9 @@ def read_text(
     homography: Optional[str] = None,
     pixel_order: str = "row-col",
     actions: Optional[str] = None,
+    camera: Optional[str] = None,
+    smooth: float = 0.4,
+    join: bool = True,
 ) -> str: ...
 def write_text(text: str, path: str, fps: float = 25.0) -> None: ...
 def preprocess(inputs: Sequence[str], out: str, tune: bool = False, force: bool = False) -> str: ...

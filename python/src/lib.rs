@@ -11,13 +11,13 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crowdfit_pipeline::eval::{Measured, ReportFormat, report};
-use crowdfit_pipeline::inputs::{Format, load_scene, load_targets, pixel_params, write_scene};
-use crowdfit_pipeline::params::{ImportParams, PreprocessOptions};
+use crowdfit_pipeline::inputs::{Format, PixelFiles, load_scene, load_targets, write_scene};
+use crowdfit_pipeline::params::{ImportParams, PixelParams, PreprocessOptions};
 use crowdfit_pipeline::runtime::{
     ActionId, AgentInput, Detail, EventKind, Fitter as RtFitter, FitterParams, Graph as RtGraph,
     KernelQuery, Method, PoiInput, TargetId, Walking,
 };
-use crowdfit_pipeline::traj::{CsvOptions, PixelOrder, Scene, read_csv_str, read_targets_str};
+use crowdfit_pipeline::traj::{CsvOptions, PixelOptions, Scene, read_csv_str, read_targets_str};
 use crowdfit_pipeline::{Quiet, stages, tune};
 use glam::DVec2;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
@@ -115,11 +115,12 @@ fn text_of(scene: &Scene, targets: Option<&[Vec<Option<String>>]>) -> PyResult<S
 }
 
 /// read_text(path, format=None, fps=25.0, homography=None, pixel_order="row-col",
-/// actions=None) -> str: any file crowdfit reads, as annotated CSV text (with its
-/// `target` column when the file has one). The pixel formats (CVAT, MOTChallenge) need
-/// `homography`; `fps` is then the video's rate.
+/// actions=None, camera=None, smooth=0.4, join=True) -> str: any file crowdfit reads, as
+/// annotated CSV text (with its `target` column when the file has one). The pixel formats
+/// (CVAT, MOTChallenge, KPF) need `homography` or `camera`; `fps` is then the video's rate.
 #[pyfunction]
-#[pyo3(signature = (path, format=None, fps=25.0, homography=None, pixel_order="row-col", actions=None))]
+#[pyo3(signature = (path, format=None, fps=25.0, homography=None, pixel_order="row-col", actions=None, camera=None, smooth=PixelOptions::SMOOTH_S, join=true))]
+#[allow(clippy::too_many_arguments)]
 fn read_text(
     py: Python<'_>,
     path: PathBuf,
@@ -128,20 +129,30 @@ fn read_text(
     homography: Option<PathBuf>,
     pixel_order: &str,
     actions: Option<PathBuf>,
+    camera: Option<PathBuf>,
+    smooth: f64,
+    join: bool,
 ) -> PyResult<String> {
     exists(&path)?;
-    for f in homography.iter().chain(actions.iter()) {
+    for f in homography.iter().chain(actions.iter()).chain(camera.iter()) {
         exists(f)?;
     }
-    let pixel_order: PixelOrder = pixel_order.parse().map_err(CrowdfitError::new_err)?;
-    let (homography, action_map) =
-        pixel_params(homography.as_deref(), pixel_order, actions.as_deref()).map_err(err)?;
+    let files = PixelFiles {
+        homography: homography.as_deref(),
+        order: pixel_order.parse().map_err(CrowdfitError::new_err)?,
+        camera: camera.as_deref(),
+        actions: actions.as_deref(),
+    };
+    let mut pixels = PixelParams {
+        smooth_s: smooth,
+        join_fragments: join,
+        ..PixelParams::default()
+    };
+    files.apply(&mut pixels).map_err(err)?;
     let p = ImportParams {
         format: format_of(format)?,
         fps: positive_fps(fps)?,
-        homography,
-        pixel_order,
-        action_map,
+        pixels,
         ..ImportParams::default()
     };
     py.detach(|| {

@@ -5,7 +5,6 @@ use std::sync::Arc;
 
 use anyhow::{Context, Result};
 use crowdfit_pipeline::fit::fit_scene_explained;
-use crowdfit_pipeline::inputs::scene_at;
 use crowdfit_pipeline::params::parse_assignments;
 use crowdfit_pipeline::runtime::{FitterParams, Graph, KernelQuery, Method};
 
@@ -98,6 +97,8 @@ pub struct Args {
     /// examples behind its score (source video, person, frame). See docs/formats.md.
     #[arg(long, value_name = "FILE")]
     pub explain: Option<PathBuf>,
+    #[command(flatten)]
+    pub pixels: crate::flags::PixelFlags,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -107,6 +108,8 @@ pub fn run(a: Args) -> Result<()> {
     ];
     read.extend(a.pois.as_deref().map(|p| ("--pois", p)));
     read.extend(a.groups.as_deref().map(|p| ("--groups", p)));
+    let files = a.pixels.files();
+    read.extend(files.named());
     let mut outs = crowdfit_pipeline::inputs::scene_outputs(
         "--out",
         &a.out,
@@ -119,7 +122,16 @@ pub fn run(a: Args) -> Result<()> {
     if !(fps > 0.0 && fps.is_finite()) {
         anyhow::bail!("--fps must be a positive number of frames per second, found {fps}");
     }
-    let mut scene = scene_at(&a.input, fps)?;
+    let read = crowdfit_pipeline::params::ImportParams {
+        fps,
+        pixels: a.pixels.params()?,
+        ..Default::default()
+    };
+    let loaded = crowdfit_pipeline::inputs::load_scene(&a.input, &read, None)?;
+    for n in &loaded.notes {
+        crate::say!("{n}");
+    }
+    let mut scene = loaded.scene;
     if let Some(p) = &a.pois {
         crowdfit_pipeline::inputs::attach_pois(&mut scene, p)?;
     }

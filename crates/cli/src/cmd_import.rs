@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use crowdfit_pipeline::inputs::{self, Format};
 use crowdfit_pipeline::params::ImportParams;
-use crowdfit_pipeline::traj::{PixelOrder, PxToM};
+use crowdfit_pipeline::traj::PxToM;
 
 fn d() -> ImportParams {
     ImportParams::default()
@@ -22,11 +22,6 @@ impl FormatArg {
         self.0
     }
 }
-
-crate::flags::library_values!(
-    /// Which pixel coordinate a homography takes first: the library's [`PixelOrder`].
-    PixelOrderArg(PixelOrder)
-);
 
 /// Import trajectories (annotated CSV, UCY .vsp, ETH obsmat.txt, JuPedSim SQLite,
 /// TrajNet++ ndjson, Vadere postvis.traj, and in pixels a CVAT video XML export or
@@ -56,19 +51,6 @@ pub struct Args {
     /// inferred from the usual frame step: 2.5 annotations per second).
     #[arg(long, value_name = "FPS")]
     pub source_fps: Option<f64>,
-    /// Image-to-ground homography of the pixel formats: nine numbers, row-major, mapping
-    /// `[row, col, 1]` to metres as ETH's and UCY's H.txt do (see --pixel-order).
-    #[arg(long, value_name = "H.txt")]
-    pub homography: Option<PathBuf>,
-    /// Which pixel coordinate the homography takes first: `row-col` (ETH, UCY) or
-    /// `col-row` (OpenCV's x, y).
-    #[arg(long, value_enum, default_value = "row-col")]
-    pub pixel_order: PixelOrderArg,
-    /// A CVAT export's action map: lines `attribute NAME VALUE TAG` and `label NAME TAG`
-    /// (TAG `skip` drops a label's tracks). Without it, an attribute named `action`
-    /// gives the tag by its value.
-    #[arg(long, value_name = "FILE")]
-    pub actions: Option<PathBuf>,
     /// The output's format, whatever its name (default: from the name; CSV for `-`).
     #[arg(long, value_enum, value_name = "FORMAT")]
     pub out_format: Option<crate::flags::OutFormatArg>,
@@ -90,13 +72,15 @@ pub struct Args {
     /// for CSV on stdout.
     #[arg(long)]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub pixels: crate::flags::PixelFlags,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let mut read = vec![("INPUT", a.input.as_path())];
     read.extend(a.pois.as_deref().map(|p| ("--pois", p)));
-    read.extend(a.homography.as_deref().map(|p| ("--homography", p)));
-    read.extend(a.actions.as_deref().map(|p| ("--actions", p)));
+    let files = a.pixels.files();
+    read.extend(files.named());
     read.extend(a.groups.as_deref().map(|p| ("--groups", p)));
     let outs = inputs::scene_outputs(
         "--out",
@@ -104,20 +88,13 @@ pub fn run(a: Args) -> Result<()> {
         a.out_format.map(crate::flags::OutFormatArg::format),
     );
     inputs::check_outputs(&read, &inputs::named(&outs))?;
-    let (homography, action_map) = inputs::pixel_params(
-        a.homography.as_deref(),
-        a.pixel_order.0,
-        a.actions.as_deref(),
-    )?;
     let p = ImportParams {
         format: a.format.map(FormatArg::format),
         fps: a.fps,
         px_to_m: a.px_to_m,
         max_gap_frames: a.max_gap_frames,
         source_fps: a.source_fps,
-        homography,
-        pixel_order: a.pixel_order.0,
-        action_map,
+        pixels: a.pixels.params()?,
     };
     if let Some(f) = a.source_fps
         && !(f > 0.0 && f.is_finite())

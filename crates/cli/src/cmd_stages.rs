@@ -163,7 +163,9 @@ pub fn run_graph(a: GraphArgs) -> Result<()> {
 /// after it rerun.
 #[derive(Debug, clap::Args)]
 pub struct PreprocessArgs {
-    /// Annotated inputs: CSV (or .vsp/obsmat with tags none) or scene artifacts.
+    /// Annotated inputs: CSV, scene artifacts, any format `crowdfit import` reads (tags
+    /// none where it has none), or a video's annotation in pixels (CVAT XML, KPF) with
+    /// --homography or --camera, and --fps the video's rate.
     #[arg(required = true)]
     pub inputs: Vec<PathBuf>,
     /// Output folder for every artifact.
@@ -193,6 +195,8 @@ pub fn run_preprocess(a: PreprocessArgs) -> Result<()> {
     let start = std::time::Instant::now();
     let mut read: Vec<_> = a.inputs.iter().map(|p| ("INPUTS", p.as_path())).collect();
     read.extend(a.groups.iter().map(|p| ("--groups", p.as_path())));
+    let files = a.flags.pixels.files();
+    read.extend(files.named());
     check_outputs(&read, &[("--out", &a.out)])?;
     let mut o = a.flags.options()?;
     let obs = Progress::default();

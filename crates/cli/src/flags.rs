@@ -3,8 +3,12 @@
 
 use crowdfit_pipeline::extract::{ExtractParams, Region};
 use crowdfit_pipeline::maps::MapParams;
+use std::path::PathBuf;
+
+use crowdfit_pipeline::inputs::PixelFiles;
 use crowdfit_pipeline::params::{
-    ClusterOptions, ExtractOptions, PreprocessOptions, Similarity, WeightSource, parse_assignments,
+    ClusterOptions, ExtractOptions, PixelParams, PreprocessOptions, Similarity, WeightSource,
+    parse_assignments,
 };
 use crowdfit_pipeline::runtime::build::GraphParams;
 use crowdfit_pipeline::runtime::{TimingMode, TimingParams};
@@ -275,6 +279,72 @@ impl GraphFlags {
     }
 }
 
+crate::flags::library_values!(
+    /// Which pixel coordinate a homography takes first: the library's [`PixelOrder`].
+    PixelOrderArg(crowdfit_pipeline::traj::PixelOrder)
+);
+
+fn px() -> PixelParams {
+    PixelParams::default()
+}
+
+/// How the pixel formats (CVAT XML, MOTChallenge text, KPF) reach the ground, shared by
+/// `import`, `preprocess` and `fit`.
+#[derive(Debug, Clone, clap::Args)]
+#[command(next_help_heading = "Pixel inputs (CVAT, MOTChallenge, KPF)")]
+pub struct PixelFlags {
+    /// Image-to-ground homography: nine numbers, row-major, mapping `[row, col, 1]` to
+    /// metres as ETH's and UCY's H.txt do (see --pixel-order).
+    #[arg(long, value_name = "H.txt", conflicts_with = "camera")]
+    pub homography: Option<PathBuf>,
+    /// Which pixel coordinate the homography takes first: `row-col` (ETH, UCY) or
+    /// `col-row` (OpenCV's x, y).
+    #[arg(long, value_enum, default_value = "row-col")]
+    pub pixel_order: PixelOrderArg,
+    /// Full camera model instead of a homography, a KRTD file (K, R, t, distortion; as
+    /// MEVA and VIRAT ship them): rays from the camera centre meet the ground z = 0, and
+    /// each box's implied height is checked against a person's.
+    #[arg(long, value_name = "FILE.krtd")]
+    pub camera: Option<PathBuf>,
+    /// Action map of a CVAT export or a KPF file: lines `attribute NAME VALUE TAG`,
+    /// `label NAME TAG` and `activity NAME TAG` (TAG `skip` drops them). Without it, a
+    /// CVAT attribute named `action`, or a KPF activity, gives the tag by its name.
+    #[arg(long, value_name = "FILE")]
+    pub actions: Option<PathBuf>,
+    /// Smooth each track's foot points: a centred moving average over this many seconds
+    /// (0 turns it off).
+    #[arg(long, value_name = "SECONDS", default_value_t = px().smooth_s)]
+    pub smooth: f64,
+    /// Keep the fragments the tool split a person into apart (by default one that starts
+    /// within --max-gap-frames of another's end, where that one was heading, is joined
+    /// to it; co-actors never are).
+    #[arg(long)]
+    pub no_join: bool,
+}
+
+impl PixelFlags {
+    /// The files the flags name.
+    pub fn files(&self) -> PixelFiles<'_> {
+        PixelFiles {
+            homography: self.homography.as_deref(),
+            order: self.pixel_order.0,
+            camera: self.camera.as_deref(),
+            actions: self.actions.as_deref(),
+        }
+    }
+
+    /// The pipeline's pixel parameters, the files read.
+    pub fn params(&self) -> crowdfit_pipeline::Result<PixelParams> {
+        let mut p = PixelParams {
+            smooth_s: self.smooth,
+            join_fragments: !self.no_join,
+            ..PixelParams::default()
+        };
+        self.files().apply(&mut p)?;
+        Ok(p)
+    }
+}
+
 /// Every stage's flags, as `preprocess` takes them.
 #[derive(Debug, Clone, clap::Args)]
 pub struct PreprocessFlags {
@@ -286,6 +356,8 @@ pub struct PreprocessFlags {
     pub cluster: ClusterFlags,
     #[command(flatten)]
     pub graph: GraphFlags,
+    #[command(flatten)]
+    pub pixels: PixelFlags,
 }
 
 impl PreprocessFlags {
@@ -295,6 +367,7 @@ impl PreprocessFlags {
             maps: self.maps.params(),
             cluster: self.cluster.options(),
             graph: self.graph.params()?,
+            pixels: self.pixels.params()?,
         })
     }
 }

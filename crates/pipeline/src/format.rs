@@ -34,11 +34,14 @@ pub enum Format {
     /// MOTChallenge text (`gt.txt`, `det.txt`), in pixels
     #[serde(rename = "mot")]
     Mot,
+    /// DIVA KPF (`NAME.geom.yml`, `.types.yml`, `.activities.yml`), in pixels
+    #[serde(rename = "kpf")]
+    Kpf,
 }
 
 impl Format {
     /// Every format crowdfit reads.
-    pub const ALL: [Format; 9] = [
+    pub const ALL: [Format; 10] = [
         Format::Csv,
         Format::Vsp,
         Format::Eth,
@@ -48,6 +51,7 @@ impl Format {
         Format::Vadere,
         Format::Cvat,
         Format::Mot,
+        Format::Kpf,
     ];
 
     /// The formats tagged tracks are written in.
@@ -64,10 +68,13 @@ impl Format {
             Self::Trajnet => "TrajNet++ ndjson (`.ndjson`)",
             Self::Vadere => "Vadere's postvis.traj (`.traj`)",
             Self::Cvat => {
-                "CVAT's \"CVAT for video 1.1\" XML (`.xml`), in pixels: give --homography and --fps"
+                "CVAT's \"CVAT for video 1.1\" XML (`.xml`), in pixels: give --homography or --camera, and --fps"
             }
             Self::Mot => {
-                "MOTChallenge text (`gt.txt`, `det.txt`), in pixels: give --homography and --fps"
+                "MOTChallenge text (`gt.txt`, `det.txt`), in pixels: give --homography or --camera, and --fps"
+            }
+            Self::Kpf => {
+                "DIVA KPF (`NAME.geom.yml`, with `.types.yml` and `.activities.yml` beside it), in pixels: give --homography or --camera, and --fps"
             }
         }
     }
@@ -84,14 +91,16 @@ impl Format {
 
     /// Whether its coordinates are image pixels (a homography takes them to the ground).
     pub fn pixels(self) -> bool {
-        matches!(self, Self::Cvat | Self::Mot)
+        matches!(self, Self::Cvat | Self::Mot | Self::Kpf)
     }
 
     /// The format `text` (the start of a file) shows by its content, for the formats a
-    /// name does not tell apart (`.txt`): MOTChallenge or CVAT XML.
+    /// name does not tell apart (`.txt`): MOTChallenge, CVAT XML or KPF geometry.
     pub fn sniff(text: &str) -> Option<Self> {
         if crowdfit_traj::looks_like_cvat(text) {
             Some(Self::Cvat)
+        } else if crowdfit_traj::looks_like_kpf(text) {
+            Some(Self::Kpf)
         } else if crowdfit_traj::looks_like_mot(text) {
             Some(Self::Mot)
         } else {
@@ -105,6 +114,9 @@ impl Format {
         let ext = path
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if crowdfit_traj::is_kpf_name(path) {
+            return Some(Self::Kpf);
+        }
         match ext.as_deref() {
             Some("csv") => Some(Self::Csv),
             Some("vsp") => Some(Self::Vsp),
@@ -131,6 +143,7 @@ impl Format {
             Self::Vadere => "Vadere postvis.traj",
             Self::Cvat => "CVAT video XML export",
             Self::Mot => "MOTChallenge text",
+            Self::Kpf => "KPF annotation",
         }
     }
 
@@ -146,6 +159,7 @@ impl Format {
             Self::Vadere => "vadere",
             Self::Cvat => "cvat",
             Self::Mot => "mot",
+            Self::Kpf => "kpf",
         }
     }
 }

@@ -9,7 +9,7 @@ use crowdfit_traj::{
 };
 
 pub use crate::format::Format;
-use crate::params::{ImportParams, provenance_of};
+use crate::params::{ImportParams, PixelParams, provenance_of};
 use crate::{Error, Result};
 
 /// A scene read from a file, with where it came from.
@@ -25,67 +25,127 @@ pub struct LoadedScene {
     pub notes: Vec<String>,
 }
 
-/// The pixel formats' import parameters from their files: the homography's nine numbers
-/// (read under `order`) and the action map's text (checked here, so that its errors name
-/// its file and line). What `crowdfit import` and Python's `read` both take.
-pub fn pixel_params(
-    homography: Option<&Path>,
-    order: crowdfit_traj::PixelOrder,
-    actions: Option<&Path>,
-) -> Result<(Option<[f64; 9]>, Option<String>)> {
-    let h = homography
-        .map(|h| crowdfit_traj::read_homography(h, order).map(|h| h.values()))
-        .transpose()?;
-    let map = actions
-        .map(|a| {
-            let text = std::fs::read_to_string(a).map_err(|e| Error::io("reading", a, e))?;
-            crowdfit_traj::ActionMap::parse(a, &text)?;
-            Ok::<_, Error>(text)
-        })
-        .transpose()?;
-    Ok((h, map))
+/// The pixel formats' import parameters from their files, read once for `crowdfit
+/// import`, `preprocess`, `fit` and Python's `read`.
+#[derive(Debug, Clone, Default)]
+pub struct PixelFiles<'a> {
+    /// The image-to-ground homography (`H.txt`), read under `order`.
+    pub homography: Option<&'a Path>,
+    pub order: crowdfit_traj::PixelOrder,
+    /// A KRTD camera model (instead of a homography).
+    pub camera: Option<&'a Path>,
+    /// A CVAT export's or a KPF file's action map.
+    pub actions: Option<&'a Path>,
+}
+
+impl PixelFiles<'_> {
+    /// Sets `p`'s pixel fields from the files: the homography's nine numbers, the camera's
+    /// numbers and the action map's text (checked here, so that errors name its file and
+    /// line).
+    pub fn apply(&self, p: &mut PixelParams) -> Result<()> {
+        if let (Some(h), Some(c)) = (self.homography, self.camera) {
+            return Err(Error::input(
+                c,
+                format!(
+                    "give a homography ({}) or a camera model, not both",
+                    h.display()
+                ),
+            ));
+        }
+        p.pixel_order = self.order;
+        p.homography = self
+            .homography
+            .map(|h| crowdfit_traj::read_homography(h, self.order).map(|h| h.values()))
+            .transpose()?;
+        p.camera = self.camera.map(crowdfit_traj::read_krtd).transpose()?;
+        p.action_map = self
+            .actions
+            .map(|a| {
+                let text = std::fs::read_to_string(a).map_err(|e| Error::io("reading", a, e))?;
+                crowdfit_traj::ActionMap::parse(a, &text)?;
+                Ok::<_, Error>(text)
+            })
+            .transpose()?;
+        Ok(())
+    }
+
+    /// The files, named by their flags, for [`check_outputs`].
+    pub fn named(&self) -> Vec<Named<'_>> {
+        [
+            ("--homography", self.homography),
+            ("--camera", self.camera),
+            ("--actions", self.actions),
+        ]
+        .into_iter()
+        .filter_map(|(f, p)| Some((f, p?)))
+        .collect()
+    }
 }
 
 /// The walking speeds a homography that is right gives (median over people, m/s).
 pub const PLAUSIBLE_SPEED_MPS: (f64, f64) = (0.3, 2.5);
 
-/// Reads a pixel format (CVAT, MOTChallenge) onto the ground through `p.homography`;
+/// Reads a pixel format (CVAT, MOTChallenge, KPF) onto the ground through `p.pixels`;
 /// returns the scene, its report and the notes (dropped boxes, an implausible speed).
 fn read_pixels(
     path: &Path,
-    text: &str,
+    text: Option<&str>,
     format: Format,
     p: &ImportParams,
 ) -> Result<(Scene, ImportReport, Vec<String>)> {
-    let values = p.homography.ok_or_else(|| {
-        Error::input(
-            path,
-            format!(
-                "a {} is in image pixels: give the camera's image-to-ground homography \
-                 to put it on the ground (`crowdfit import FILE --homography H.txt --fps \
-                 FPS --out tracks.csv`, docs/own-video.md)",
-                format.description()
-            ),
-        )
-    })?;
-    let h =
-        crowdfit_traj::Homography::new(values, p.pixel_order).map_err(|m| Error::input(path, m))?;
+    let px = &p.pixels;
+    let ground: crowdfit_traj::Ground = match (&px.camera, px.homography) {
+        (Some(c), _) => c.clone().into(),
+        (None, Some(values)) => crowdfit_traj::Homography::new(values, px.pixel_order)
+            .map_err(|m| Error::input(path, m))?
+            .into(),
+        (None, None) => {
+            return Err(Error::input(
+                path,
+                format!(
+                    "a {} is in image pixels: give the camera's image-to-ground homography \
+                     (--homography H.txt) or its camera model (--camera FILE.krtd) to put \
+                     it on the ground (`crowdfit import FILE --homography H.txt --fps FPS \
+                     --out tracks.csv`, docs/own-video.md)",
+                    format.description()
+                ),
+            ));
+        }
+    };
+    if !(px.smooth_s >= 0.0 && px.smooth_s <= 60.0) {
+        return Err(Error::param(
+            "--smooth",
+            "a window of 0 (no smoothing) to 60 seconds",
+            px.smooth_s,
+        ));
+    }
     let o = crowdfit_traj::PixelOptions {
         source_fps: p.source_fps.unwrap_or(p.fps),
         fps: p.fps,
         max_gap_s: p.max_gap_frames as f64 / p.fps,
+        smooth_s: px.smooth_s,
+        join: px.join_fragments,
     };
-    let (scene, report, dropped) = if format == Format::Cvat {
-        let map = p
-            .action_map
-            .as_deref()
-            .map(|t| crowdfit_traj::ActionMap::parse(Path::new("<action map>"), t))
-            .transpose()?;
-        crowdfit_traj::read_cvat_str(path, text, map.as_ref(), &h, o)?
-    } else {
-        crowdfit_traj::read_mot_str(path, text, &h, o)?
+    let map = px
+        .action_map
+        .as_deref()
+        .map(|t| crowdfit_traj::ActionMap::parse(Path::new("<action map>"), t))
+        .transpose()?;
+    let text = || -> Result<String> {
+        Ok(match text {
+            Some(t) => t.to_owned(),
+            None => crowdfit_traj::read_text(
+                path,
+                std::fs::File::open(path).map_err(|e| Error::io("reading", path, e))?,
+            )?,
+        })
     };
-    let mut notes = vec![dropped.to_string()];
+    let (scene, report, pixels) = match format {
+        Format::Cvat => crowdfit_traj::read_cvat_str(path, &text()?, map.as_ref(), &ground, o)?,
+        Format::Kpf => crowdfit_traj::read_kpf(path, map.as_ref(), &ground, o)?,
+        _ => crowdfit_traj::read_mot_str(path, &text()?, &ground, o)?,
+    };
+    let mut notes = pixels.lines();
     if let Some(v) = median_speed(&scene)
         && !(PLAUSIBLE_SPEED_MPS.0..=PLAUSIBLE_SPEED_MPS.1).contains(&v)
     {
@@ -144,8 +204,10 @@ pub fn resolve_format(path: &Path, p: &ImportParams) -> Result<Format> {
     head.as_deref().and_then(Format::sniff).ok_or_else(|| {
         Error::input(
             path,
-            "cannot tell the format from the name or the content; pass --format \
-             csv|vsp|eth|scene|sqlite|ndjson|vadere|cvat|mot",
+            format!(
+                "cannot tell the format from the name or the content; pass --format {}",
+                Format::ALL.map(Format::name).join("|")
+            ),
         )
     })
 }
@@ -197,7 +259,7 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
             (a.body.scene, a.body.report, d)
         }
         _ => {
-            let digest = crowdfit_artifact::digest_file(path)?;
+            let digest = source_digest(path, format)?;
             let (s, r) = match format {
                 Format::Csv => read_csv(path, csv_options(p))?,
                 Format::Vsp => read_vsp(
@@ -223,12 +285,8 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
                     },
                 )?,
                 Format::Trajnet => crowdfit_traj::read_trajnet(path, trajnet_options(p))?,
-                Format::Cvat | Format::Mot => {
-                    let text = crowdfit_traj::read_text(
-                        path,
-                        std::fs::File::open(path).map_err(|e| Error::io("reading", path, e))?,
-                    )?;
-                    let (s, r, n) = read_pixels(path, &text, format, p)?;
+                Format::Cvat | Format::Mot | Format::Kpf => {
+                    let (s, r, n) = read_pixels(path, None, format, p)?;
                     notes = n;
                     (s, r)
                 }
@@ -260,6 +318,24 @@ pub fn load_scene(path: &Path, p: &ImportParams, groups: Option<&Path>) -> Resul
     })
 }
 
+/// The digest of what an input of `format` is read from: the file, or for KPF its
+/// files (geometry, types, activities) together.
+pub fn source_digest(path: &Path, format: Format) -> Result<Digest> {
+    if format != Format::Kpf {
+        return Ok(crowdfit_artifact::digest_file(path)?);
+    }
+    let files = crowdfit_traj::KpfFiles::of(path)?;
+    let mut bytes = Vec::new();
+    for f in files.paths() {
+        let name = f.file_name().map(|n| n.to_string_lossy().into_owned());
+        bytes.extend(name.unwrap_or_default().as_bytes());
+        bytes.push(0);
+        bytes.extend(std::fs::read(f).map_err(|e| Error::io("reading", f, e))?);
+        bytes.push(0);
+    }
+    Ok(crowdfit_artifact::digest_bytes(&bytes))
+}
+
 /// A scene from stdin: annotated CSV, or TrajNet++ ndjson with `--format ndjson`.
 fn load_stdin(p: &ImportParams, groups: Option<&Path>) -> Result<LoadedScene> {
     let name = Path::new("<stdin>");
@@ -278,12 +354,17 @@ fn load_stream(
     p: &ImportParams,
     groups: Option<&Path>,
 ) -> Result<LoadedScene> {
-    if matches!(format, Format::Jupedsim | Format::Scene) {
+    if matches!(format, Format::Jupedsim | Format::Scene | Format::Kpf) {
         return Err(Error::input(
             name,
             format!(
-                "{} cannot be read from a stream; give a regular file",
-                format.description()
+                "{} cannot be read from a stream; give a regular file{}",
+                format.description(),
+                if format == Format::Kpf {
+                    " (its geometry, with its types and activities beside it)"
+                } else {
+                    ""
+                }
             ),
         ));
     }
@@ -291,8 +372,8 @@ fn load_stream(
     let text = crowdfit_traj::read_text(name, input)?;
     let mut notes = Vec::new();
     let (mut scene, mut report) = match format {
-        Format::Cvat | Format::Mot => {
-            let (s, r, n) = read_pixels(name, &text, format, p)?;
+        Format::Cvat | Format::Mot | Format::Kpf => {
+            let (s, r, n) = read_pixels(name, Some(&text), format, p)?;
             notes = n;
             (s, r)
         }

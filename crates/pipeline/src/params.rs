@@ -80,13 +80,43 @@ pub struct ImportParams {
     /// the usual frame step when `None`. For the pixel formats (CVAT, MOTChallenge), the
     /// video's rate (default: `fps`).
     pub source_fps: Option<f64>,
-    /// The pixel formats' image-to-ground homography, nine numbers row-major (the
-    /// numbers, not the file's name, so that freshness follows the file's content).
+    /// How the pixel formats (CVAT, MOTChallenge, KPF) reach the ground.
+    pub pixels: PixelParams,
+}
+
+/// How the pixel formats' boxes become tracks on the ground: the camera (a homography or
+/// a full model), the action map, smoothing and fragment joining. `import`, `preprocess`,
+/// `tune` and `fit` read pixel inputs with them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PixelParams {
+    /// The image-to-ground homography, nine numbers row-major (the numbers, not the
+    /// file's name, so that freshness follows the file's content).
     pub homography: Option<[f64; 9]>,
     /// Which pixel coordinate the homography takes first.
     pub pixel_order: crowdfit_traj::PixelOrder,
-    /// A CVAT export's action map (`crowdfit_traj::ActionMap`), as the file's text.
+    /// A full camera model (a KRTD file's numbers), instead of a homography.
+    pub camera: Option<crowdfit_traj::Camera>,
+    /// A CVAT export's or a KPF file's action map (`crowdfit_traj::ActionMap`), as the
+    /// file's text.
     pub action_map: Option<String>,
+    /// A centred moving average over this many seconds of each track's foot points (0:
+    /// none).
+    pub smooth_s: f64,
+    /// Whether fragments of one person that the tool split are joined.
+    pub join_fragments: bool,
+}
+
+impl Default for PixelParams {
+    fn default() -> Self {
+        Self {
+            homography: None,
+            pixel_order: crowdfit_traj::PixelOrder::RowCol,
+            camera: None,
+            action_map: None,
+            smooth_s: crowdfit_traj::PixelOptions::SMOOTH_S,
+            join_fragments: true,
+        }
+    }
 }
 
 impl Default for ImportParams {
@@ -97,9 +127,7 @@ impl Default for ImportParams {
             px_to_m: PxToM::TRAJNET,
             max_gap_frames: 25,
             source_fps: None,
-            homography: None,
-            pixel_order: crowdfit_traj::PixelOrder::RowCol,
-            action_map: None,
+            pixels: PixelParams::default(),
         }
     }
 }
@@ -328,4 +356,6 @@ pub struct PreprocessOptions {
     pub maps: MapParams,
     pub cluster: ClusterOptions,
     pub graph: GraphParams,
+    /// How pixel inputs reach the ground (the import stage's).
+    pub pixels: PixelParams,
 }

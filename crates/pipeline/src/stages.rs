@@ -223,6 +223,7 @@ pub fn preprocess_grouped(
     let mut any = false;
     let read = ImportParams {
         fps: o.extract.csv_fps,
+        pixels: o.pixels.clone(),
         ..ImportParams::default()
     };
     for (i, input) in inputs.iter().enumerate() {
@@ -237,12 +238,15 @@ pub fn preprocess_grouped(
         let out = dir.join(format!("scene-{i:02}-{stem}.bin"));
         // The import's provenance needs the input's digest only.
         let format = resolve_format(input, &read)?;
-        let digest = crowdfit_artifact::digest_file(input)?;
+        let digest = crate::inputs::source_digest(input, format)?;
         let group_file = groups.get(i).map(PathBuf::as_path);
         let prov = import_provenance(input, &read, format, digest, group_file)?;
         let done = stage::run::<SceneBody>("import", &out, prov, force, obs, || {
             obs.message(&format!("reading {}", input.display()));
             let loaded = load_scene(input, &read, group_file)?;
+            for n in &loaded.notes {
+                obs.note(&format!("{}: {n}", input.display()));
+            }
             Ok(SceneBody {
                 scene: loaded.scene,
                 report: loaded.report,

@@ -418,6 +418,7 @@ pub fn folds(
 ) -> Result<Vec<Fold>> {
     let read = ImportParams {
         fps: o.base.extract.csv_fps,
+        pixels: o.base.pixels.clone(),
         ..ImportParams::default()
     };
     if inputs.len() >= 2 {

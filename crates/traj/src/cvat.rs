@@ -11,7 +11,9 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::pixels::{Dropped, FrameBox, Homography, PixelBox, PixelOptions, scene_from_boxes};
+use crate::pixels::{
+    Boxes, FrameBox, Ground, PixelBox, PixelOptions, PixelReport, scene_from_boxes,
+};
 use crate::{ActionSet, Error, ImportReport, NONE, Scene};
 
 /// How a CVAT export's attributes and labels become tags, from a small text file: one
@@ -23,6 +25,8 @@ use crate::{ActionSet, Error, ImportReport, NONE, Scene};
 /// attribute activity walking    none
 /// label     phoning_person      phone       # every box of tracks labelled so
 /// label     car                 skip        # tracks that are not people
+/// activity  person_talks_to_person  talk    # KPF activities (kpf.rs)
+/// activity  person_enters_vehicle   skip
 /// ```
 ///
 /// An attribute the map names must take only values it lists: another is an error. Without
@@ -33,6 +37,9 @@ pub struct ActionMap {
     pub attributes: BTreeMap<(String, String), String>,
     /// label → tag, or `skip`.
     pub labels: BTreeMap<String, String>,
+    /// KPF activity name → tag, `none` or `skip`; when the map lists any, every activity
+    /// read must be listed.
+    pub activities: BTreeMap<String, String>,
 }
 
 impl ActionMap {
@@ -62,12 +69,15 @@ impl ActionMap {
                 ["label", name, tag] => {
                     map.labels.insert((*name).to_owned(), (*tag).to_owned());
                 }
+                ["activity", name, tag] => {
+                    map.activities.insert((*name).to_owned(), (*tag).to_owned());
+                }
                 _ => {
                     return Err(Error::Malformed {
                         path: path.to_path_buf(),
                         line: k as u64 + 1,
                         message: format!(
-                            "expected `attribute NAME VALUE TAG` or `label NAME TAG`, found `{line}`"
+                            "expected `attribute NAME VALUE TAG`, `label NAME TAG` or `activity NAME TAG`, found `{line}`"
                         ),
                     });
                 }
@@ -104,9 +114,9 @@ pub fn read_cvat_str(
     path: &Path,
     text: &str,
     map: Option<&ActionMap>,
-    h: &Homography,
+    g: &Ground,
     o: PixelOptions,
-) -> Result<(Scene, ImportReport, Dropped), Error> {
+) -> Result<(Scene, ImportReport, PixelReport), Error> {
     let doc = roxmltree::Document::parse(text).map_err(|e| Error::Malformed {
         path: path.to_path_buf(),
         line: u64::from(e.pos().row),
@@ -148,6 +158,7 @@ pub fn read_cvat_str(
     let mut actions = ActionSet::new();
     let mut report = ImportReport::default();
     let mut boxes: BTreeMap<String, Vec<FrameBox>> = BTreeMap::new();
+    let mut pixels = PixelReport::default();
     for (k, track) in tracks.into_iter().enumerate() {
         let tline = line_of(track);
         // Exports of early CVAT releases (JAAD's) number no tracks: their order does.
@@ -156,6 +167,8 @@ pub fn read_cvat_str(
         let label = track.attribute("label").unwrap_or("");
         let label_tag = map.and_then(|m| m.labels.get(label));
         if label_tag.is_some_and(|t| t == "skip") {
+            pixels.dropped.not_person +=
+                track.children().filter(|n| n.has_tag_name("box")).count() as u64;
             continue;
         }
         let mut read: Vec<Read> = Vec::new();
@@ -267,9 +280,13 @@ pub fn read_cvat_str(
         }
         boxes.insert(id.to_owned(), out);
     }
-    let mut dropped = Dropped::default();
-    let scene = scene_from_boxes(path, actions, boxes, h, o, &mut report, &mut dropped)?;
-    Ok((scene, report, dropped))
+    let read = Boxes {
+        actions,
+        by_id: boxes,
+        apart: Vec::new(),
+    };
+    let scene = scene_from_boxes(path, read, g, o, &mut report, &mut pixels)?;
+    Ok((scene, report, pixels))
 }
 
 /// The boxes of one track at every frame it is in view: the ones read, and between two
@@ -320,7 +337,7 @@ mod tests {
     use super::*;
 
     /// Metres = (0.01·row, 0.01·col): a box's foot at (col, row) lands at (row, col)/100.
-    fn h() -> Homography {
+    fn h() -> Ground {
         crate::pixels::test_camera(10.0).0
     }
 

@@ -19,6 +19,8 @@ pub mod heading;
 mod scene;
 
 #[cfg(feature = "io")]
+mod camera;
+#[cfg(feature = "io")]
 mod csv_io;
 #[cfg(feature = "io")]
 mod cvat;
@@ -28,6 +30,8 @@ mod eth;
 mod groups;
 #[cfg(feature = "io")]
 mod jupedsim;
+#[cfg(feature = "io")]
+mod kpf;
 #[cfg(feature = "io")]
 mod limits;
 #[cfg(feature = "io")]
@@ -53,6 +57,8 @@ pub use heading::{HeadingParams, LocalFrame};
 pub use scene::{ActionStats, ImportReport, Poi, Scene, SceneBody, Track};
 
 #[cfg(feature = "io")]
+pub use camera::{Camera, parse_krtd, read_krtd};
+#[cfg(feature = "io")]
 pub use csv_io::{
     CsvOptions, read_csv, read_csv_str, read_targets_str, write_csv, write_csv_string,
 };
@@ -65,11 +71,16 @@ pub use groups::{attach_groups, read_groups};
 #[cfg(feature = "io")]
 pub use jupedsim::{JupedsimOptions, read_jupedsim, write_jupedsim};
 #[cfg(feature = "io")]
+pub use kpf::{KpfFiles, is_kpf_name, looks_like_kpf, read_kpf, read_kpf_str};
+#[cfg(feature = "io")]
 pub use limits::{LineLimit, MAX_ID_BYTES, MAX_LINE_BYTES, check_id, check_lines, read_text};
 #[cfg(feature = "io")]
 pub use mot::{looks_like_mot, read_mot_str};
 #[cfg(feature = "io")]
-pub use pixels::{Dropped, Homography, PixelBox, PixelOptions, PixelOrder, read_homography};
+pub use pixels::{
+    Dropped, Ground, HUMAN_HEIGHT_M, Homography, JOIN_RADIUS_M, PixelBox, PixelOptions, PixelOrder,
+    PixelReport, read_homography,
+};
 #[cfg(feature = "io")]
 pub use trajnet::{TrajnetOptions, read_trajnet, read_trajnet_str, write_trajnet_string};
 #[cfg(feature = "io")]

@@ -7,8 +7,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::pixels::{Dropped, FrameBox, Homography, PixelBox, PixelOptions, scene_from_boxes};
-use crate::{ActionSet, Error, ImportReport, NONE, Scene};
+use crate::pixels::{
+    Boxes, FrameBox, Ground, PixelBox, PixelOptions, PixelReport, scene_from_boxes,
+};
+use crate::{Error, ImportReport, NONE, Scene};
 
 /// Whether `text` looks like MOTChallenge: its first line of content is at least six
 /// comma-separated numbers.
@@ -24,12 +26,12 @@ pub fn looks_like_mot(text: &str) -> bool {
 pub fn read_mot_str(
     path: &Path,
     text: &str,
-    h: &Homography,
+    g: &Ground,
     o: PixelOptions,
-) -> Result<(Scene, ImportReport, Dropped), Error> {
+) -> Result<(Scene, ImportReport, PixelReport), Error> {
     crate::limits::check_lines(path, text.as_bytes())?;
     let mut report = ImportReport::default();
-    let mut dropped = Dropped::default();
+    let mut pixels = PixelReport::default();
     let mut boxes: BTreeMap<String, Vec<FrameBox>> = BTreeMap::new();
     for (k, raw) in text.lines().enumerate() {
         let line = k as u64 + 1;
@@ -88,13 +90,13 @@ pub fn read_mot_str(
         }
         report.rows += 1;
         if fields.len() > 6 && num(6, "conf")? == 0.0 {
-            dropped.marked += 1;
+            pixels.dropped.marked += 1;
             continue;
         }
         if fields.len() > 7 {
             let class = num(7, "class")?;
             if !(class == -1.0 || class == 1.0 || class == 7.0) {
-                dropped.not_person += 1;
+                pixels.dropped.not_person += 1;
                 continue;
             }
         }
@@ -117,23 +119,19 @@ pub fn read_mot_str(
                 .to_owned(),
         });
     }
-    let scene = scene_from_boxes(
-        path,
-        ActionSet::new(),
-        boxes,
-        h,
-        o,
-        &mut report,
-        &mut dropped,
-    )?;
-    Ok((scene, report, dropped))
+    let read = Boxes {
+        by_id: boxes,
+        ..Boxes::default()
+    };
+    let scene = scene_from_boxes(path, read, g, o, &mut report, &mut pixels)?;
+    Ok((scene, report, pixels))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn h() -> Homography {
+    fn h() -> Ground {
         crate::pixels::test_camera(25.0).0
     }
 
@@ -150,7 +148,7 @@ mod tests {
         assert!(looks_like_mot(text));
         let (s, report, dropped) = read_mot_str(Path::new("gt.txt"), text, &h(), o()).unwrap();
         assert_eq!(report.rows, 5);
-        assert_eq!((dropped.marked, dropped.not_person), (1, 1));
+        assert_eq!((dropped.dropped.marked, dropped.dropped.not_person), (1, 1));
         assert_eq!(s.people.len(), 1);
         // Foot: col 100 + 20, row 50 + 150.
         assert!((s.people[0].positions[0] - crate::Vec2::new(2.0, 1.2)).length() < 1e-9);

@@ -140,6 +140,23 @@ fn bad_pixel_input_is_an_error_that_writes_nothing() {
          </track></annotations>\n",
     );
     let partial_map = write("map.txt", "attribute action none none\n");
+    // The fixture's camera moved under the ground, still looking down: away from it.
+    let krtd = std::fs::read_to_string(fixture("concourse.krtd")).unwrap();
+    let below = write(
+        "below.krtd",
+        &krtd.replace(
+            "-0 0.196152422707 11.6602540378",
+            "0 -10.1961524227 5.66025403784",
+        ),
+    );
+    // A KPF activity whose actor has no box.
+    std::fs::copy(fixture("concourse.geom.yml"), d.join("v.geom.yml")).unwrap();
+    write(
+        "v.activities.yml",
+        "- { act: { act2: { person_talks_to_person: 1.0 }, id2: 0, timespan: [{ tsr0: [0, 5] }], \
+         actors: [{ id1: 1, timespan: [{ tsr0: [0, 5] }] }, { id1: 42, timespan: [{ tsr0: [0, 5] }] }] } }\n",
+    );
+    let kpf = d.join("v.geom.yml").display().to_string();
     let cases: Vec<(Vec<String>, &str)> = vec![
         (
             vec![fixture("concourse.xml")],
@@ -174,6 +191,24 @@ fn bad_pixel_input_is_an_error_that_writes_nothing() {
                 fixture("concourse.xml"),
             ],
             "H.txt",
+        ),
+        (
+            vec![fixture("concourse.geom.yml"), "--camera".into(), below],
+            "puts the ground behind the camera",
+        ),
+        (
+            vec![kpf.clone(), "--camera".into(), fixture("concourse.krtd")],
+            "v.activities.yml:1: activity `person_talks_to_person` names actor 42, which has no geometry",
+        ),
+        (
+            vec![
+                kpf,
+                "--camera".into(),
+                fixture("concourse.krtd"),
+                "--homography".into(),
+                fixture("H.txt"),
+            ],
+            "cannot be used with",
         ),
     ];
     for (args, want) in cases {
@@ -414,4 +449,298 @@ fn the_own_video_walk_through_runs_from_a_cvat_export_to_the_viewer() {
         &s("viewer.html"),
     ]);
     assert!(std::fs::metadata(d.join("viewer.html")).unwrap().len() > 10_000);
+}
+
+/// (frame, id) → (x, y) of fixtures/pixels/concourse.truth.csv, the metres the KPF
+/// fixture was drawn from (tools/make-kpf-fixture.py), with id 13 (the fragment of 3) as 3.
+fn kpf_truth() -> std::collections::HashMap<(i64, String), (f64, f64)> {
+    rows(&fixture("concourse.truth.csv"))
+        .into_iter()
+        .map(|(f, id, x, y, _)| {
+            let id = if id == "13" { "3".to_owned() } else { id };
+            ((f, format!("p{id}")), (x, y))
+        })
+        .collect()
+}
+
+/// A KPF annotation (geometry, types, activities) through its KRTD camera model: people
+/// land where they walked, the car is dropped, the fragment the annotator split off is
+/// joined back, activities become tags over each actor's span, and the boxes imply people
+/// of the fixture's 1.75 m. A wrong camera says so by the heights.
+#[test]
+fn a_kpf_annotation_reaches_the_ground_through_its_camera_model() {
+    let d = scratch("pixels-kpf");
+    let csv = d.join("kpf.csv").display().to_string();
+    let import = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "import",
+            // Any of the three files names the annotation.
+            "placeholder",
+            "--camera",
+            "placeholder",
+            "--fps",
+            "10",
+            "--out",
+            out,
+        ];
+        let (a, c) = (
+            fixture("concourse.activities.yml"),
+            fixture("concourse.krtd"),
+        );
+        args[1] = &a;
+        args[3] = &c;
+        args.extend(extra);
+        run_ok(&args)
+    };
+    let err = import(&["--smooth", "0"], &csv);
+    assert!(
+        err.contains("KPF annotation") && err.contains("4 people"),
+        "{err}"
+    );
+    assert!(
+        err.contains("100 not a person") || err.contains("30 not a person"),
+        "{err}"
+    );
+    assert!(
+        err.contains("fragments joined: 1 (p13 into p3)")
+            || err.contains("fragments joined: 1 (13 into 3)"),
+        "{err}"
+    );
+    assert!(err.contains("box heights: median 1.7"), "{err}");
+    assert!(!err.contains("warning"), "{err}");
+    let truth = kpf_truth();
+    let got = rows(&csv);
+    let mut worst = 0.0f64;
+    for (f, id, x, y, _) in &got {
+        if let Some((tx, ty)) = truth.get(&(*f, id.clone())) {
+            worst = worst.max((x - tx).hypot(y - ty));
+        }
+    }
+    // The boxes' g0 has two decimals: a millimetre or so on the ground.
+    assert!(worst < 0.01, "worst {worst} m");
+    assert_eq!(got.len(), truth.len() + 8, "the 0.8 s gap of 3 bridged");
+    // Actor 1 talks over its own span, frames 20..=70.
+    assert!(
+        got.iter()
+            .filter(|r| r.1 == "p1")
+            .all(|r| (r.4 == "person_talks_to_person") == (20..=70).contains(&r.0))
+    );
+    assert!(
+        got.iter()
+            .any(|r| r.1 == "p3" && r.4 == "person_texts_on_phone" && r.0 > 40)
+    );
+    // Fragments kept apart, and smoothing on by default.
+    let apart = d.join("apart.csv").display().to_string();
+    let err = import(&["--no-join"], &apart);
+    assert!(
+        err.contains("5 people") && err.contains("fragments joined: 0"),
+        "{err}"
+    );
+    // A camera with half the focal length sees people twice as tall as they are.
+    let wrong = d.join("wrong.krtd");
+    let krtd = std::fs::read_to_string(fixture("concourse.krtd")).unwrap();
+    std::fs::write(
+        &wrong,
+        krtd.replacen("1000 0 640\n0 1000 360", "500 0 640\n0 500 360", 1),
+    )
+    .unwrap();
+    let o = crowdfit(&[
+        "import",
+        &fixture("concourse.geom.yml"),
+        "--camera",
+        &wrong.display().to_string(),
+        "--fps",
+        "10",
+        "--out",
+        &d.join("w.csv").display().to_string(),
+    ]);
+    let e = stderr(&o);
+    assert!(
+        o.status.success() && e.contains("warning: the boxes imply people"),
+        "{e}"
+    );
+}
+
+/// `preprocess` reads a CVAT export (and KPF) as `import` does, make-style: the same
+/// homography again recomputes nothing; another one reimports. `fit` reads MOTChallenge.
+#[test]
+fn preprocess_and_fit_read_pixel_annotations_directly() {
+    let d = scratch("pixels-preprocess");
+    let s = |p: &str| d.join(p).display().to_string();
+    let pre = |h: &str| {
+        run_ok(&[
+            "preprocess",
+            &fixture("concourse.xml"),
+            &fixture("concourse.geom.yml"),
+            "--homography",
+            h,
+            "--actions",
+            &fixture("actions.txt"),
+            "--fps",
+            "25",
+            "--out",
+            &s("graph"),
+        ])
+    };
+    // A KPF file needs its camera, not the CVAT export's homography: one camera per run.
+    let o = crowdfit(&[
+        "preprocess",
+        &fixture("concourse.geom.yml"),
+        "--fps",
+        "10",
+        "--out",
+        &s("none"),
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("--camera"),
+        "{}",
+        stderr(&o)
+    );
+    let err = pre(&fixture("H.txt"));
+    assert!(
+        std::path::Path::new(&s("graph/graph.bin")).exists(),
+        "{err}"
+    );
+    let again = pre(&fixture("H.txt"));
+    assert!(again.contains("nothing recomputed"), "{again}");
+    let h2 = d.join("H2.txt");
+    std::fs::write(&h2, "0 0.021 0\n-0.03 0 15\n0 0 1\n").unwrap();
+    let other = pre(&h2.display().to_string());
+    assert!(!other.contains("nothing recomputed"), "{other}");
+    run_ok(&[
+        "fit",
+        "--graph",
+        &s("graph/graph.bin"),
+        "--input",
+        &fixture("gt.txt"),
+        "--homography",
+        &fixture("H.txt"),
+        "--fps",
+        "25",
+        "--out",
+        &s("fitted.csv"),
+    ]);
+    let fitted = rows(&s("fitted.csv"));
+    assert_eq!(
+        fitted
+            .iter()
+            .map(|r| &r.1)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len(),
+        3,
+        "the MOT file's three people"
+    );
+}
+
+/// The camera path on real data: students03's pixels through a KRTD camera made from its
+/// `H_iw.txt` (the principal point at the image centre, the focal lengths that make R a
+/// rotation), against OpenTraj's metres, as the homography does (docs/formats.md).
+#[test]
+fn students03_pixels_through_a_camera_model_land_where_the_published_metres_are() {
+    let Some(data) = data_dir() else { return };
+    let d = scratch("pixels-st3-camera");
+    let text = std::fs::read_to_string(data.join("ucy/st3_dataset/H_iw.txt")).unwrap();
+    let v: Vec<f64> = text
+        .split_whitespace()
+        .map(|t| t.parse().unwrap())
+        .collect();
+    let krtd = d.join("st3.krtd");
+    std::fs::write(&krtd, krtd_of_homography(&v, (360.0, 288.0))).unwrap();
+    let px = std::fs::read_to_string(data.join("ucy/st3_dataset/obsmat_px.txt")).unwrap();
+    let mut mot = String::new();
+    for l in px.lines() {
+        let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+        mot.push_str(&format!("{},{},{},{},0,0,1\n", f[0], f[1], f[2], f[4]));
+    }
+    let mot_path = d.join("st3.mot.txt");
+    std::fs::write(&mot_path, mot).unwrap();
+    let csv = d.join("st3.csv").display().to_string();
+    run_ok(&[
+        "import",
+        &mot_path.display().to_string(),
+        "--format",
+        "mot",
+        "--camera",
+        &krtd.display().to_string(),
+        "--fps",
+        "25",
+        "--max-gap-frames",
+        "10",
+        "--smooth",
+        "0",
+        "--no-join",
+        "--out",
+        &csv,
+    ]);
+    let got: std::collections::HashMap<(i64, String), (f64, f64)> = rows(&csv)
+        .into_iter()
+        .map(|r| ((r.0, r.1), (r.2, r.3)))
+        .collect();
+    let metres = std::fs::read_to_string(data.join("ucy/opentraj/students03/obsmat.txt")).unwrap();
+    let mut errors = Vec::new();
+    for l in metres.lines() {
+        let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+        if let Some(&(x, y)) = got.get(&(f[0] as i64, format!("p{}", f[1] as i64))) {
+            errors.push((x - f[2]).hypot(y - f[4]));
+        }
+    }
+    errors.sort_by(f64::total_cmp);
+    let (median, max) = (errors[errors.len() / 2], errors[errors.len() - 1]);
+    println!(
+        "students03 through a camera: {} samples compared, error median {median:.2e} m, max {max:.2e} m",
+        errors.len()
+    );
+    assert!(errors.len() > 20_000, "{}", errors.len());
+    assert!(max < 1e-3, "max error {max} m");
+}
+
+/// A KRTD camera equivalent to the image-to-ground homography `h` (row-major, `[col, row,
+/// 1]` to metres) with the principal point `pp`: `H⁻¹ ∝ K·[r1 r2 t]`, fx and fy chosen so
+/// that r1 and r2 are orthonormal, r3 = r1 × r2, the camera above the ground.
+fn krtd_of_homography(h: &[f64], pp: (f64, f64)) -> String {
+    let m = |i: usize, j: usize| h[3 * i + j];
+    // The inverse by cofactors (scale does not matter).
+    let cof = |i: usize, j: usize| {
+        let r: Vec<usize> = (0..3).filter(|&k| k != i).collect();
+        let c: Vec<usize> = (0..3).filter(|&k| k != j).collect();
+        let s = if (i + j).is_multiple_of(2) { 1.0 } else { -1.0 };
+        s * (m(r[0], c[0]) * m(r[1], c[1]) - m(r[0], c[1]) * m(r[1], c[0]))
+    };
+    let inv = |i: usize, j: usize| cof(j, i);
+    // Columns a (X), b (Y), c (1) of H⁻¹: pixel = H⁻¹·[X, Y, 1].
+    let col = |j: usize| [inv(0, j), inv(1, j), inv(2, j)];
+    let (a, b, c) = (col(0), col(1), col(2));
+    // K⁻¹ columns up to fx, fy: p = x − cx·z, q = y − cy·z.
+    let pq = |v: [f64; 3]| (v[0] - pp.0 * v[2], v[1] - pp.1 * v[2], v[2]);
+    let (pa, qa, za) = pq(a);
+    let (pb, qb, zb) = pq(b);
+    // u = 1/fx², w = 1/fy²: a·b = 0 and |a| = |b| after K⁻¹.
+    let (e11, e12, e13) = (pa * pb, qa * qb, -za * zb);
+    let (e21, e22, e23) = (pa * pa - pb * pb, qa * qa - qb * qb, -(za * za - zb * zb));
+    let det = e11 * e22 - e12 * e21;
+    let u = (e13 * e22 - e12 * e23) / det;
+    let w = (e11 * e23 - e13 * e21) / det;
+    assert!(u > 0.0 && w > 0.0, "no real focal lengths: {u} {w}");
+    let (fx, fy) = (1.0 / u.sqrt(), 1.0 / w.sqrt());
+    let kinv = |v: [f64; 3]| {
+        let (p, q, z) = pq(v);
+        [p / fx, q / fy, z]
+    };
+    let (r1, r2, t) = (kinv(a), kinv(b), kinv(c));
+    let norm = (r1.iter().map(|x| x * x).sum::<f64>()).sqrt();
+    // The sign that puts the world's origin in front of the camera (t_z > 0).
+    let s = if t[2] > 0.0 { 1.0 / norm } else { -1.0 / norm };
+    let (r1, r2, t) = (r1.map(|x| x * s), r2.map(|x| x * s), t.map(|x| x * s));
+    let r3 = [
+        r1[1] * r2[2] - r1[2] * r2[1],
+        r1[2] * r2[0] - r1[0] * r2[2],
+        r1[0] * r2[1] - r1[1] * r2[0],
+    ];
+    // R's columns are r1, r2, r3.
+    let mut out = format!("{fx} 0 {}\n0 {fy} {}\n0 0 1\n\n", pp.0, pp.1);
+    for i in 0..3 {
+        out.push_str(&format!("{} {} {}\n", r1[i], r2[i], r3[i]));
+    }
+    out.push_str(&format!("\n{} {} {}\n\n0 0 0 0\n", t[0], t[1], t[2]));
+    out
 }

@@ -5,8 +5,8 @@ use crowdfit_pipeline::cluster::{ClusterParams, NoneMode};
 use crowdfit_pipeline::inputs::Format;
 use crowdfit_pipeline::maps::MapParams;
 use crowdfit_pipeline::params::{
-    ClusterOptions, ExtractOptions, ImportParams, PreprocessOptions, Similarity, WeightSource,
-    provenance_of,
+    ClusterOptions, ExtractOptions, ImportParams, PixelParams, PreprocessOptions, Similarity,
+    WeightSource, provenance_of,
 };
 use crowdfit_pipeline::runtime::build::GraphParams;
 use crowdfit_pipeline::runtime::{TimingMode, TimingParams};
@@ -103,23 +103,47 @@ fn every_parameter_of_every_stage_is_in_its_provenance() {
                 ..import.clone()
             },
             ImportParams {
-                homography: Some([0.02, 0.0, 0.0, 0.0, 0.02, 0.0, 0.0, 0.0, 1.0]),
+                pixels: PixelParams {
+                    homography: Some([0.02, 0.0, 0.0, 0.0, 0.02, 0.0, 0.0, 0.0, 1.0]),
+                    ..PixelParams::default()
+                },
                 ..import.clone()
             },
             ImportParams {
-                pixel_order: crowdfit_pipeline::traj::PixelOrder::ColRow,
+                pixels: PixelParams {
+                    pixel_order: crowdfit_pipeline::traj::PixelOrder::ColRow,
+                    ..PixelParams::default()
+                },
                 ..import.clone()
             },
             ImportParams {
-                action_map: Some("label car skip\n".to_owned()),
+                pixels: PixelParams {
+                    camera: Some(
+                        crowdfit_pipeline::traj::Camera::new(
+                            [1000.0, 0.0, 640.0, 0.0, 1000.0, 360.0, 0.0, 0.0, 1.0],
+                            [1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0],
+                            [0.0, 0.0, 5.0],
+                            vec![-0.1],
+                        )
+                        .unwrap(),
+                    ),
+                    ..PixelParams::default()
+                },
+                ..import.clone()
+            },
+            ImportParams {
+                pixels: PixelParams {
+                    action_map: Some("label car skip\n".to_owned()),
+                    ..PixelParams::default()
+                },
                 ..import.clone()
             },
         ],
     );
     assert_eq!(
-        n, 11,
-        "format, fps, four px_to_m numbers, max_gap_frames, source_fps, homography, \
-         pixel_order, action_map"
+        n, 14,
+        "format, fps, four px_to_m numbers, max_gap_frames, source_fps, and the pixels' \
+         homography, pixel_order, camera, action_map, smooth_s, join_fragments"
     );
 
     let extract = ExtractOptions::default();
