@@ -516,3 +516,31 @@ def test_a_cvat_export_reads_onto_the_ground_through_the_homography():
         )
     with pytest.raises(crowdfit.CrowdfitError, match="unknown format `xls`; expected csv"):
         crowdfit.read(os.path.join(fixtures, "gt.txt"), format="xls")
+
+
+def test_a_kpf_annotation_reads_onto_the_ground_through_its_camera_model():
+    fixtures = os.path.join(os.path.dirname(__file__), "..", "..", "fixtures", "pixels")
+    camera = os.path.join(fixtures, "concourse.krtd")
+    df = crowdfit.read(os.path.join(fixtures, "concourse.geom.yml"), fps=10.0, camera=camera)
+    people = df[df.kind == "person"]
+    # The car is not a person; fragment 13 is joined back into person 3.
+    assert sorted(people.id.unique()) == ["p1", "p2", "p3", "p4"]
+    talk = people[(people.id == "p1") & (people.action == "person_talks_to_person")]
+    assert (talk.frame.min(), talk.frame.max()) == (20, 70)
+    apart = crowdfit.read(
+        os.path.join(fixtures, "concourse.geom.yml"), fps=10.0, camera=camera, join=False
+    )
+    assert apart[apart.kind == "person"].id.nunique() == 5
+    raw = crowdfit.read(
+        os.path.join(fixtures, "concourse.geom.yml"), fps=10.0, camera=camera, smooth=0.0
+    )
+    truth = pd.read_csv(os.path.join(fixtures, "concourse.truth.csv"))
+    p1 = raw[(raw.id == "p1")].set_index("frame")
+    t1 = truth[truth.id == 1].set_index("frame")
+    assert ((p1.x - t1.x) ** 2 + (p1.y - t1.y) ** 2).max() ** 0.5 < 0.01
+    with pytest.raises(crowdfit.CrowdfitError, match="not both"):
+        crowdfit.read(
+            os.path.join(fixtures, "concourse.geom.yml"),
+            camera=camera,
+            homography=os.path.join(fixtures, "H.txt"),
+        )

@@ -48,7 +48,9 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub pois: Option<PathBuf>,
     /// Video frame rate that an obsmat or ndjson file's frame numbers count (default:
-    /// inferred from the usual frame step: 2.5 annotations per second).
+    /// inferred from the usual frame step: 2.5 annotations per second). For the pixel
+    /// formats, the video's rate when the tracks are to be at another --fps (default:
+    /// --fps).
     #[arg(long, value_name = "FPS")]
     pub source_fps: Option<f64>,
     /// The output's format, whatever its name (default: from the name; CSV for `-`).

@@ -78,8 +78,8 @@ pub use limits::{LineLimit, MAX_ID_BYTES, MAX_LINE_BYTES, check_id, check_lines,
 pub use mot::{looks_like_mot, read_mot_str};
 #[cfg(feature = "io")]
 pub use pixels::{
-    Dropped, Ground, HUMAN_HEIGHT_M, Homography, JOIN_RADIUS_M, PixelBox, PixelOptions, PixelOrder,
-    PixelReport, read_homography,
+    Dropped, Ground, HUMAN_HEIGHT_M, Homography, JOIN_RADIUS_M, JOIN_SPEED_CHANGE_MPS, PixelBox,
+    PixelOptions, PixelOrder, PixelReport, read_homography,
 };
 #[cfg(feature = "io")]
 pub use trajnet::{TrajnetOptions, read_trajnet, read_trajnet_str, write_trajnet_string};

@@ -373,12 +373,40 @@ fn smooth(feet: &mut [Foot], half: i64, max_gap: i64) {
 
 /// The farthest a fragment may start from where the one before it was heading, metres:
 /// `JOIN_RADIUS_M.0 + JOIN_RADIUS_M.1 · gap` (the gap in seconds).
-pub const JOIN_RADIUS_M: (f64, f64) = (0.5, 0.5);
+pub const JOIN_RADIUS_M: (f64, f64) = (0.3, 0.5);
+
+/// The most a person's velocity may change across a join, m/s (each end's velocity over
+/// its half second nearest the gap).
+pub const JOIN_SPEED_CHANGE_MPS: f64 = 1.0;
+
+/// A fragment's velocity over its half second at one end (`last`: the end, else the
+/// start), m/s; `None` for a single sample.
+fn end_velocity(f: &[Foot], source_fps: f64, last: bool) -> Option<Vec2> {
+    let span = (0.5 * source_fps).round().max(1.0) as i64;
+    let (a, b) = if last {
+        let b = f[f.len() - 1];
+        let a = f
+            .iter()
+            .rev()
+            .find(|s| b.frame - s.frame >= span)
+            .unwrap_or(&f[0]);
+        (*a, b)
+    } else {
+        let a = f[0];
+        let b = f
+            .iter()
+            .find(|s| s.frame - a.frame >= span)
+            .unwrap_or(&f[f.len() - 1]);
+        (a, *b)
+    };
+    (b.frame != a.frame).then(|| (b.pos - a.pos) * source_fps / (b.frame - a.frame) as f64)
+}
 
 /// Joins fragments of one person that the tool split: a fragment that starts at most
 /// `max_gap` frames after another ends, within [`JOIN_RADIUS_M`] of where the earlier one
-/// was heading, nearest first, each end used once. Fragments that overlap in time, and
-/// co-actors (`apart`), are never joined, nor the chains they belong to.
+/// was heading and at a velocity within [`JOIN_SPEED_CHANGE_MPS`] of its, nearest first,
+/// each end used once. Fragments that overlap in time, and co-actors (`apart`), are never
+/// joined, nor the chains they belong to.
 fn join_fragments(
     frags: BTreeMap<String, Vec<Foot>>,
     max_gap: i64,
@@ -389,27 +417,14 @@ fn join_fragments(
     let ids: Vec<&String> = frags.keys().collect();
     let index: BTreeMap<&String, usize> = ids.iter().enumerate().map(|(i, id)| (*id, i)).collect();
     let feet: Vec<&Vec<Foot>> = frags.values().collect();
-    let end_velocity = |f: &[Foot]| -> Vec2 {
-        let last = f[f.len() - 1];
-        let back = (0.5 * source_fps).round().max(1.0) as i64;
-        let first = f
-            .iter()
-            .rev()
-            .find(|s| last.frame - s.frame >= back)
-            .unwrap_or(&f[0]);
-        if last.frame == first.frame {
-            Vec2::ZERO
-        } else {
-            (last.pos - first.pos) * source_fps / (last.frame - first.frame) as f64
-        }
-    };
     let mut candidates: Vec<(f64, usize, usize)> = Vec::new();
     let mut by_start: Vec<usize> = (0..ids.len()).collect();
     by_start.sort_by_key(|&i| (feet[i][0].frame, i));
     for a in 0..ids.len() {
         let fa = feet[a];
         let (end, last) = (fa[fa.len() - 1].frame, fa[fa.len() - 1].pos);
-        let v = end_velocity(fa);
+        let va = end_velocity(fa, source_fps, true);
+        let v = va.unwrap_or(Vec2::ZERO);
         let from = by_start.partition_point(|&i| feet[i][0].frame <= end);
         for &b in &by_start[from..] {
             let start = feet[b][0].frame;
@@ -418,7 +433,11 @@ fn join_fragments(
             }
             let dt = (start - end) as f64 / source_fps;
             let d = (feet[b][0].pos - (last + v * dt)).length();
-            if d <= JOIN_RADIUS_M.0 + JOIN_RADIUS_M.1 * dt {
+            let turned = match (va, end_velocity(feet[b], source_fps, false)) {
+                (Some(va), Some(vb)) => (vb - va).length() > JOIN_SPEED_CHANGE_MPS,
+                _ => false,
+            };
+            if d <= JOIN_RADIUS_M.0 + JOIN_RADIUS_M.1 * dt && !turned {
                 candidates.push((d, a, b));
             }
         }
@@ -661,6 +680,15 @@ mod tests {
         let (out, joined) = frags(&[("a".to_owned(), "b".to_owned())]);
         assert!(joined.is_empty());
         assert_eq!(out.len(), 3);
+        // One who starts where a was heading but walks back the way a came is another.
+        let mut m = BTreeMap::new();
+        m.insert("a".to_owned(), feet(&walk(0, 24, 0.0, 0.0)));
+        let back: Vec<(i64, f64, f64)> = (35..=60)
+            .map(|f| (f, 1.4 - (f - 35) as f64 / 25.0, 0.0))
+            .collect();
+        m.insert("b".to_owned(), feet(&back));
+        let mut joined = Vec::new();
+        assert_eq!(join_fragments(m, 25, 25.0, &[], &mut joined).len(), 2);
         // Past the gap limit nothing is joined.
         let mut m = BTreeMap::new();
         m.insert("a".to_owned(), feet(&walk(0, 24, 0.0, 0.0)));

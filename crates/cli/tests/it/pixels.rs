@@ -472,24 +472,16 @@ fn a_kpf_annotation_reaches_the_ground_through_its_camera_model() {
     let d = scratch("pixels-kpf");
     let csv = d.join("kpf.csv").display().to_string();
     let import = |extra: &[&str], out: &str| {
-        let mut args = vec![
-            "import",
-            // Any of the three files names the annotation.
-            "placeholder",
-            "--camera",
-            "placeholder",
-            "--fps",
-            "10",
-            "--out",
-            out,
-        ];
         let (a, c) = (
             fixture("concourse.activities.yml"),
             fixture("concourse.krtd"),
         );
-        args[1] = &a;
-        args[3] = &c;
+        // Any of the three files names the annotation.
+        let mut args = vec!["import", &a, "--camera", &c, "--out", out];
         args.extend(extra);
+        if !extra.contains(&"--fps") {
+            args.extend(["--fps", "10"]);
+        }
         run_ok(&args)
     };
     let err = import(&["--smooth", "0"], &csv);
@@ -529,6 +521,19 @@ fn a_kpf_annotation_reaches_the_ground_through_its_camera_model() {
         got.iter()
             .any(|r| r.1 == "p3" && r.4 == "person_texts_on_phone" && r.0 > 40)
     );
+    // At half the video's rate: every other frame, in the same places.
+    let half = d.join("half.csv").display().to_string();
+    import(
+        &["--smooth", "0", "--source-fps", "10", "--fps", "5"],
+        &half,
+    );
+    let half = rows(&half);
+    assert_eq!(half.iter().filter(|r| r.1 == "p1").count(), 50);
+    for (f, id, x, y, _) in &half {
+        if let Some((tx, ty)) = truth.get(&(2 * f, id.clone())) {
+            assert!((x - tx).hypot(y - ty) < 0.01, "frame {f} of {id}");
+        }
+    }
     // Fragments kept apart, and smoothing on by default.
     let apart = d.join("apart.csv").display().to_string();
     let err = import(&["--no-join"], &apart);
@@ -743,4 +748,110 @@ fn krtd_of_homography(h: &[f64], pp: (f64, f64)) -> String {
     }
     out.push_str(&format!("\n{} {} {}\n\n0 0 0 0\n", t[0], t[1], t[2]));
     out
+}
+
+/// Fragment joining measured on real walking: students03's tracks (human ids, one a
+/// person), half of them cut by dropping one or two samples (a gap of 0.8 or 1.2 s) and the
+/// later piece given a new id, as a tool that lost the person would. Joining must bring
+/// back the cuts within the gap limit (1 s) and never join two of students03's people
+/// (docs/formats.md, "Fragments").
+#[test]
+fn fragments_cut_from_students03_are_joined_back_and_people_kept_apart() {
+    let Some(data) = data_dir() else { return };
+    let d = scratch("pixels-st3-fragments");
+    let px = std::fs::read_to_string(data.join("ucy/st3_dataset/obsmat_px.txt")).unwrap();
+    let mut tracks: std::collections::BTreeMap<i64, Vec<(i64, f64, f64)>> = Default::default();
+    for l in px.lines() {
+        let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+        tracks
+            .entry(f[1] as i64)
+            .or_default()
+            .push((f[0] as i64, f[2], f[4]));
+    }
+    // The same draws as tools' experiments: a 64-bit LCG, its top 53 bits.
+    let mut seed: u64 = 12345;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut mot, mut cut, mut joinable) = (String::new(), Vec::new(), 0);
+    let mut line = |id: i64, s: &(i64, f64, f64)| format!("{},{id},{},{},0,0,1\n", s.0, s.1, s.2);
+    for (id, s) in tracks.iter_mut() {
+        s.sort_by_key(|x| x.0);
+        if s.len() >= 12 && rnd() < 0.5 {
+            let i = (3.0 + rnd() * (s.len() - 8) as f64) as usize;
+            let g = 1 + (rnd() * 2.0) as usize;
+            cut.push(*id);
+            joinable += usize::from(s[i + g].0 - s[i - 1].0 <= 25);
+            for x in &s[..i] {
+                mot.push_str(&line(*id, x));
+            }
+            for x in &s[i + g..] {
+                mot.push_str(&line(id + 10_000, x));
+            }
+        } else {
+            for x in s.iter() {
+                mot.push_str(&line(*id, x));
+            }
+        }
+    }
+    let mot_path = d.join("cut.mot.txt");
+    std::fs::write(&mot_path, mot).unwrap();
+    let csv = d.join("joined.csv").display().to_string();
+    run_ok(&[
+        "import",
+        &mot_path.display().to_string(),
+        "--format",
+        "mot",
+        "--homography",
+        &data.join("ucy/st3_dataset/H_iw.txt").display().to_string(),
+        "--pixel-order",
+        "col-row",
+        "--fps",
+        "25",
+        "--smooth",
+        "0",
+        "--out",
+        &csv,
+    ]);
+    // Each output row at a sample frame is one of students03's people, by its metres.
+    let metres = std::fs::read_to_string(data.join("ucy/opentraj/students03/obsmat.txt")).unwrap();
+    let mut at: std::collections::HashMap<i64, Vec<(i64, f64, f64)>> = Default::default();
+    for l in metres.lines() {
+        let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+        at.entry(f[0] as i64)
+            .or_default()
+            .push((f[1] as i64, f[2], f[4]));
+    }
+    let mut people_of: std::collections::BTreeMap<String, std::collections::BTreeSet<i64>> =
+        Default::default();
+    let mut tracks_of: std::collections::BTreeMap<i64, std::collections::BTreeSet<String>> =
+        Default::default();
+    for (f, id, x, y, _) in rows(&csv) {
+        let Some(near) = at
+            .get(&f)
+            .and_then(|v| v.iter().find(|p| (p.1 - x).hypot(p.2 - y) < 1e-4))
+        else {
+            continue;
+        };
+        people_of.entry(id.clone()).or_default().insert(near.0);
+        tracks_of.entry(near.0).or_default().insert(id);
+    }
+    let false_joins: usize = people_of.values().map(|p| p.len() - 1).sum();
+    let rejoined = cut
+        .iter()
+        .filter(|k| tracks_of.get(k).is_some_and(|t| t.len() == 1))
+        .count();
+    println!(
+        "students03 fragments: {} cuts, {joinable} within the 1 s gap limit, {rejoined} \
+         joined back, {false_joins} joins of two people",
+        cut.len()
+    );
+    assert!(
+        rejoined as f64 >= 0.9 * joinable as f64,
+        "{rejoined} of {joinable}"
+    );
+    assert_eq!(false_joins, 0);
 }
