@@ -777,7 +777,7 @@ fn fragments_cut_from_students03_are_joined_back_and_people_kept_apart() {
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
     let (mut mot, mut cut, mut joinable) = (String::new(), Vec::new(), 0);
-    let mut line = |id: i64, s: &(i64, f64, f64)| format!("{},{id},{},{},0,0,1\n", s.0, s.1, s.2);
+    let line = |id: i64, s: &(i64, f64, f64)| format!("{},{id},{},{},0,0,1\n", s.0, s.1, s.2);
     for (id, s) in tracks.iter_mut() {
         s.sort_by_key(|x| x.0);
         if s.len() >= 12 && rnd() < 0.5 {
