@@ -80,6 +80,13 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let mut read = vec![("INPUT", a.input.as_path())];
+    // A KPF annotation is read from its three files.
+    let kpf = crowdfit_pipeline::traj::is_kpf_name(&a.input)
+        .then(|| crowdfit_pipeline::traj::KpfFiles::of(&a.input).ok())
+        .flatten();
+    if let Some(k) = &kpf {
+        read.extend(k.paths().into_iter().map(|p| ("INPUT", p)));
+    }
     read.extend(a.pois.as_deref().map(|p| ("--pois", p)));
     let files = a.pixels.files();
     read.extend(files.named());

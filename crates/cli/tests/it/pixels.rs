@@ -521,6 +521,41 @@ fn a_kpf_annotation_reaches_the_ground_through_its_camera_model() {
         got.iter()
             .any(|r| r.1 == "p3" && r.4 == "person_texts_on_phone" && r.0 > 40)
     );
+    // Known by its content under another name (geometry alone: no types, no tags).
+    let plain = d.join("boxes.txt");
+    std::fs::copy(fixture("concourse.geom.yml"), &plain).unwrap();
+    let e = run_ok(&[
+        "import",
+        &plain.display().to_string(),
+        "--camera",
+        &fixture("concourse.krtd"),
+        "--fps",
+        "10",
+        "--out",
+        &d.join("plain.csv").display().to_string(),
+    ]);
+    assert!(
+        e.contains("KPF annotation") && e.contains("5 people"),
+        "the car too: {e}"
+    );
+    // Nor is an output one of the annotation's other files.
+    let o = crowdfit(&[
+        "import",
+        &fixture("concourse.geom.yml"),
+        "--camera",
+        &fixture("concourse.krtd"),
+        "--fps",
+        "10",
+        "--format",
+        "kpf",
+        "--out",
+        &fixture("concourse.types.yml"),
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("is the input"),
+        "{}",
+        stderr(&o)
+    );
     // At half the video's rate: every other frame, in the same places.
     let half = d.join("half.csv").display().to_string();
     import(
