@@ -17,14 +17,15 @@ fn d() -> ImportParams {
 /// human annotation of who walks with whom), with log-normal lengths and sides judged on
 /// the centred heading; `abreast` lets anyone who walked beside for a second talk, with
 /// exponential and fixed lengths and the causal heading; `plaza` is the plaza scene's own
-/// model. Every convention also tags look-backs at people closing in from behind, looks at
+/// model; `glances` is `groups` with untargeted glances left and right (no target).
+/// Every convention also tags look-backs at people closing in from behind, looks at
 /// POIs on a side and solo actions (phone, watch, look down) for people with nobody to talk
 /// to. The output is annotated CSV with a `target` column.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Input file.
     pub input: PathBuf,
-    /// The annotator's convention: groups, abreast or plaza.
+    /// The annotator's convention: groups, abreast, plaza or glances.
     #[arg(long)]
     pub convention: String,
     /// Group file: one group per line, member ids separated by spaces (needed by

@@ -103,6 +103,10 @@ pub struct Convention {
     /// While slow (below 0.6 m/s) and alone.
     pub look_down: Trigger,
     pub look_at_watch: Trigger,
+    /// Untargeted glances: a look left or right (each side half the rate) at nothing in
+    /// particular, by anyone at any time, tagged with no target (as the real zara
+    /// annotation tags them). `None`: no such glances.
+    pub glance: Option<Trigger>,
     /// `none` after any action before another may start, seconds.
     pub cooldown_s: f64,
     /// Shortest action, seconds.
@@ -152,6 +156,7 @@ impl Convention {
                 },
             ),
             look_at_watch: trigger(0.01, Law::Fixed { s: 1.5 }),
+            glance: None,
             cooldown_s: 1.0,
             min_s: 0.4,
         }
@@ -175,6 +180,7 @@ impl Convention {
             ),
             look_down: trigger(0.05, Law::Exponential { mean_s: 3.0 }),
             look_at_watch: trigger(0.02, Law::Fixed { s: 1.0 }),
+            glance: None,
             cooldown_s: 0.6,
             min_s: 0.3,
         }
@@ -204,8 +210,26 @@ impl Convention {
             ),
             look_down: trigger(0.02, Law::Exponential { mean_s: 2.0 }),
             look_at_watch: trigger(0.015, Law::Fixed { s: 1.2 }),
+            glance: None,
             cooldown_s: 0.8,
             min_s: 0.4,
+        }
+    }
+
+    /// [`Convention::groups`] with untargeted glances: anyone may look left or right at
+    /// nothing in particular (0.15 per second, about a second long), tagged with no target.
+    /// The fit's thin air is then judged against a truth that has its own.
+    pub fn glances() -> Self {
+        Self {
+            name: "glances",
+            glance: Some(trigger(
+                0.15,
+                Law::LogNormal {
+                    mean_s: 1.0,
+                    sigma: 0.4,
+                },
+            )),
+            ..Self::groups()
         }
     }
 
@@ -215,12 +239,13 @@ impl Convention {
             "groups" => Some(Self::groups()),
             "abreast" => Some(Self::abreast()),
             "plaza" => Some(Self::plaza()),
+            "glances" => Some(Self::glances()),
             _ => None,
         }
     }
 
     /// The presets' names.
-    pub const NAMES: [&'static str; 3] = ["groups", "abreast", "plaza"];
+    pub const NAMES: [&'static str; 4] = ["groups", "abreast", "plaza", "glances"];
 }
 
 /// Someone beside on `side` (−1 left, +1 right) close enough to talk to, in the local
@@ -394,6 +419,14 @@ pub(crate) fn annotate_with(
             if let Some(&(j, _)) = closing {
                 options.push((look_back, c.look_back, Target::Person(j)));
             }
+            if let Some(g) = c.glance {
+                let half = Trigger {
+                    rate_per_s: 0.5 * g.rate_per_s,
+                    ..g
+                };
+                options.push((look_l, half, Target::None));
+                options.push((look_r, half, Target::None));
+            }
             if alone {
                 options.push((phone, c.phone, Target::None));
                 options.push((watch, c.look_at_watch, Target::None));
@@ -496,5 +529,38 @@ mod tests {
         assert!(t[0] > 0 && t[1] > 0 && t[2] == 0, "{t:?}");
         // c has nobody: it only gets solo actions.
         assert!(abreast.people[2].tags.iter().any(|&g| g != NONE));
+    }
+
+    #[test]
+    fn glances_look_left_and_right_at_nothing_and_groups_does_not() {
+        // Nobody and nothing near: every look is an untargeted glance.
+        let mut s = Scene::new("t", 25.0);
+        s.people = vec![walk("a", 0.0, 25 * 600)];
+        let looks = |s: &Scene, targets: &[Vec<Option<String>>]| {
+            let ids: Vec<u16> = ["look_left", "look_right"]
+                .iter()
+                .filter_map(|n| s.actions.id(n))
+                .collect();
+            let t = &s.people[0];
+            let frames: Vec<usize> = (0..t.tags.len())
+                .filter(|&k| ids.contains(&t.tags[k]))
+                .collect();
+            assert!(frames.iter().all(|&k| targets[0][k].is_none()));
+            let starts = frames
+                .iter()
+                .filter(|&&k| k == 0 || !ids.contains(&t.tags[k - 1]))
+                .count();
+            (frames.len(), starts)
+        };
+        let mut g = s.clone();
+        let targets = annotate(&mut g, &Convention::groups(), 2);
+        assert_eq!(looks(&g, &targets).0, 0);
+        let targets = annotate(&mut s, &Convention::glances(), 2);
+        let (frames, starts) = looks(&s, &targets);
+        // 0.15 per second while free (cooldown and other actions take some of the time):
+        // 600 s give some 60–90 glances of about a second.
+        assert!((40..=110).contains(&starts), "{starts} glances");
+        let mean_s = frames as f64 / starts as f64 / 25.0;
+        assert!((0.7..1.4).contains(&mean_s), "{mean_s} s");
     }
 }

@@ -110,6 +110,20 @@ pub fn rows() -> Vec<RowSpec> {
             ),
         },
         RowSpec {
+            name: "zara01 → zara02, glances",
+            short: "zara glances",
+            train: real(
+                "ucy/crowds_zara01.vsp",
+                Some("ucy/yamaguchi/data_zara01/groups.txt"),
+                "glances",
+            ),
+            test: real(
+                "ucy/crowds_zara02.vsp",
+                Some("ucy/yamaguchi/data_zara02/groups.txt"),
+                "glances",
+            ),
+        },
+        RowSpec {
             name: "zara01 → zara02, abreast",
             short: "zara abreast",
             train: real("ucy/crowds_zara01.vsp", None, "abreast"),
