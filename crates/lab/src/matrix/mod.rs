@@ -7,8 +7,9 @@
 //! scene (a second family whose behaviour model differs on purpose), and real videos from
 //! `../shared/data` (zara01 → zara02, students001 → students003, ETH eth → hotel) tagged
 //! by the rule annotators of [`crowdfit_sim::conventions`]: `groups` (built on the data's
-//! human-annotated groups) and `abreast`. students001 has no group annotation, so that
-//! pair is tagged by `abreast` only. Rows whose data is missing are skipped with a note.
+//! human-annotated groups), `glances` (the same with untargeted glances, zara only) and
+//! `abreast`. students001 has no group annotation, so that pair is tagged by `abreast`
+//! only. Rows whose data is missing are skipped with a note.
 
 mod report;
 
