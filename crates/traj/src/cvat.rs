@@ -271,6 +271,23 @@ pub fn read_cvat_str(
                 first_line: w[0].line,
             });
         }
+        // Keyframes further apart than a track may be long are an error, not frames to
+        // fill in (a frame number typed wrong would ask for billions).
+        if let Some(w) = read
+            .windows(2)
+            .find(|w| w[1].frame - w[0].frame > crate::resample::MAX_TRACK_FRAMES)
+        {
+            return Err(bad(
+                w[1].line,
+                format!(
+                    "track {id}: keyframes at frames {} and {} are more than {} frames apart \
+                     (46 hours at 25 fps): is a frame number wrong?",
+                    w[0].frame,
+                    w[1].frame,
+                    crate::resample::MAX_TRACK_FRAMES
+                ),
+            ));
+        }
         let out = interpolate(&read);
         if out.is_empty() {
             return Err(bad(

@@ -277,6 +277,7 @@ impl<'a> Parser<'a> {
                             self.bump();
                             continue;
                         }
+                        Some(b']') => return Err(self.bad("a `{` closed by `]`".to_owned())),
                         None => return Err(self.bad("a `{` without its `}`".to_owned())),
                         _ => {}
                     }
@@ -303,6 +304,7 @@ impl<'a> Parser<'a> {
                             self.bump();
                             continue;
                         }
+                        Some(b'}') => return Err(self.bad("a `[` closed by `}`".to_owned())),
                         None => return Err(self.bad("a `[` without its `]`".to_owned())),
                         _ => v.push(self.value()?),
                     }
@@ -796,6 +798,13 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("v.geom.yml:"), "{e}");
+        // Brackets that do not match end the record with an error, not a loop.
+        for bad in ["- { a: [ 1, } }\n", "- { a: ] }\n", "- { a: [ [ } ] }\n"] {
+            let e = read_kpf_str((Path::new("v.geom.yml"), bad), None, None, None, &h(), o())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("v.geom.yml:1:"), "{bad}: {e}");
+        }
         // A file of no geometry.
         let e = read_kpf_str(
             (Path::new("v.geom.yml"), "- { meta: x }\n"),

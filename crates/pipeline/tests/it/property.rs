@@ -289,3 +289,85 @@ fn migrated_graphs_give_errors_not_panics_on_mutated_payloads() {
         }
     }
 }
+
+/// The pixel readers (CVAT XML, MOTChallenge, KPF's three files) and the camera files
+/// (homography, KRTD) on mutations of the fixtures: an error or a scene, never a panic.
+#[test]
+fn pixel_readers_give_errors_not_panics_on_mutated_inputs() {
+    use crowdfit_pipeline::traj::{
+        ActionMap, Ground, Homography, PixelOptions, PixelOrder, parse_krtd, read_cvat_str,
+        read_kpf_str, read_mot_str,
+    };
+    let fixture = |name: &str| {
+        std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../fixtures/pixels")
+                .join(name),
+        )
+        .unwrap()
+    };
+    let h: Ground = Homography::new(
+        [0.0, 0.02, 0.0, -0.03, 0.0, 15.0, 0.0, 0.0, 1.0],
+        PixelOrder::RowCol,
+    )
+    .unwrap()
+    .into();
+    let camera: Ground = parse_krtd(Path::new("c.krtd"), &fixture("concourse.krtd"))
+        .unwrap()
+        .into();
+    let o = PixelOptions {
+        source_fps: 10.0,
+        fps: 10.0,
+        max_gap_s: 1.0,
+        smooth_s: 0.4,
+        join: true,
+    };
+    let map = ActionMap::parse(Path::new("m.txt"), &fixture("actions.txt")).unwrap();
+    run("cvat", fixture("concourse.xml").as_bytes(), 11, |b| {
+        let text = String::from_utf8_lossy(b);
+        let _ = read_cvat_str(Path::new("a.xml"), &text, Some(&map), &h, o);
+        let _ = read_cvat_str(Path::new("a.xml"), &text, None, &h, o);
+    });
+    let gt: String = fixture("gt.txt")
+        .lines()
+        .take(60)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    run("mot", gt.as_bytes(), 12, |b| {
+        let _ = read_mot_str(Path::new("gt.txt"), &String::from_utf8_lossy(b), &camera, o);
+    });
+    let geom: String = fixture("concourse.geom.yml")
+        .lines()
+        .filter(|l| l.contains("ts0: 1,") || l.contains("ts0: 2,") || l.contains("meta"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let (types, acts) = (
+        fixture("concourse.types.yml"),
+        fixture("concourse.activities.yml"),
+    );
+    let kpf = |g: &str, t: &str, a: &str| {
+        let _ = read_kpf_str(
+            (Path::new("v.geom.yml"), g),
+            Some((Path::new("v.types.yml"), t)),
+            Some((Path::new("v.activities.yml"), a)),
+            None,
+            &camera,
+            o,
+        );
+    };
+    run("kpf geometry", geom.as_bytes(), 13, |b| {
+        kpf(&String::from_utf8_lossy(b), &types, &acts)
+    });
+    run("kpf types", types.as_bytes(), 14, |b| {
+        kpf(&geom, &String::from_utf8_lossy(b), &acts)
+    });
+    run("kpf activities", acts.as_bytes(), 15, |b| {
+        kpf(&geom, &types, &String::from_utf8_lossy(b))
+    });
+    run("krtd", fixture("concourse.krtd").as_bytes(), 16, |b| {
+        if let Ok(c) = parse_krtd(Path::new("c.krtd"), &String::from_utf8_lossy(b)) {
+            let g: Ground = c.into();
+            let _ = read_mot_str(Path::new("gt.txt"), &gt, &g, o);
+        }
+    });
+}
