@@ -229,15 +229,15 @@ fn bad_pixel_input_is_an_error_that_writes_nothing() {
     }
 }
 
-/// The metric error of the pixel path against metres published beside the pixels:
-/// students03's pixel obsmat (Pellegrini's st3 frame) through its `H_iw.txt`, against
-/// OpenTraj's `students03/obsmat.txt` (docs/formats.md, "Pixels").
-#[test]
-fn students03_pixels_land_where_the_published_metres_are() {
-    let Some(data) = data_dir() else { return };
-    let d = scratch("pixels-st3");
+/// students03's pixel obsmat (Pellegrini's st3 frame), each sample as a box of no size
+/// with its foot at (u, v), imported with `ground` (the camera's flags) into `d`, against
+/// OpenTraj's `students03/obsmat.txt`: (samples compared, median error, max error), m.
+fn students03_through(
+    data: &std::path::Path,
+    d: &std::path::Path,
+    ground: &[&str],
+) -> (usize, f64, f64) {
     let px = std::fs::read_to_string(data.join("ucy/st3_dataset/obsmat_px.txt")).unwrap();
-    // Each sample as a box of no size with its foot at (u, v).
     let mut mot = String::new();
     for l in px.lines() {
         let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
@@ -246,42 +246,51 @@ fn students03_pixels_land_where_the_published_metres_are() {
     let mot_path = d.join("st3.mot.txt");
     std::fs::write(&mot_path, mot).unwrap();
     let csv = d.join("st3.csv").display().to_string();
-    run_ok(&[
-        "import",
-        &mot_path.display().to_string(),
-        "--format",
-        "mot",
-        "--homography",
-        &data.join("ucy/st3_dataset/H_iw.txt").display().to_string(),
-        "--pixel-order",
-        "col-row",
-        "--fps",
-        "25",
+    let mot_path = mot_path.display().to_string();
+    let mut args = vec!["import", &mot_path, "--format", "mot", "--fps", "25"];
+    args.extend(ground);
+    // Every sample as it is: no smoothing, no joining (students03's ids are people).
+    args.extend([
         "--max-gap-frames",
         "10",
+        "--smooth",
+        "0",
+        "--no-join",
         "--out",
         &csv,
     ]);
-    let got = rows(&csv);
+    run_ok(&args);
+    let got: std::collections::HashMap<(i64, String), (f64, f64)> = rows(&csv)
+        .into_iter()
+        .map(|r| ((r.0, r.1), (r.2, r.3)))
+        .collect();
     let metres = std::fs::read_to_string(data.join("ucy/opentraj/students03/obsmat.txt")).unwrap();
     let mut errors = Vec::new();
-    let index: std::collections::HashMap<(i64, String), (f64, f64)> = got
-        .iter()
-        .map(|r| ((r.0, r.1.clone()), (r.2, r.3)))
-        .collect();
     for l in metres.lines() {
         let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
-        if let Some(&(x, y)) = index.get(&(f[0] as i64, format!("p{}", f[1] as i64))) {
-            errors.push(((x - f[2]).powi(2) + (y - f[4]).powi(2)).sqrt());
+        if let Some(&(x, y)) = got.get(&(f[0] as i64, format!("p{}", f[1] as i64))) {
+            errors.push((x - f[2]).hypot(y - f[4]));
         }
     }
     errors.sort_by(f64::total_cmp);
-    let (median, max) = (errors[errors.len() / 2], errors[errors.len() - 1]);
-    println!(
-        "students03: {} samples compared, error median {median:.2e} m, max {max:.2e} m",
-        errors.len()
-    );
-    assert!(errors.len() > 20_000, "{}", errors.len());
+    (
+        errors.len(),
+        errors[errors.len() / 2],
+        errors[errors.len() - 1],
+    )
+}
+
+/// The metric error of the pixel path against metres published beside the pixels:
+/// students03's pixels through its `H_iw.txt` (docs/formats.md, "Pixels").
+#[test]
+fn students03_pixels_land_where_the_published_metres_are() {
+    let Some(data) = data_dir() else { return };
+    let d = scratch("pixels-st3");
+    let h = data.join("ucy/st3_dataset/H_iw.txt").display().to_string();
+    let (n, median, max) =
+        students03_through(&data, &d, &["--homography", &h, "--pixel-order", "col-row"]);
+    println!("students03: {n} samples compared, error median {median:.2e} m, max {max:.2e} m");
+    assert!(n > 20_000, "{n}");
     assert!(max < 1e-3, "max error {max} m");
 }
 
@@ -686,51 +695,12 @@ fn students03_pixels_through_a_camera_model_land_where_the_published_metres_are(
         .collect();
     let krtd = d.join("st3.krtd");
     std::fs::write(&krtd, krtd_of_homography(&v, (360.0, 288.0))).unwrap();
-    let px = std::fs::read_to_string(data.join("ucy/st3_dataset/obsmat_px.txt")).unwrap();
-    let mut mot = String::new();
-    for l in px.lines() {
-        let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
-        mot.push_str(&format!("{},{},{},{},0,0,1\n", f[0], f[1], f[2], f[4]));
-    }
-    let mot_path = d.join("st3.mot.txt");
-    std::fs::write(&mot_path, mot).unwrap();
-    let csv = d.join("st3.csv").display().to_string();
-    run_ok(&[
-        "import",
-        &mot_path.display().to_string(),
-        "--format",
-        "mot",
-        "--camera",
-        &krtd.display().to_string(),
-        "--fps",
-        "25",
-        "--max-gap-frames",
-        "10",
-        "--smooth",
-        "0",
-        "--no-join",
-        "--out",
-        &csv,
-    ]);
-    let got: std::collections::HashMap<(i64, String), (f64, f64)> = rows(&csv)
-        .into_iter()
-        .map(|r| ((r.0, r.1), (r.2, r.3)))
-        .collect();
-    let metres = std::fs::read_to_string(data.join("ucy/opentraj/students03/obsmat.txt")).unwrap();
-    let mut errors = Vec::new();
-    for l in metres.lines() {
-        let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
-        if let Some(&(x, y)) = got.get(&(f[0] as i64, format!("p{}", f[1] as i64))) {
-            errors.push((x - f[2]).hypot(y - f[4]));
-        }
-    }
-    errors.sort_by(f64::total_cmp);
-    let (median, max) = (errors[errors.len() / 2], errors[errors.len() - 1]);
+    let krtd = krtd.display().to_string();
+    let (n, median, max) = students03_through(&data, &d, &["--camera", &krtd]);
     println!(
-        "students03 through a camera: {} samples compared, error median {median:.2e} m, max {max:.2e} m",
-        errors.len()
+        "students03 through a camera: {n} samples compared, error median {median:.2e} m, max {max:.2e} m"
     );
-    assert!(errors.len() > 20_000, "{}", errors.len());
+    assert!(n > 20_000, "{n}");
     assert!(max < 1e-3, "max error {max} m");
 }
 
