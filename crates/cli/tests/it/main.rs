@@ -1,5 +1,8 @@
 //! End-to-end tests of the `crowdfit` binary.
 
+// The Python package's pytest suite builds its wheel first (minutes): its module sorts
+// first, so that libtest starts it first and the other tests run beside the build.
+mod bindings;
 mod compat;
 mod conventions;
 mod faults;
@@ -9,7 +12,6 @@ mod hostile;
 mod import_inspect;
 mod pipeline;
 mod pixels;
-mod python;
 mod simulate;
 mod stages;
 mod surfaces;
