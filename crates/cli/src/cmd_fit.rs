@@ -102,10 +102,9 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let mut read = vec![
-        ("--input", a.input.as_path()),
-        ("--graph", a.graph.as_path()),
-    ];
+    let sources = crowdfit_pipeline::inputs::source_files(&a.input);
+    let mut read: Vec<_> = sources.iter().map(|p| ("--input", p.as_path())).collect();
+    read.push(("--graph", a.graph.as_path()));
     read.extend(a.pois.as_deref().map(|p| ("--pois", p)));
     read.extend(a.groups.as_deref().map(|p| ("--groups", p)));
     let files = a.pixels.files();

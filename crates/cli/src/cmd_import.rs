@@ -79,14 +79,8 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let mut read = vec![("INPUT", a.input.as_path())];
-    // A KPF annotation is read from its three files.
-    let kpf = crowdfit_pipeline::traj::is_kpf_name(&a.input)
-        .then(|| crowdfit_pipeline::traj::KpfFiles::of(&a.input).ok())
-        .flatten();
-    if let Some(k) = &kpf {
-        read.extend(k.paths().into_iter().map(|p| ("INPUT", p)));
-    }
+    let sources = inputs::source_files(&a.input);
+    let mut read: Vec<_> = sources.iter().map(|p| ("INPUT", p.as_path())).collect();
     read.extend(a.pois.as_deref().map(|p| ("--pois", p)));
     let files = a.pixels.files();
     read.extend(files.named());

@@ -193,7 +193,12 @@ pub struct PreprocessArgs {
 
 pub fn run_preprocess(a: PreprocessArgs) -> Result<()> {
     let start = std::time::Instant::now();
-    let mut read: Vec<_> = a.inputs.iter().map(|p| ("INPUTS", p.as_path())).collect();
+    let sources: Vec<_> = a
+        .inputs
+        .iter()
+        .flat_map(|p| crowdfit_pipeline::inputs::source_files(p))
+        .collect();
+    let mut read: Vec<_> = sources.iter().map(|p| ("INPUTS", p.as_path())).collect();
     read.extend(a.groups.iter().map(|p| ("--groups", p.as_path())));
     let files = a.flags.pixels.files();
     read.extend(files.named());

@@ -336,6 +336,18 @@ pub fn source_digest(path: &Path, format: Format) -> Result<Digest> {
     Ok(crowdfit_artifact::digest_bytes(&bytes))
 }
 
+/// The files an input is read from, for [`check_outputs`]: the file, and for KPF the
+/// annotation's other files beside it (geometry, types, activities).
+pub fn source_files(path: &Path) -> Vec<std::path::PathBuf> {
+    let mut v = vec![path.to_path_buf()];
+    if crowdfit_traj::is_kpf_name(path)
+        && let Ok(k) = crowdfit_traj::KpfFiles::of(path)
+    {
+        v.extend(k.paths().into_iter().map(Path::to_path_buf));
+    }
+    v
+}
+
 /// A scene from stdin: annotated CSV, or TrajNet++ ndjson with `--format ndjson`.
 fn load_stdin(p: &ImportParams, groups: Option<&Path>) -> Result<LoadedScene> {
     let name = Path::new("<stdin>");

@@ -260,55 +260,67 @@ impl<'a> Parser<'a> {
         Err(self.bad("a record that is never closed (a `{` without its `}`)".to_owned()))
     }
 
+    /// The items of a bracketed value opened here by `open` and closed by `close`, each
+    /// read by `item`, commas between them skipped; the other closer, or the end of the
+    /// file, is an error.
+    fn items(
+        &mut self,
+        open: u8,
+        close: u8,
+        mut item: impl FnMut(&mut Self) -> Result<(), Error>,
+    ) -> Result<(), Error> {
+        self.bump();
+        let other = if close == b'}' { b']' } else { b'}' };
+        loop {
+            self.space();
+            match self.peek() {
+                Some(c) if c == close => {
+                    self.bump();
+                    return Ok(());
+                }
+                Some(b',') => {
+                    self.bump();
+                }
+                Some(c) if c == other => {
+                    return Err(self.bad(format!(
+                        "a `{}` closed by `{}`",
+                        open as char, other as char
+                    )));
+                }
+                None => {
+                    return Err(self.bad(format!(
+                        "a `{}` without its `{}`",
+                        open as char, close as char
+                    )));
+                }
+                _ => item(self)?,
+            }
+        }
+    }
+
     fn value(&mut self) -> Result<Y, Error> {
         self.space();
         match self.peek() {
             Some(b'{') => {
-                self.bump();
                 let mut m = Vec::new();
-                loop {
-                    self.space();
-                    match self.peek() {
-                        Some(b'}') => {
-                            self.bump();
-                            return Ok(Y::Map(m));
-                        }
-                        Some(b',') => {
-                            self.bump();
-                            continue;
-                        }
-                        Some(b']') => return Err(self.bad("a `{` closed by `]`".to_owned())),
-                        None => return Err(self.bad("a `{` without its `}`".to_owned())),
-                        _ => {}
-                    }
-                    let key = self.scalar(b":")?;
+                self.items(b'{', b'}', |p| {
+                    let key = p.scalar(b":")?;
                     if key.is_empty() {
-                        return Err(self.bad("a mapping with an empty key".to_owned()));
+                        return Err(p.bad("a mapping with an empty key".to_owned()));
                     }
-                    self.expect(b':')?;
-                    let v = self.value()?;
-                    m.push((key, v));
-                }
+                    p.expect(b':')?;
+                    m.push((key, p.value()?));
+                    Ok(())
+                })?;
+                Ok(Y::Map(m))
             }
             Some(b'[') => {
-                self.bump();
                 let mut v = Vec::new();
-                loop {
-                    self.space();
-                    match self.peek() {
-                        Some(b']') => {
-                            self.bump();
-                            return Ok(Y::Seq(v));
-                        }
-                        Some(b',') => {
-                            self.bump();
-                            continue;
-                        }
-                        Some(b'}') => return Err(self.bad("a `[` closed by `}`".to_owned())),
-                        None => return Err(self.bad("a `[` without its `]`".to_owned())),
-                        _ => v.push(self.value()?),
-                    }
-                }
+                self.items(b'[', b']', |p| {
+                    v.push(p.value()?);
+                    Ok(())
+                })?;
+                Ok(Y::Seq(v))
             }
             _ => Ok(Y::Str(self.scalar(b",}]")?)),
         }

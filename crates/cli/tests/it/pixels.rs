@@ -229,6 +229,18 @@ fn bad_pixel_input_is_an_error_that_writes_nothing() {
     }
 }
 
+/// OpenTraj's `students03/obsmat.txt`: (frame, id, x, y) in metres.
+fn students03_metres(data: &std::path::Path) -> Vec<(i64, i64, f64, f64)> {
+    std::fs::read_to_string(data.join("ucy/opentraj/students03/obsmat.txt"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+            (f[0] as i64, f[1] as i64, f[2], f[4])
+        })
+        .collect()
+}
+
 /// students03's pixel obsmat (Pellegrini's st3 frame), each sample as a box of no size
 /// with its foot at (u, v), imported with `ground` (the camera's flags) into `d`, against
 /// OpenTraj's `students03/obsmat.txt`: (samples compared, median error, max error), m.
@@ -264,12 +276,10 @@ fn students03_through(
         .into_iter()
         .map(|r| ((r.0, r.1), (r.2, r.3)))
         .collect();
-    let metres = std::fs::read_to_string(data.join("ucy/opentraj/students03/obsmat.txt")).unwrap();
     let mut errors = Vec::new();
-    for l in metres.lines() {
-        let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
-        if let Some(&(x, y)) = got.get(&(f[0] as i64, format!("p{}", f[1] as i64))) {
-            errors.push((x - f[2]).hypot(y - f[4]));
+    for (f, id, mx, my) in students03_metres(data) {
+        if let Some(&(x, y)) = got.get(&(f, format!("p{id}"))) {
+            errors.push((x - mx).hypot(y - my));
         }
     }
     errors.sort_by(f64::total_cmp);
@@ -518,6 +528,7 @@ fn a_kpf_annotation_reaches_the_ground_through_its_camera_model() {
         }
     }
     // The boxes' g0 has two decimals: a millimetre or so on the ground.
+    println!("KPF fixture through its camera: worst error {worst:.1e} m");
     assert!(worst < 0.01, "worst {worst} m");
     assert_eq!(got.len(), truth.len() + 8, "the 0.8 s gap of 3 bridged");
     // Actor 1 talks over its own span, frames 20..=70.
@@ -631,7 +642,8 @@ fn preprocess_and_fit_read_pixel_annotations_directly() {
             &s("graph"),
         ])
     };
-    // A KPF file needs its camera, not the CVAT export's homography: one camera per run.
+    // A pixel input without a camera is refused (the run below gives both inputs one
+    // camera, the homography: one camera per run).
     let o = crowdfit(&[
         "preprocess",
         &fixture("concourse.geom.yml"),
@@ -822,13 +834,9 @@ fn fragments_cut_from_students03_are_joined_back_and_people_kept_apart() {
         &csv,
     ]);
     // Each output row at a sample frame is one of students03's people, by its metres.
-    let metres = std::fs::read_to_string(data.join("ucy/opentraj/students03/obsmat.txt")).unwrap();
     let mut at: std::collections::HashMap<i64, Vec<(i64, f64, f64)>> = Default::default();
-    for l in metres.lines() {
-        let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
-        at.entry(f[0] as i64)
-            .or_default()
-            .push((f[1] as i64, f[2], f[4]));
+    for (f, id, x, y) in students03_metres(&data) {
+        at.entry(f).or_default().push((id, x, y));
     }
     let mut people_of: std::collections::BTreeMap<String, std::collections::BTreeSet<i64>> =
         Default::default();
