@@ -246,7 +246,8 @@ pub(crate) struct FrameBox {
 /// What a pixel reader leaves out, and why, for the import report.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Dropped {
-    /// Boxes whose foot maps to infinity under the homography.
+    /// Boxes whose foot is on or above the horizon (the homography maps it to infinity,
+    /// or the camera's ray meets the ground behind it).
     pub beyond_horizon: u64,
     /// Boxes the file marks as not to be used (MOT's `conf` 0).
     pub marked: u64,
